@@ -1,0 +1,29 @@
+cmake_minimum_required(VERSION 3.25)
+project(labseq VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(LABSEQ_WERROR "Treat warnings as errors (CI)" OFF)
+option(LABSEQ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(LABSEQ_FUZZ "Build the libFuzzer harnesses (needs clang)" OFF)
+option(LABSEQ_BENCH "Build the benchmarks under test/bench" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(LabseqWarnings)
+include(LabseqDeps)
+
+enable_testing()
+
+add_subdirectory(lang)
+add_subdirectory(runtime)
+add_subdirectory(devices)
+add_subdirectory(builtins)
+add_subdirectory(cli)
+add_subdirectory(test)
+include(LabseqInstall)

@@ -1,0 +1,2 @@
+# install(EXPORT) and a package config so a host program can find_package(labseq).
+include(CMakePackageConfigHelpers)
