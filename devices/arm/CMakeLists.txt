@@ -1,0 +1,18 @@
+# The arm engine: PA-10 kinematics, motion planning with up-front validation, force control,
+# the control step (shared by the 1 kHz realtime thread and the simulated-time dry run) and a
+# simulated arm / force sensor / gripper backend.
+add_library(labseq_arm STATIC
+  transform.cpp
+  pa10_model.cpp
+  kinematics.cpp
+  ik.cpp
+  profile.cpp
+  path.cpp
+  planner.cpp
+  sim_backend.cpp
+  controller.cpp
+  realtime_loop.cpp
+)
+target_include_directories(labseq_arm PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/devices>)
+target_link_libraries(labseq_arm PUBLIC Eigen3::Eigen Threads::Threads)
+labseq_target_defaults(labseq_arm)

@@ -1,0 +1,85 @@
+#include "arm/ik.hpp"
+#include "arm/transform.hpp"
+
+#include <doctest/doctest.h>
+
+#include <random>
+
+using namespace labseq::arm;
+
+namespace {
+Joints random_q(const ArmModel& m, std::mt19937& rng) {
+  Joints q;
+  for (int i = 0; i < kDof; ++i) q[i] = std::uniform_real_distribution<>(m.q_min[i], m.q_max[i])(rng);
+  return q;
+}
+}  // namespace
+
+TEST_CASE("FK: straight-up zero configuration") {
+  const ArmModel m = pa10_model();
+  const Eigen::Isometry3d t = forward(m, Joints::Zero());
+  CHECK((t.translation() - Eigen::Vector3d(0, 0, 0.317 + 0.45 + 0.48 + 0.07 + 0.15)).norm() < 1e-12);
+}
+
+TEST_CASE("Jacobian matches numerical differentiation of FK") {
+  const ArmModel m = pa10_model();
+  std::mt19937 rng(1);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Joints q = random_q(m, rng);
+    Eigen::Isometry3d pose;
+    Jacobian j;
+    forward_jacobian(m, q, pose, j);
+    CHECK((pose.matrix() - forward(m, q).matrix()).norm() < 1e-12);
+    const double h = 1e-6;
+    for (int i = 0; i < kDof; ++i) {
+      Joints qp = q, qm = q;
+      qp[i] += h;
+      qm[i] -= h;
+      const Vector6 col = pose_error(forward(m, qm), forward(m, qp)) / (2 * h);
+      CHECK((col - j.col(i)).norm() < 1e-6);
+    }
+  }
+}
+
+TEST_CASE("IK round trip from one fixed seed, solutions inside limits") {
+  const ArmModel m = pa10_model();
+  const IkSolver ik(m);
+  std::mt19937 rng(7);
+  int ok = 0;
+  const int n = 500;
+  for (int trial = 0; trial < n; ++trial) {
+    const Joints q = random_q(m, rng);
+    const Eigen::Isometry3d target = forward(m, q);
+    Joints sol;
+    const IkResult r = ik.solve(target, m.park, sol);
+    CHECK(joint_limit_margin(m, sol).margin >= 0);
+    if (!r.ok) continue;
+    const Vector6 e = pose_error(forward(m, sol), target);
+    CHECK(e.head<3>().norm() < 1e-4);
+    CHECK(e.tail<3>().norm() < 1.745e-4);
+    ++ok;
+  }
+  CHECK(ok >= n * 99 / 100);
+}
+
+TEST_CASE("IK from a nearby seed stays near it (redundancy resolved towards the seed)") {
+  const ArmModel m = pa10_model();
+  const IkSolver ik(m);
+  Joints q = m.park;
+  q[2] = 0.3;
+  Eigen::Isometry3d target = forward(m, q);
+  target.translation().x() += 0.01;
+  Joints sol;
+  REQUIRE(ik.solve(target, q, sol).ok);
+  CHECK((sol - q).norm() < 0.1);
+}
+
+TEST_CASE("IK refuses an unreachable pose") {
+  const ArmModel m = pa10_model();
+  const IkSolver ik(m);
+  Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
+  target.translation() = Eigen::Vector3d(2.0, 0, 0.3);
+  Joints sol;
+  CHECK_FALSE(ik.solve(target, m.park, sol).ok);
+  CHECK(joint_limit_margin(m, sol).margin >= 0);
+}
