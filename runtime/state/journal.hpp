@@ -1,0 +1,66 @@
+// The durable journal: an SQLite file in WAL mode, synchronous=FULL, one transaction per event.
+// It never creates a journal over an existing file and never writes to a file it has not verified.
+#pragma once
+
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "state/record.hpp"
+#include "state/result.hpp"
+#include "state/schema.hpp"
+
+namespace labseq::state {
+
+inline constexpr int kJournalFormat = 1;  // PRAGMA user_version
+inline constexpr int kJournalAppId = 0x4C425351;  // PRAGMA application_id, "LBSQ"
+
+struct HistoryFilter {
+  std::int64_t from_ns = std::numeric_limits<std::int64_t>::min();  // inclusive
+  std::int64_t to_ns = std::numeric_limits<std::int64_t>::max();    // inclusive
+  std::optional<RecordKind> kind;
+  std::int64_t limit = 100;  // the latest `limit` matching records, returned oldest first
+};
+
+struct SnapshotUpdate {
+  AttrIndex attr;
+  Value value;
+};
+
+class Journal {
+ public:
+  // Opens `path`, or creates it (atomically: built aside, then linked into place) if it does not exist.
+  // Errors: io (cannot access/open), corrupt (not SQLite, not a labseq journal, integrity_check fails,
+  // newer format), schema_mismatch (attribute set differs; lists every difference).
+  static Result<Journal> open(const std::filesystem::path& path, const Schema& schema);
+
+  Journal(Journal&&) noexcept;
+  Journal& operator=(Journal&&) noexcept;
+  ~Journal();
+
+  const std::filesystem::path& path() const;
+  const Schema& schema() const;
+  Seq last_seq() const;
+  Seq next_seq() const { return last_seq() + 1; }
+
+  // One durable transaction: assigns seq and time to every record, inserts them and applies the
+  // snapshot updates. Returns only after COMMIT (and its fsync) returned. After an I/O failure the
+  // journal refuses further commits: reopen it.
+  Result<Seq> commit(std::span<Record> records, std::span<const SnapshotUpdate> updates);
+
+  // The committed attribute values (kUnknown where unknown), in schema order.
+  Result<std::vector<Value>> load_snapshot() const;
+  // Start rows that have no end row (their process died mid-function), oldest first.
+  Result<std::vector<Record>> open_invocations() const;
+  Result<std::vector<Record>> history(const HistoryFilter& filter) const;
+
+ private:
+  struct Impl;
+  explicit Journal(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace labseq::state

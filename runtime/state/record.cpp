@@ -1,0 +1,67 @@
+#include "state/record.hpp"
+
+#include <array>
+#include <cstdio>
+#include <ctime>
+
+namespace labseq::state {
+namespace {
+
+constexpr std::array<std::string_view, 6> kKinds{"created", "start", "end", "change", "override", "sample"};
+constexpr std::array<std::string_view, 5> kOutcomes{"success", "failed", "aborted", "refused", "interrupted"};
+
+std::string iso_time(std::int64_t ns) {
+  const std::time_t secs = static_cast<std::time_t>(ns / 1'000'000'000);
+  std::tm tm{};
+  gmtime_r(&secs, &tm);
+  char buf[40];
+  const auto n = std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
+  char ms[16];
+  std::snprintf(ms, sizeof ms, ".%03dZ", static_cast<int>((ns / 1'000'000) % 1000));
+  return std::string(buf, n) + ms;
+}
+
+std::string value_text(const std::optional<std::string>& v) { return v ? *v : "unknown"; }
+
+}  // namespace
+
+std::string_view to_string(RecordKind k) { return kKinds[static_cast<std::size_t>(k)]; }
+std::string_view to_string(Outcome o) { return kOutcomes[static_cast<std::size_t>(o)]; }
+
+std::optional<RecordKind> parse_kind(std::string_view s) {
+  for (std::size_t i = 0; i < kKinds.size(); ++i)
+    if (kKinds[i] == s) return static_cast<RecordKind>(i);
+  return std::nullopt;
+}
+
+std::optional<Outcome> parse_outcome(std::string_view s) {
+  for (std::size_t i = 0; i < kOutcomes.size(); ++i)
+    if (kOutcomes[i] == s) return static_cast<Outcome>(i);
+  return std::nullopt;
+}
+
+std::string format_record(const Record& r) {
+  std::string out = std::to_string(r.seq) + " " + iso_time(r.time_ns) + " " + std::string(to_string(r.kind));
+  const std::string inv = r.invocation ? " #" + std::to_string(r.invocation) : "";
+  switch (r.kind) {
+    case RecordKind::created:
+      return out + " " + r.message;
+    case RecordKind::start:
+      return out + inv + " " + r.function + "(" + r.arguments + ") REQUIRES " + r.required + " CHANGES " +
+             r.changes;
+    case RecordKind::end:
+      return out + inv + " " + std::string(r.outcome ? to_string(*r.outcome) : "?") +
+             (r.message.empty() ? "" : ": " + r.message);
+    case RecordKind::change:
+      return out + inv + " " + r.attribute + ": " + value_text(r.old_value) + " -> " + value_text(r.new_value) +
+             " (" + r.message + ")";
+    case RecordKind::override_:
+      return out + " " + r.attribute + ": " + value_text(r.old_value) + " -> " + value_text(r.new_value) +
+             " by " + r.who + ": " + r.message;
+    case RecordKind::sample:
+      return out + " " + r.key + " = " + r.value;
+  }
+  return out;
+}
+
+}  // namespace labseq::state

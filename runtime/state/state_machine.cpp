@@ -1,0 +1,169 @@
+#include "state/state_machine.hpp"
+
+#include <nlohmann/json.hpp>
+
+namespace labseq::state {
+namespace {
+
+Error invalid(std::string message) { return Error{ErrorCode::invalid, std::move(message)}; }
+
+std::optional<std::string> name_or_unknown(const Schema& s, AttrIndex a, Value v) {
+  if (v == kUnknown) return std::nullopt;
+  return std::string(s.value_name(a, v));
+}
+
+Record change_record(const Schema& s, InvocationId inv, AttrIndex a, Value from, Value to, std::string cause) {
+  Record r;
+  r.kind = RecordKind::change;
+  r.invocation = inv;
+  r.attribute = s.attribute(a).name;
+  r.old_value = name_or_unknown(s, a, from);
+  r.new_value = name_or_unknown(s, a, to);
+  r.message = std::move(cause);
+  return r;
+}
+
+Record end_record(InvocationId inv, Outcome outcome, std::string_view message) {
+  Record r;
+  r.kind = RecordKind::end;
+  r.invocation = inv;
+  r.outcome = outcome;
+  r.message = std::string(message);
+  return r;
+}
+
+}  // namespace
+
+std::string Refusal::message(const Schema& schema) const {
+  std::string out;
+  for (const Failure& f : failures) {
+    out += out.empty() ? "requires " : "; requires ";
+    out += schema.format(Condition{f.attr, f.required}) + ", but " + schema.attribute(f.attr).name + " is " +
+           std::string(schema.value_name(f.attr, f.current));
+    if (f.current == kUnknown)
+      out += " (an earlier function failed or was interrupted; an operator must set it with `labseq state set " +
+             schema.attribute(f.attr).name + "=VALUE --reason ...`)";
+  }
+  return out;
+}
+
+StateMachine::StateMachine(Journal journal, std::vector<Value> values)
+    : journal_(std::move(journal)), values_(std::move(values)) {}
+
+Result<StateMachine> StateMachine::open(const std::filesystem::path& path, const Schema& schema) {
+  auto journal = Journal::open(path, schema);
+  if (!journal) return journal.error();
+  auto values = journal->load_snapshot();
+  if (!values) return values.error();
+  auto open = journal->open_invocations();
+  if (!open) return open.error();
+  StateMachine sm(std::move(*journal), std::move(*values));
+  for (const Record& start : *open)
+    if (auto r = sm.close_interrupted(start); !r) return r.error();
+  return sm;
+}
+
+Result<void> StateMachine::close_interrupted(const Record& start) {
+  auto changes = schema().parse_conditions(start.changes);
+  if (!changes)
+    return Error{ErrorCode::corrupt, "journal " + journal_.path().string() + ": start record " +
+                                         std::to_string(start.seq) + ": " + changes.error().message};
+  active_[start.seq] = Active{start.function, std::move(*changes)};
+  if (auto r = finish(start.seq, Outcome::interrupted, "the process ended before the function finished"); !r)
+    return r;
+  interrupted_.push_back(start);
+  return {};
+}
+
+std::optional<Refusal> StateMachine::check(std::span<const Condition> required) const {
+  Refusal refusal;
+  for (const Condition& c : required)
+    if (values_[c.attr] != c.value) refusal.failures.push_back({c.attr, values_[c.attr], c.value});
+  if (refusal.failures.empty()) return std::nullopt;
+  return refusal;
+}
+
+Result<InvocationId> StateMachine::begin(std::string_view function, std::string_view arguments,
+                                         std::span<const Condition> required, std::span<const Condition> changes) {
+  if (function.empty()) return invalid("begin: the function name is empty");
+  if (auto r = schema().validate(required, std::string(function) + " REQUIRES"); !r) return r.error();
+  if (auto r = schema().validate(changes, std::string(function) + " CHANGES"); !r) return r.error();
+  const InvocationId id = journal_.next_seq();
+  Record start;
+  start.kind = RecordKind::start;
+  start.invocation = id;
+  start.function = std::string(function);
+  start.arguments = std::string(arguments);
+  start.required = schema().format(required);
+  start.changes = schema().format(changes);
+  const auto refusal = check(required);
+  if (!refusal) {
+    auto c = journal_.commit(std::span(&start, 1), {});
+    if (!c) return c.error();
+    active_[id] = Active{std::string(function), std::vector<Condition>(changes.begin(), changes.end())};
+    return id;
+  }
+  const std::string why = refusal->message(schema());
+  Record records[2] = {std::move(start), end_record(id, Outcome::refused, why)};
+  if (auto c = journal_.commit(records, {}); !c) return c.error();
+  return Error{ErrorCode::refused, std::string(function) + " refused: " + why};
+}
+
+Result<void> StateMachine::finish(InvocationId id, Outcome outcome, std::string_view message) {
+  auto it = active_.find(id);
+  if (it == active_.end())
+    return Error{ErrorCode::not_active, "invocation #" + std::to_string(id) + " is not running"};
+  const Active& act = it->second;
+  const std::string cause = act.function + " " + std::string(outcome == Outcome::success ? "completed" : to_string(outcome));
+  std::vector<Record> records{end_record(id, outcome, message)};
+  std::vector<SnapshotUpdate> updates;
+  for (const Condition& c : act.changes) {
+    const Value to = outcome == Outcome::success ? c.value : kUnknown;
+    if (values_[c.attr] == to) continue;
+    records.push_back(change_record(schema(), id, c.attr, values_[c.attr], to, cause));
+    updates.push_back({c.attr, to});
+  }
+  if (auto r = journal_.commit(records, updates); !r) return r.error();
+  for (const SnapshotUpdate& u : updates) values_[u.attr] = u.value;  // only after the commit returned
+  active_.erase(it);
+  return {};
+}
+
+Result<void> StateMachine::complete(InvocationId id, std::string_view message) {
+  return finish(id, Outcome::success, message);
+}
+
+Result<void> StateMachine::fail(InvocationId id, std::string_view reason) {
+  return finish(id, Outcome::failed, reason);
+}
+
+Result<void> StateMachine::abort(InvocationId id, std::string_view reason) {
+  return finish(id, Outcome::aborted, reason);
+}
+
+Result<void> StateMachine::override_value(AttrIndex a, Value v, std::string_view reason, std::string_view who) {
+  if (a >= schema().size()) return invalid("override: attribute index " + std::to_string(a) + " out of range");
+  if (v != kUnknown && v >= schema().attribute(a).domain.size())
+    return invalid("override: value index " + std::to_string(v) + " out of range for '" + schema().attribute(a).name + "'");
+  if (reason.empty()) return invalid("override of '" + schema().attribute(a).name + "' needs a reason");
+  if (who.empty()) return invalid("override of '" + schema().attribute(a).name + "' needs the operator's name");
+  Record r = change_record(schema(), 0, a, values_[a], v, std::string(reason));
+  r.kind = RecordKind::override_;
+  r.who = std::string(who);
+  const SnapshotUpdate u{a, v};
+  if (auto c = journal_.commit(std::span(&r, 1), std::span(&u, 1)); !c) return c.error();
+  values_[a] = v;
+  return {};
+}
+
+Result<Seq> StateMachine::record_sample(std::string_view key, std::string_view json) {
+  if (key.empty()) return invalid("sample record: the key is empty");
+  if (!nlohmann::json::accept(json)) return invalid("sample record '" + std::string(key) + "': value is not valid JSON");
+  Record r;
+  r.kind = RecordKind::sample;
+  r.key = std::string(key);
+  r.value = std::string(json);
+  return journal_.commit(std::span(&r, 1), {});
+}
+
+}  // namespace labseq::state

@@ -1,0 +1,79 @@
+// The live attribute state, guarded by the journal: nothing changes in memory before it is committed.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "state/journal.hpp"
+#include "state/record.hpp"
+#include "state/result.hpp"
+#include "state/schema.hpp"
+
+namespace labseq::state {
+
+using InvocationId = Seq;  // the seq of the invocation's start record
+
+// Why REQUIRES does not hold: every failing term with the live value.
+struct Refusal {
+  struct Failure {
+    AttrIndex attr;
+    Value current;  // may be kUnknown
+    Value required;
+  };
+  std::vector<Failure> failures;
+  // "requires holding=charger, but holding is false; ..."
+  std::string message(const Schema& schema) const;
+};
+
+class StateMachine {
+ public:
+  // Opens (or creates) the journal and recovers the last committed state. Invocations that were
+  // started but never ended are closed as `interrupted` and their CHANGES attributes become unknown.
+  static Result<StateMachine> open(const std::filesystem::path& journal, const Schema& schema);
+
+  const Schema& schema() const { return journal_.schema(); }
+  Value value(AttrIndex a) const { return values_[a]; }
+  std::span<const Value> values() const { return values_; }
+  // Start records closed as interrupted by open(), oldest first.
+  const std::vector<Record>& interrupted_at_open() const { return interrupted_; }
+
+  // nullopt if every term holds; a term on an unknown attribute never holds.
+  std::optional<Refusal> check(std::span<const Condition> required) const;
+
+  // Journals the start and checks REQUIRES. Refused (ErrorCode::refused): journaled as a start plus
+  // a `refused` end, nothing else changes.
+  Result<InvocationId> begin(std::string_view function, std::string_view arguments,
+                             std::span<const Condition> required, std::span<const Condition> changes);
+  // Applies the invocation's CHANGES atomically with its `success` end record.
+  Result<void> complete(InvocationId id, std::string_view message = {});
+  // The invocation's CHANGES attributes become unknown, with a `failed` / `aborted` end record.
+  Result<void> fail(InvocationId id, std::string_view reason);
+  Result<void> abort(InvocationId id, std::string_view reason);
+  // Operator sets a value (kUnknown allowed); reason and who are required and journaled.
+  Result<void> override_value(AttrIndex a, Value v, std::string_view reason, std::string_view who);
+  // A lab data row (barcode, cell count, fridge position); `json` must be valid JSON text.
+  Result<Seq> record_sample(std::string_view key, std::string_view json);
+
+  const Journal& journal() const { return journal_; }
+
+ private:
+  struct Active {
+    std::string function;
+    std::vector<Condition> changes;
+  };
+  StateMachine(Journal journal, std::vector<Value> values);
+  Result<void> finish(InvocationId id, Outcome outcome, std::string_view message);
+  Result<void> close_interrupted(const Record& start);
+
+  Journal journal_;
+  std::vector<Value> values_;
+  std::map<InvocationId, Active> active_;
+  std::vector<Record> interrupted_;
+};
+
+}  // namespace labseq::state
