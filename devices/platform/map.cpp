@@ -1,0 +1,161 @@
+#include "platform/map.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace labseq::platform {
+namespace {
+
+enum class Unit { Length, Angle };
+
+// A number with an optional unit suffix: lengths m (default), cm, mm; angles rad (default), deg.
+bool parse_quantity(std::string_view tok, Unit unit, double& out) {
+  double v = 0;
+  const char* end = tok.data() + tok.size();
+  auto [p, ec] = std::from_chars(tok.data(), end, v);
+  if (ec != std::errc() || !std::isfinite(v)) return false;
+  const std::string_view suffix(p, static_cast<size_t>(end - p));
+  if (unit == Unit::Length) {
+    if (suffix.empty() || suffix == "m") out = v;
+    else if (suffix == "cm") out = v * 0.01;
+    else if (suffix == "mm") out = v * 0.001;
+    else return false;
+  } else {
+    if (suffix.empty() || suffix == "rad") out = v;
+    else if (suffix == "deg") out = v * M_PI / 180.0;
+    else return false;
+  }
+  return true;
+}
+
+std::vector<std::string_view> split(std::string_view line) {
+  std::vector<std::string_view> out;
+  size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+    size_t j = i;
+    while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != '\r') ++j;
+    if (j > i) out.push_back(line.substr(i, j - i));
+    i = j;
+  }
+  return out;
+}
+
+}  // namespace
+
+Result<Map> Map::load(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return Error{"cannot open lab map '" + path + "'"};
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse(ss.str(), path);
+}
+
+Result<Map> Map::parse(std::string_view text, const std::string& filename) {
+  Map map;
+  bool have_radius = false;
+  int lineno = 0;
+  size_t pos = 0;
+  while (pos <= text.size()) {
+    size_t eol = text.find('\n', pos);
+    if (eol == std::string_view::npos) eol = text.size();
+    std::string_view line = text.substr(pos, eol - pos);
+    pos = eol + 1;
+    ++lineno;
+    if (const size_t hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
+    const auto tok = split(line);
+    if (tok.empty()) continue;
+    const std::string where = filename + ":" + std::to_string(lineno);
+    auto fail = [&](const std::string& why) { return Error{where + ": " + why}; };
+    auto number = [&](size_t i, Unit u, double& out) -> bool { return parse_quantity(tok[i], u, out); };
+    auto bad_number = [&](size_t i) { return fail("bad number '" + std::string(tok[i]) + "'"); };
+
+    const std::string_view kw = tok[0];
+    if (kw == "radius") {
+      if (tok.size() != 2) return fail("expected 'radius <length>'");
+      double r = 0;
+      if (!number(1, Unit::Length, r)) return bad_number(1);
+      if (r <= 0) return fail("robot radius must be positive, got " + std::string(tok[1]));
+      if (have_radius) return fail("radius given twice");
+      map.robot_radius_ = r;
+      have_radius = true;
+    } else if (kw == "obstacle") {
+      if (tok.size() < 2) return fail("expected 'obstacle <name> x1 y1 x2 y2 ...'");
+      if ((tok.size() - 2) % 2 != 0) return fail("odd number of coordinates in obstacle '" + std::string(tok[1]) + "'");
+      const size_t nv = (tok.size() - 2) / 2;
+      if (nv < 3) return fail("obstacle '" + std::string(tok[1]) + "' has " + std::to_string(nv) + " vertices, needs at least 3");
+      Polygon poly;
+      for (size_t i = 2; i < tok.size(); i += 2) {
+        double x = 0, y = 0;
+        if (!number(i, Unit::Length, x)) return bad_number(i);
+        if (!number(i + 1, Unit::Length, y)) return bad_number(i + 1);
+        poly.emplace_back(x, y);
+      }
+      if (Status s = map.add_obstacle(std::string(tok[1]), std::move(poly), where); !s) return Error{s.message()};
+    } else if (kw == "reflector") {
+      if (tok.size() != 4) return fail("expected 'reflector <name> <x> <y>'");
+      double x = 0, y = 0;
+      if (!number(2, Unit::Length, x)) return bad_number(2);
+      if (!number(3, Unit::Length, y)) return bad_number(3);
+      if (Status s = map.add_reflector(std::string(tok[1]), {x, y}, where); !s) return Error{s.message()};
+    } else if (kw == "station") {
+      if (tok.size() != 5) return fail("expected 'station <name> <x> <y> <phi>'");
+      Pose2 p;
+      if (!number(2, Unit::Length, p.x)) return bad_number(2);
+      if (!number(3, Unit::Length, p.y)) return bad_number(3);
+      if (!number(4, Unit::Angle, p.phi)) return bad_number(4);
+      if (Status s = map.add_station(std::string(tok[1]), p, where); !s) return Error{s.message()};
+    } else {
+      return fail("unknown keyword '" + std::string(kw) + "' (expected radius, obstacle, reflector or station)");
+    }
+  }
+  if (!have_radius) return Error{filename + ": missing 'radius <length>' line"};
+  return map;
+}
+
+Status Map::add_obstacle(const std::string& name, Polygon polygon, const std::string& origin) {
+  for (const Obstacle& o : obstacles_)
+    if (o.name == name) return Error{origin + ": duplicate obstacle name '" + name + "' (first at " + o.origin + ")"};
+  if (polygon.size() < 3)
+    return Error{origin + ": obstacle '" + name + "' has " + std::to_string(polygon.size()) + " vertices, needs at least 3"};
+  if (!is_simple(polygon))
+    return Error{origin + ": obstacle '" + name + "' is not a simple polygon (edges cross or touch, or vertices repeat)"};
+  obstacles_.push_back({name, ccw(std::move(polygon)), origin});
+  return {};
+}
+
+Status Map::add_reflector(const std::string& name, const Vec2& p, const std::string& origin) {
+  for (const Reflector& r : reflectors_)
+    if (r.name == name) return Error{origin + ": duplicate reflector name '" + name + "' (first at " + r.origin + ")"};
+  reflectors_.push_back({name, p, origin});
+  return {};
+}
+
+Status Map::add_station(const std::string& name, const Pose2& pose, const std::string& origin) {
+  for (const Station& s : stations_)
+    if (s.name == name)
+      return Error{origin + ": station '" + name + "' already defined at " + s.origin};
+  for (const Obstacle& o : obstacles_)
+    if (point_in_polygon(pose.position(), o.polygon))
+      return Error{origin + ": station '" + name + "' at (" + std::to_string(pose.x) + " m, " +
+                   std::to_string(pose.y) + " m) lies inside obstacle '" + o.name + "'"};
+  stations_.push_back({name, pose, origin});
+  return {};
+}
+
+const Station* Map::station(std::string_view name) const {
+  for (const Station& s : stations_)
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
+std::vector<Polygon> Map::polygons() const {
+  std::vector<Polygon> out;
+  out.reserve(obstacles_.size());
+  for (const Obstacle& o : obstacles_) out.push_back(o.polygon);
+  return out;
+}
+
+}  // namespace labseq::platform

@@ -1,0 +1,6 @@
+labseq_add_test(labseq_test_platform
+  SOURCES
+    test_map.cpp
+    test_planner.cpp
+  LIBS labseq_platform)
+labseq_add_bench(bench_platform SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_platform.cpp LIBS labseq_platform benchmark::benchmark)
