@@ -88,7 +88,8 @@ bool IkSolver::dls(const Eigen::Isometry3d& target, Joints& q, IkResult& r) cons
 // Closed form for the S-R-S structure of this DH table (a_i = 0, alpha = -+90 deg alternating):
 //   R_03' = Rz(q1) Ry(q2) Rz(q3) (shoulder), elbow Ry(q4), R_47 = Rz(q5) Ry(q6) Rz(q7) (wrist),
 //   wrist centre W = S + L1 * R_03' z + L2 * R_03' Ry(q4) z.
-bool IkSolver::closed_form(const Eigen::Isometry3d& target, const Joints& seed, Joints& q) const {
+bool IkSolver::closed_form(const Eigen::Isometry3d& target, const Joints& seed, bool best_scope,
+                           Joints& q) const {
   const double l1 = model_.dh[2].d, l2 = model_.dh[4].d, l3 = model_.dh[6].d;
   const Eigen::Matrix3d rf = target.linear() * model_.tool.linear().transpose();
   const Eigen::Vector3d pf = target.translation() - rf * model_.tool.translation();
@@ -103,6 +104,15 @@ bool IkSolver::closed_form(const Eigen::Isometry3d& target, const Joints& seed, 
                                   Eigen::AngleAxisd(seed[1], Eigen::Vector3d::UnitY()))
                                      .toRotationMatrix();
   const Eigen::Vector3d elbow_seed = r_seed.col(2);
+  // Joint scope: relative distance to the nearest limit; singular candidates score lowest.
+  const auto scope = [this](const Joints& c) {
+    Eigen::Isometry3d pose;
+    Jacobian j;
+    forward_jacobian(model_, c, pose, j);
+    if (manipulability(j) < 2 * model_.min_manipulability) return -1.0;
+    const Joints rel = (c - model_.q_min).cwiseMin(model_.q_max - c).cwiseQuotient(model_.q_max - model_.q_min);
+    return rel.minCoeff();
+  };
   double best = 1e300;
   Joints cand;
   for (int e4 = 0; e4 < 2; ++e4) {
@@ -138,7 +148,7 @@ bool IkSolver::closed_form(const Eigen::Isometry3d& target, const Joints& seed, 
               !fit(q7, model_.q_min[6], model_.q_max[6], seed[6]))
             continue;
           cand << q1, q2, q3, q4, q5, q6, q7;
-          const double d = (cand - seed).squaredNorm();
+          const double d = best_scope ? -scope(cand) : (cand - seed).squaredNorm();
           if (d < best) {
             best = d;
             q = cand;
@@ -147,7 +157,7 @@ bool IkSolver::closed_form(const Eigen::Isometry3d& target, const Joints& seed, 
       }
       // The grid walks away from the seed's swivel; once a solution exists, farther swivel
       // angles only make sense if this step gave nothing, so stop after the first hit.
-      if (best < 1e300 && k % 2 == 0) break;
+      if (!best_scope && best < 1e300 && k % 2 == 0) break;
     }
   }
   return best < 1e300;
@@ -162,7 +172,7 @@ IkResult IkSolver::solve(const Eigen::Isometry3d& target, const Joints& seed, Jo
   }
   r.used_fallback = true;
   Joints q;
-  if (closed_form(target, seed, q)) {
+  if (closed_form(target, seed, false, q)) {
     // The closed form is exact up to rounding; the DLS pass polishes and re-checks it.
     if (dls(target, q, r)) {
       q_out = q;
@@ -170,6 +180,16 @@ IkResult IkSolver::solve(const Eigen::Isometry3d& target, const Joints& seed, Jo
     }
   }
   return r;
+}
+
+bool IkSolver::solve_best_scope(const Eigen::Isometry3d& target, const Joints& seed,
+                                Joints& q_out) const {
+  Joints q;
+  if (!closed_form(target, seed, true, q)) return false;
+  IkResult r;
+  if (!dls(target, q, r)) return false;
+  q_out = q;
+  return true;
 }
 
 }  // namespace labseq::arm

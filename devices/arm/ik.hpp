@@ -35,11 +35,16 @@ class IkSolver {
   explicit IkSolver(const ArmModel& m, IkOptions o = {});
   // q_out is always inside the joint limits; ok says whether the pose was reached within tolerance.
   IkResult solve(const Eigen::Isometry3d& target, const Joints& seed, Joints& q_out) const;
+  // The configuration for `target` with the best joint scope: largest distance to the nearest
+  // joint limit (relative to each joint's range) over all branches and swivel angles, among the
+  // non-singular ones. Used to unfold the arm for `approach`. False if none exists.
+  bool solve_best_scope(const Eigen::Isometry3d& target, const Joints& seed, Joints& q_out) const;
   const ArmModel& model() const { return model_; }
 
  private:
   bool dls(const Eigen::Isometry3d& target, Joints& q, IkResult& r) const;
-  bool closed_form(const Eigen::Isometry3d& target, const Joints& seed, Joints& q) const;
+  bool closed_form(const Eigen::Isometry3d& target, const Joints& seed, bool best_scope,
+                   Joints& q) const;
   ArmModel model_;
   IkOptions opt_;
 };

@@ -1,1 +1,302 @@
-// placeholder
+#include "arm/planner.hpp"
+
+#include "arm/transform.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+namespace labseq::arm {
+
+namespace {
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+
+template <typename... A>
+Status fail(const char* f, A... a) {
+  char b[256];
+  std::snprintf(b, sizeof b, f, a...);
+  return Status::Fail(b);
+}
+
+double pct(double t_before, double s, double dur, double total) {
+  return total > 0 ? 100.0 * (t_before + s * dur) / total : 100.0 * s;
+}
+}  // namespace
+
+const char* to_string(MotionKind k) {
+  switch (k) {
+    case MotionKind::Move: return "move";
+    case MotionKind::MoveJ: return "movej";
+    case MotionKind::Circle: return "circle";
+    case MotionKind::FMove: return "fmove";
+    case MotionKind::Approach: return "approach";
+    case MotionKind::Retreat: return "retreat";
+  }
+  return "?";
+}
+
+double Motion::duration() const {
+  double t = 0;
+  for (int i = 0; i < count; ++i) t += seg[i].profile.duration;
+  return t;
+}
+
+Planner::Planner(const ArmModel& m, PlannerConfig c) : model_(m), ik_(m), cfg_(c) {}
+
+Status Planner::time_segment(Segment& s, double scale, double lin_speed) const {
+  if (!(scale > 0) || scale > 1) return fail("speed scale %g is not in (0, 1]", scale);
+  double v = 1e9, a = 1e9;  // path-parameter speed and acceleration (1/s, 1/s^2)
+  if (s.kind == SegmentKind::Joint) {
+    for (int i = 0; i < kDof; ++i) {
+      const double d = std::abs(s.q1[i] - s.q0[i]);
+      if (d < 1e-12) continue;
+      v = std::min(v, scale * model_.qd_max[i] / d);
+      a = std::min(a, scale * model_.qdd_max[i] / d);
+    }
+  } else {
+    const double l = s.length(), th = s.turn();
+    if (l > 1e-12) {
+      v = std::min(v, scale * lin_speed / l);
+      a = std::min(a, scale * model_.max_lin_accel / l);
+    }
+    if (th > 1e-12) {
+      v = std::min(v, scale * model_.max_ang_speed / th);
+      a = std::min(a, scale * model_.max_ang_accel / th);
+    }
+  }
+  s.profile = v >= 1e9 ? Trapezoid{} : Trapezoid::make(v, a);  // zero-length: nothing to do
+  return Status::Ok();
+}
+
+Status Planner::check_joint(const Segment& s, double t_before, double t_total, PlanMargin& m) const {
+  // The joint box is convex: a straight joint-space segment is inside iff its ends are.
+  for (int end = 0; end < 2; ++end) {
+    const Joints& q = end == 0 ? s.q0 : s.q1;
+    for (int i = 0; i < kDof; ++i) {
+      const double lim = q[i] > model_.q_max[i] ? model_.q_max[i] : model_.q_min[i];
+      if (q[i] > model_.q_max[i] || q[i] < model_.q_min[i])
+        return fail("joint %d would reach %.3f rad (%.1f deg), limit %.3f rad, at %.0f%% of the path",
+                    i + 1, q[i], q[i] * kRadToDeg, lim, pct(t_before, end, s.profile.duration, t_total));
+    }
+    const LimitCheck c = joint_limit_margin(model_, q);
+    if (c.margin < m.joint_margin)
+      m = {c.margin, c.joint + 1, pct(t_before, end, s.profile.duration, t_total) / 100,
+           m.min_manipulability, m.speed_ratio};
+  }
+  for (int i = 0; i < kDof; ++i)
+    m.speed_ratio = std::max(m.speed_ratio, s.profile.v * std::abs(s.q1[i] - s.q0[i]) / model_.qd_max[i]);
+  return Status::Ok();
+}
+
+Status Planner::check_cartesian(Segment& s, Joints& q, double t_before, double t_total,
+                                PlanMargin& m) const {
+  const double dur = s.profile.duration;
+  const int n = std::clamp(static_cast<int>(std::ceil(std::max(s.length() / cfg_.sample_step_m,
+                                                               s.turn() / cfg_.sample_step_rad))),
+                           cfg_.min_samples, cfg_.max_samples);
+  s.q0 = q;
+  Eigen::Isometry3d x, fk;
+  Vector6 dx;
+  Jacobian j;
+  Joints q_prev = q;
+  for (int k = 0; k <= n; ++k) {
+    const double sk = static_cast<double>(k) / n;
+    s.pose_at(sk, x, dx);
+    bool converged = false;
+    Vector6 e;
+    for (int it = 0; it < 12; ++it) {
+      forward_jacobian(model_, q, fk, j);
+      e = pose_error(fk, x);
+      if (e.head<3>().norm() < 1e-9 && e.tail<3>().norm() < 1e-9) {
+        converged = true;
+        break;
+      }
+      const Eigen::Matrix<double, 6, 6> a = j * j.transpose() + 1e-10 * Eigen::Matrix<double, 6, 6>::Identity();
+      q += j.transpose() * a.ldlt().solve(e);
+    }
+    const double w = manipulability(j);
+    const double at = pct(t_before, sk, dur, t_total);
+    if (w < model_.min_manipulability)
+      return fail("the path passes through a singularity (manipulability %.4f, threshold %.4f) at %.0f%% of the path",
+                  w, model_.min_manipulability, at);
+    if (!converged)
+      return fail("the pose at %.0f%% of the path is out of reach (%.1f mm, %.2f deg away)", at,
+                  e.head<3>().norm() * 1e3, e.tail<3>().norm() * kRadToDeg);
+    for (int i = 0; i < kDof; ++i) {
+      if (q[i] > model_.q_max[i] || q[i] < model_.q_min[i]) {
+        const double lim = q[i] > model_.q_max[i] ? model_.q_max[i] : model_.q_min[i];
+        return fail("joint %d would reach %.3f rad (%.1f deg), limit %.3f rad, at %.0f%% of the path",
+                    i + 1, q[i], q[i] * kRadToDeg, lim, at);
+      }
+    }
+    if (k > 0) {
+      // Joint speed at the top path speed of the profile (conservative: the peak everywhere).
+      for (int i = 0; i < kDof; ++i) {
+        const double qd = std::abs(q[i] - q_prev[i]) * n * s.profile.v;
+        const double r = qd / model_.qd_max[i];
+        if (r > 1.0 + 1e-9)
+          return fail("joint %d would need %.2f rad/s, limit %.2f rad/s, at %.0f%% of the path "
+                      "(lower the speed with pushspeed)", i + 1, qd, model_.qd_max[i], at);
+        m.speed_ratio = std::max(m.speed_ratio, r);
+      }
+    }
+    const LimitCheck c = joint_limit_margin(model_, q);
+    if (c.margin < m.joint_margin) {
+      m.joint_margin = c.margin;
+      m.joint = c.joint + 1;
+      m.joint_at = at / 100;
+    }
+    m.min_manipulability = std::min(m.min_manipulability, w);
+    q_prev = q;
+  }
+  s.q1 = q;
+  return Status::Ok();
+}
+
+Status Planner::finish(Motion& out, double scale) const {
+  const double lin = out.kind == MotionKind::FMove ? cfg_.fmove_lin_speed : model_.max_lin_speed;
+  Joints q = out.q_start;
+  double total = 0;
+  for (int i = 0; i < out.count; ++i) {
+    Segment& s = out.seg[i];
+    if (s.kind == SegmentKind::Joint) s.q0 = q;
+    if (Status st = time_segment(s, scale, lin); !st.ok()) return st;
+    total += s.profile.duration;
+    q = s.q1;  // for a Cartesian segment the caller's estimate; the check below sets the real one
+  }
+  out.margin = PlanMargin{1e300, 0, 0, 1e300, 0};
+  q = out.q_start;
+  double t = 0;
+  for (int i = 0; i < out.count; ++i) {
+    Segment& s = out.seg[i];
+    if (s.cartesian()) {
+      if (Status st = check_cartesian(s, q, t, total, out.margin); !st.ok()) return st;
+    } else {
+      s.q0 = q;
+      if (Status st = check_joint(s, t, total, out.margin); !st.ok()) return st;
+      q = s.q1;
+    }
+    t += s.profile.duration;
+  }
+  if (out.margin.min_manipulability > 1e299) out.margin.min_manipulability = 0;  // joint-only
+  out.q_goal = q;
+  const Segment& last = out.seg[out.count - 1];
+  out.x_goal = last.cartesian() ? last.x1 : forward(model_, q);
+  return Status::Ok();
+}
+
+Status Planner::plan_move(const Joints& q, const Eigen::Isometry3d& target, double scale,
+                          Motion& out) const {
+  out = Motion{};
+  out.kind = MotionKind::Move;
+  out.q_start = q;
+  out.seg[0] = Segment::line(forward(model_, q), target);
+  out.count = 1;
+  Status st = finish(out, scale);
+  return st.ok() ? st : Status::Fail("move: " + st.error);
+}
+
+Status Planner::plan_movej(const Joints& q, const Joints& goal, double scale, Motion& out) const {
+  out = Motion{};
+  out.kind = MotionKind::MoveJ;
+  out.q_start = q;
+  out.seg[0] = Segment::joint(q, goal);
+  out.count = 1;
+  Status st = finish(out, scale);
+  return st.ok() ? st : Status::Fail("movej: " + st.error);
+}
+
+Status Planner::plan_movej(const Joints& q, const Eigen::Isometry3d& target, double scale,
+                           Motion& out) const {
+  Joints goal;
+  const IkResult r = ik_.solve(target, q, goal);
+  if (!r.ok)
+    return fail("movej: the target is out of reach within the joint limits (closest %.1f mm, %.2f deg away)",
+                r.pos_err * 1e3, r.rot_err * kRadToDeg);
+  return plan_movej(q, goal, scale, out);
+}
+
+Status Planner::plan_circle(const Joints& q, const Eigen::Isometry3d& via,
+                            const Eigen::Isometry3d& end, double scale, Motion& out) const {
+  out = Motion{};
+  out.kind = MotionKind::Circle;
+  out.q_start = q;
+  if (!Segment::arc(forward(model_, q), via, end, out.seg[0]))
+    return Status::Fail("circle: the current position, the via point and the end point are collinear");
+  out.count = 1;
+  Status st = finish(out, scale);
+  return st.ok() ? st : Status::Fail("circle: " + st.error);
+}
+
+Status Planner::plan_fmove(const Joints& q, const ForceSpec& f, const Eigen::Isometry3d& target,
+                           double scale, Motion& out) const {
+  if (f.ctrl_mask == 0 && f.abort_mask == 0 && f.force_norm_limit <= 0 && f.torque_norm_limit <= 0)
+    return Status::Fail("fmove: neither a CTRL nor an ABORT condition given");
+  for (int i = 0; i < 6; ++i)
+    if (f.aborts(i) && !(f.limit[i] > 0)) return fail("fmove: ABORT limit of axis %d must be > 0", i + 1);
+  out = Motion{};
+  out.kind = MotionKind::FMove;
+  out.q_start = q;
+  out.has_force = true;
+  out.force = f;
+  out.seg[0] = Segment::line(forward(model_, q), target);
+  out.count = 1;
+  if (Status st = finish(out, scale); !st.ok()) return Status::Fail("fmove: " + st.error);
+  // A force-controlled translation may yield past the line's end: that region must be reachable.
+  for (int i = 0; i < 3; ++i) {
+    if (!f.controlled(i)) continue;
+    Eigen::Isometry3d shifted = target;
+    const double dir = f.setpoint[i] < 0 ? 1.0 : -1.0;  // towards the contact it seeks
+    shifted.translation() += target.linear().col(i) * dir * cfg_.fmove_max_yield;
+    Joints qs;
+    if (!ik_.solve(shifted, out.q_goal, qs).ok)
+      return fail("fmove: the force-controlled axis %c may yield up to %.0f mm beyond the target, "
+                  "which is out of reach", "xyz"[i], cfg_.fmove_max_yield * 1e3);
+  }
+  return Status::Ok();
+}
+
+Status Planner::plan_approach(const Joints& q, const Eigen::Isometry3d& target, double scale,
+                              Motion& out) const {
+  const Joints away = (q - model_.park).cwiseAbs();
+  int worst = 0;
+  away.maxCoeff(&worst);
+  if (away[worst] > cfg_.park_tolerance)
+    return fail("approach: the arm must start from its park configuration (joint %d is %.3f rad away)",
+                worst + 1, away[worst]);
+  Joints best;
+  if (!ik_.solve_best_scope(target, q, best))
+    return Status::Fail("approach: the target is out of reach within the joint limits");
+  out = Motion{};
+  out.kind = MotionKind::Approach;
+  out.q_start = q;
+  Joints turned = q;
+  turned[0] = best[0];  // unfold in order: turn the base towards the target first
+  out.seg[0] = Segment::joint(q, turned);
+  out.seg[1] = Segment::joint(turned, best);
+  out.count = 2;
+  Status st = finish(out, scale);
+  return st.ok() ? st : Status::Fail("approach: " + st.error);
+}
+
+Status Planner::plan_retreat(const Joints& q, const Eigen::Isometry3d& target, double scale,
+                             Motion& out) const {
+  // Validate the straight line first: the joint moves back to park start where it ends.
+  Motion line;
+  if (Status st = plan_move(q, target, scale, line); !st.ok())
+    return Status::Fail("retreat: " + st.error.substr(6));
+  out = Motion{};
+  out.kind = MotionKind::Retreat;
+  out.q_start = q;
+  out.seg[0] = line.seg[0];
+  Joints turned = model_.park;
+  turned[0] = line.q_goal[0];
+  out.seg[1] = Segment::joint(line.q_goal, turned);
+  out.seg[2] = Segment::joint(turned, model_.park);
+  out.count = 3;
+  Status st = finish(out, scale);
+  return st.ok() ? st : Status::Fail("retreat: " + st.error);
+}
+
+}  // namespace labseq::arm

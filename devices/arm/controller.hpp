@@ -1,0 +1,114 @@
+#pragma once
+// The arm controller: one step() per control period runs the active action (trajectory sample,
+// differential IK tracking, force control, gripper) against an ArmBackend. The same step runs
+// from the 1 kHz realtime thread (RealtimeLoop) and, synchronously and as fast as the CPU
+// allows, from a dry-run or test driver on simulated time.
+//
+// Threading: the controller itself is single-threaded. halt() and estop() are the exceptions:
+// they only set atomic flags and may be called from any thread; they take effect at the start of
+// the next step(), i.e. within one control period.
+#include "arm/backend.hpp"
+#include "arm/planner.hpp"
+#include "arm/speed_stack.hpp"
+
+#include <array>
+#include <atomic>
+
+namespace labseq::arm {
+
+struct ControllerConfig {
+  double dt = 0.001;               // s, control period
+  double track_gain = 50.0;        // 1/s, Cartesian error feedback of the differential IK
+  double settle_pos = 2e-5;        // m: a Cartesian motion has arrived when the measured TCP ...
+  double settle_rot = 2e-4;        // rad: ... is this close to the goal
+  double settle_joint = 2e-5;      // rad: same for joint motions
+  double settle_timeout = 1.0;     // s after the profile ends
+  double adm_force_gain = 0.002;   // m/s per N of force error (admittance)
+  double adm_torque_gain = 0.02;   // rad/s per Nm
+  double adm_max_lin = 0.02;       // m/s
+  double adm_max_ang = 0.2;        // rad/s
+  double force_tolerance = 0.5;    // N / Nm: setpoint reached
+  double force_hold = 0.1;         // s the setpoint must hold for fmove to succeed
+  double force_timeout = 3.0;      // s after the line ends to reach the setpoint
+  double force_filter = 0.2;       // first-order low-pass coefficient per step on the wrench
+  int tare_samples = 20;           // FTS samples averaged for the tare before an fmove
+};
+
+class ArmController {
+ public:
+  ArmController(ArmBackend& backend, const ArmModel& model, ControllerConfig cfg = {});
+
+  // ---- Starting actions (not realtime: they plan). Each validates the whole motion first and
+  // refuses with the reason; nothing moves on error. They plan from the commanded configuration
+  // with the current speed scale.
+  Status start_move(const Eigen::Isometry3d& target);
+  Status start_movej(const Eigen::Isometry3d& target);
+  Status start_movej(const Joints& goal);
+  Status start_circle(const Eigen::Isometry3d& via, const Eigen::Isometry3d& end);
+  Status start_fmove(const ForceSpec& force, const Eigen::Isometry3d& target);
+  Status start_approach(const Eigen::Isometry3d& target);
+  Status start_retreat(const Eigen::Isometry3d& target);
+  Status start_gripper(bool close);
+  // An already planned motion (RealtimeLoop hands these over). Realtime-safe variant: load().
+  Status start(const Motion& m);
+  bool load(const Motion& m);  // false + message() if it cannot start now
+  bool load_gripper(bool close);
+  Status arm_start();  // `arm start`: release the brakes
+  Status arm_stop();   // `arm stop`: engage the brakes (only when idle)
+  SpeedStack& speed() { return speed_; }
+
+  // ---- Realtime side.
+  ActionState step();
+  void halt() { halt_req_.store(true, std::memory_order_release); }    // controlled stop
+  void estop() { estop_req_.store(true, std::memory_order_release); }  // brakes, now
+  void reset_estop();  // after an emergency stop: hold where the arm is, brakes stay engaged
+
+  // ---- Queries.
+  ActionState state() const { return result_; }
+  const char* message() const { return msg_.data(); }  // why the last action failed
+  bool busy() const { return mode_ != Mode::Idle && mode_ != Mode::EStopped; }
+  bool estopped() const { return mode_ == Mode::EStopped; }
+  const Motion& motion() const { return motion_; }
+  const PlanMargin& margin() const { return motion_.margin; }
+  const Joints& joints() const { return q_meas_; }
+  const Joints& commanded() const { return q_cmd_; }
+  Eigen::Isometry3d tcp() const;       // measured
+  const Vector6& wrench() const { return wrench_; }  // tared, filtered, tool frame
+  bool grasped() const { return grasped_; }
+  double time() const { return time_; }  // s of controller time (steps * dt)
+  const Planner& planner() const { return planner_; }
+  const ControllerConfig& config() const { return cfg_; }
+
+ private:
+  enum class Mode : uint8_t { Idle, Tare, Run, Stopping, Settle, Gripper, EStopped };
+  Status planned(const Status& st);
+  void begin_segment();
+  void track(double s, double sdot, bool admit);
+  bool check_force_limits();
+  void begin_stop(ActionState result);
+  void finish(ActionState result);
+  template <typename... A>
+  void say(const char* fmt, A... a);
+
+  ArmBackend& backend_;
+  Planner planner_;
+  ControllerConfig cfg_;
+  SpeedStack speed_;
+  std::atomic<bool> halt_req_{false}, estop_req_{false};
+
+  Mode mode_ = Mode::Idle;
+  ActionState result_ = ActionState::Idle;
+  ActionState stop_result_ = ActionState::Failed;
+  std::array<char, 256> msg_{};
+  Motion motion_{}, scratch_{};
+  int seg_ = 0;
+  double t_ = 0, s_ = 0, sdot_ = 0, settle_t_ = 0, time_ = 0, hold_t_ = 0;
+  Joints q_meas_, q_cmd_, qd_cmd_, anchor_;
+  Vector6 raw_ = Vector6::Zero(), tare_ = Vector6::Zero(), wrench_ = Vector6::Zero();
+  Vector6 delta_ = Vector6::Zero();  // admittance offset in the tool frame
+  Vector6 tare_sum_ = Vector6::Zero();
+  int tare_n_ = 0;
+  bool grasped_ = false;
+};
+
+}  // namespace labseq::arm
