@@ -5,7 +5,15 @@ add_library(labseq_platform STATIC
   expand.cpp
   planner.cpp
   random_map.cpp
+  ekf.cpp
+  virtual_can.cpp
+  socket_can.cpp
+  can_protocol.cpp
+  sim.cpp
+  motion.cpp
+  mobile_platform.cpp
+  dry_run.cpp
 )
-target_include_directories(labseq_platform PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/devices>)
+target_include_directories(labseq_platform PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>)
 target_link_libraries(labseq_platform PUBLIC Eigen3::Eigen Threads::Threads)
 labseq_target_defaults(labseq_platform)

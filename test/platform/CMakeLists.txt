@@ -3,4 +3,4 @@ labseq_add_test(labseq_test_platform
     test_map.cpp
     test_planner.cpp
   LIBS labseq_platform)
-labseq_add_bench(bench_platform SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_platform.cpp LIBS labseq_platform benchmark::benchmark)
+labseq_add_bench(bench_platform SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_platform.cpp LIBS labseq_platform benchmark::benchmark)

@@ -1,0 +1,219 @@
+#include "platform/ekf.hpp"
+
+#include <Eigen/LU>
+
+#include <cmath>
+
+namespace labseq::platform {
+namespace {
+enum : int { WR = 0, WL = 1, XD = 2, YD = 3, PD = 4, X = 5, Y = 6, PHI = 7 };
+}
+
+void Ekf::reset(const Pose2& pose, double sigma_xy, double sigma_phi, const std::vector<Vec2>& landmarks) {
+  const int nl = std::min<int>(static_cast<int>(landmarks.size()), kMaxLandmarks);
+  n_ = kRobotStates + 2 * nl;
+  x_.setZero(n_);
+  P_.setZero(n_, n_);
+  A_.setZero(n_, 2);
+  K_.setZero(n_, 2);
+  C_.setZero(n_, 2);
+  x_(X) = pose.x;
+  x_(Y) = pose.y;
+  x_(PHI) = pose.phi;
+  for (int i = 0; i < 5; ++i) P_(i, i) = 1e-4;
+  P_(X, X) = P_(Y, Y) = sigma_xy * sigma_xy;
+  P_(PHI, PHI) = sigma_phi * sigma_phi;
+  for (int l = 0; l < nl; ++l) {
+    x_(kRobotStates + 2 * l) = landmarks[static_cast<size_t>(l)].x();
+    x_(kRobotStates + 2 * l + 1) = landmarks[static_cast<size_t>(l)].y();
+    P_(kRobotStates + 2 * l, kRobotStates + 2 * l) = cfg_.landmark_sigma * cfg_.landmark_sigma;
+    P_(kRobotStates + 2 * l + 1, kRobotStates + 2 * l + 1) = cfg_.landmark_sigma * cfg_.landmark_sigma;
+  }
+  rejected_ = 0;
+}
+
+double Ekf::speed() const { return cfg_.wheel_radius * (x_(WR) + x_(WL)) / 2; }
+double Ekf::turn_rate() const { return cfg_.wheel_radius * (x_(WR) - x_(WL)) / cfg_.track; }
+
+Pose2 Ekf::pose_ahead(double dt) const {
+  const double v = speed(), w = turn_rate();
+  const double mid = x_(PHI) + 0.5 * w * dt;
+  return {x_(X) + v * dt * std::cos(mid), x_(Y) + v * dt * std::sin(mid), wrap_angle(x_(PHI) + w * dt)};
+}
+
+Eigen::Matrix3d Ekf::pose_covariance() const { return P_.block<3, 3>(X, X); }
+
+void Ekf::predict(double dt) {
+  const double r = cfg_.wheel_radius, b = cfg_.track;
+  const double v = speed(), w = turn_rate();
+  const double phi = x_(PHI);
+  const double mid = phi + 0.5 * w * dt;
+  const double phin = phi + w * dt;
+  const double cm = std::cos(mid), sm = std::sin(mid), cn = std::cos(phin), sn = std::sin(phin);
+  const double dv[2] = {r / 2, r / 2}, dw[2] = {r / b, -r / b};
+
+  // Robot block Jacobian; landmark states are constant.
+  Eigen::Matrix<double, 8, 8> F = Eigen::Matrix<double, 8, 8>::Zero();
+  F(WR, WR) = F(WL, WL) = 1;
+  for (int k = 0; k < 2; ++k) {
+    const double dphi = dt * dw[k];
+    F(XD, k) = cn * dv[k] - v * sn * dphi;
+    F(YD, k) = sn * dv[k] + v * cn * dphi;
+    F(PD, k) = dw[k];
+    F(X, k) = dt * cm * dv[k] - v * dt * sm * 0.5 * dphi;
+    F(Y, k) = dt * sm * dv[k] + v * dt * cm * 0.5 * dphi;
+    F(PHI, k) = dphi;
+  }
+  F(XD, PHI) = -v * sn;
+  F(YD, PHI) = v * cn;
+  F(X, X) = F(Y, Y) = F(PHI, PHI) = 1;
+  F(X, PHI) = -v * dt * sm;
+  F(Y, PHI) = v * dt * cm;
+
+  x_(XD) = v * cn;
+  x_(YD) = v * sn;
+  x_(PD) = w;
+  x_(X) += v * dt * cm;
+  x_(Y) += v * dt * sm;
+  x_(PHI) = wrap_angle(phin);
+
+  const int nl = n_ - kRobotStates;
+  const Eigen::Matrix<double, 8, 8> Prr = P_.topLeftCorner<8, 8>();
+  P_.topLeftCorner<8, 8>().noalias() = F * Prr * F.transpose();
+  if (nl > 0) {
+    Eigen::Matrix<double, 8, Eigen::Dynamic, 0, 8, 2 * kMaxLandmarks> Prl = P_.topRightCorner(8, nl);
+    P_.topRightCorner(8, nl).noalias() = F * Prl;
+    P_.bottomLeftCorner(nl, 8) = P_.topRightCorner(8, nl).transpose();
+  }
+  const double qw = cfg_.wheel_accel_sigma * cfg_.wheel_accel_sigma * dt;
+  const double qv = std::pow(cfg_.slip_sigma * v, 2) * dt;
+  const double qa = std::pow(cfg_.slip_sigma * w, 2) * dt;
+  P_(WR, WR) += qw;
+  P_(WL, WL) += qw;
+  P_(X, X) += qv + 1e-10 * dt;
+  P_(Y, Y) += qv + 1e-10 * dt;
+  P_(PHI, PHI) += qa + 1e-10 * dt;
+}
+
+// Joseph form for any gain K: P <- P - K A^T - C K^T with A = P H^T, C = A - K S. It is
+// algebraically (I-KH)P(I-KH)^T + K R K^T, costs one rank-2m update and needs no n x n temporary.
+void Ekf::scalar_update(int i, double z, double r) {
+  const double s = P_(i, i) + r;
+  const double nu = z - x_(i);
+  A_.col(0) = P_.col(i);
+  K_.col(0) = A_.col(0) / s;
+  C_.col(0) = A_.col(0) - K_.col(0) * s;
+  x_.noalias() += K_.col(0) * nu;
+  for (int j = 0; j < n_; ++j) P_.col(j) -= K_.col(0) * A_(j, 0) + C_.col(0) * K_(j, 0);
+  x_(PHI) = wrap_angle(x_(PHI));
+}
+
+void Ekf::update_wheels(double omega_right, double omega_left) {
+  const double r = cfg_.odo_sigma * cfg_.odo_sigma;
+  scalar_update(WR, omega_right, r);
+  scalar_update(WL, omega_left, r);
+}
+
+void Ekf::update_gyro(double rate) { scalar_update(PD, rate, cfg_.gyro_sigma * cfg_.gyro_sigma); }
+
+void Ekf::observe(int l, const ScannerMount& m, double& range, double& bearing, double (*h)[5]) const {
+  const double phi = x_(PHI), c = std::cos(phi), s = std::sin(phi);
+  const double sx = x_(X) + c * m.x - s * m.y, sy = x_(Y) + s * m.x + c * m.y;
+  const double dsx = -s * m.x - c * m.y, dsy = c * m.x - s * m.y;  // d(scanner)/dphi
+  const double dx = x_(kRobotStates + 2 * l) - sx, dy = x_(kRobotStates + 2 * l + 1) - sy;
+  const double q = dx * dx + dy * dy, rho = std::sqrt(q);
+  range = rho;
+  bearing = wrap_angle(std::atan2(dy, dx) - phi - m.theta);
+  h[0][0] = -dx / rho;
+  h[0][1] = -dy / rho;
+  h[0][2] = -(dx * dsx + dy * dsy) / rho;
+  h[0][3] = dx / rho;
+  h[0][4] = dy / rho;
+  h[1][0] = dy / q;
+  h[1][1] = -dx / q;
+  h[1][2] = (dy * dsx - dx * dsy) / q - 1;
+  h[1][3] = -dy / q;
+  h[1][4] = dx / q;
+}
+
+void Ekf::apply_update(const int* idx, const double (*h)[5], const double* nu, const Eigen::Matrix2d& R) {
+  // A = P H^T touches only the five columns of idx.
+  A_.setZero();
+  for (int k = 0; k < 5; ++k) {
+    A_.col(0) += P_.col(idx[k]) * h[0][k];
+    A_.col(1) += P_.col(idx[k]) * h[1][k];
+  }
+  Eigen::Matrix2d S = R;
+  for (int k = 0; k < 5; ++k) {
+    S(0, 0) += h[0][k] * A_(idx[k], 0);
+    S(0, 1) += h[0][k] * A_(idx[k], 1);
+    S(1, 0) += h[1][k] * A_(idx[k], 0);
+    S(1, 1) += h[1][k] * A_(idx[k], 1);
+  }
+  S = 0.5 * (S + S.transpose()).eval();
+  const Eigen::Matrix2d Si = S.inverse();
+  K_.noalias() = A_ * Si;
+  C_ = A_;
+  C_.noalias() -= K_ * S;
+  x_.noalias() += K_ * Eigen::Vector2d(nu[0], nu[1]);
+  for (int j = 0; j < n_; ++j)
+    P_.col(j) -= K_.col(0) * A_(j, 0) + K_.col(1) * A_(j, 1) + C_.col(0) * K_(j, 0) + C_.col(1) * K_(j, 1);
+  x_(PHI) = wrap_angle(x_(PHI));
+}
+
+int Ekf::update_reflectors(const Detection* det, int count) {
+  const int nl = (n_ - kRobotStates) / 2;
+  used_.head(nl).setZero();
+  Eigen::Matrix2d R = Eigen::Matrix2d::Zero();
+  R(0, 0) = cfg_.range_sigma * cfg_.range_sigma;
+  R(1, 1) = cfg_.bearing_sigma * cfg_.bearing_sigma;
+  int accepted = 0;
+  for (int d = 0; d < count; ++d) {
+    const ScannerMount& m = cfg_.scanners[det[d].scanner & 1];
+    // Where the detection puts the reflector in the map: a cheap pre-filter before Mahalanobis.
+    const double phi = x_(PHI), c = std::cos(phi), s = std::sin(phi);
+    const double a = phi + m.theta + det[d].bearing;
+    const double wx = x_(X) + c * m.x - s * m.y + det[d].range * std::cos(a);
+    const double wy = x_(Y) + s * m.x + c * m.y + det[d].range * std::sin(a);
+    int best = -1;
+    double best_d2 = cfg_.gate;
+    double best_nu[2] = {0, 0}, best_h[2][5] = {};
+    for (int l = 0; l < nl; ++l) {
+      if (used_(l) != 0) continue;
+      const double ex = x_(kRobotStates + 2 * l) - wx, ey = x_(kRobotStates + 2 * l + 1) - wy;
+      if (ex * ex + ey * ey > 0.25) continue;
+      double range = 0, bearing = 0, h[2][5];
+      observe(l, m, range, bearing, h);
+      const int idx[5] = {X, Y, PHI, kRobotStates + 2 * l, kRobotStates + 2 * l + 1};
+      Eigen::Matrix2d S = R;
+      for (int i = 0; i < 2; ++i)
+        for (int j = 0; j < 2; ++j)
+          for (int p = 0; p < 5; ++p)
+            for (int q = 0; q < 5; ++q) S(i, j) += h[i][p] * P_(idx[p], idx[q]) * h[j][q];
+      const Eigen::Vector2d nu(det[d].range - range, wrap_angle(det[d].bearing - bearing));
+      const double d2 = nu.dot(S.inverse() * nu);
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best = l;
+        best_nu[0] = nu(0);
+        best_nu[1] = nu(1);
+        for (int i = 0; i < 2; ++i)
+          for (int p = 0; p < 5; ++p) best_h[i][p] = h[i][p];
+      }
+    }
+    if (best < 0) {
+      ++rejected_;
+      continue;
+    }
+    used_(best) = 1;
+    const int idx[5] = {X, Y, PHI, kRobotStates + 2 * best, kRobotStates + 2 * best + 1};
+    apply_update(idx, best_h, best_nu, R);
+    ++accepted;
+  }
+  // Keep P exactly symmetric against rounding drift.
+  for (int j = 0; j < n_; ++j)
+    for (int i = j + 1; i < n_; ++i) P_(j, i) = P_(i, j) = 0.5 * (P_(i, j) + P_(j, i));
+  return accepted;
+}
+
+}  // namespace labseq::platform
