@@ -1,5 +1,6 @@
 # Live attribute state machine and its durable SQLite journal (docs/state.md).
 add_library(labseq_state STATIC
+  file_lock.cpp
   journal.cpp
   journal_format.cpp
   record.cpp

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <map>
 
+#include "state/file_lock.hpp"
 #include "state/journal_format.hpp"
 #include "state/sqlite.hpp"
 
@@ -91,6 +92,8 @@ void bind_record(sql::Statement& st, const Record& r) {
 struct Journal::Impl {
   std::filesystem::path path;
   Schema schema;
+  bool read_only = false;
+  FileLock lock;  // released last, after the connection is closed
   sql::Db db;  // declared before the statements: they are finalized first
   sql::Statement begin, commit, rollback, max_seq, insert_event, update_snapshot, select_snapshot,
       select_open, select_history;
@@ -204,31 +207,44 @@ struct Journal::Impl {
   }
 };
 
-Result<Journal> Journal::open(const std::filesystem::path& path, const Schema& schema) {
+Result<Journal> Journal::open(const std::filesystem::path& path, const Schema& schema, Access access) {
+  const bool read_only = access == Access::read_only;
+  FileLock lock;
+  if (!read_only) {
+    auto l = FileLock::acquire(path.string() + ".lock", "journal " + path.string());
+    if (!l) return l.error();
+    lock = std::move(*l);
+  }
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) {
-    if (errno != ENOENT) return journal_error(ErrorCode::io, path, std::string("cannot access: ") + std::strerror(errno));
+    if (errno != ENOENT || read_only)
+      return journal_error(ErrorCode::io, path, std::string("cannot access: ") + std::strerror(errno));
     if (auto e = create_journal(path, schema)) return *e;
   } else if (!S_ISREG(st.st_mode)) {
     return journal_error(ErrorCode::io, path, "is not a regular file");
   }
   // Probe access ourselves: sqlite reports EACCES only as "unable to open database file".
-  const int fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
+  const int fd = ::open(path.c_str(), (read_only ? O_RDONLY : O_RDWR) | O_CLOEXEC);
   if (fd < 0)
-    return journal_error(ErrorCode::io, path, std::string("cannot open for reading and writing: ") + std::strerror(errno));
+    return journal_error(ErrorCode::io, path,
+                         std::string(read_only ? "cannot open for reading: " : "cannot open for reading and writing: ") +
+                             std::strerror(errno));
   ::close(fd);
   // A rollback journal beside it would be replayed into the file on first read: not ours, don't touch.
   if (std::filesystem::exists(path.string() + "-journal"))
     return journal_error(ErrorCode::corrupt, path, "has a rollback journal (-journal) beside it: not a labseq journal");
 
   sqlite3* raw = nullptr;
-  const int rc = sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX, nullptr);
-  auto impl = std::make_unique<Impl>(Impl{path, schema, sql::Db(raw), {}, {}, {}, {}, {}, {}, {}, {}, {}, 0, {}});
+  const int flags = (read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE) | SQLITE_OPEN_NOMUTEX;
+  const int rc = sqlite3_open_v2(path.c_str(), &raw, flags, nullptr);
+  auto impl = std::make_unique<Impl>(
+      Impl{path, schema, read_only, std::move(lock), sql::Db(raw), {}, {}, {}, {}, {}, {}, {}, {}, {}, 0, {}});
   if (rc != SQLITE_OK) return impl->error("cannot open");
   sqlite3_extended_result_codes(raw, 1);
   sqlite3_busy_timeout(raw, 5000);
   if (auto e = impl->verify()) return *e;
-  if (auto e = impl->configure()) return *e;
+  if (!read_only)
+    if (auto e = impl->configure()) return *e;
   if (auto e = impl->prepare_all()) return *e;
   return Journal(std::move(impl));
 }
@@ -244,6 +260,7 @@ Seq Journal::last_seq() const { return impl_->last_seq; }
 
 Result<Seq> Journal::commit(std::span<Record> records, std::span<const SnapshotUpdate> updates) {
   Impl& j = *impl_;
+  if (j.read_only) return journal_error(ErrorCode::invalid, j.path, "was opened read-only");
   if (!j.failed.empty())
     return journal_error(ErrorCode::io, j.path, "refusing to write after an earlier failure (" + j.failed + "); reopen it");
   const int rc = j.begin.step();

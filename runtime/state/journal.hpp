@@ -30,12 +30,17 @@ struct SnapshotUpdate {
   Value value;
 };
 
+// write: one writer per journal, enforced by an flock on "<path>.lock"; creates the journal if missing.
+// read_only: for listing the history while a writer runs; never creates, locks or writes.
+enum class Access { write, read_only };
+
 class Journal {
  public:
   // Opens `path`, or creates it (atomically: built aside, then linked into place) if it does not exist.
   // Errors: io (cannot access/open), corrupt (not SQLite, not a labseq journal, integrity_check fails,
-  // newer format), schema_mismatch (attribute set differs; lists every difference).
-  static Result<Journal> open(const std::filesystem::path& path, const Schema& schema);
+  // newer format), schema_mismatch (attribute set differs; lists every difference), in_use (another
+  // writer holds the lock).
+  static Result<Journal> open(const std::filesystem::path& path, const Schema& schema, Access access = Access::write);
 
   Journal(Journal&&) noexcept;
   Journal& operator=(Journal&&) noexcept;

@@ -61,9 +61,10 @@ std::optional<std::string> initialize(const std::string& file, const Schema& sch
   const int rc = sqlite3_open_v2(file.c_str(), &raw, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
   sql::Db db(raw);
   if (rc != SQLITE_OK) return db.last_error();
-  const std::string pragmas = "PRAGMA application_id=" + std::to_string(kJournalAppId) +
-                              "; PRAGMA user_version=" + std::to_string(kJournalFormat) +
-                              "; PRAGMA journal_mode=WAL; PRAGMA synchronous=FULL; BEGIN;";
+  // synchronous=OFF is safe here: the file is invisible until create_journal fsyncs and links it.
+  const std::string pragmas = "PRAGMA journal_mode=WAL; PRAGMA synchronous=OFF; BEGIN; PRAGMA application_id=" +
+                              std::to_string(kJournalAppId) + "; PRAGMA user_version=" +
+                              std::to_string(kJournalFormat) + ";";
   if (auto e = db.exec(pragmas.c_str())) return e;
   if (auto e = db.exec(kTables)) return e;
   auto attr = sql::Statement::prepare(
