@@ -1,0 +1,12 @@
+labseq_add_test(labseq_test_vision
+  SOURCES
+    test_similarity.cpp
+    test_regions.cpp
+    test_lab_data.cpp
+    test_model.cpp
+    test_match.cpp
+    test_engine.cpp
+    test_accuracy.cpp
+    test_debug_pictures.cpp
+  LIBS labseq_vision)
+labseq_add_bench(bench_vision SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_vision.cpp LIBS labseq_vision benchmark::benchmark)
