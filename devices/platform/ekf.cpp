@@ -104,7 +104,11 @@ void Ekf::scalar_update(int i, double z, double r) {
   K_.col(0) = A_.col(0) / s;
   C_.col(0) = A_.col(0) - K_.col(0) * s;
   x_.noalias() += K_.col(0) * nu;
-  for (int j = 0; j < n_; ++j) P_.col(j) -= K_.col(0) * A_(j, 0) + C_.col(0) * K_(j, 0);
+  for (int j = 0; j < n_; ++j) {
+    const int m = n_ - j;
+    P_.col(j).tail(m) -= K_.col(0).tail(m) * A_(j, 0) + C_.col(0).tail(m) * K_(j, 0);
+    P_.row(j).tail(m) = P_.col(j).tail(m).transpose();
+  }
   x_(PHI) = wrap_angle(x_(PHI));
 }
 
@@ -156,8 +160,13 @@ void Ekf::apply_update(const int* idx, const double (*h)[5], const double* nu, c
   C_ = A_;
   C_.noalias() -= K_ * S;
   x_.noalias() += K_ * Eigen::Vector2d(nu[0], nu[1]);
-  for (int j = 0; j < n_; ++j)
-    P_.col(j) -= K_.col(0) * A_(j, 0) + K_.col(1) * A_(j, 1) + C_.col(0) * K_(j, 0) + C_.col(1) * K_(j, 1);
+  // Lower triangle only, mirrored: P stays exactly symmetric at half the cost.
+  for (int j = 0; j < n_; ++j) {
+    const int m = n_ - j;
+    P_.col(j).tail(m) -= K_.col(0).tail(m) * A_(j, 0) + K_.col(1).tail(m) * A_(j, 1) +
+                         C_.col(0).tail(m) * K_(j, 0) + C_.col(1).tail(m) * K_(j, 1);
+    P_.row(j).tail(m) = P_.col(j).tail(m).transpose();
+  }
   x_(PHI) = wrap_angle(x_(PHI));
 }
 
@@ -210,9 +219,6 @@ int Ekf::update_reflectors(const Detection* det, int count) {
     apply_update(idx, best_h, best_nu, R);
     ++accepted;
   }
-  // Keep P exactly symmetric against rounding drift.
-  for (int j = 0; j < n_; ++j)
-    for (int i = j + 1; i < n_; ++i) P_(j, i) = P_(i, j) = 0.5 * (P_(i, j) + P_(j, i));
   return accepted;
 }
 

@@ -156,7 +156,7 @@ ActionStatus MobilePlatform::step(double dt) {
   const Pose2 p = ekf_.pose();
   if (phase_ == Phase::Moving) {
     const double radius = planner_.radius();
-    const bool seen = lasers_.obstacle_in(motion_.corridor(radius, cfg_.obstacle_lookahead));
+    const bool seen = lasers_.obstacle_in(motion_.corridor(p, radius, cfg_.obstacle_lookahead));
     if (seen) clear_since_ = now_;
     if (seen && !blocked_) {
       blocked_ = true;

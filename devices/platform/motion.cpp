@@ -82,11 +82,14 @@ bool MotionExecutor::step(const Pose2& p, double dt, double& v, double& w) {
   return false;
 }
 
-Corridor MotionExecutor::corridor(double radius, double lookahead) const {
+Corridor MotionExecutor::corridor(const Pose2& p, double radius, double lookahead) const {
   const Leg* leg = current();
   if (!leg || leg->kind == Leg::Turn) return {-radius - 0.05, radius + 0.05, radius + 0.05};
-  const double brake = speed_ * speed_ / (2 * cfg_.a_max);
-  const double reach = radius + lookahead + brake;
+  // Braking distance from full speed, but not past the target: the corridor does not shrink
+  // while paused (no stop/go flicker) and ignores what stands beyond the stop line.
+  const Vec2 u = leg->dir * Vec2(std::cos(leg->heading), std::sin(leg->heading));
+  const double remaining = std::max(0.0, (leg->b - leg->a).norm() - (p.position() - leg->a).dot(u));
+  const double reach = radius + lookahead + std::min(cfg_.v_max * cfg_.v_max / (2 * cfg_.a_max), remaining);
   return leg->dir > 0 ? Corridor{0, reach, radius} : Corridor{-reach, 0, radius};
 }
 

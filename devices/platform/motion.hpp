@@ -47,7 +47,7 @@ class MotionExecutor {
   bool done() const { return leg_ >= legs_.size(); }
   const Leg* current() const { return done() ? nullptr : &legs_[leg_]; }
   // Area in the platform frame that must be free for the current leg, with a braking margin.
-  Corridor corridor(double radius, double lookahead) const;
+  Corridor corridor(const Pose2& estimate, double radius, double lookahead) const;
   const MotionConfig& config() const { return cfg_; }
 
  private:

@@ -1,0 +1,165 @@
+#include "platform/dry_run.hpp"
+
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <random>
+
+using namespace labseq::platform;
+
+namespace {
+
+Map lab() {
+  auto m = Map::load("scripts/lab.map");
+  REQUIRE_MESSAGE(m.ok(), (m.ok() ? "" : m.error().message));
+  return *m;
+}
+
+double p95(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(0.95 * static_cast<double>(v.size() - 1))];
+}
+
+}  // namespace
+
+TEST_CASE("mobile move visits every station of lab.map") {
+  const Map map = lab();
+  DryRun dr(map);
+  dr.place(map.station("charger")->pose);
+  dr.step(0.01);
+  for (const Station& s : map.stations()) {
+    CAPTURE(s.name);
+    REQUIRE(dr.platform.start_move(s.name).ok());
+    REQUIRE(dr.run(0.01, 120) == ActionStatus::Succeeded);
+    const Deviation truth = dr.true_deviation(), reported = dr.platform.deviation();
+    CHECK(std::hypot(truth.dx, truth.dy) < 0.005);
+    CHECK(std::abs(truth.dphi) < 0.3 * M_PI / 180);
+    // The reported deviation is what the arm compensates: it must match the true one.
+    CHECK(std::hypot(reported.dx - truth.dx, reported.dy - truth.dy) < 0.003);
+    CHECK(std::abs(reported.dphi - truth.dphi) < 0.2 * M_PI / 180);
+  }
+}
+
+TEST_CASE("mobile forward drives straight, backwards too, and refuses to hit a bench") {
+  const Map map = lab();
+  DryRun dr(map);
+  const Pose2 start{4.0, 4.2, 0.0};
+  dr.place(start);
+  dr.step(0.01);
+  REQUIRE(dr.platform.start_forward(0.8).ok());
+  REQUIRE(dr.run(0.01, 30) == ActionStatus::Succeeded);
+  CHECK(dr.sim.truth().x - start.x == doctest::Approx(0.8).epsilon(0.005));
+  CHECK(std::abs(dr.sim.truth().y - start.y) < 0.003);
+  REQUIRE(dr.platform.start_forward(-1.5).ok());
+  REQUIRE(dr.run(0.01, 30) == ActionStatus::Succeeded);
+  CHECK(dr.sim.truth().x - start.x == doctest::Approx(-0.7).epsilon(0.005));
+  CHECK(std::abs(dr.true_deviation().dphi) < 0.3 * M_PI / 180);
+  const Status into = dr.platform.start_forward(-3.0);  // through the west wall
+  REQUIRE_FALSE(into.ok());
+  CHECK(into.message().find("into an obstacle") != std::string::npos);
+  CHECK_FALSE(dr.platform.start_forward(9.0).ok());
+}
+
+TEST_CASE("start refuses unknown stations and goals that cannot be reached") {
+  const Map map = lab();
+  DryRun dr(map);
+  dr.place(map.station("charger")->pose);
+  dr.step(0.01);
+  const Status unknown = dr.platform.start_move("incubator");
+  REQUIRE_FALSE(unknown.ok());
+  CHECK(unknown.message().find("unknown station 'incubator' (known: charger, sampler") == 0);
+  const Status inside = dr.platform.start_move_to({3.0, 0.9, 0.0});
+  REQUIRE_FALSE(inside.ok());
+  CHECK(inside.message().find("inside obstacle 'bench_south'") != std::string::npos);
+  CHECK(dr.step(0.01) == ActionStatus::Idle);  // nothing moves
+}
+
+TEST_CASE("an obstacle in the corridor stops the platform, which resumes when it is gone") {
+  const Map map = lab();
+  DryRun dr(map);
+  dr.place({1.0, 4.2, 0.0});
+  dr.step(0.01);
+  std::vector<ObstacleEvent> events;
+  dr.platform.on_obstacle([&](const ObstacleEvent& e) { events.push_back(e); });
+  REQUIRE(dr.platform.start_move_to({6.0, 4.2, 0.0}));
+  for (int i = 0; i < 200; ++i) REQUIRE(dr.step(0.01) == ActionStatus::Running);
+  const double x_seen = dr.sim.truth().x;
+  const int person = dr.sim.add_obstacle({x_seen + 1.2, 4.25}, 0.2);
+  for (int i = 0; i < 300; ++i) REQUIRE(dr.step(0.01) == ActionStatus::Running);
+  REQUIRE(events.size() == 1);
+  CHECK(events[0].kind == ObstacleEvent::Blocked);
+  CHECK(dr.platform.waiting_for_obstacle());
+  CHECK(std::abs(dr.sim.wheel_speed_right()) < 1e-9);   // at rest
+  CHECK(dr.sim.truth().x + 0.4 < x_seen + 1.2 - 0.2);  // and never touched the person
+  dr.sim.remove_obstacle(person);
+  const ActionStatus st = dr.run(0.01, 60);
+  CHECK(st == ActionStatus::Succeeded);
+  REQUIRE(events.size() == 2);
+  CHECK(events[1].kind == ObstacleEvent::Cleared);
+  CHECK(events[1].time - events[0].time >= 3.0);
+  CHECK(std::hypot(dr.true_deviation().dx, dr.true_deviation().dy) < 0.005);
+}
+
+TEST_CASE("an obstacle that stays makes the action fail after the timeout") {
+  const Map map = lab();
+  PlatformConfig cfg;
+  cfg.obstacle_timeout = 2.0;
+  DryRun dr(map, {}, cfg);
+  dr.place({1.0, 4.2, 0.0});
+  dr.step(0.01);
+  double blocked_at = -1;
+  dr.platform.on_obstacle([&](const ObstacleEvent& e) { blocked_at = e.time; });
+  REQUIRE(dr.platform.start_move_to({6.0, 4.2, 0.0}));
+  dr.sim.add_obstacle({2.3, 4.1}, 0.2);
+  double t = dr.platform.time();
+  ActionStatus st = ActionStatus::Running;
+  while (st == ActionStatus::Running && t < 20) {
+    st = dr.step(0.01);
+    t += 0.01;
+  }
+  CHECK(st == ActionStatus::Failed);
+  REQUIRE(blocked_at > 0);
+  CHECK(t - blocked_at == doctest::Approx(2.0).epsilon(0.02));
+  CHECK(std::string(dr.platform.failure()).find("obstacle in the path for 2.0 s") == 0);
+}
+
+TEST_CASE("halt brings the platform to rest") {
+  const Map map = lab();
+  DryRun dr(map);
+  dr.place(map.station("charger")->pose);
+  dr.step(0.01);
+  REQUIRE(dr.platform.start_move("cedex"));
+  for (int i = 0; i < 400; ++i) dr.step(0.01);
+  dr.platform.halt();
+  for (int i = 0; i < 100; ++i) CHECK(dr.step(0.01) == ActionStatus::Idle);
+  CHECK(dr.sim.wheel_speed_right() == 0.0);
+  CHECK(dr.sim.wheel_speed_left() == 0.0);
+}
+
+// The accuracy figure (also printed by bench_platform): 100 random missions to random free poses.
+TEST_CASE("accuracy over 100 random missions: p95 stop error < 5 mm and < 0.3 degrees") {
+  const Map map = lab();
+  SimConfig sc;
+  sc.seed = 2026;
+  DryRun dr(map, sc);
+  dr.place(map.station("charger")->pose);
+  dr.step(0.01);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> ux(0.5, 7.5), uy(0.5, 5.5), ua(-M_PI, M_PI);
+  std::vector<double> pos, head, rep;
+  while (pos.size() < 100) {
+    const Pose2 goal{ux(rng), uy(rng), ua(rng)};
+    if (!dr.platform.planner().point_free(goal.position())) continue;
+    if (!dr.platform.start_move_to(goal)) continue;  // e.g. an enclosed pocket
+    REQUIRE(dr.run(0.01, 120) == ActionStatus::Succeeded);
+    const Deviation t = dr.true_deviation(), r = dr.platform.deviation();
+    pos.push_back(std::hypot(t.dx, t.dy));
+    head.push_back(std::abs(t.dphi));
+    rep.push_back(std::hypot(r.dx - t.dx, r.dy - t.dy));
+  }
+  MESSAGE("p95 position error " << p95(pos) * 1e3 << " mm, heading " << p95(head) * 180 / M_PI
+                                << " deg, reported-vs-true deviation " << p95(rep) * 1e3 << " mm");
+  CHECK(p95(pos) < 0.005);
+  CHECK(p95(head) < 0.3 * M_PI / 180);
+  CHECK(p95(rep) < 0.003);
+}
