@@ -5,5 +5,6 @@ labseq_add_test(labseq_test_platform
     test_ekf.cpp
     test_can.cpp
     test_motion.cpp
+    test_alloc.cpp
   LIBS labseq_platform)
 labseq_add_bench(bench_platform SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_platform.cpp LIBS labseq_platform benchmark::benchmark)
