@@ -1,0 +1,226 @@
+#include "builtins/standard.hpp"
+
+namespace labseq::builtins {
+
+namespace {
+
+using vm::ActionSlot;
+using vm::ArgKind;
+using vm::CallContext;
+using vm::ParamSpec;
+using vm::Signature;
+
+// Lint and disasm register the table without a robot: invoking then fails with a clear reason.
+Status refuseWithoutRobot(const CallContext& c, ActionSlot&) {
+  c.error().set("no robot is connected: this runtime can only check scripts");
+  return Status::Failed;
+}
+
+Status poll(const CallContext& c, ActionSlot&) {
+  return c.self<Robot>().poll(c.error());
+}
+
+void halt(const CallContext& c, ActionSlot&) { c.self<Robot>().halt(); }
+
+// --- arm -----------------------------------------------------------------------------------
+Status armStart(const CallContext& c, ActionSlot&) { return c.self<Robot>().armStart(c.error()); }
+Status armStop(const CallContext& c, ActionSlot&) { return c.self<Robot>().armStop(c.error()); }
+
+Status armApproach(const CallContext& c, ActionSlot&) {
+  Eigen::Isometry3d t;
+  if (!c.pose(0, t)) return Status::Failed;
+  return c.self<Robot>().beginApproach(t, c.error());
+}
+
+Status armRetreat(const CallContext& c, ActionSlot&) {
+  Eigen::Isometry3d t;
+  if (!c.pose(0, t)) return Status::Failed;
+  return c.self<Robot>().beginRetreat(t, c.error());
+}
+
+Status move(const CallContext& c, ActionSlot&) {
+  Eigen::Isometry3d t;
+  if (!c.pose(0, t)) return Status::Failed;
+  return c.self<Robot>().beginMove(t, false, c.error());
+}
+
+Status movej(const CallContext& c, ActionSlot&) {
+  Eigen::Isometry3d t;
+  if (!c.pose(0, t)) return Status::Failed;
+  return c.self<Robot>().beginMove(t, true, c.error());
+}
+
+// circle a b c poseq: an arc from poseq*a through poseq*b to poseq*c.
+Status circle(const CallContext& c, ActionSlot&) {
+  Eigen::Isometry3d base;
+  if (!c.pose(3, base)) return Status::Failed;
+  return c.self<Robot>().beginCircle(base * c.trsf(0), base * c.trsf(1), base * c.trsf(2), c.error());
+}
+
+Status fmove(const CallContext& c, ActionSlot&) {
+  int ctrl = c.find(ArgKind::ForceCtrl), abort = c.find(ArgKind::ForceAbort), target = c.find(ArgKind::Poseq);
+  Eigen::Isometry3d t;
+  if (!c.pose(target, t)) return Status::Failed;
+  return c.self<Robot>().beginForceMove(t, ctrl >= 0 ? &c.force(ctrl) : nullptr, abort >= 0 ? &c.force(abort) : nullptr, c.error());
+}
+
+Status openGripper(const CallContext& c, ActionSlot&) { return c.self<Robot>().beginGripper(false, c.error()); }
+Status closeGripper(const CallContext& c, ActionSlot&) { return c.self<Robot>().beginGripper(true, c.error()); }
+
+Status pushspeed(const CallContext& c, ActionSlot&) {
+  double scale = c.number(0);
+  if (!(scale > 0 && scale <= 1.0)) {
+    c.error().format("pushspeed %g: the scale must be greater than 0 and at most 1", scale);
+    return Status::Failed;
+  }
+  return c.self<Robot>().pushSpeed(scale, c.error());
+}
+
+Status popspeed(const CallContext& c, ActionSlot&) { return c.self<Robot>().popSpeed(c.error()); }
+
+// --- vision ----------------------------------------------------------------------------------
+// centerregion / centermodel: look, correct the transform, move there, look again, until the
+// displacement is within tolerance or the tries are used up.
+struct Centering {
+  int tries;
+  bool moving;
+  uint32_t target;
+  bool model;
+};
+
+Status centerLook(const CallContext& c, ActionSlot& slot) {
+  auto& st = slot.as<Centering>();
+  Robot& r = c.self<Robot>();
+  Displacement d;
+  Status s = st.model ? r.lookForModel(st.target, d, c.error()) : r.lookForRegion(st.target, d, c.error());
+  if (s == Status::Failed) return s;
+  double dist = d.pose.translation().norm();
+  double angle = Eigen::AngleAxisd(d.pose.linear()).angle();
+  if (dist <= r.centerTolerance() && angle <= r.centerToleranceAngle()) return Status::Done;
+  if (++st.tries > r.centerMaxTries()) {
+    c.error().format("%s: still %.2f mm and %.2f deg off after %d tries (tolerance %.2f mm, %.2f deg; LSE %.2f)",
+                     st.model ? "centermodel" : "centerregion", dist * 1e3, angle * 57.29577951308232, r.centerMaxTries(),
+                     r.centerTolerance() * 1e3, r.centerToleranceAngle() * 57.29577951308232, d.lse);
+    return Status::Failed;
+  }
+  Eigen::Isometry3d& t = c.trsf(1);
+  t = t * d.pose;
+  Eigen::Isometry3d goal;
+  if (!c.pose(2, goal)) return Status::Failed;
+  st.moving = true;
+  return r.beginMove(goal, false, c.error());
+}
+
+Status centerStart(const CallContext& c, ActionSlot& slot, bool model) {
+  auto& st = slot.as<Centering>();
+  st = Centering{0, false, model ? c.device(0) : c.color(0), model};
+  return centerLook(c, slot);
+}
+
+Status centerregion(const CallContext& c, ActionSlot& slot) { return centerStart(c, slot, false); }
+Status centermodel(const CallContext& c, ActionSlot& slot) { return centerStart(c, slot, true); }
+
+Status centerRunning(const CallContext& c, ActionSlot& slot) {
+  auto& st = slot.as<Centering>();
+  Status s = c.self<Robot>().poll(c.error());
+  if (s != Status::Done) return s;
+  st.moving = false;
+  return centerLook(c, slot);
+}
+
+Status confirmmodel(const CallContext& c, ActionSlot&) {
+  Displacement d;
+  Status s = c.self<Robot>().lookForModel(c.device(0), d, c.error());
+  if (s == Status::Done) c.trsf(1) = d.pose;
+  return s;
+}
+
+Status selectslot(const CallContext& c, ActionSlot&) {
+  Displacement d;
+  Status s = c.self<Robot>().lookForSlot(c.device(0), c.keyword(1) == 1, d, c.error());
+  if (s == Status::Done) c.trsf(2) = d.pose;
+  return s;
+}
+
+// --- platform --------------------------------------------------------------------------------
+Status mobileMove(const CallContext& c, ActionSlot&) { return c.self<Robot>().beginDriveTo(c.device(0), c.error()); }
+Status mobileForward(const CallContext& c, ActionSlot&) { return c.self<Robot>().beginDriveForward(c.number(0), c.error()); }
+
+// --- extras ----------------------------------------------------------------------------------
+Status wait(const CallContext& c, ActionSlot&) {
+  if (c.number(0) < 0) {
+    c.error().set("wait: the time must not be negative");
+    return Status::Failed;
+  }
+  return c.self<Robot>().beginWait(c.number(0), c.error());
+}
+
+Status message(const CallContext& c, ActionSlot&) {
+  c.self<Robot>().message(c.text(0));
+  return Status::Done;
+}
+
+Status failCommand(const CallContext& c, ActionSlot&) {
+  c.error().format("fail: %.*s", static_cast<int>(c.text(0).size()), c.text(0).data());
+  return Status::Failed;
+}
+
+Status readbarcode(const CallContext& c, ActionSlot&) { return c.self<Robot>().beginReadBarcode(c.device(0), c.error()); }
+
+ParamSpec p(ArgKind k, const char* label, bool optional = false) { return ParamSpec{k, label, optional, {}}; }
+
+}  // namespace
+
+void registerStandard(vm::BuiltinTable& table, Robot* robot) {
+  using K = ArgKind;
+  // `running` is null for a command that completes in start().
+  auto add = [&](Signature sig, vm::StartFn start, vm::RunningFn running) {
+    vm::Builtin b;
+    b.signature = std::move(sig);
+    b.start = robot ? start : refuseWithoutRobot;
+    if (robot && running) {
+      b.running = running;
+      b.halted = halt;
+    }
+    b.self = robot;
+    table.add(std::move(b));
+  };
+  const uint8_t M = vm::kMoves;
+  add({"open", {}, M, "open the gripper"}, openGripper, poll);
+  add({"close", {}, M, "close the gripper"}, closeGripper, poll);
+  add({"pushspeed", {p(K::Number, "scale")}, vm::kPushSpeed, "push the current speed and set it to current speed times scale"}, pushspeed, nullptr);
+  add({"popspeed", {}, vm::kPopSpeed, "restore the speed from before the matching pushspeed"}, popspeed, nullptr);
+  add({"move", {p(K::Poseq, "target")}, M, "move the arm in a Cartesian straight line to the position equation"}, move, poll);
+  add({"movej", {p(K::Poseq, "target")}, M, "move the arm joint-interpolated to the position equation"}, movej, poll);
+  add({"centerregion", {p(K::Color, "color"), p(K::Trsf, "transform to correct"), p(K::Poseq, "camera pose")}, M,
+       "center over the centermost region of a color by changing the transform in the position equation"}, centerregion, centerRunning);
+  add({"confirmmodel", {p(K::Device, "device"), p(K::Trsf, "displacement")}, 0,
+       "confirm the device's model against all models and set the transform to its displacement"}, confirmmodel, nullptr);
+  add({"centermodel", {p(K::Device, "device"), p(K::Trsf, "transform to correct"), p(K::Poseq, "camera pose")}, M,
+       "center on the device's model by successively correcting the transform in the position equation"}, centermodel, centerRunning);
+  add({"fmove", {p(K::ForceCtrl, "force control", true), p(K::ForceAbort, "force limits", true), p(K::Poseq, "target")}, M,
+       "move in a straight line under force control and/or force limits"}, fmove, poll);
+  ParamSpec flags = p(K::Keyword, "FREE|FULL");
+  flags.keywords = {"FREE", "FULL"};
+  add({"selectslot", {p(K::Device, "device"), flags, p(K::Trsf, "displacement")}, 0,
+       "set the transform to the displacement of a free or full slot of the device"}, selectslot, nullptr);
+  add({"circle", {p(K::Trsf, "start"), p(K::Trsf, "via"), p(K::Trsf, "end"), p(K::Poseq, "reference")}, M,
+       "move along the arc from reference*start through reference*via to reference*end"}, circle, poll);
+  add({"mobile move", {p(K::Device, "device")}, M, "drive the platform to the device's station"}, mobileMove, poll);
+  add({"mobile forward", {p(K::Length, "distance")}, M, "drive the platform straight by the distance (negative: backwards)"}, mobileForward, poll);
+  add({"arm start", {}, M, "start the arm by releasing the brakes"}, armStart, poll);
+  add({"arm stop", {}, 0, "stop the arm by engaging the brakes"}, armStop, poll);
+  add({"arm approach", {p(K::Poseq, "target")}, M, "unfold from the park position into the best joint configuration for the target"}, armApproach, poll);
+  add({"arm retreat", {p(K::Poseq, "from")}, M, "retreat from the target and fold into the park position"}, armRetreat, poll);
+  add({"wait", {p(K::Time, "time")}, 0, "wait for a time (a centrifuge run, a settling liquid)"}, wait, poll);
+  add({"message", {p(K::String, "text")}, 0, "tell the operator something; the journal keeps it"}, message, nullptr);
+  add({"fail", {p(K::String, "reason")}, 0, "stop the invocation with a reason"}, failCommand, nullptr);
+  add({"readbarcode", {p(K::Device, "scanner")}, M, "read the barcode of the held tube at the scanner, moving it a little if needed"}, readbarcode, poll);
+  registerDeviceKeys(table);
+}
+
+void registerDeviceKeys(vm::BuiltinTable& table) {
+  for (const char* key : {"kind", "model", "slots", "clearance", "runtime", "capacity", "surface", "window"}) table.addDeviceKey(key);
+}
+
+}  // namespace labseq::builtins

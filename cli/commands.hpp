@@ -1,0 +1,16 @@
+#pragma once
+// Each subcommand lives in its own file (cmd_<name>.cpp) and registers itself on the CLI11 app;
+// its callback runs the command and stores the process exit code.
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+namespace labseq::cli {
+
+void addLint(CLI::App& app, int& exitCode);
+void addDisasm(CLI::App& app, int& exitCode);
+
+// The roots used when no path is given: the shipped scripts/ and stdlib/ of the current directory.
+std::vector<std::string> defaultRoots();
+
+}  // namespace labseq::cli

@@ -1,0 +1,15 @@
+#include "cli/commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"labseq: sequence scripts for a mobile lab robot"};
+  app.require_subcommand(1);
+  int exitCode = 0;
+  labseq::cli::addLint(app, exitCode);
+  labseq::cli::addDisasm(app, exitCode);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  return exitCode;
+}

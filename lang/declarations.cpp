@@ -1,0 +1,302 @@
+#include "lang/declarations.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace labseq::lang {
+
+namespace {
+
+uint64_t mix(uint64_t h, std::string_view s) {
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+  return (h ^ 0xff) * 1099511628211ull;
+}
+
+uint64_t mixNumber(uint64_t h, double v) {
+  uint64_t bits;
+  static_assert(sizeof bits == sizeof v);
+  __builtin_memcpy(&bits, &v, sizeof bits);
+  for (int i = 0; i < 8; ++i) h = (h ^ ((bits >> (8 * i)) & 0xff)) * 1099511628211ull;
+  return h;
+}
+
+std::string str(std::string_view s) { return std::string(s); }
+
+}  // namespace
+
+const char* symbolKindName(SymbolKind k) {
+  switch (k) {
+    case SymbolKind::Attribute: return "attribute";
+    case SymbolKind::Color: return "color";
+    case SymbolKind::Trsf: return "transform";
+    case SymbolKind::Device: return "device";
+    case SymbolKind::Function: return "function";
+  }
+  return "name";
+}
+
+bool quantityFits(const ast::Quantity& q, Dimension want) { return q.dim == want || q.plainZero; }
+
+std::string withArticle(std::string_view noun) {
+  bool vowel = !noun.empty() && std::string_view("aeiou").find(noun[0]) != std::string_view::npos;
+  return (vowel ? "an " : "a ") + str(noun);
+}
+
+std::string quantityMismatch(const ast::Quantity& q, Dimension want, std::string_view what) {
+  if (q.dim == Dimension::None)
+    return "a plain number where " + str(what) + " (" + withArticle(dimensionName(want)) + ") is expected: write it with a unit";
+  if (want == Dimension::None)
+    return withArticle(dimensionName(q.dim)) + " where " + str(what) + " (a plain number) is expected";
+  return withArticle(dimensionName(q.dim)) + " where " + str(what) + " (" + withArticle(dimensionName(want)) + ") is expected";
+}
+
+bool coordspecToIsometry(const std::vector<ast::Quantity>& q, Loc where, Eigen::Isometry3d& out, Diagnostics& diags) {
+  if (q.size() != 6) {
+    diags.error(q.empty() ? where : q.front().loc, "E-coordspec",
+                "a coordspec has six values x y z rx ry rz, found " + std::to_string(q.size()));
+    return false;
+  }
+  static const char* names[6] = {"x", "y", "z", "rx", "ry", "rz"};
+  bool ok = true;
+  for (int i = 0; i < 6; ++i) {
+    Dimension want = i < 3 ? Dimension::Length : Dimension::Angle;
+    if (!quantityFits(q[i], want)) {
+      diags.error(q[i].loc, "E-unit", quantityMismatch(q[i], want, names[i]));
+      ok = false;
+    }
+  }
+  if (!ok) return false;
+  Eigen::Matrix3d r = (Eigen::AngleAxisd(q[5].value, Eigen::Vector3d::UnitZ()) *
+                       Eigen::AngleAxisd(q[4].value, Eigen::Vector3d::UnitY()) *
+                       Eigen::AngleAxisd(q[3].value, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  out = Eigen::Isometry3d::Identity();
+  out.linear() = r;
+  out.translation() = Eigen::Vector3d(q[0].value, q[1].value, q[2].value);
+  return true;
+}
+
+bool paramKindFromName(std::string_view n, vm::ArgKind& kind) {
+  using K = vm::ArgKind;
+  static const std::pair<std::string_view, K> kinds[] = {
+      {"trsf", K::Trsf}, {"device", K::Device}, {"color", K::Color}, {"length", K::Length}, {"angle", K::Angle},
+      {"time", K::Time}, {"force", K::Force}, {"torque", K::Torque}, {"number", K::Number}};
+  for (auto& [name, k] : kinds)
+    if (name == n) {
+      kind = k;
+      return true;
+    }
+  return false;
+}
+
+const Symbol* Declarations::find(std::string_view name) const {
+  auto it = symbols_.find(name);
+  return it == symbols_.end() ? nullptr : &it->second;
+}
+
+bool Declarations::define(std::string_view name, SymbolKind kind, uint32_t index, Loc loc, Diagnostics& diags) {
+  auto [it, inserted] = symbols_.emplace(name, Symbol{kind, index, loc});
+  if (!inserted) {
+    auto& d = diags.add(Severity::Error, loc, "E-duplicate",
+                        "'" + str(name) + "' is already defined as a " + symbolKindName(it->second.kind));
+    d.notes.push_back({it->second.loc, "first defined here"});
+    return false;
+  }
+  fingerprint_ = mix(mix(fingerprint_, name), symbolKindName(kind));
+  return true;
+}
+
+void Declarations::addAttribute(const ast::AttributeDecl& d, Diagnostics& diags) {
+  vm::Attribute attr;
+  attr.name = str(d.name.text);
+  attr.reasonability = d.reasonability;
+  for (std::size_t i = 0; i < d.values.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j)
+      if (d.values[j].text == d.values[i].text) {
+        auto& diag = diags.add(Severity::Error, d.values[i].loc, "E-domain",
+                               "value '" + str(d.values[i].text) + "' appears twice in the domain of '" + attr.name + "'");
+        diag.notes.push_back({d.values[j].loc, "first listed here"});
+      }
+    if (d.values[i].text == "unknown") {
+      diags.error(d.values[i].loc, "E-domain", "'unknown' is reserved: every attribute can be unknown at run time");
+    }
+    attr.values.push_back(str(d.values[i].text));
+  }
+  if (d.values.size() > 63) {
+    diags.error(d.name.loc, "E-domain", "an attribute has at most 63 values");
+  }
+  auto init = std::find(attr.values.begin(), attr.values.end(), d.initial.text);
+  if (init == attr.values.end()) {
+    diags.error(d.initial.loc, "E-domain",
+                "initial value '" + str(d.initial.text) + "' is not in the domain of '" + attr.name + "'");
+  } else {
+    attr.initial = static_cast<uint16_t>(init - attr.values.begin());
+  }
+  // A declaration with errors is still entered, so that its uses don't cascade into more errors.
+  if (!define(d.name.text, SymbolKind::Attribute, static_cast<uint32_t>(program_.attributes.size()), d.name.loc, diags)) return;
+  for (auto& v : attr.values) fingerprint_ = mix(fingerprint_, v);
+  fingerprint_ = mix(fingerprint_, d.initial.text);
+  fingerprint_ = mix(fingerprint_, d.reasonability ? "r" : "-");
+  program_.attributes.push_back(std::move(attr));
+}
+
+void Declarations::addColor(const ast::ColorDecl& d, Diagnostics& diags) {
+  if (d.keyword.text != "angle") {
+    diags.error(d.keyword.loc, "E-syntax", "a color is declared as: color NAME angle 215deg");
+  } else if (d.angle.dim != Dimension::Angle) {
+    diags.error(d.angle.loc, "E-unit", quantityMismatch(d.angle, Dimension::Angle, "the color's angle"));
+  }
+  if (!define(d.name.text, SymbolKind::Color, static_cast<uint32_t>(program_.colors.size()), d.name.loc, diags)) return;
+  fingerprint_ = mixNumber(fingerprint_, d.angle.value);
+  program_.colors.push_back({str(d.name.text), d.angle.value});
+}
+
+void Declarations::addTrsf(const ast::TrsfDecl& d, Diagnostics& diags) {
+  Eigen::Isometry3d pose;
+  if (!coordspecToIsometry(d.coords, d.name.loc, pose, diags)) pose.setIdentity();
+  if (!define(d.name.text, SymbolKind::Trsf, static_cast<uint32_t>(program_.globalTrsfNames.size()), d.name.loc, diags)) return;
+  for (auto& q : d.coords) fingerprint_ = mixNumber(fingerprint_, q.value);
+  program_.globalTrsfNames.push_back(str(d.name.text));
+  program_.globalTrsfInit.push_back(pose);
+}
+
+void Declarations::addDevice(const ast::DeviceDecl& d, const SourceFile& src, const vm::BuiltinTable& builtins, Diagnostics& diags) {
+  vm::Device dev;
+  dev.name = str(d.name.text);
+  auto quantities = [&](const ast::Statement& s, std::size_t from, std::vector<ast::Quantity>& out) {
+    for (std::size_t i = from; i < s.args.size(); ++i) {
+      if (s.args[i].type != ast::ArgType::Quantity) {
+        diags.error(s.args[i].loc, "E-device", "expected a number with a unit");
+        return false;
+      }
+      out.push_back(s.args[i].qty);
+    }
+    return true;
+  };
+  std::vector<std::string_view> seenKeys;
+  for (const auto& line : d.lines) {
+    std::string_view key = line.command.text;
+    if (key == "station") {
+      std::vector<ast::Quantity> q;
+      if (!quantities(line, 0, q) || q.size() != 3) {
+        if (q.size() != 3) diags.error(line.command.loc, "E-device", "station takes x y phi, e.g. station 4.20m 1.35m 90deg");
+        continue;
+      }
+      static const Dimension dims[3] = {Dimension::Length, Dimension::Length, Dimension::Angle};
+      static const char* what[3] = {"the station's x", "the station's y", "the station's heading"};
+      for (int i = 0; i < 3; ++i) {
+        if (!quantityFits(q[i], dims[i])) {
+          diags.error(q[i].loc, "E-unit", quantityMismatch(q[i], dims[i], what[i]));
+        }
+        dev.station[i] = q[i].value;
+      }
+      dev.hasStation = true;
+    } else if (key == "base") {
+      std::vector<ast::Quantity> q;
+      if (quantities(line, 0, q)) coordspecToIsometry(q, line.command.loc, dev.frame, diags);
+    } else if (key == "frame") {
+      if (line.args.empty() || !line.args[0].isPlainName()) {
+        diags.error(line.command.loc, "E-device", "a frame is declared as: frame NAME x y z rx ry rz");
+        continue;
+      }
+      std::vector<ast::Quantity> q;
+      Eigen::Isometry3d pose;
+      if (!quantities(line, 1, q) || !coordspecToIsometry(q, line.args[0].loc, pose, diags)) {
+        continue;
+      }
+      std::string fname = str(line.args[0].plainName().text);
+      for (auto& f : dev.frames)
+        if (f.name == fname) {
+          diags.error(line.args[0].loc, "E-duplicate", "frame '" + fname + "' is defined twice in device '" + dev.name + "'");
+        }
+      dev.frames.push_back({fname, pose});
+    } else {
+      auto& keys = builtins.deviceKeys();
+      if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
+        std::string known = "station, base, frame";
+        for (auto& k : keys) known += ", " + k;
+        diags.error(line.command.loc, "E-device", "unknown device property '" + str(key) + "' (known: " + known + ")");
+        continue;
+      }
+      // The rest of the line, as written, for the lab engine that owns this key.
+      std::string_view text = src.lineText(line.command.loc.line);
+      std::size_t at = line.command.loc.col - 1 + key.size();
+      std::string rest = at < text.size() ? str(text.substr(at)) : std::string();
+      if (auto hash = rest.find('#'); hash != std::string::npos) rest.resize(hash);
+      while (!rest.empty() && (rest.back() == ' ' || rest.back() == '\t' || rest.back() == '\\')) rest.pop_back();
+      std::size_t lead = rest.find_first_not_of(" \t");
+      dev.properties.push_back({str(key), lead == std::string::npos ? std::string() : rest.substr(lead)});
+    }
+    seenKeys.push_back(key);
+  }
+  if (!define(d.name.text, SymbolKind::Device, static_cast<uint32_t>(program_.devices.size()), d.name.loc, diags)) return;
+  for (auto& f : dev.frames) fingerprint_ = mix(fingerprint_, f.name);
+  fingerprint_ = mixNumber(mixNumber(mixNumber(fingerprint_, dev.station[0]), dev.station[1]), dev.station[2]);
+  program_.devices.push_back(std::move(dev));
+}
+
+void Declarations::addFunction(const ast::FunctionDecl& d, const std::string& file, Diagnostics& diags) {
+  FunctionSignature sig{&d, file, {}, true};
+  for (std::size_t i = 0; i < d.params.size(); ++i) {
+    const auto& p = d.params[i];
+    vm::ArgKind kind;
+    if (!paramKindFromName(p.kind.text, kind)) {
+      diags.error(p.kind.loc, "E-param",
+                  "unknown parameter kind '" + str(p.kind.text) + "' (known: trsf device color length angle time force torque number)");
+      sig.paramsOk = false;
+      kind = vm::ArgKind::Number;
+    }
+    for (std::size_t j = 0; j < i; ++j)
+      if (d.params[j].name.text == p.name.text) {
+        diags.error(p.name.loc, "E-duplicate", "parameter '" + str(p.name.text) + "' appears twice");
+        sig.paramsOk = false;
+      }
+    if (const Symbol* s = find(p.name.text); s && s->kind != SymbolKind::Function) {
+      // Checked again after all declarations are in: see Declarations::build.
+    }
+    sig.params.push_back({str(p.name.text), kind});
+    fingerprint_ = mix(mix(fingerprint_, p.name.text), argKindName(kind));
+  }
+  if (d.params.size() > 16) {
+    diags.error(d.name.loc, "E-param", "a function takes at most 16 parameters");
+    sig.paramsOk = false;
+  }
+  if (!define(d.name.text, SymbolKind::Function, static_cast<uint32_t>(functions_.size()), d.name.loc, diags)) return;
+  functions_.push_back(std::move(sig));
+}
+
+std::vector<std::vector<uint32_t>> Declarations::callGraph() const {
+  std::vector<std::vector<uint32_t>> graph(functions_.size());
+  for (std::size_t i = 0; i < functions_.size(); ++i)
+    for (const auto& st : functions_[i].decl->body) {
+      std::size_t at = st.command.text == "call" ? 0 : st.command.text == "callif" ? 4 : SIZE_MAX;
+      if (at == SIZE_MAX || at >= st.args.size() || !st.args[at].isPlainName()) continue;
+      const Symbol* s = find(st.args[at].plainName().text);
+      if (s && s->kind == SymbolKind::Function) graph[i].push_back(s->index);
+    }
+  return graph;
+}
+
+void Declarations::build(const std::vector<ParsedFile>& files, const vm::BuiltinTable& builtins, Diagnostics& diags) {
+  symbols_.clear();
+  functions_.clear();
+  program_ = vm::Program{};
+  fingerprint_ = 1469598103934665603ull;
+  for (const auto& f : files) {
+    for (const auto& d : f.tree->attributes) addAttribute(d, diags);
+    for (const auto& d : f.tree->colors) addColor(d, diags);
+    for (const auto& d : f.tree->trsfs) addTrsf(d, diags);
+    for (const auto& d : f.tree->devices) addDevice(d, *f.source, builtins, diags);
+    for (const auto& d : f.tree->functions) addFunction(d, f.source->path(), diags);
+  }
+  // A parameter must not hide a database name: a technician reading `move lid` must know what lid is.
+  for (const auto& sig : functions_)
+    for (const auto& p : sig.decl->params)
+      if (const Symbol* s = find(p.name.text)) {
+        auto& d = diags.add(Severity::Error, p.name.loc, "E-shadow",
+                            "parameter '" + str(p.name.text) + "' hides the " + symbolKindName(s->kind) + " of that name");
+        d.notes.push_back({s->loc, "defined here"});
+      }
+  for (const auto& b : builtins.all()) program_.builtinNames.push_back(b.signature.name);
+}
+
+}  // namespace labseq::lang

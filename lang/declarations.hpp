@@ -1,0 +1,75 @@
+#pragma once
+// The database-wide namespace: every top-level declaration of every file, resolved into the
+// Program's tables (attributes, colors, transforms, devices) and the functions' signatures.
+#include <string_view>
+#include <unordered_map>
+#include <vector>
+
+#include "lang/ast.hpp"
+#include "lang/diagnostics.hpp"
+#include "runtime/builtin.hpp"
+#include "runtime/bytecode.hpp"
+
+namespace labseq::lang {
+
+enum class SymbolKind : uint8_t { Attribute, Color, Trsf, Device, Function };
+const char* symbolKindName(SymbolKind k);
+
+struct Symbol {
+  SymbolKind kind;
+  uint32_t index;  // into the Program table of that kind (functions: Declarations::functions)
+  Loc loc;
+};
+
+struct FunctionSignature {
+  const ast::FunctionDecl* decl;
+  std::string file;
+  std::vector<vm::ParamInfo> params;
+  bool paramsOk = true;
+};
+
+struct ParsedFile {
+  const SourceFile* source;
+  uint32_t fileIndex;
+  const ast::File* tree;
+};
+
+class Declarations {
+ public:
+  // Collects the declarations of all files; duplicates and bad declarations become diagnostics.
+  void build(const std::vector<ParsedFile>& files, const vm::BuiltinTable& builtins, Diagnostics& diags);
+
+  const Symbol* find(std::string_view name) const;
+  vm::Program& program() { return program_; }
+  const vm::Program& program() const { return program_; }
+  const std::vector<FunctionSignature>& functions() const { return functions_; }
+  // Who calls whom, read from the call/callif statements (so it exists even for functions that
+  // failed to compile): the basis of the recursion check.
+  std::vector<std::vector<uint32_t>> callGraph() const;
+  // A hash of every declaration's name, kind and signature, not of function bodies: if an edit
+  // leaves it unchanged, only the edited file's functions need recompiling.
+  uint64_t fingerprint() const { return fingerprint_; }
+
+ private:
+  bool define(std::string_view name, SymbolKind kind, uint32_t index, Loc loc, Diagnostics& diags);
+  void addAttribute(const ast::AttributeDecl& d, Diagnostics& diags);
+  void addColor(const ast::ColorDecl& d, Diagnostics& diags);
+  void addTrsf(const ast::TrsfDecl& d, Diagnostics& diags);
+  void addDevice(const ast::DeviceDecl& d, const SourceFile& src, const vm::BuiltinTable& builtins, Diagnostics& diags);
+  void addFunction(const ast::FunctionDecl& d, const std::string& file, Diagnostics& diags);
+
+  std::unordered_map<std::string_view, Symbol> symbols_;
+  std::vector<FunctionSignature> functions_;
+  vm::Program program_;
+  uint64_t fingerprint_ = 0;
+};
+
+// Shared by declarations and the compiler.
+bool quantityFits(const ast::Quantity& q, Dimension want);
+std::string quantityMismatch(const ast::Quantity& q, Dimension want, std::string_view what);
+// Six quantities x y z rx ry rz (fixed axes: R = Rz * Ry * Rx); false with a diagnostic if they don't fit.
+bool coordspecToIsometry(const std::vector<ast::Quantity>& q, Loc where, Eigen::Isometry3d& out, Diagnostics& diags);
+std::string withArticle(std::string_view noun);
+bool paramKindFromName(std::string_view name, vm::ArgKind& kind);
+
+}  // namespace labseq::lang

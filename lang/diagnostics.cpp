@@ -1,0 +1,198 @@
+#include "lang/diagnostics.hpp"
+
+#include <algorithm>
+#include <nlohmann/json.hpp>
+#include <ostream>
+
+namespace labseq::lang {
+
+Diagnostic& Diagnostics::add(Severity sev, Loc loc, std::string code, std::string message) {
+  if (sev == Severity::Error) ++errors_;
+  if (sev == Severity::Warning) ++warnings_;
+  if (list_.size() >= kMaxRecorded) {
+    overflow_ = {};
+    return overflow_;
+  }
+  list_.push_back({sev, loc, std::move(code), std::move(message), {}});
+  return list_.back();
+}
+
+void Diagnostics::error(Loc loc, std::string code, std::string message) {
+  add(Severity::Error, loc, std::move(code), std::move(message));
+}
+
+void Diagnostics::warning(Loc loc, std::string code, std::string message) {
+  add(Severity::Warning, loc, std::move(code), std::move(message));
+}
+
+void Diagnostics::clear() {
+  list_.clear();
+  errors_ = warnings_ = 0;
+}
+
+void Diagnostics::append(const Diagnostics& other) {
+  for (const auto& d : other.list_) add(d.severity, d.loc, d.code, d.message).notes = d.notes;
+  // Counts beyond what was recorded still count.
+  errors_ += other.errors_ - static_cast<std::size_t>(std::count_if(other.list_.begin(), other.list_.end(), [](auto& d) { return d.severity == Severity::Error; }));
+  warnings_ += other.warnings_ - static_cast<std::size_t>(std::count_if(other.list_.begin(), other.list_.end(), [](auto& d) { return d.severity == Severity::Warning; }));
+}
+
+void Diagnostics::sortByLocation() {
+  std::stable_sort(list_.begin(), list_.end(), [](const Diagnostic& a, const Diagnostic& b) {
+    if (a.loc.file != b.loc.file) return a.loc.file < b.loc.file;
+    if (a.loc.line != b.loc.line) return a.loc.line < b.loc.line;
+    return a.loc.col < b.loc.col;
+  });
+}
+
+uint32_t SourceSet::add(const SourceFile* file) {
+  files_.push_back(file);
+  return static_cast<uint32_t>(files_.size() - 1);
+}
+
+std::string printableLine(std::string_view line) {
+  std::string out;
+  out.reserve(line.size());
+  static const char* hex = "0123456789abcdef";
+  auto escape = [&](unsigned char c) {
+    out += "\\x";
+    out += hex[c >> 4];
+    out += hex[c & 15];
+  };
+  for (std::size_t i = 0; i < line.size();) {
+    auto c = static_cast<unsigned char>(line[i]);
+    if (c == '\t' || (c >= 0x20 && c < 0x7f)) {
+      out += static_cast<char>(c);
+      ++i;
+      continue;
+    }
+    // Accept well-formed multi-byte UTF-8 as is.
+    std::size_t n = c >= 0xf0 && c <= 0xf4 ? 4 : c >= 0xe0 ? 3 : c >= 0xc2 && c < 0xe0 ? 2 : 0;
+    bool ok = n > 0 && i + n <= line.size();
+    for (std::size_t k = 1; ok && k < n; ++k) ok = (static_cast<unsigned char>(line[i + k]) & 0xc0) == 0x80;
+    if (ok) {
+      out.append(line.substr(i, n));
+      i += n;
+    } else {
+      escape(c);
+      ++i;
+    }
+  }
+  return out;
+}
+
+namespace {
+
+const char* severityName(Severity s) {
+  switch (s) {
+    case Severity::Error: return "error";
+    case Severity::Warning: return "warning";
+    case Severity::Note: return "note";
+  }
+  return "error";
+}
+
+std::string pathOf(const SourceSet& sources, const Loc& loc) {
+  const SourceFile* f = sources.file(loc.file);
+  return f ? f->path() : std::string("<input>");
+}
+
+void printOneText(std::ostream& out, const SourceSet& sources, Severity sev, const Loc& loc,
+                  const std::string& message, const std::string& code, bool color) {
+  const char* bold = color ? "\033[1m" : "";
+  const char* reset = color ? "\033[0m" : "";
+  const char* hue = !color ? "" : sev == Severity::Error ? "\033[1;31m" : sev == Severity::Warning ? "\033[1;35m" : "\033[1;36m";
+  out << bold << pathOf(sources, loc) << ':' << loc.line << ':' << loc.col << ": " << reset << hue
+      << severityName(sev) << ": " << reset << bold << printableLine(message) << reset;
+  if (!code.empty()) out << " [" << code << ']';
+  out << '\n';
+  const SourceFile* f = sources.file(loc.file);
+  if (!f || loc.line == 0) return;
+  std::string_view raw = f->lineText(loc.line);
+  constexpr std::size_t kMaxShown = 200;  // a huge line is shown around the caret only
+  std::size_t from = 0;
+  if (loc.col > kMaxShown) from = loc.col - kMaxShown / 2;
+  std::string_view shown = raw.substr(std::min(from, raw.size()), kMaxShown);
+  out << "  " << printableLine(shown) << '\n' << "  ";
+  std::size_t caret = loc.col > from ? loc.col - 1 - from : 0;
+  for (std::size_t i = 0; i < caret && i < shown.size(); ++i) out << (shown[i] == '\t' ? '\t' : ' ');
+  out << hue << '^';
+  for (uint32_t i = 1; i < loc.len && i < 80; ++i) out << '~';
+  out << reset << '\n';
+}
+
+nlohmann::json locJson(const SourceSet& sources, const Loc& loc) {
+  return {{"file", pathOf(sources, loc)}, {"line", loc.line}, {"column", loc.col}, {"length", loc.len}};
+}
+
+nlohmann::json sarif(const SourceSet& sources, const Diagnostics& diags) {
+  using nlohmann::json;
+  json rules = json::array();
+  std::vector<std::string> seen;
+  json results = json::array();
+  auto physical = [&](const Loc& loc) {
+    return json{{"physicalLocation",
+                 {{"artifactLocation", {{"uri", pathOf(sources, loc)}}},
+                  {"region", {{"startLine", std::max<uint32_t>(loc.line, 1)}, {"startColumn", std::max<uint32_t>(loc.col, 1)},
+                              {"endColumn", std::max<uint32_t>(loc.col, 1) + loc.len}}}}}};
+  };
+  for (const auto& d : diags.all()) {
+    if (std::find(seen.begin(), seen.end(), d.code) == seen.end()) {
+      seen.push_back(d.code);
+      rules.push_back({{"id", d.code}, {"helpUri", "docs/diagnostics.md#" + d.code}});
+    }
+    json related = json::array();
+    int id = 0;
+    for (const auto& [nloc, text] : d.notes) {
+      json r = physical(nloc);
+      r["id"] = id++;
+      r["message"] = {{"text", printableLine(text)}};
+      related.push_back(r);
+    }
+    json r = {{"ruleId", d.code},
+              {"level", d.severity == Severity::Error ? "error" : d.severity == Severity::Warning ? "warning" : "note"},
+              {"message", {{"text", printableLine(d.message)}}},
+              {"locations", json::array({physical(d.loc)})}};
+    if (!related.empty()) r["relatedLocations"] = related;
+    results.push_back(r);
+  }
+  return {{"$schema", "https://json.schemastore.org/sarif-2.1.0.json"},
+          {"version", "2.1.0"},
+          {"runs", json::array({{{"tool", {{"driver", {{"name", "labseq"}, {"informationUri", "docs/language.md"}, {"rules", rules}}}}},
+                                 {"results", results}}})}};
+}
+
+}  // namespace
+
+void printDiagnostics(std::ostream& out, const SourceSet& sources, const Diagnostics& diags,
+                      DiagnosticFormat format, bool color) {
+  if (format == DiagnosticFormat::Text) {
+    for (const auto& d : diags.all()) {
+      printOneText(out, sources, d.severity, d.loc, d.message, d.code, color);
+      for (const auto& [loc, text] : d.notes) printOneText(out, sources, Severity::Note, loc, text, "", color);
+    }
+    return;
+  }
+  if (format == DiagnosticFormat::Sarif) {
+    out << sarif(sources, diags).dump(2) << '\n';
+    return;
+  }
+  nlohmann::json arr = nlohmann::json::array();
+  for (const auto& d : diags.all()) {
+    nlohmann::json j = locJson(sources, d.loc);
+    j["severity"] = severityName(d.severity);
+    j["code"] = d.code;
+    j["message"] = printableLine(d.message);
+    nlohmann::json notes = nlohmann::json::array();
+    for (const auto& [loc, text] : d.notes) {
+      nlohmann::json n = locJson(sources, loc);
+      n["message"] = printableLine(text);
+      notes.push_back(n);
+    }
+    if (!notes.empty()) j["notes"] = notes;
+    arr.push_back(j);
+  }
+  out << nlohmann::json{{"diagnostics", arr}, {"errors", diags.errorCount()}, {"warnings", diags.warningCount()}}.dump(2) << '\n';
+}
+
+}  // namespace labseq::lang

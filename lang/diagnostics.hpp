@@ -1,0 +1,67 @@
+#pragma once
+// Diagnostics: what every stage of the front end reports, and the three ways they are printed
+// (text with the source line and a caret, JSON for editors, SARIF 2.1.0 for CI).
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "lang/source.hpp"
+
+namespace labseq::lang {
+
+enum class Severity : uint8_t { Note, Warning, Error };
+
+struct Diagnostic {
+  Severity severity = Severity::Error;
+  Loc loc;
+  std::string code;     // stable identifier, e.g. "E-unknown-name"; documented in docs/diagnostics.md
+  std::string message;
+  std::vector<std::pair<Loc, std::string>> notes;  // "first defined here", trace of a state checker finding
+};
+
+class SourceSet;
+
+class Diagnostics {
+ public:
+  // Stops recording after this many so that a hostile input cannot use unbounded memory.
+  static constexpr std::size_t kMaxRecorded = 1000;
+
+  void error(Loc loc, std::string code, std::string message);
+  void warning(Loc loc, std::string code, std::string message);
+  Diagnostic& add(Severity sev, Loc loc, std::string code, std::string message);
+
+  const std::vector<Diagnostic>& all() const { return list_; }
+  std::size_t errorCount() const { return errors_; }
+  std::size_t warningCount() const { return warnings_; }
+  bool hasErrors() const { return errors_ > 0; }
+  void clear();
+  void append(const Diagnostics& other);
+  void sortByLocation();
+
+ private:
+  std::vector<Diagnostic> list_;
+  Diagnostic overflow_;  // sink once kMaxRecorded is reached
+  std::size_t errors_ = 0, warnings_ = 0;
+};
+
+// All files of one run; Loc::file indexes into it.
+class SourceSet {
+ public:
+  uint32_t add(const SourceFile* file);
+  const SourceFile* file(uint32_t index) const { return index < files_.size() ? files_[index] : nullptr; }
+  std::size_t size() const { return files_.size(); }
+  void clear() { files_.clear(); }
+
+ private:
+  std::vector<const SourceFile*> files_;
+};
+
+enum class DiagnosticFormat { Text, Json, Sarif };
+
+void printDiagnostics(std::ostream& out, const SourceSet& sources, const Diagnostics& diags,
+                      DiagnosticFormat format, bool color = false);
+// Bytes that are not printable UTF-8 are shown as \xNN so that any input echoes safely.
+std::string printableLine(std::string_view line);
+
+}  // namespace labseq::lang

@@ -1,0 +1,66 @@
+#pragma once
+// The script database: a set of directory trees (and single files) of .seq files sharing one
+// namespace. refresh() looks at what changed on disk since the last call (stat first, then the
+// content hash), re-parses only those files, and re-checks: only the edited files' functions when
+// no declaration changed, everything otherwise.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lang/declarations.hpp"
+#include "lang/diagnostics.hpp"
+#include "runtime/builtin.hpp"
+#include "runtime/bytecode.hpp"
+
+namespace labseq {
+
+struct RefreshStats {
+  std::size_t filesSeen = 0, filesReparsed = 0, functionsCompiled = 0;
+  bool fullRecheck = false;
+  bool changed = false;
+};
+
+// An extra analysis run after compiling (the state-machine checker plugs in here).
+using Analysis = void (*)(const vm::Program& program, const lang::Declarations& decls, lang::Diagnostics& diags);
+
+class Database {
+ public:
+  Database(std::vector<std::string> roots, const vm::BuiltinTable& builtins);
+  ~Database();
+
+  // Re-reads what changed. Returns true when the program has no errors. When it has errors, the
+  // last good program stays available through lastGood() but program() is null: by default an
+  // invocation is refused with the diagnostics.
+  bool refresh();
+  void setAnalysis(Analysis analysis) { analysis_ = analysis; }
+
+  std::shared_ptr<const vm::Program> program() const { return ok_ ? program_ : nullptr; }
+  std::shared_ptr<const vm::Program> lastGood() const { return lastGood_; }
+  const lang::Diagnostics& diagnostics() const { return diags_; }
+  const lang::SourceSet& sources() const { return sources_; }
+  const lang::Declarations& declarations() const { return decls_; }
+  const RefreshStats& stats() const { return stats_; }
+  const std::vector<std::string>& roots() const { return roots_; }
+
+ private:
+  struct Unit;
+  void scan(std::vector<std::string>& paths) const;
+  bool reload(Unit& unit, const std::string& path);
+
+  std::vector<std::string> roots_;
+  const vm::BuiltinTable& builtins_;
+  std::vector<std::unique_ptr<Unit>> units_;  // index = Loc::file
+  lang::SourceSet sources_;
+  lang::Declarations decls_;
+  lang::Diagnostics diags_;
+  std::vector<std::shared_ptr<const vm::Function>> compiled_;
+  std::vector<lang::Diagnostics> compileDiags_;  // per function
+  std::shared_ptr<const vm::Program> program_, lastGood_;
+  uint64_t lastFingerprint_ = 0;
+  bool ok_ = false, first_ = true;
+  Analysis analysis_ = nullptr;
+  RefreshStats stats_;
+};
+
+}  // namespace labseq
