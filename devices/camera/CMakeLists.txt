@@ -11,6 +11,7 @@ add_library(labseq_vision STATIC
   engine.cpp
   center_model.cpp
   debug_pictures.cpp
+  image_io.cpp
   default_lab.cpp
   evaluation.cpp
 )

@@ -41,6 +41,9 @@ AccuracyReport evaluateAccuracy(const LabData& lab, VisionEngine& engine, const 
           rep.failures.push_back(what + c.error().message);
         } else {
           ++rep.classified;
+          const Eigen::Isometry3d err = c->displacement.inverse() * cam.residual();
+          rep.singleShotTranslation.push_back(err.translation().head<2>().norm());
+          rep.singleShotRotation.push_back(Eigen::AngleAxisd(err.linear()).angle());
         }
         CenterModelAction action;
         const Status started = action.start(engine, dev.name, [&cam](YuvFrame& f) { return cam.grab(f); }, o.center);

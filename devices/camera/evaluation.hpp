@@ -26,6 +26,8 @@ struct AccuracyReport {
   int classified = 0;  // confirmmodel on the first image named the right device unambiguously
   int centred = 0;     // centermodel succeeded
   int images = 0;      // images taken by centermodel over all cases
+  std::vector<double> singleShotTranslation;  // metres: |confirmmodel estimate - truth| on the first image
+  std::vector<double> singleShotRotation;     // radians
   std::vector<double> translationError;  // metres: true residual after centermodel
   std::vector<double> rotationError;     // radians
   std::vector<std::string> failures;     // one line per failed case

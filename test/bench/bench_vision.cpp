@@ -1,1 +1,168 @@
-int main() { return 0; }
+// Vision benchmark: pipeline time per frame against an OpenCV anchor in the same run, and accuracy.
+// Run: build-vision/test/vision/bench_vision   (from the source directory; prints its figures)
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <new>
+#include <numbers>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "camera/evaluation.hpp"
+#include "camera/lab_data.hpp"
+#include "camera/match.hpp"
+#include "camera/regions.hpp"
+#include "camera/sim_camera.hpp"
+
+using namespace labseq::vision;
+
+// Counts heap allocations, to show the per-frame path allocates nothing after warm-up.
+static long g_allocations = 0;
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n == 0 ? 1 : n)) {
+    return p;
+  }
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Median milliseconds per call; `allocations` counts heap allocations inside the calls only.
+template <class F>
+double medianMs(int iterations, F&& f, long& allocations) {
+  std::vector<double> t(static_cast<std::size_t>(iterations));
+  allocations = 0;
+  for (int i = 0; i < iterations; ++i) {
+    const long before = g_allocations;
+    const auto a = Clock::now();
+    f(i);
+    t[static_cast<std::size_t>(i)] = std::chrono::duration<double, std::milli>(Clock::now() - a).count();
+    allocations += g_allocations - before;
+  }
+  return median(t);
+}
+
+}  // namespace
+
+int main() {
+  cv::setNumThreads(1);  // one core for both
+  Result<LabData> lab = loadLabData("scripts/models/labels.txt");
+  if (!lab) {
+    std::fprintf(stderr, "%s (run from the source directory)\n", lab.error().message.c_str());
+    return 1;
+  }
+  Result<Model> model = loadModel("scripts/models/centrifuge.model");
+  if (!model) {
+    std::fprintf(stderr, "%s\n", model.error().message.c_str());
+    return 1;
+  }
+  // The three centrifuge colors, as in the paper's Fig. 6.
+  ColorSet three;
+  for (const char* c : {"blue", "yellow", "red"}) {
+    (void)three.add(Color{c, *lab->colorAngle(c)});
+  }
+  const DeviceLayout& centrifuge = *lab->device("centrifuge");
+  std::vector<YuvFrame> frames(8);
+  std::vector<cv::Mat> bgr(frames.size());
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    SimCamera cam(*lab, centrifuge, CameraModel{}, 100 + i);
+    cam.setIllumination(static_cast<Illumination>(i % 4));
+    cam.setDisplacement({0.002 * static_cast<double>(i), -0.0015 * static_cast<double>(i), 0.01 * static_cast<double>(i)});
+    (void)cam.grab(frames[i]);
+    toBgr(frames[i], bgr[i]);
+  }
+  const int n = 1000;
+
+  RegionFinder finder(three);
+  Matcher matcher(three, CameraModel{});
+  (void)matcher.addModel(*model);
+  std::vector<Region> regions;
+  int matched = 0;
+  const auto pipeline = [&](int i) {
+    (void)finder.find(frames[static_cast<std::size_t>(i) % frames.size()], regions);
+    const DeviceMatch m = matcher.match(0, regions);
+    matched += m.found && m.fit.lse < matcher.params().lseLimit ? 1 : 0;
+  };
+  for (int i = 0; i < 20; ++i) {
+    pipeline(i);  // warm-up
+  }
+  matched = 0;
+  long allocations = 0;
+  const double ours = medianMs(n, pipeline, allocations);
+
+  // Anchor: full-resolution BGR -> YUV, a U/V box per color, connected components with stats.
+  cv::Mat yuv, mask, labels, stats, centroids;
+  std::vector<std::pair<cv::Scalar, cv::Scalar>> boxes;
+  for (int c = 0; c < three.size(); ++c) {
+    const double a = three.color(c).angle;
+    const double u = 128.0 + 45.0 * std::cos(a);
+    const double v = 128.0 + 45.0 * std::sin(a);
+    boxes.emplace_back(cv::Scalar(0, u - 25, v - 25), cv::Scalar(255, u + 25, v + 25));
+  }
+  long blobs = 0;
+  const auto anchor = [&](int i) {
+    cv::cvtColor(bgr[static_cast<std::size_t>(i) % bgr.size()], yuv, cv::COLOR_BGR2YUV);
+    for (const auto& [lo, hi] : boxes) {
+      cv::inRange(yuv, lo, hi, mask);
+      blobs += cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+    }
+  };
+  for (int i = 0; i < 20; ++i) {
+    anchor(i);
+  }
+  long anchorAllocations = 0;
+  const double theirs = medianMs(n, anchor, anchorAllocations);
+
+  // All six colors against all seven models, as confirmmodel does.
+  Result<ColorSet> six = lab->colorSet();
+  VisionEngine engine(*six);
+  (void)engine.loadModels("scripts/models");
+  const auto full = [&](int i) { (void)engine.analyse(frames[static_cast<std::size_t>(i) % frames.size()]); };
+  for (int i = 0; i < 20; ++i) {
+    full(i);
+  }
+  long classifyAllocations = 0;
+  const double classifyAll = medianMs(n, full, classifyAllocations);
+
+  std::printf("vision pipeline, 640x480 frame, one core, median of %d frames:\n", n);
+  std::printf("  labseq (3 colors, regions, COGs, model match, 4:2:0 chroma): %.3f ms  (%d/%d matched, %ld allocations)\n",
+              ours, matched, n, allocations);
+  std::printf("  anchor OpenCV cvtColor + inRange + connectedComponentsWithStats x3: %.3f ms\n", theirs);
+  std::printf("  ratio anchor / labseq: %.1fx\n", theirs / ours);
+  std::printf("  labseq classify (6 colors, 7 models, as confirmmodel): %.3f ms  (%ld allocations)\n", classifyAll,
+              classifyAllocations);
+
+  const auto t0 = Clock::now();
+  AccuracyOptions o;
+  const AccuracyReport r = evaluateAccuracy(*lab, engine, o);
+  const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
+  const double deg = 180.0 / std::numbers::pi;
+  std::printf("accuracy, %zu devices x 4 illuminations x %d displacements (+-%.0f mm, +-%.0f deg), %.1f s:\n",
+              lab->devices.size(), o.perDeviceAndLight, o.maxShift * 1e3, o.maxRotation * deg, secs);
+  std::printf("  classified %d/%d, centred %d/%d, %.2f images per centermodel\n", r.classified, r.cases, r.centred,
+              r.cases, static_cast<double>(r.images) / r.cases);
+  std::printf("  single image:      translation p50 %.3f mm p95 %.3f mm, rotation p50 %.3f deg p95 %.3f deg\n",
+              percentile(r.singleShotTranslation, 0.5) * 1e3, percentile(r.singleShotTranslation, 0.95) * 1e3,
+              percentile(r.singleShotRotation, 0.5) * deg, percentile(r.singleShotRotation, 0.95) * deg);
+  std::printf("  after centermodel: translation p50 %.3f mm p95 %.3f mm max %.3f mm, rotation p50 %.3f deg p95 %.3f deg max %.3f deg\n",
+              percentile(r.translationError, 0.5) * 1e3, percentile(r.translationError, 0.95) * 1e3,
+              percentile(r.translationError, 1.0) * 1e3, percentile(r.rotationError, 0.5) * deg,
+              percentile(r.rotationError, 0.95) * deg, percentile(r.rotationError, 1.0) * deg);
+  for (const auto& f : r.failures) {
+    std::printf("  FAILED %s\n", f.c_str());
+  }
+  return blobs > 0 ? 0 : 1;
+}

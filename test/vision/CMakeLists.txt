@@ -8,5 +8,6 @@ labseq_add_test(labseq_test_vision
     test_engine.cpp
     test_accuracy.cpp
     test_debug_pictures.cpp
+    test_image_io.cpp
   LIBS labseq_vision)
 labseq_add_bench(bench_vision SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_vision.cpp LIBS labseq_vision benchmark::benchmark)
