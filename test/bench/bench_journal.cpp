@@ -55,33 +55,37 @@ int main(int argc, char** argv) {
   std::printf("journal %s (filesystem magic 0x%lx%s)\n", path.c_str(), static_cast<unsigned long>(fs.f_type),
               fs.f_type == 0x01021994 ? ", tmpfs: NOT a disk figure" : "");
 
-  auto opened = StateMachine::open(path, testing::lab_schema());
-  if (!opened) die(opened.error());
-  StateMachine& sm = *opened;
-  const AttrIndex fridge = sm.schema().find_attribute("fridge").value();
+  {
+    auto opened = StateMachine::open(path, testing::lab_schema());
+    if (!opened) die(opened.error());
+    StateMachine& sm = *opened;
+    const AttrIndex fridge = sm.schema().find_attribute("fridge").value();
+    auto toggle_override = [&](int i) {
+      if (auto r = sm.override_value(fridge, static_cast<Value>(i % 2), "bench", "bench"); !r) die(r.error());
+    };
+    report("override, fresh journal (1 commit)", time_each(n, toggle_override));
 
-  report("override (1 record + snapshot, 1 commit)", time_each(n, [&](int i) {
-           if (auto r = sm.override_value(fridge, static_cast<Value>(i % 2), "bench", "bench"); !r) die(r.error());
-         }));
+    if (auto r = sm.override_value(fridge, 0, "bench: start closed", "bench"); !r) die(r.error());
+    const auto open = sm.schema().parse_conditions("fridge=open").value();
+    const auto closed = sm.schema().parse_conditions("fridge=closed").value();
+    report("begin + complete (2 commits, 1 change)", time_each(n / 2, [&](int i) {
+             const auto& req = i % 2 ? open : closed;
+             const auto& chg = i % 2 ? closed : open;
+             auto id = sm.begin("Toggle", "", req, chg);
+             if (!id) die(id.error());
+             if (auto r = sm.complete(*id); !r) die(r.error());
+           }));
 
-  if (auto r = sm.override_value(fridge, 0, "bench: start closed", "bench"); !r) die(r.error());
-  const auto open = sm.schema().parse_conditions("fridge=open").value();
-  const auto closed = sm.schema().parse_conditions("fridge=closed").value();
-  report("begin + complete (2 commits, 1 change)", time_each(n / 2, [&](int i) {
-           const auto& req = i % 2 ? open : closed;
-           const auto& chg = i % 2 ? closed : open;
-           auto id = sm.begin("Toggle", "", req, chg);
-           if (!id) die(id.error());
-           if (auto r = sm.complete(*id); !r) die(r.error());
-         }));
-
-  report("sample record (1 commit)", time_each(n, [&](int i) {
-           if (auto r = sm.record_sample("barcode", "{\"n\": " + std::to_string(i) + "}"); !r) die(r.error());
-         }));
-
+    report("sample record (1 commit)", time_each(n, [&](int i) {
+             if (auto r = sm.record_sample("barcode", "{\"n\": " + std::to_string(i) + "}"); !r) die(r.error());
+           }));
+    // By now SQLite has auto-checkpointed (every 1000 WAL pages) and rewrites the -wal from its start.
+    report("override, after auto-checkpoints (1 commit)", time_each(n, toggle_override));
+  }
   const auto t = Clock::now();
   auto reopened = StateMachine::open(path, testing::lab_schema());
   if (!reopened) die(reopened.error());
-  std::printf("reopen with integrity_check, %lld records: %.1f ms\n", static_cast<long long>(reopened->journal().last_seq()),
+  std::printf("reopen (integrity_check + recovery) of %lld records: %.1f ms\n",
+              static_cast<long long>(reopened->journal().last_seq()),
               std::chrono::duration<double, std::milli>(Clock::now() - t).count());
 }
