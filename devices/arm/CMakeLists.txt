@@ -13,6 +13,6 @@ add_library(labseq_arm STATIC
   controller.cpp
   realtime_loop.cpp
 )
-target_include_directories(labseq_arm PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/devices>)
+target_include_directories(labseq_arm PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>)
 target_link_libraries(labseq_arm PUBLIC Eigen3::Eigen Threads::Threads)
 labseq_target_defaults(labseq_arm)

@@ -111,7 +111,9 @@ bool IkSolver::closed_form(const Eigen::Isometry3d& target, const Joints& seed, 
     forward_jacobian(model_, c, pose, j);
     if (manipulability(j) < 2 * model_.min_manipulability) return -1.0;
     const Joints rel = (c - model_.q_min).cwiseMin(model_.q_max - c).cwiseQuotient(model_.q_max - model_.q_min);
-    return rel.minCoeff();
+    // The nearest limit decides; the mean breaks ties (e.g. when the elbow, fixed by the
+    // wrist distance, is the nearest for every swivel angle).
+    return rel.minCoeff() + 0.1 * rel.mean();
   };
   double best = 1e300;
   Joints cand;

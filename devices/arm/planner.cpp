@@ -100,6 +100,10 @@ Status Planner::check_cartesian(Segment& s, Joints& q, double t_before, double t
   Vector6 dx;
   Jacobian j;
   Joints q_prev = q;
+  // The whole path is walked before judging, so that a refusal reports the worst point
+  // (the largest excursion past a limit, the highest joint speed), not merely the first.
+  int over_joint = -1, fast_joint = -1;
+  double over_by = 0, over_q = 0, over_at = 0, fast_ratio = 1.0, fast_qd = 0, fast_at = 0;
   for (int k = 0; k <= n; ++k) {
     const double sk = static_cast<double>(k) / n;
     s.pose_at(sk, x, dx);
@@ -117,6 +121,7 @@ Status Planner::check_cartesian(Segment& s, Joints& q, double t_before, double t
     }
     const double w = manipulability(j);
     const double at = pct(t_before, sk, dur, t_total);
+    // Reach and singularities end the walk: beyond them the joint path is not defined.
     if (w < model_.min_manipulability)
       return fail("the path passes through a singularity (manipulability %.4f, threshold %.4f) at %.0f%% of the path",
                   w, model_.min_manipulability, at);
@@ -124,10 +129,12 @@ Status Planner::check_cartesian(Segment& s, Joints& q, double t_before, double t
       return fail("the pose at %.0f%% of the path is out of reach (%.1f mm, %.2f deg away)", at,
                   e.head<3>().norm() * 1e3, e.tail<3>().norm() * kRadToDeg);
     for (int i = 0; i < kDof; ++i) {
-      if (q[i] > model_.q_max[i] || q[i] < model_.q_min[i]) {
-        const double lim = q[i] > model_.q_max[i] ? model_.q_max[i] : model_.q_min[i];
-        return fail("joint %d would reach %.3f rad (%.1f deg), limit %.3f rad, at %.0f%% of the path",
-                    i + 1, q[i], q[i] * kRadToDeg, lim, at);
+      const double by = std::max(q[i] - model_.q_max[i], model_.q_min[i] - q[i]);
+      if (by > over_by) {
+        over_by = by;
+        over_joint = i;
+        over_q = q[i];
+        over_at = at;
       }
     }
     if (k > 0) {
@@ -135,9 +142,12 @@ Status Planner::check_cartesian(Segment& s, Joints& q, double t_before, double t
       for (int i = 0; i < kDof; ++i) {
         const double qd = std::abs(q[i] - q_prev[i]) * n * s.profile.v;
         const double r = qd / model_.qd_max[i];
-        if (r > 1.0 + 1e-9)
-          return fail("joint %d would need %.2f rad/s, limit %.2f rad/s, at %.0f%% of the path "
-                      "(lower the speed with pushspeed)", i + 1, qd, model_.qd_max[i], at);
+        if (r > fast_ratio + 1e-9) {
+          fast_ratio = r;
+          fast_joint = i;
+          fast_qd = qd;
+          fast_at = at;
+        }
         m.speed_ratio = std::max(m.speed_ratio, r);
       }
     }
@@ -150,6 +160,14 @@ Status Planner::check_cartesian(Segment& s, Joints& q, double t_before, double t
     m.min_manipulability = std::min(m.min_manipulability, w);
     q_prev = q;
   }
+  if (over_joint >= 0) {
+    const double lim = over_q > 0 ? model_.q_max[over_joint] : model_.q_min[over_joint];
+    return fail("joint %d would reach %.3f rad (%.1f deg), limit %.3f rad, at %.0f%% of the path",
+                over_joint + 1, over_q, over_q * kRadToDeg, lim, over_at);
+  }
+  if (fast_joint >= 0)
+    return fail("joint %d would need %.2f rad/s, limit %.2f rad/s, at %.0f%% of the path "
+                "(lower the speed with pushspeed)", fast_joint + 1, fast_qd, model_.qd_max[fast_joint], fast_at);
   s.q1 = q;
   return Status::Ok();
 }

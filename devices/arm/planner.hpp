@@ -13,7 +13,7 @@ struct PlannerConfig {
   double sample_step_rad = 0.005;  // ... and 0.3 deg between samples
   int min_samples = 50;
   int max_samples = 20000;
-  double fmove_lin_speed = 0.05;   // m/s at speed scale 1: force-guarded motions are slow
+  double fmove_lin_speed = 0.02;   // m/s at speed scale 1: force-guarded motions are slow
   double fmove_max_yield = 0.05;   // m a force-controlled axis may yield beyond the line
   double park_tolerance = 0.05;    // rad: approach must start this close to the park pose
 };

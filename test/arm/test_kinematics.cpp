@@ -83,3 +83,16 @@ TEST_CASE("IK refuses an unreachable pose") {
   CHECK_FALSE(ik.solve(target, m.park, sol).ok);
   CHECK(joint_limit_margin(m, sol).margin >= 0);
 }
+
+TEST_CASE("working configuration figures (printed)") {
+  const ArmModel m = pa10_model();
+  Joints q;
+  q << 0, 0.5, 0, 1.5, 0, 1.1, 0;
+  Eigen::Isometry3d p;
+  Jacobian j;
+  forward_jacobian(m, q, p, j);
+  MESSAGE("work tcp " << p.translation().transpose() << " manip " << manipulability(j));
+  forward_jacobian(m, m.park, p, j);
+  MESSAGE("park tcp " << p.translation().transpose() << " manip " << manipulability(j));
+  CHECK(manipulability(j) > m.min_manipulability);
+}

@@ -1,15 +1,23 @@
 // Arm engine figures: IK latency / success over random reachable poses, control step cost,
 // and the jitter of the 1 kHz realtime thread. Prints its figures explicitly (median, p99...),
 // then runs the Google Benchmark micro-benchmarks.
+#include "arm/controller.hpp"
 #include "arm/ik.hpp"
+#include "arm/realtime_loop.hpp"
+#include "arm/sim_backend.hpp"
 #include "arm/transform.hpp"
 
 #include <benchmark/benchmark.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <random>
+#include <string>
 #include <vector>
 
 using namespace labseq::arm;
@@ -55,11 +63,162 @@ void ik_figures(int n) {
               med, p99, mx, 100.0 * ok / n, 100.0 * in_limits / n, 100.0 * fallback / n);
 }
 
+Joints work_q() {
+  Joints q;
+  q << 0, 0.5, 0, 1.5, 0, 1.1, 0;
+  return q;
+}
+
+Eigen::Isometry3d shifted(const ArmController& c, double dx, double dy, double dz) {
+  Eigen::Isometry3d t = c.tcp();
+  t.translation() += Eigen::Vector3d(dx, dy, dz);
+  return t;
+}
+
+// One controller step = trajectory sample + differential IK + force control + sim arm + sim FTS.
+void step_figures() {
+  const ArmModel m = pa10_model();
+  SimWorld world;
+  SimArm sim(m, world, work_q());
+  ArmController arm(sim, m);
+  world.add_plane(arm.tcp().translation() - Eigen::Vector3d(0, 0, 0.02), Eigen::Vector3d::UnitZ());
+  std::vector<double> us, idle_us;  // steps with an action running / idle (holding)
+  us.reserve(2'000'000);
+  idle_us.reserve(2'000'000);
+  long steps = 0;
+  const auto run = [&](double seconds) {
+    const double end = arm.time() + seconds;
+    while (arm.time() < end) {
+      const bool active = arm.busy();
+      const auto t0 = Clock::now();
+      arm.step();
+      const auto t1 = Clock::now();
+      (active ? us : idle_us).push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+      ++steps;
+    }
+  };
+  const auto w0 = Clock::now();
+  for (int rep = 0; rep < 20; ++rep) {
+    if (!arm.start_move(shifted(arm, 0.1, 0.1, 0.05)).ok()) std::abort();
+    run(3);
+    if (!arm.start_movej(shifted(arm, -0.1, -0.1, -0.05)).ok()) std::abort();
+    run(3);
+    ForceSpec f;
+    f.control(kFz, -5);
+    f.abort_at(kFz, 15);
+    if (!arm.start_fmove(f, shifted(arm, 0.0, 0.0, -0.01)).ok()) std::abort();
+    run(4);
+    if (!arm.start_move(shifted(arm, 0.0, 0.0, 0.05)).ok()) std::abort();
+    run(3);
+  }
+  const double wall = std::chrono::duration<double>(Clock::now() - w0).count();
+  const double med = percentile(us, 0.5), p999 = percentile(us, 0.999), mx = us.back();
+  std::printf("STEP  active steps=%zu (move/movej/fmove/move, sim arm+FTS)  median=%.2f us  p99.9=%.2f us  max=%.2f us\n",
+              us.size(), med, p999, mx);
+  std::printf("STEP  idle (holding) steps=%zu  median=%.2f us  p99.9=%.2f us\n", idle_us.size(),
+              percentile(idle_us, 0.5), percentile(idle_us, 0.999));
+  std::printf("STEP  simulated %.0f s of robot time in %.2f s wall (incl. timing overhead): "
+              "1.8M steps (30 min dry run) ~ %.2f s\n",
+              static_cast<double>(steps) * 1e-3, wall, wall / static_cast<double>(steps) * 1.8e6);
+}
+
+// Jitter of the 1 kHz thread running a real motion loop against the simulated arm.
+void jitter_figures(double seconds, int load_procs) {
+  std::vector<pid_t> kids;
+  for (int i = 0; i < load_procs; ++i) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      volatile unsigned long x = 0;
+      for (;;) x = x + 1;  // busy loop: competing load, killed below
+    }
+    kids.push_back(pid);
+  }
+  const ArmModel m = pa10_model();
+  SimWorld world;
+  SimArm sim(m, world, work_q());
+  ArmController arm(sim, m);
+  RealtimeLoop loop(arm);
+  const std::string warn = loop.start();
+  ArmCommand cmd;
+  const auto t_end = Clock::now() + std::chrono::duration<double>(seconds);
+  ArmTelemetry tel;
+  Joints q = arm.commanded();
+  bool out = true;
+  while (Clock::now() < t_end) {
+    // Back and forth 10 cm moves, planned on this thread, executed by the loop.
+    if (!arm.busy()) {
+      if (arm.planner().plan_move(q, forward(m, q) * Eigen::Translation3d(out ? 0.1 : -0.1, 0, 0), 1.0, cmd.motion).ok()) {
+        loop.submit(cmd);
+        out = !out;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    while (loop.poll(tel)) q = tel.q;
+    if (!arm.busy()) q = arm.commanded();
+  }
+  loop.stop();
+  for (pid_t k : kids) {
+    kill(k, SIGKILL);
+    waitpid(k, nullptr, 0);
+  }
+  const LoopStats s = loop.stats();
+  std::printf("JITTER  %.1f s at 1 kHz, %s, busy-loop load processes=%d\n", seconds,
+              loop.realtime() ? "SCHED_FIFO" : "SCHED_OTHER (FIFO refused)", load_procs);
+  std::printf("JITTER  cycles=%llu  wake-up latency p50=%.1f us  p99=%.1f us  p99.9=%.1f us  max=%.1f us  "
+              "max step=%.1f us  overruns=%llu\n",
+              static_cast<unsigned long long>(s.cycles), s.p50_latency_us, s.p99_latency_us,
+              s.p999_latency_us, s.max_latency_us, s.max_step_us, static_cast<unsigned long long>(s.overruns));
+}
+
+void BM_forward_jacobian(benchmark::State& st) {
+  const ArmModel m = pa10_model();
+  Joints q = work_q();
+  Eigen::Isometry3d p;
+  Jacobian j;
+  for (auto _ : st) {
+    forward_jacobian(m, q, p, j);
+    benchmark::DoNotOptimize(j);
+    q[0] += 1e-9;
+  }
+}
+BENCHMARK(BM_forward_jacobian);
+
+void BM_ik_from_park(benchmark::State& st) {
+  const ArmModel m = pa10_model();
+  const IkSolver ik(m);
+  std::mt19937 rng(3);
+  std::vector<Eigen::Isometry3d> t;
+  for (int i = 0; i < 1024; ++i) t.push_back(forward(m, random_q(m, rng)));
+  size_t i = 0;
+  Joints sol;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(ik.solve(t[i++ & 1023], m.park, sol));
+  }
+}
+BENCHMARK(BM_ik_from_park);
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  ik_figures(20000);
-  benchmark::Initialize(&argc, argv);
-  benchmark::RunSpecifiedBenchmarks();
+  int poses = 20000;
+  double jitter_s = 3.0;
+  int load = 0;
+  bool gbench = true;
+  std::vector<char*> rest{argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--ik-poses") && i + 1 < argc) poses = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--jitter-seconds") && i + 1 < argc) jitter_s = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--load") && i + 1 < argc) load = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--no-gbench")) gbench = false;
+    else rest.push_back(argv[i]);
+  }
+  ik_figures(poses);
+  step_figures();
+  if (jitter_s > 0) jitter_figures(jitter_s, load);
+  if (gbench) {
+    int n = static_cast<int>(rest.size());
+    benchmark::Initialize(&n, rest.data());
+    benchmark::RunSpecifiedBenchmarks();
+  }
   return 0;
 }

@@ -1,0 +1,96 @@
+#include "rig.hpp"
+
+#include <doctest/doctest.h>
+
+#include <string>
+
+using namespace labseq::arm;
+using labseq::arm::test::Rig;
+
+namespace {
+// A table 30 mm below the TCP (tool points down in the working configuration).
+void add_table(Rig& r, double below = 0.03) {
+  const Eigen::Vector3d p = r.arm.tcp().translation() - Eigen::Vector3d(0, 0, below);
+  r.world.add_plane(p, Eigen::Vector3d::UnitZ(), 5000.0);
+}
+}  // namespace
+
+TEST_CASE("working configuration points the tool down") {
+  Rig r;
+  CHECK(r.arm.tcp().linear().col(2).z() < -0.99);
+}
+
+TEST_CASE("fmove with CTRL fz holds the force setpoint on a surface") {
+  Rig r;
+  add_table(r);
+  ForceSpec f;
+  f.control(kFz, -5.0);        // press with 5 N
+  f.abort_at(kFz, 15.0);
+  f.force_norm_limit = 30.0;
+  // Target 10 mm above the table: the force-controlled z yields on until 5 N are reached.
+  REQUIRE(r.arm.start_fmove(f, r.shifted({0.02, 0, -0.02})).ok());
+  CHECK(r.run() == ActionState::Succeeded);
+  MESSAGE("contact force " << r.sim.true_wrench()[2] << " N (tool z), measured " << r.arm.wrench()[2]);
+  CHECK(r.sim.true_wrench()[2] == doctest::Approx(-5.0).epsilon(0.15));
+  // The x motion of the line was still carried out.
+  CHECK(r.arm.tcp().translation().x() == doctest::Approx(r.arm.motion().x_goal.translation().x()).epsilon(1e-3));
+}
+
+TEST_CASE("fmove guarded by ABORT stops on contact and reports the force") {
+  Rig r;
+  add_table(r);
+  ForceSpec f;
+  f.abort_at(kFz, 3.0);
+  REQUIRE(r.arm.start_fmove(f, r.shifted({0, 0, -0.06})).ok());  // 30 mm into the table
+  CHECK(r.run() == ActionState::Failed);
+  const std::string msg = r.arm.message();
+  MESSAGE(msg);
+  CHECK(msg.find("force limit hit: |fz|") != std::string::npos);
+  // Controlled stop: shortly after the limit, not pushed through the table.
+  const double depth = r.world.planes[0].point.z() - r.arm.tcp().translation().z();
+  CHECK(depth < 0.003);
+  CHECK_FALSE(r.arm.busy());
+  // It holds still afterwards.
+  const Joints q = r.arm.commanded();
+  for (int i = 0; i < 100; ++i) r.arm.step();
+  CHECK((r.arm.commanded() - q).norm() == 0.0);
+  CHECK((r.arm.joints() - q).norm() < 1e-6);
+}
+
+TEST_CASE("fmove force limit below the setpoint fails with the measured force") {
+  Rig r;
+  add_table(r);
+  ForceSpec f;
+  f.control(kFz, -8.0);
+  f.force_norm_limit = 4.0;
+  REQUIRE(r.arm.start_fmove(f, r.shifted({0, 0, -0.02})).ok());
+  CHECK(r.run() == ActionState::Failed);
+  const std::string msg = r.arm.message();
+  MESSAGE(msg);
+  CHECK(msg.find("|f| = 4.") != std::string::npos);
+}
+
+TEST_CASE("fmove without anything to touch fails after the allowed yield") {
+  Rig r;
+  ForceSpec f;
+  f.control(kFz, -5.0);
+  REQUIRE(r.arm.start_fmove(f, r.shifted({0, 0, -0.01})).ok());
+  CHECK(r.run() == ActionState::Failed);
+  MESSAGE(std::string(r.arm.message()));
+  CHECK(std::string(r.arm.message()).find("setpoint") != std::string::npos);
+}
+
+TEST_CASE("fmove tares the sensor (bias and drift do not count as contact)") {
+  labseq::arm::SimConfig sc;
+  sc.fts_bias = 4.0;  // would trip the 3 N limit at once without a tare
+  Rig r(labseq::arm::test::work_q(), sc);
+  ForceSpec f;
+  f.abort_at(kFz, 3.0);
+  REQUIRE(r.arm.start_fmove(f, r.shifted({0, 0, -0.02})).ok());
+  CHECK(r.run() == ActionState::Succeeded);
+}
+
+TEST_CASE("fmove refuses an empty spec") {
+  Rig r;
+  CHECK(r.arm.start_fmove(ForceSpec{}, r.shifted({0, 0, -0.01})).error.find("neither") != std::string::npos);
+}

@@ -1,0 +1,69 @@
+#include "arm/realtime_loop.hpp"
+#include "rig.hpp"
+
+#include <doctest/doctest.h>
+
+#include <chrono>
+#include <thread>
+
+using namespace labseq::arm;
+using labseq::arm::test::Rig;
+
+TEST_CASE("SPSC ring: FIFO across two threads, bounded") {
+  SpscRing<int, 4> q;
+  CHECK(q.push(1));
+  CHECK(q.push(2));
+  CHECK(q.push(3));
+  CHECK(q.push(4));
+  CHECK_FALSE(q.push(5));
+  int v = 0;
+  CHECK(q.pop(v));
+  CHECK(v == 1);
+  SpscRing<long, 64> ring;
+  constexpr long kN = 200000;
+  std::thread producer([&] {
+    for (long i = 0; i < kN;)
+      if (ring.push(i)) ++i;
+  });
+  long expect = 0, got = 0;
+  bool ordered = true;
+  while (expect < kN) {
+    if (ring.pop(got)) {
+      ordered = ordered && got == expect;
+      ++expect;
+    }
+  }
+  producer.join();
+  CHECK(ordered);
+}
+
+TEST_CASE("realtime loop runs a motion at 1 kHz and honours an emergency stop") {
+  Rig r;
+  RealtimeLoop loop(r.arm);
+  loop.start();  // may warn (no SCHED_FIFO in a container); works either way
+  ArmCommand cmd;
+  // Planning happens here, on the caller's thread; the loop only copies the motion in.
+  REQUIRE(r.arm.planner().plan_move(r.arm.commanded(), r.shifted({0.05, 0, 0}), 1.0, cmd.motion).ok());
+  REQUIRE(loop.submit(cmd));
+  ArmTelemetry t;
+  ActionState last = ActionState::Idle;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (last != ActionState::Succeeded && last != ActionState::Failed &&
+         std::chrono::steady_clock::now() < deadline) {
+    while (loop.poll(t)) last = t.state;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  CHECK(last == ActionState::Succeeded);
+  // Second motion, stopped by an emergency stop from this thread.
+  REQUIRE(r.arm.planner().plan_move(t.q, r.shifted({0.0, 0.1, 0}), 1.0, cmd.motion).ok());
+  REQUIRE(loop.submit(cmd));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  loop.estop();
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  loop.stop();
+  CHECK(r.arm.estopped());
+  CHECK(r.sim.brakes_engaged());
+  const LoopStats s = loop.stats();
+  MESSAGE("cycles " << s.cycles << ", overruns " << s.overruns << ", p99 latency " << s.p99_latency_us << " us");
+  CHECK(s.cycles > 300);
+}
