@@ -2,11 +2,48 @@
 
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 namespace labseq::platform {
 namespace {
 enum : int { WR = 0, WL = 1, XD = 2, YD = 3, PD = 4, X = 5, Y = 6, PHI = 7 };
+
+// Lower triangle of P -= K A^T + C K^T for m = 1 or 2 columns (column-major, leading dimension
+// ld). Plain loops so that the AVX2 clone (picked at run time where the CPU has it) vectorizes.
+__attribute__((target_clones("avx2", "default"))) void joseph_lower(double* __restrict P, int ld, int n, int m,
+                                                                    const double* __restrict K,
+                                                                    const double* __restrict A,
+                                                                    const double* __restrict C, int lds) {
+  const double* k0 = K;
+  const double* k1 = K + lds;
+  const double* a0 = A;
+  const double* a1 = A + lds;
+  const double* c0 = C;
+  const double* c1 = C + lds;
+  for (int j = 0; j < n; ++j) {
+    double* col = P + static_cast<ptrdiff_t>(j) * ld;
+    if (m == 1) {
+      const double aj = a0[j], kj = k0[j];
+      for (int i = j; i < n; ++i) col[i] -= k0[i] * aj + c0[i] * kj;
+    } else {
+      const double a0j = a0[j], a1j = a1[j], k0j = k0[j], k1j = k1[j];
+      for (int i = j; i < n; ++i) col[i] -= k0[i] * a0j + k1[i] * a1j + c0[i] * k0j + c1[i] * k1j;
+    }
+  }
+}
+}  // namespace
+
+// Within a batch of updates only the lower triangle of P is kept current; this restores the rest.
+void Ekf::mirror() {
+  for (int j = 0; j < n_; ++j) P_.row(j).tail(n_ - j) = P_.col(j).tail(n_ - j).transpose();
+}
+
+// Column c of the symmetric P read from its lower triangle.
+void Ekf::sym_col(int c, double* out) const {
+  for (int i = 0; i < c; ++i) out[i] = P_(c, i);
+  for (int i = c; i < n_; ++i) out[i] = P_(i, c);
 }
 
 void Ekf::reset(const Pose2& pose, double sigma_xy, double sigma_phi, const std::vector<Vec2>& landmarks) {
@@ -104,11 +141,9 @@ void Ekf::scalar_update(int i, double z, double r) {
   K_.col(0) = A_.col(0) / s;
   C_.col(0) = A_.col(0) - K_.col(0) * s;
   x_.noalias() += K_.col(0) * nu;
-  for (int j = 0; j < n_; ++j) {
-    const int m = n_ - j;
-    P_.col(j).tail(m) -= K_.col(0).tail(m) * A_(j, 0) + C_.col(0).tail(m) * K_(j, 0);
-    P_.row(j).tail(m) = P_.col(j).tail(m).transpose();
-  }
+  joseph_lower(P_.data(), static_cast<int>(P_.outerStride()), n_, 1, K_.data(), A_.data(), C_.data(),
+               static_cast<int>(K_.outerStride()));
+  mirror();
   x_(PHI) = wrap_angle(x_(PHI));
 }
 
@@ -144,8 +179,9 @@ void Ekf::apply_update(const int* idx, const double (*h)[5], const double* nu, c
   // A = P H^T touches only the five columns of idx.
   A_.setZero();
   for (int k = 0; k < 5; ++k) {
-    A_.col(0) += P_.col(idx[k]) * h[0][k];
-    A_.col(1) += P_.col(idx[k]) * h[1][k];
+    sym_col(idx[k], col_.data());
+    A_.col(0) += col_.head(n_) * h[0][k];
+    A_.col(1) += col_.head(n_) * h[1][k];
   }
   Eigen::Matrix2d S = R;
   for (int k = 0; k < 5; ++k) {
@@ -160,13 +196,8 @@ void Ekf::apply_update(const int* idx, const double (*h)[5], const double* nu, c
   C_ = A_;
   C_.noalias() -= K_ * S;
   x_.noalias() += K_ * Eigen::Vector2d(nu[0], nu[1]);
-  // Lower triangle only, mirrored: P stays exactly symmetric at half the cost.
-  for (int j = 0; j < n_; ++j) {
-    const int m = n_ - j;
-    P_.col(j).tail(m) -= K_.col(0).tail(m) * A_(j, 0) + K_.col(1).tail(m) * A_(j, 1) +
-                         C_.col(0).tail(m) * K_(j, 0) + C_.col(1).tail(m) * K_(j, 1);
-    P_.row(j).tail(m) = P_.col(j).tail(m).transpose();
-  }
+  joseph_lower(P_.data(), static_cast<int>(P_.outerStride()), n_, 2, K_.data(), A_.data(), C_.data(),
+               static_cast<int>(K_.outerStride()));
   x_(PHI) = wrap_angle(x_(PHI));
 }
 
@@ -198,7 +229,7 @@ int Ekf::update_reflectors(const Detection* det, int count) {
       for (int i = 0; i < 2; ++i)
         for (int j = 0; j < 2; ++j)
           for (int p = 0; p < 5; ++p)
-            for (int q = 0; q < 5; ++q) S(i, j) += h[i][p] * P_(idx[p], idx[q]) * h[j][q];
+            for (int q = 0; q < 5; ++q) S(i, j) += h[i][p] * P_(std::max(idx[p], idx[q]), std::min(idx[p], idx[q])) * h[j][q];
       const Eigen::Vector2d nu(det[d].range - range, wrap_angle(det[d].bearing - bearing));
       const double d2 = nu.dot(S.inverse() * nu);
       if (d2 < best_d2) {
@@ -219,6 +250,7 @@ int Ekf::update_reflectors(const Detection* det, int count) {
     apply_update(idx, best_h, best_nu, R);
     ++accepted;
   }
+  mirror();  // P exactly symmetric again
   return accepted;
 }
 

@@ -73,6 +73,8 @@ class Ekf {
 
  private:
   void scalar_update(int index, double z, double r);
+  void mirror();
+  void sym_col(int c, double* out) const;
   void apply_update(const int* idx, const double (*h)[5], const double* nu, const Eigen::Matrix2d& R);
   // Predicted range/bearing of landmark l for a scanner and its Jacobian wrt (x, y, phi, xf, yf).
   void observe(int l, const ScannerMount& m, double& range, double& bearing, double (*h)[5]) const;
@@ -82,7 +84,7 @@ class Ekf {
   Vec x_;
   Mat P_;
   NMat2 A_, K_, C_;  // scratch: P H^T, gain, Joseph residual
-  Eigen::Matrix<double, kMaxStates, 1> used_;
+  Eigen::Matrix<double, kMaxStates, 1> used_, col_;
   int rejected_ = 0;
 };
 

@@ -1,1 +1,181 @@
-int main() { return 0; }
+// Platform engine figures: EKF update, tangent-graph build and query, control step cost,
+// accuracy over 100 missions. Run from the repository root (it loads scripts/lab.map):
+//   build/test/platform/bench_platform [--svg lab.svg]
+#include "platform/dry_run.hpp"
+#include "platform/random_map.hpp"
+#include "platform/svg.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <numeric>
+#include <random>
+
+using namespace labseq::platform;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double us_since(Clock::time_point t0) { return std::chrono::duration<double, std::micro>(Clock::now() - t0).count(); }
+
+double quantile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(q * static_cast<double>(v.size() - 1))];
+}
+
+void bench_ekf() {
+  std::vector<Vec2> lm;
+  for (int i = 0; i < 20; ++i) lm.emplace_back(4 + 3.5 * std::cos(2 * M_PI * (i + 0.5) / 20), 3 + 2.5 * std::sin(2 * M_PI * (i + 0.5) / 20));
+  Ekf base;
+  const Pose2 truth{4.0, 3.0, 0.0};  // no reflector in the scanners' blind spots at the sides
+  base.reset(truth, 0.01, 0.005, lm);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0, 1);
+  // 20 reflectors in view: every landmark through whichever scanner faces it.
+  std::vector<Detection> det;
+  for (const Vec2& f : lm)
+    for (int k = 0; k < 2; ++k) {
+      const ScannerMount& m = base.config().scanners[k];
+      const double c = std::cos(truth.phi), s = std::sin(truth.phi);
+      const Vec2 d = f - Vec2(truth.x + c * m.x - s * m.y, truth.y + s * m.x + c * m.y);
+      const double b = wrap_angle(std::atan2(d.y(), d.x()) - truth.phi - m.theta);
+      if (std::abs(b) <= M_PI / 2) det.push_back({d.norm() + 0.004 * n(rng), b + 0.002 * n(rng), static_cast<uint8_t>(k)});
+    }
+  std::vector<double> update, predict;
+  int accepted = 0;
+  for (int i = 0; i < 3000; ++i) {
+    Ekf ekf = base;
+    auto t0 = Clock::now();
+    accepted = ekf.update_reflectors(det.data(), static_cast<int>(det.size()));
+    benchmark::ClobberMemory();
+    update.push_back(us_since(t0));
+    t0 = Clock::now();
+    ekf.predict(0.01);
+    ekf.update_wheels(1.0, 1.1);
+    ekf.update_gyro(0.02);
+    benchmark::ClobberMemory();
+    predict.push_back(us_since(t0));
+    benchmark::DoNotOptimize(ekf.pose().x);
+  }
+  std::printf("FIGURE ekf_update_20_reflectors: median %.1f us (p95 %.1f us), %d of %zu detections associated, %d states\n",
+              quantile(update, 0.5), quantile(update, 0.95), accepted, det.size(), base.states());
+  std::printf("FIGURE ekf_predict_wheels_gyro: median %.1f us\n", quantile(predict, 0.5));
+}
+
+void bench_planner() {
+  std::mt19937 rng(9);
+  const auto polys = random_convex_polygons(rng, 50, 20.0, 0.3, 0.9);
+  const std::vector<std::string> names(polys.size(), "p");
+  PlannerOptions opt;
+  opt.max_arc_step = 45 * M_PI / 180;
+  std::vector<double> build;
+  Planner pl = Planner::build(polys, names, 0.3, opt);
+  for (int i = 0; i < 30; ++i) {
+    const auto t0 = Clock::now();
+    pl = Planner::build(polys, names, 0.3, opt);
+    build.push_back(us_since(t0));
+  }
+  size_t expanded_vertices = 0;
+  for (const Polygon& p : pl.expanded()) expanded_vertices += p.size();
+  std::uniform_real_distribution<double> u(0, 20);
+  std::vector<double> query;
+  double length = 0;
+  int failed = 0;
+  while (query.size() < 2000) {
+    const Vec2 s(u(rng), u(rng)), g(u(rng), u(rng));
+    if (!pl.point_free(s) || !pl.point_free(g)) continue;
+    const auto t0 = Clock::now();
+    auto path = pl.plan(s, g);
+    query.push_back(us_since(t0));
+    if (path) length += path->length;
+    else ++failed;
+  }
+  std::printf("FIGURE planner_build_50_polygons: median %.2f ms (%zu expanded vertices, %zu graph vertices, %zu tangent edges)\n",
+              quantile(build, 0.5) / 1e3, expanded_vertices, pl.vertices().size(), pl.edges().size());
+  std::printf("FIGURE planner_query_50_polygons: median %.1f us, p95 %.1f us (2000 queries, mean length %.2f m, %d unreachable)\n",
+              quantile(query, 0.5), quantile(query, 0.95), length / (2000 - failed), failed);
+}
+
+void bench_missions(const Map& map, const char* svg) {
+  SimConfig sc;
+  sc.seed = 77;
+  DryRun dr(map, sc);
+  dr.place(map.station("charger")->pose);
+  dr.step(0.01);
+  std::mt19937 rng(123);
+  std::uniform_real_distribution<double> ux(0.5, 7.5), uy(0.5, 5.5), ua(-M_PI, M_PI);
+  std::vector<double> pos, head, rep, step_us;
+  double sim_time = 0;
+  long steps = 0;
+  const auto t_all = Clock::now();
+  while (pos.size() < 100) {
+    const Pose2 goal{ux(rng), uy(rng), ua(rng)};
+    if (!dr.platform.planner().point_free(goal.position()) || !dr.platform.start_move_to(goal)) continue;
+    ActionStatus st = ActionStatus::Running;
+    while (st == ActionStatus::Running) {
+      const auto t0 = Clock::now();
+      st = dr.step(0.01);
+      step_us.push_back(us_since(t0));
+      ++steps;
+    }
+    if (st != ActionStatus::Succeeded) {
+      std::printf("mission failed: %s\n", dr.platform.failure());
+      continue;
+    }
+    const Deviation t = dr.true_deviation(), r = dr.platform.deviation();
+    pos.push_back(std::hypot(t.dx, t.dy));
+    head.push_back(std::abs(t.dphi));
+    rep.push_back(std::hypot(r.dx - t.dx, r.dy - t.dy));
+  }
+  const double wall = us_since(t_all) / 1e6;
+  sim_time = dr.platform.time();
+  std::printf("FIGURE accuracy_100_missions: stop position error p95 %.2f mm (max %.2f), heading error p95 %.3f deg (max %.3f), "
+              "reported-vs-true deviation p95 %.2f mm\n",
+              quantile(pos, 0.95) * 1e3, quantile(pos, 1.0) * 1e3, quantile(head, 0.95) * 180 / M_PI,
+              quantile(head, 1.0) * 180 / M_PI, quantile(rep, 0.95) * 1e3);
+  std::printf("FIGURE control_step (sim + CAN + EKF + controller, 100 Hz, scans 40 Hz): median %.1f us, mean %.1f us, "
+              "%ld steps = %.0f s simulated in %.2f s wall\n",
+              quantile(step_us, 0.5), std::accumulate(step_us.begin(), step_us.end(), 0.0) / static_cast<double>(steps), steps,
+              sim_time, wall);
+
+  // A lab dry run: 20 station-to-station moves, and the paper's Fig. 3 picture of the first one.
+  std::vector<std::string> order;
+  for (int i = 0; i < 20; ++i) order.push_back(map.stations()[static_cast<size_t>((i * 4 + 1) % map.stations().size())].name);
+  SvgScene scene;
+  scene.map = &map;
+  scene.planner = &dr.platform.planner();
+  const auto t0 = Clock::now();
+  const double sim0 = dr.platform.time();
+  int ok = 0;
+  for (size_t i = 0; i < order.size(); ++i) {
+    if (!dr.platform.start_move(order[i])) continue;
+    if (i == 0) scene.paths.push_back(dr.platform.path());
+    ok += dr.run(0.01, 120, i == 0 ? &scene.truth : nullptr, i == 0 ? &scene.estimate : nullptr) == ActionStatus::Succeeded;
+  }
+  std::printf("FIGURE lab_dry_run_20_moves: %d/20 succeeded, %.0f s simulated in %.2f s wall\n", ok, dr.platform.time() - sim0,
+              us_since(t0) / 1e6);
+  if (svg) {
+    const Status s = write_svg(svg, scene);
+    std::printf("%s %s\n", s ? "wrote" : "could not write", svg);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const char* svg = nullptr;
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::strcmp(argv[i], "--svg") == 0) svg = argv[i + 1];
+  auto map = Map::load("scripts/lab.map");
+  if (!map) {
+    std::fprintf(stderr, "%s\n", map.error().message.c_str());
+    return 1;
+  }
+  bench_ekf();
+  bench_planner();
+  bench_missions(*map, svg);
+  return 0;
+}
