@@ -87,9 +87,10 @@ class FunctionCompiler {
   bool lowerPoseq(const ast::Arg& a);
   bool lowerForce(const ast::Arg& a, ArgKind kind);
   bool lowerCoordspec(const std::vector<ast::Arg>& args, std::size_t& pos, Loc where);
-  void emit(vm::Op op, uint8_t a, uint16_t b, uint32_t c, uint32_t line) {
+  void emit(vm::Op op, uint8_t a, uint16_t b, uint32_t c, uint32_t line, uint32_t col = 1) {
     fn_->code.push_back({op, a, b, c});
     fn_->lines.push_back(line);
+    fn_->cols.push_back(static_cast<uint16_t>(std::min<uint32_t>(col, 65535)));
   }
   uint32_t constNumber(double v) { fn_->numbers.push_back(v); return static_cast<uint32_t>(fn_->numbers.size() - 1); }
   uint32_t constString(std::string_view s) { fn_->strings.emplace_back(s); return static_cast<uint32_t>(fn_->strings.size() - 1); }
@@ -244,7 +245,7 @@ void FunctionCompiler::checkstate(const ast::Statement& s, std::size_t index) {
       if (which == sec) fn_->ruleLines.push_back(line);
   fn_->hasRule = true;
   fn_->rule = std::move(rule);
-  emit(vm::Op::CHECKSTATE, 0, 0, 0, s.loc.line);
+  emit(vm::Op::CHECKSTATE, 0, 0, 0, s.loc.line, s.loc.col);
 }
 
 void FunctionCompiler::call(const ast::Statement& s, bool conditional) {
@@ -305,7 +306,7 @@ void FunctionCompiler::call(const ast::Statement& s, bool conditional) {
   }
   uint32_t argc = static_cast<uint32_t>(fn_->operands.size() - opStart) - (conditional ? 2u : 0u);
   fn_->callees.push_back(sym->index);
-  emit(conditional ? vm::Op::CALLIF : vm::Op::CALL, static_cast<uint8_t>(argc), static_cast<uint16_t>(sym->index), opStart, s.loc.line);
+  emit(conditional ? vm::Op::CALLIF : vm::Op::CALL, static_cast<uint8_t>(argc), static_cast<uint16_t>(sym->index), opStart, s.loc.line, s.loc.col);
 }
 
 void FunctionCompiler::trsfCommand(const ast::Statement& s) {

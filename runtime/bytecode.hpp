@@ -127,6 +127,7 @@ struct Function {
   std::vector<ParamInfo> params;
   std::vector<Instr> code;
   std::vector<uint32_t> lines;  // source line of each instruction
+  std::vector<uint16_t> cols;   // and its column, for diagnostics about a call
   std::vector<Operand> operands;
   std::vector<double> numbers;
   std::vector<Eigen::Isometry3d> trsfConsts;
