@@ -141,22 +141,30 @@ void bench_missions(const Map& map, const char* svg) {
               quantile(step_us, 0.5), std::accumulate(step_us.begin(), step_us.end(), 0.0) / static_cast<double>(steps), steps,
               sim_time, wall);
 
-  // A lab dry run: 20 station-to-station moves, and the paper's Fig. 3 picture of the first one.
+  // A lab dry run: 20 station-to-station moves from the charger; the picture (like the paper's
+  // Fig. 3) shows the move with the most path vertices.
   std::vector<std::string> order;
-  for (int i = 0; i < 20; ++i) order.push_back(map.stations()[static_cast<size_t>((i * 4 + 1) % map.stations().size())].name);
+  for (int i = 0; i < 20; ++i) order.push_back(map.stations()[static_cast<size_t>((i * 4 + 3) % map.stations().size())].name);
   SvgScene scene;
   scene.map = &map;
   scene.planner = &dr.platform.planner();
+  scene.paths.emplace_back();
+  if (dr.platform.start_move("charger")) dr.run(0.01, 120);
   const auto t0 = Clock::now();
   const double sim0 = dr.platform.time();
   int ok = 0;
-  for (size_t i = 0; i < order.size(); ++i) {
-    if (!dr.platform.start_move(order[i])) continue;
-    if (i == 0) scene.paths.push_back(dr.platform.path());
-    ok += dr.run(0.01, 120, i == 0 ? &scene.truth : nullptr, i == 0 ? &scene.estimate : nullptr) == ActionStatus::Succeeded;
+  for (const std::string& name : order) {
+    if (!dr.platform.start_move(name)) continue;
+    std::vector<Pose2> truth, estimate;
+    ok += dr.run(0.01, 120, &truth, &estimate) == ActionStatus::Succeeded;
+    if (dr.platform.path().points.size() > scene.paths[0].points.size()) {
+      scene.paths[0] = dr.platform.path();
+      scene.truth = std::move(truth);
+      scene.estimate = std::move(estimate);
+    }
   }
-  std::printf("FIGURE lab_dry_run_20_moves: %d/20 succeeded, %.0f s simulated in %.2f s wall\n", ok, dr.platform.time() - sim0,
-              us_since(t0) / 1e6);
+  std::printf("FIGURE lab_dry_run_20_moves: %d/20 succeeded, %.0f s simulated in %.2f s wall (trajectories recorded)\n", ok,
+              dr.platform.time() - sim0, us_since(t0) / 1e6);
   if (svg) {
     const Status s = write_svg(svg, scene);
     std::printf("%s %s\n", s ? "wrote" : "could not write", svg);

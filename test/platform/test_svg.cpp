@@ -3,6 +3,7 @@
 
 #include <doctest/doctest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -20,7 +21,7 @@ TEST_CASE("SVG shows obstacles, expansion, tangent graph, path and trajectories"
   scene.planner = &dr.platform.planner();
   scene.paths.push_back(dr.platform.path());
   REQUIRE(dr.run(0.01, 120, &scene.truth, &scene.estimate) == ActionStatus::Succeeded);
-  const std::string file = "build-platform-test-lab.svg";
+  const std::string file = (std::filesystem::temp_directory_path() / "labseq_test_platform_lab.svg").string();
   REQUIRE(write_svg(file, scene).ok());
   std::ifstream in(file);
   std::stringstream ss;
