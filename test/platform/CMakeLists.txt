@@ -9,3 +9,16 @@ labseq_add_test(labseq_test_platform
     test_svg.cpp
   LIBS labseq_platform)
 labseq_add_bench(bench_platform SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_platform.cpp LIBS labseq_platform benchmark::benchmark)
+
+# Optional anchor against OMPL's sampling planners (Debian libompl-dev); never required.
+find_package(ompl QUIET)
+if(OMPL_FOUND)
+  # OMPL_LIBRARIES also names Boost -dev libraries that libompl-dev does not pull in; libompl.so
+  # alone links (its own dependencies are resolved at run time).
+  find_library(OMPL_CORE_LIBRARY NAMES ompl PATHS ${OMPL_LIBRARY_DIR} NO_DEFAULT_PATH)
+  labseq_add_bench(bench_platform_ompl SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_platform_ompl.cpp
+                   LIBS labseq_platform ${OMPL_CORE_LIBRARY})
+  if(TARGET bench_platform_ompl)
+    target_include_directories(bench_platform_ompl SYSTEM PRIVATE ${OMPL_INCLUDE_DIR})
+  endif()
+endif()
