@@ -36,6 +36,7 @@ struct ControllerConfig {
 
 class ArmController {
  public:
+  static constexpr size_t kMessageSize = 256;
   ArmController(ArmBackend& backend, const ArmModel& model, ControllerConfig cfg = {});
 
   // ---- Starting actions (not realtime: they plan). Each validates the whole motion first and
@@ -99,7 +100,7 @@ class ArmController {
   Mode mode_ = Mode::Idle;
   ActionState result_ = ActionState::Idle;
   ActionState stop_result_ = ActionState::Failed;
-  std::array<char, 256> msg_{};
+  std::array<char, kMessageSize> msg_{};
   Motion motion_{}, scratch_{};
   int seg_ = 0;
   double t_ = 0, s_ = 0, sdot_ = 0, settle_t_ = 0, time_ = 0, hold_t_ = 0;

@@ -75,6 +75,7 @@ void RealtimeLoop::run() {
     tel.cycle = ++cycles_;
     tel.q = controller_.joints();
     tel.wrench = controller_.wrench();
+    std::memcpy(tel.message.data(), controller_.message(), tel.message.size());  // same size as the controller's
     telemetry_.push(tel);  // dropped if nobody reads: telemetry is advisory
 
     timespec done{};

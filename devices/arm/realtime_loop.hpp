@@ -3,7 +3,8 @@
 // and mlockall when the system allows it (otherwise a logged warning and normal scheduling),
 // absolute-deadline sleeps, no locks or allocation inside the loop. Other threads talk to it
 // through lock-free SPSC rings: commands in, telemetry out. estop()/halt() bypass the ring so a
-// full queue can never delay them.
+// full queue can never delay them. While the loop runs, only the loop thread touches the
+// controller: read its state through poll(), plan with the controller's (immutable) planner().
 #include "arm/controller.hpp"
 #include "arm/spsc_ring.hpp"
 
@@ -26,7 +27,8 @@ struct ArmTelemetry {
   ActionState state = ActionState::Idle;
   Joints q = Joints::Zero();
   Vector6 wrench = Vector6::Zero();
-  bool rejected = false;  // the last command could not start (message: see controller)
+  bool rejected = false;  // the command taken this cycle could not start (see message)
+  std::array<char, ArmController::kMessageSize> message{};  // the controller's last failure / refusal text
 };
 
 struct LoopStats {

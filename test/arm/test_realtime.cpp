@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <chrono>
+#include <string>
 #include <thread>
 
 using namespace labseq::arm;
@@ -55,11 +56,16 @@ TEST_CASE("realtime loop runs a motion at 1 kHz and honours an emergency stop") 
   }
   CHECK(last == ActionState::Succeeded);
   // Second motion, stopped by an emergency stop from this thread.
-  REQUIRE(r.arm.planner().plan_move(t.q, r.shifted({0.0, 0.1, 0}), 1.0, cmd.motion).ok());
+  Eigen::Isometry3d next = forward(r.model, t.q);  // from telemetry: the loop owns the controller
+  next.translation().y() += 0.1;
+  REQUIRE(r.arm.planner().plan_move(t.q, next, 1.0, cmd.motion).ok());
   REQUIRE(loop.submit(cmd));
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   loop.estop();
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  while (loop.poll(t)) last = t.state;
+  CHECK(last == ActionState::Failed);
+  CHECK(std::string(t.message.data()).find("emergency stop") != std::string::npos);
   loop.stop();
   CHECK(r.arm.estopped());
   CHECK(r.sim.brakes_engaged());

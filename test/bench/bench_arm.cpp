@@ -143,18 +143,24 @@ void jitter_figures(double seconds, int load_procs) {
   const auto t_end = Clock::now() + std::chrono::duration<double>(seconds);
   ArmTelemetry tel;
   Joints q = arm.commanded();
-  bool out = true;
+  bool out = true, idle = true, seen_running = false;
   while (Clock::now() < t_end) {
-    // Back and forth 10 cm moves, planned on this thread, executed by the loop.
-    if (!arm.busy()) {
-      if (arm.planner().plan_move(q, forward(m, q) * Eigen::Translation3d(out ? 0.1 : -0.1, 0, 0), 1.0, cmd.motion).ok()) {
-        loop.submit(cmd);
+    // Back and forth 10 cm moves, planned on this thread from telemetry, executed by the loop.
+    if (idle) {
+      if (arm.planner().plan_move(q, forward(m, q) * Eigen::Translation3d(out ? 0.1 : -0.1, 0, 0), 1.0, cmd.motion).ok() &&
+          loop.submit(cmd)) {
         out = !out;
+        idle = false;
+        seen_running = false;
       }
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    while (loop.poll(tel)) q = tel.q;
-    if (!arm.busy()) q = arm.commanded();
+    while (loop.poll(tel)) {
+      q = tel.q;
+      // Telemetry from before the loop took the command still shows the previous result.
+      seen_running = seen_running || tel.state == ActionState::Running;
+      idle = seen_running && tel.state != ActionState::Running;
+    }
   }
   loop.stop();
   for (pid_t k : kids) {
