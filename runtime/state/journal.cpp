@@ -152,7 +152,7 @@ struct Journal::Impl {
 
   std::optional<Error> check_schema() {
     auto st = sql::Statement::prepare(db, "SELECT name, domain, initial, reasonability FROM attributes");
-    if (!st) return error("cannot read the attribute schema");
+    if (!st) return journal_error(ErrorCode::corrupt, path, "cannot read the attribute schema: " + db.last_error());
     std::map<std::string, StoredAttribute> stored;
     int rc = 0;
     while ((rc = st->step()) == SQLITE_ROW)

@@ -22,7 +22,7 @@ struct HistoryFilter {
   std::int64_t from_ns = std::numeric_limits<std::int64_t>::min();  // inclusive
   std::int64_t to_ns = std::numeric_limits<std::int64_t>::max();    // inclusive
   std::optional<RecordKind> kind;
-  std::int64_t limit = 100;  // the latest `limit` matching records, returned oldest first
+  std::int64_t limit = 100;  // the latest `limit` matching records, oldest first; negative = all
 };
 
 struct SnapshotUpdate {

@@ -59,8 +59,6 @@ void Statement::bind_optional(int i, const std::optional<std::string>& v) {
     sqlite3_bind_null(s_, i);
 }
 
-void Statement::bind_null(int i) { sqlite3_bind_null(s_, i); }
-
 int Statement::step() { return sqlite3_step(s_); }
 
 void Statement::reset() {

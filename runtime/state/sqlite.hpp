@@ -46,7 +46,6 @@ class Statement {
   void bind(int i, std::int64_t v);
   void bind(int i, std::string_view v);     // an empty view binds NULL
   void bind_optional(int i, const std::optional<std::string>& v);  // nullopt binds NULL
-  void bind_null(int i);
   int step();                               // SQLITE_ROW, SQLITE_DONE or an error code
   void reset();                             // reset + clear bindings, ready for reuse
   std::int64_t column_int(int i) const;

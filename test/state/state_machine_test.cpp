@@ -201,3 +201,26 @@ TEST_CASE("sample records and history filters") {
   for (const Record& r : sm.journal().history(past).value()) CHECK(r.time_ns < l[0].time_ns);
   CHECK(format_record(l[0]).find("override fridge: closed -> open by carol: opened by hand") != std::string::npos);
 }
+
+TEST_CASE("format_record gives one readable line per kind for `labseq journal`") {
+  TempDir dir;
+  StateMachine sm = open_lab(dir / "j.db");
+  const Schema& s = sm.schema();
+  auto id = sm.begin("UnparkCharger", "speed=0.5", conds(s, "holding=charger"), conds(s, "holding=false"));
+  REQUIRE(sm.fail(*id, "bumper hit").ok());
+  REQUIRE(sm.override_value(0, 0, "checked by hand", "dana").ok());
+  REQUIRE(sm.record_sample("barcode", R"({"code": "A17"})").ok());
+  HistoryFilter all;
+  all.limit = -1;
+  std::vector<std::string> lines;
+  for (const Record& r : sm.journal().history(all).value()) lines.push_back(format_record(r));
+  REQUIRE(lines.size() == 6);
+  auto tail = [](const std::string& line) { return line.substr(line.find('Z') + 2); };  // drop seq and time
+  CHECK(lines[0].rfind("1 20", 0) == 0);
+  CHECK(tail(lines[0]).rfind("created journal created for holding{false,charger,sampler,pipette,scanner}=charger", 0) == 0);
+  CHECK(tail(lines[1]) == "start #2 UnparkCharger(speed=0.5) REQUIRES holding=charger CHANGES holding=false");
+  CHECK(tail(lines[2]) == "end #2 failed: bumper hit");
+  CHECK(tail(lines[3]) == "change #2 holding: charger -> unknown (UnparkCharger failed)");
+  CHECK(tail(lines[4]) == "override holding: unknown -> false by dana: checked by hand");
+  CHECK(tail(lines[5]) == R"(sample barcode = {"code": "A17"})");
+}
