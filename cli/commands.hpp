@@ -9,8 +9,12 @@ namespace labseq::cli {
 
 void addLint(CLI::App& app, int& exitCode);
 void addDisasm(CLI::App& app, int& exitCode);
+void addState(CLI::App& app, int& exitCode);
+void addJournal(CLI::App& app, int& exitCode);
 
 // The roots used when no path is given: the shipped scripts/ and stdlib/ of the current directory.
 std::vector<std::string> defaultRoots();
+// The journal used when none is given: $LABSEQ_JOURNAL, else ./labseq.journal.
+std::string defaultJournal();
 
 }  // namespace labseq::cli

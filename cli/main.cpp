@@ -6,6 +6,8 @@ int main(int argc, char** argv) {
   int exitCode = 0;
   labseq::cli::addLint(app, exitCode);
   labseq::cli::addDisasm(app, exitCode);
+  labseq::cli::addState(app, exitCode);
+  labseq::cli::addJournal(app, exitCode);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -81,6 +81,7 @@ class Vm {
   const Program& program() const { return *program_; }
 
   void setObserver(Observer observer, void* user) { observer_ = observer; observerUser_ = user; }
+  void setGate(StateGate* gate) { gate_ = gate; }
 
   // Prepares an invocation; the arguments must match the function's parameters (kinds were
   // checked by whoever built them: the runtime's argument parser).

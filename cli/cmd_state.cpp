@@ -1,0 +1,174 @@
+// labseq state / state set / journal: the live state and its history, and the operator override.
+#include <cstdlib>
+#include <iostream>
+#include <unistd.h>
+
+#include "builtins/standard.hpp"
+#include "cli/commands.hpp"
+#include "runtime/database.hpp"
+#include "runtime/journaled_gate.hpp"
+#include "state/state_machine.hpp"
+
+namespace labseq::cli {
+
+std::string defaultJournal() {
+  const char* env = std::getenv("LABSEQ_JOURNAL");
+  return env && *env ? env : "labseq.journal";
+}
+
+namespace {
+
+struct StateOptions {
+  std::string journal = defaultJournal();
+  std::vector<std::string> roots;
+};
+
+// The journal's schema comes from the scripts' attribute declarations.
+std::unique_ptr<state::StateMachine> openState(const StateOptions& o, std::string& error) {
+  vm::BuiltinTable table;
+  builtins::registerStandard(table, nullptr);
+  Database db(o.roots.empty() ? defaultRoots() : o.roots, table);
+  db.refresh();
+  if (!db.lastGood()) {
+    error = "the script database has errors (run labseq lint); its attributes are the journal's schema";
+    return nullptr;
+  }
+  auto schema = schemaOf(*db.lastGood());
+  if (!schema) {
+    error = schema.error().message;
+    return nullptr;
+  }
+  auto sm = state::StateMachine::open(o.journal, *schema);
+  if (!sm) {
+    error = sm.error().message;
+    return nullptr;
+  }
+  return std::make_unique<state::StateMachine>(std::move(*sm));
+}
+
+void printState(const state::StateMachine& sm) {
+  const auto& schema = sm.schema();
+  for (state::AttrIndex a = 0; a < schema.size(); ++a) {
+    const auto& attr = schema.attribute(a);
+    state::Value v = sm.value(a);
+    std::cout << attr.name << '=' << (v == state::kUnknown ? "unknown" : std::string(schema.value_name(a, v)))
+              << (attr.reasonability ? "  (reasonability)" : "") << '\n';
+  }
+}
+
+void addCommonOptions(CLI::App* sub, StateOptions& o) {
+  sub->add_option("--journal", o.journal, "The state journal (default: $LABSEQ_JOURNAL or ./labseq.journal)");
+  sub->add_option("--db", o.roots, "Script database roots (default: scripts stdlib)");
+}
+
+}  // namespace
+
+void addState(CLI::App& app, int& exitCode) {
+  auto o = std::make_shared<StateOptions>();
+  CLI::App* sub = app.add_subcommand("state", "Show the live state (recovered from the journal); `state set` overrides it");
+  addCommonOptions(sub, *o);
+  struct SetOptions {
+    std::string assignment, reason, who;
+  };
+  auto s = std::make_shared<SetOptions>();
+  const char* user = std::getenv("USER");
+  s->who = user ? user : "operator";
+  CLI::App* set = sub->add_subcommand("set", "Operator override: set ATTR=VALUE (or unknown), journaled with the reason");
+  set->add_option("assignment", s->assignment, "ATTR=VALUE")->required();
+  set->add_option("--reason", s->reason, "Why the operator knows this (journaled)")->required();
+  set->add_option("--who", s->who, "Who sets it (default: $USER)");
+  addCommonOptions(set, *o);
+  sub->callback([o, sub, &exitCode] {
+    if (sub->got_subcommand("set")) return;
+    std::string error;
+    auto sm = openState(*o, error);
+    if (!sm) {
+      std::cerr << "labseq state: " << error << '\n';
+      exitCode = 1;
+      return;
+    }
+    printState(*sm);
+    for (const auto& r : sm->interrupted_at_open())
+      std::cout << "note: '" << r.function << "' was interrupted (the process stopped while it ran); its changes are unknown\n";
+    exitCode = 0;
+  });
+  set->callback([o, s, &exitCode] {
+    std::string error;
+    auto sm = openState(*o, error);
+    if (!sm) {
+      std::cerr << "labseq state set: " << error << '\n';
+      exitCode = 1;
+      return;
+    }
+    auto eq = s->assignment.find('=');
+    if (eq == std::string::npos) {
+      std::cerr << "labseq state set: expected ATTR=VALUE, got '" << s->assignment << "'\n";
+      exitCode = 1;
+      return;
+    }
+    std::string attr = s->assignment.substr(0, eq), value = s->assignment.substr(eq + 1);
+    auto a = sm->schema().find_attribute(attr);
+    if (!a) {
+      std::cerr << "labseq state set: " << a.error().message << '\n';
+      exitCode = 1;
+      return;
+    }
+    state::Value v = state::kUnknown;
+    if (value != "unknown") {
+      auto found = sm->schema().find_value(*a, value);
+      if (!found) {
+        std::cerr << "labseq state set: " << found.error().message << '\n';
+        exitCode = 1;
+        return;
+      }
+      v = *found;
+    }
+    auto r = sm->override_value(*a, v, s->reason, s->who);
+    if (!r) {
+      std::cerr << "labseq state set: " << r.error().message << '\n';
+      exitCode = 1;
+      return;
+    }
+    std::cout << attr << '=' << value << " (journaled: " << s->reason << ")\n";
+    exitCode = 0;
+  });
+}
+
+void addJournal(CLI::App& app, int& exitCode) {
+  auto o = std::make_shared<StateOptions>();
+  auto limit = std::make_shared<int64_t>(50);
+  auto kind = std::make_shared<std::string>();
+  CLI::App* sub = app.add_subcommand("journal", "List the journal: invocations, state changes, overrides, sample records");
+  addCommonOptions(sub, *o);
+  sub->add_option("--limit", *limit, "Show the latest N records (default 50)");
+  sub->add_option("--kind", *kind, "Only records of this kind");
+  sub->callback([o, limit, kind, &exitCode] {
+    std::string error;
+    auto sm = openState(*o, error);
+    if (!sm) {
+      std::cerr << "labseq journal: " << error << '\n';
+      exitCode = 1;
+      return;
+    }
+    state::HistoryFilter filter;
+    filter.limit = *limit;
+    if (!kind->empty()) {
+      filter.kind = state::parse_kind(*kind);
+      if (!filter.kind) {
+        std::cerr << "labseq journal: unknown kind '" << *kind << "'\n";
+        exitCode = 1;
+        return;
+      }
+    }
+    auto rows = sm->journal().history(filter);
+    if (!rows) {
+      std::cerr << "labseq journal: " << rows.error().message << '\n';
+      exitCode = 1;
+      return;
+    }
+    for (const auto& r : *rows) std::cout << state::format_record(r) << '\n';
+    exitCode = 0;
+  });
+}
+
+}  // namespace labseq::cli
