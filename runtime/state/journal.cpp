@@ -99,6 +99,8 @@ struct Journal::Impl {
       select_open, select_history;
   Seq last_seq = 0;
   std::string failed;  // set after an I/O failure inside a transaction
+  std::map<std::string, StoredAttribute> stored;  // the attribute schema found in the file
+  std::string differences;                        // stored vs. given schema; migrated if non-empty
 
   Error error(const std::string& why) const {
     const int rc = sqlite3_extended_errcode(db.get());
@@ -121,7 +123,7 @@ struct Journal::Impl {
     return st->column_string(0);
   }
 
-  std::optional<Error> verify() {
+  std::optional<Error> verify(SchemaChange change) {
     auto app = pragma("PRAGMA application_id");
     if (!app) return app.error();
     if (std::stoll(*app) != kJournalAppId)
@@ -135,7 +137,7 @@ struct Journal::Impl {
                            "journal format " + *version + ", this build reads format " +
                                std::to_string(kJournalFormat));
     if (auto e = check_integrity()) return e;
-    return check_schema();
+    return check_schema(change);
   }
 
   std::optional<Error> check_integrity() {
@@ -150,19 +152,19 @@ struct Journal::Impl {
     return std::nullopt;
   }
 
-  std::optional<Error> check_schema() {
+  // Fills `differences`; an error only if they exist and may not be migrated.
+  std::optional<Error> check_schema(SchemaChange change) {
     auto st = sql::Statement::prepare(db, "SELECT name, domain, initial, reasonability FROM attributes");
     if (!st) return journal_error(ErrorCode::corrupt, path, "cannot read the attribute schema: " + db.last_error());
-    std::map<std::string, StoredAttribute> stored;
     int rc = 0;
     while ((rc = st->step()) == SQLITE_ROW)
       stored[st->column_string(0)] = {st->column_string(1), st->column_string(2), st->column_int(3) != 0};
     if (rc != SQLITE_DONE) return error("cannot read the attribute schema");
-    const std::string diff = schema_differences(stored, schema);
-    if (diff.empty()) return std::nullopt;
+    differences = schema_differences(stored, schema);
+    if (differences.empty() || (change == SchemaChange::migrate && !read_only)) return std::nullopt;
     return journal_error(ErrorCode::schema_mismatch, path,
-                         "was written for a different attribute schema (" + diff +
-                             "); it is left untouched — use a new journal file or the matching schema");
+                         "was written for a different attribute schema (" + differences +
+                             "); it is left untouched — use the matching schema, a new journal file, or migrate");
   }
 
   std::optional<Error> configure() {
@@ -207,7 +209,8 @@ struct Journal::Impl {
   }
 };
 
-Result<Journal> Journal::open(const std::filesystem::path& path, const Schema& schema, Access access) {
+Result<Journal> Journal::open(const std::filesystem::path& path, const Schema& schema, Access access,
+                              SchemaChange change) {
   const bool read_only = access == Access::read_only;
   FileLock lock;
   if (!read_only) {
@@ -238,13 +241,16 @@ Result<Journal> Journal::open(const std::filesystem::path& path, const Schema& s
   const int flags = (read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE) | SQLITE_OPEN_NOMUTEX;
   const int rc = sqlite3_open_v2(path.c_str(), &raw, flags, nullptr);
   auto impl = std::make_unique<Impl>(
-      Impl{path, schema, read_only, std::move(lock), sql::Db(raw), {}, {}, {}, {}, {}, {}, {}, {}, {}, 0, {}});
+      Impl{path, schema, read_only, std::move(lock), sql::Db(raw), {}, {}, {}, {}, {}, {}, {}, {}, {}, 0, {}, {}, {}});
   if (rc != SQLITE_OK) return impl->error("cannot open");
   sqlite3_extended_result_codes(raw, 1);
   sqlite3_busy_timeout(raw, 5000);
-  if (auto e = impl->verify()) return *e;
+  if (auto e = impl->verify(change)) return *e;
   if (!read_only)
     if (auto e = impl->configure()) return *e;
+  if (!impl->differences.empty())
+    if (auto e = migrate_schema(impl->db, impl->stored, schema, impl->differences))
+      return journal_error(ErrorCode::io, path, "schema migration failed, nothing changed: " + *e);
   if (auto e = impl->prepare_all()) return *e;
   return Journal(std::move(impl));
 }
@@ -257,6 +263,7 @@ Journal::~Journal() = default;
 const std::filesystem::path& Journal::path() const { return impl_->path; }
 const Schema& Journal::schema() const { return impl_->schema; }
 Seq Journal::last_seq() const { return impl_->last_seq; }
+const std::string& Journal::migrated() const { return impl_->differences; }
 
 Result<Seq> Journal::commit(std::span<Record> records, std::span<const SnapshotUpdate> updates) {
   Impl& j = *impl_;

@@ -33,6 +33,11 @@ struct SnapshotUpdate {
 // write: one writer per journal, enforced by an flock on "<path>.lock"; creates the journal if missing.
 // read_only: for listing the history while a writer runs; never creates, locks or writes.
 enum class Access { write, read_only };
+// refuse: a journal written for another attribute set is an error (schema_mismatch).
+// migrate (writers only, on the operator's request): rewrite the stored schema in one transaction;
+// added attributes get their initial value, removed ones are dropped, a current value that left its
+// domain becomes unknown; each journaled as a `change`, plus one `migrated` record listing everything.
+enum class SchemaChange { refuse, migrate };
 
 class Journal {
  public:
@@ -40,7 +45,8 @@ class Journal {
   // Errors: io (cannot access/open), corrupt (not SQLite, not a labseq journal, integrity_check fails,
   // newer format), schema_mismatch (attribute set differs; lists every difference), in_use (another
   // writer holds the lock).
-  static Result<Journal> open(const std::filesystem::path& path, const Schema& schema, Access access = Access::write);
+  static Result<Journal> open(const std::filesystem::path& path, const Schema& schema, Access access = Access::write,
+                              SchemaChange change = SchemaChange::refuse);
 
   Journal(Journal&&) noexcept;
   Journal& operator=(Journal&&) noexcept;
@@ -50,6 +56,8 @@ class Journal {
   const Schema& schema() const;
   Seq last_seq() const;
   Seq next_seq() const { return last_seq() + 1; }
+  // The schema differences migrated at open ("; "-separated), empty if none.
+  const std::string& migrated() const;
 
   // One durable transaction: assigns seq and time to every record, inserts them and applies the
   // snapshot updates. Returns only after COMMIT (and its fsync) returned. After an I/O failure the

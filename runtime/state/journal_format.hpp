@@ -10,6 +10,9 @@
 #include "state/schema.hpp"
 
 namespace labseq::state {
+namespace sql {
+class Db;
+}
 
 // One row of the `attributes` table; the domain is stored comma-separated (values are identifiers).
 struct StoredAttribute {
@@ -20,6 +23,11 @@ struct StoredAttribute {
 
 // Builds a complete journal beside `path` and links it into place; fails if `path` appears meanwhile.
 std::optional<Error> create_journal(const std::filesystem::path& path, const Schema& schema);
+
+// Rewrites the stored schema to `schema` in one transaction (see SchemaChange::migrate); returns
+// sqlite's message on failure, after rolling back.
+std::optional<std::string> migrate_schema(const sql::Db& db, const std::map<std::string, StoredAttribute>& stored,
+                                          const Schema& schema, const std::string& differences);
 
 // Every difference between the stored attributes and `schema`, "; "-separated; empty if equal.
 std::string schema_differences(const std::map<std::string, StoredAttribute>& stored, const Schema& schema);

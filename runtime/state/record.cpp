@@ -7,7 +7,7 @@
 namespace labseq::state {
 namespace {
 
-constexpr std::array<std::string_view, 6> kKinds{"created", "start", "end", "change", "override", "sample"};
+constexpr std::array<std::string_view, 7> kKinds{"created", "start", "end", "change", "override", "sample", "migrated"};
 constexpr std::array<std::string_view, 5> kOutcomes{"success", "failed", "aborted", "refused", "interrupted"};
 
 std::string iso_time(std::int64_t ns) {
@@ -45,6 +45,7 @@ std::string format_record(const Record& r) {
   const std::string inv = r.invocation ? " #" + std::to_string(r.invocation) : "";
   switch (r.kind) {
     case RecordKind::created:
+    case RecordKind::migrated:
       return out + " " + r.message;
     case RecordKind::start:
       return out + inv + " " + r.function + "(" + r.arguments + ") REQUIRES " + r.required + " CHANGES " +

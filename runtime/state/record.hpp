@@ -10,7 +10,7 @@ namespace labseq::state {
 
 using Seq = std::int64_t;  // journal sequence number, contiguous from 1
 
-enum class RecordKind { created, start, end, change, override_, sample };
+enum class RecordKind { created, start, end, change, override_, sample, migrated };
 enum class Outcome { success, failed, aborted, refused, interrupted };
 
 std::string_view to_string(RecordKind k);
@@ -30,7 +30,7 @@ struct Record {
   // change and override rows; nullopt = unknown
   std::string attribute;
   std::optional<std::string> old_value, new_value;
-  // override: who and reason (message); end: message; change: cause
+  // override: who and reason (message); end: message; change: cause; created/migrated: schema
   std::string who, message;
   // sample rows: key and JSON text
   std::string key, value;

@@ -50,8 +50,9 @@ std::string Refusal::message(const Schema& schema) const {
 StateMachine::StateMachine(Journal journal, std::vector<Value> values)
     : journal_(std::move(journal)), values_(std::move(values)) {}
 
-Result<StateMachine> StateMachine::open(const std::filesystem::path& path, const Schema& schema) {
-  auto journal = Journal::open(path, schema);
+Result<StateMachine> StateMachine::open(const std::filesystem::path& path, const Schema& schema,
+                                        SchemaChange change) {
+  auto journal = Journal::open(path, schema, Access::write, change);
   if (!journal) return journal.error();
   auto values = journal->load_snapshot();
   if (!values) return values.error();

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <random>
 
 #include "lab_schema.hpp"
@@ -104,6 +105,50 @@ TEST_CASE("a journal from a different attribute schema is refused and left untou
   expect_refused_open(p, Schema::create(fewer).value(), ErrorCode::schema_mismatch,
                       "attribute 'fridge' is in the journal but not in the schema");
   CHECK(StateMachine::open(p, testing::lab_schema()).ok());  // still a good journal
+}
+
+TEST_CASE("an explicit migration adds, drops and re-domains attributes in one journaled transaction") {
+  TempDir dir;
+  const auto p = dir / "j.db";
+  make_history(p);  // gripper = nunc, holding = unknown
+  auto specs = testing::lab_specs();
+  specs[1].domain = {"empty", "cedex", "lid"};     // nunc (the current value) leaves the domain
+  specs.push_back({"door", {"shut", "ajar"}, "ajar", false});
+  specs.erase(specs.begin() + 4);                   // fridge removed
+  const Schema next = Schema::create(specs).value();
+  const Seq before = StateMachine::open(p, testing::lab_schema())->journal().last_seq();
+
+  auto read_only = Journal::open(p, next, Access::read_only, SchemaChange::migrate);
+  REQUIRE_FALSE(read_only.ok());
+  CHECK(read_only.error().code == ErrorCode::schema_mismatch);
+
+  auto sm = StateMachine::open(p, next, SchemaChange::migrate);
+  REQUIRE_MESSAGE(sm.ok(), sm.error().message);
+  CHECK(sm->journal().migrated().find("attribute 'fridge' is in the journal but not in the schema") != std::string::npos);
+  CHECK(sm->value(next.find_attribute("door").value()) == 1);  // ajar: its initial value
+  CHECK(sm->value(1) == kUnknown);                              // gripper was nunc
+  CHECK(sm->value(0) == kUnknown);                              // holding untouched (was unknown)
+  HistoryFilter f;
+  f.from_ns = 0;
+  const auto recs = sm->journal().history(f).value();
+  const auto first = std::find_if(recs.begin(), recs.end(), [&](const Record& r) { return r.seq == before + 1; });
+  REQUIRE(first != recs.end());
+  CHECK(first->kind == RecordKind::migrated);
+  REQUIRE(recs.end() - first == 4);  // migrated + fridge removed + gripper unknown + door added
+  CHECK(first[1].message == "schema migration: attribute removed");
+  CHECK(first[1].old_value == "closed");
+  CHECK(first[2].attribute == "gripper");
+  CHECK(first[3].new_value == "ajar");
+  sm = Error{ErrorCode::invalid, "closed"};
+
+  auto again = StateMachine::open(p, next);  // the journal now has the new schema
+  REQUIRE_MESSAGE(again.ok(), again.error().message);
+  CHECK(again->journal().migrated().empty());
+  const auto raw = testing::read_raw(p, testing::initial_by_name(testing::lab_schema()));
+  CHECK(raw.integrity == "ok");
+  CHECK(raw.contiguous());
+  again = Error{ErrorCode::invalid, "closed"};
+  CHECK(StateMachine::open(p, testing::lab_schema()).error().code == ErrorCode::schema_mismatch);
 }
 
 TEST_CASE("corrupt and foreign files are refused with the reason and never overwritten") {
