@@ -12,6 +12,10 @@ std::atomic<long> g_allocations{0};
 std::atomic<bool> g_counting{false};
 }  // namespace
 
+#if defined(__SANITIZE_ADDRESS__)
+#define LABSEQ_COUNT_MALLOC 0  // AddressSanitizer owns malloc; interposing it here would break it
+#else
+#define LABSEQ_COUNT_MALLOC 1
 // malloc itself is interposed (glibc's __libc_* do the work), so both operator new and Eigen's
 // aligned_malloc are counted.
 extern "C" {
@@ -31,6 +35,7 @@ void* realloc(void* p, std::size_t n) {
   return __libc_realloc(p, n);
 }
 }
+#endif
 
 using namespace labseq::platform;
 
@@ -45,6 +50,10 @@ long count_while(auto&& body) {
 }  // namespace
 
 TEST_CASE("no allocation in step(): moves, obstacle waits, timeouts and CAN faults") {
+  if (!LABSEQ_COUNT_MALLOC) {
+    MESSAGE("SKIPPED: allocation counting is off under AddressSanitizer");
+    return;
+  }
   auto map = Map::load("scripts/lab.map");
   REQUIRE(map.ok());
   PlatformConfig cfg;
