@@ -22,10 +22,10 @@ struct Trial {
   bool killed = false;  // false: the child exited on its own (an error)
 };
 
-// after_open: the delay counts from the child's first acknowledgement (journal opened and recovered)
-// rather than from the fork, so the kill lands in the invocation sequence, not in exec/open.
+// The delay counts from the fork (wait_acks = 0) or from the child's wait_acks-th acknowledgement
+// (1 = journal opened and recovered), so kills also land deep in the sequence on a slow disk.
 Trial run_child(const std::filesystem::path& journal, unsigned seed, std::chrono::microseconds delay,
-                bool after_open = false) {
+                int wait_acks = 0) {
   int fds[2];
   REQUIRE(::pipe2(fds, O_CLOEXEC) == 0);
   const std::string seed_text = std::to_string(seed);
@@ -40,7 +40,8 @@ Trial run_child(const std::filesystem::path& journal, unsigned seed, std::chrono
   ::close(fds[1]);
   Trial t;
   Seq seq = 0;
-  if (after_open && ::read(fds[0], &seq, sizeof seq) == sizeof seq) t.acked.push_back(seq);
+  while (static_cast<int>(t.acked.size()) < wait_acks && ::read(fds[0], &seq, sizeof seq) == sizeof seq)
+    t.acked.push_back(seq);
   std::this_thread::sleep_for(delay);
   ::kill(pid, SIGKILL);
   int status = 0;
@@ -64,14 +65,16 @@ TEST_CASE("SIGKILL at random points never loses an acknowledged commit or tears 
   }
   std::mt19937 rng(20261212);
   constexpr int kTrials = 250;
-  int with_acks = 0, with_interrupted = 0;
+  int with_acks = 0, with_interrupted = 0, deep = 0;
   std::size_t acked_total = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (int trial = 0; trial < kTrials; ++trial) {
-    const auto delay = std::chrono::microseconds(rng() % 30'000);
-    const bool after_open = trial % 2 == 1;
-    const Trial t = run_child(journal, static_cast<unsigned>(rng()), delay, after_open);
-    INFO("trial " << trial << ", killed " << delay.count() << " us after " << (after_open ? "open" : "fork"));
+    // thirds: timed from the fork, from the open, from a random 2nd..7th commit
+    const int wait_acks = trial % 3 == 2 ? 2 + static_cast<int>(rng() % 6) : trial % 3;
+    const auto delay = std::chrono::microseconds(rng() % (wait_acks > 1 ? 3'000 : 30'000));
+    const Trial t = run_child(journal, static_cast<unsigned>(rng()), delay, wait_acks);
+    INFO("trial " << trial << ", killed " << delay.count() << " us after ack " << wait_acks << " (0 = fork)");
+    if (wait_acks > 1) ++deep;
     REQUIRE_MESSAGE(t.killed, "the child exited by itself (see its stderr)");
     acked_total += t.acked.size();
     if (t.acked.size() > 1) ++with_acks;  // the first ack is the open
@@ -92,7 +95,7 @@ TEST_CASE("SIGKILL at random points never loses an acknowledged commit or tears 
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   MESSAGE(kTrials << " kills in " << secs << " s; " << with_acks << " child(ren) acknowledged commits, " << with_interrupted
                   << " left an invocation open, " << acked_total << " acknowledged commits checked");
-  CHECK(with_acks > kTrials / 3);
+  CHECK(with_acks >= deep);  // every deep trial had acknowledged commits to check
   CHECK(with_interrupted > 10);  // the kills really land mid-function
   const auto final_raw = testing::read_raw(journal, initial);
   CHECK(final_raw.open_changes.empty());
