@@ -226,13 +226,12 @@ Result<Journal> Journal::open(const std::filesystem::path& path, const Schema& s
   } else if (!S_ISREG(st.st_mode)) {
     return journal_error(ErrorCode::io, path, "is not a regular file");
   }
-  // Probe access ourselves: sqlite reports EACCES only as "unable to open database file".
-  const int fd = ::open(path.c_str(), (read_only ? O_RDONLY : O_RDWR) | O_CLOEXEC);
-  if (fd < 0)
+  // Probe access ourselves: sqlite reports EACCES only as "unable to open database file". Not by
+  // open()+close(): closing any fd of the file would drop this process's POSIX (sqlite) locks on it.
+  if (::faccessat(AT_FDCWD, path.c_str(), read_only ? R_OK : R_OK | W_OK, AT_EACCESS) != 0)
     return journal_error(ErrorCode::io, path,
                          std::string(read_only ? "cannot open for reading: " : "cannot open for reading and writing: ") +
                              std::strerror(errno));
-  ::close(fd);
   // A rollback journal beside it would be replayed into the file on first read: not ours, don't touch.
   if (std::filesystem::exists(path.string() + "-journal"))
     return journal_error(ErrorCode::corrupt, path, "has a rollback journal (-journal) beside it: not a labseq journal");
