@@ -15,6 +15,6 @@ add_library(labseq_vision STATIC
   default_lab.cpp
   evaluation.cpp
 )
-target_include_directories(labseq_vision PUBLIC ${CMAKE_SOURCE_DIR}/devices)
+target_include_directories(labseq_vision PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(labseq_vision PUBLIC Eigen3::Eigen labseq_opencv)
 labseq_target_defaults(labseq_vision)

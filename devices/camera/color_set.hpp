@@ -10,7 +10,7 @@
 
 namespace labseq::vision {
 
-// A known color: its angle in the U/V plane, measured from +U towards +V (script: `color blue angle 215deg`).
+// A known color: its angle atan2(V, U) in the CCIR-601 U/V plane (script: `color blue angle 347deg`).
 struct Color {
   std::string name;
   double angle = 0.0;  // radians

@@ -40,19 +40,26 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// Median milliseconds per call; `allocations` counts heap allocations inside the calls only.
-template <class F>
-double medianMs(int iterations, F&& f, long& allocations) {
-  std::vector<double> t(static_cast<std::size_t>(iterations));
-  allocations = 0;
+// Median milliseconds per call of a and of b, interleaved so that load from other processes hits both
+// alike; the allocation counts cover the calls only.
+template <class A, class B>
+std::pair<double, double> medianMs(int iterations, A&& a, B&& b, long& allocA, long& allocB) {
+  std::vector<double> ta(static_cast<std::size_t>(iterations));
+  std::vector<double> tb(ta.size());
+  allocA = allocB = 0;
   for (int i = 0; i < iterations; ++i) {
-    const long before = g_allocations;
-    const auto a = Clock::now();
-    f(i);
-    t[static_cast<std::size_t>(i)] = std::chrono::duration<double, std::milli>(Clock::now() - a).count();
-    allocations += g_allocations - before;
+    long before = g_allocations;
+    auto t0 = Clock::now();
+    a(i);
+    ta[static_cast<std::size_t>(i)] = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    allocA += g_allocations - before;
+    before = g_allocations;
+    t0 = Clock::now();
+    b(i);
+    tb[static_cast<std::size_t>(i)] = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    allocB += g_allocations - before;
   }
-  return median(t);
+  return {median(ta), median(tb)};
 }
 
 }  // namespace
@@ -99,9 +106,6 @@ int main() {
   for (int i = 0; i < 20; ++i) {
     pipeline(i);  // warm-up
   }
-  matched = 0;
-  long allocations = 0;
-  const double ours = medianMs(n, pipeline, allocations);
 
   // Anchor: full-resolution BGR -> YUV, a U/V box per color, connected components with stats.
   cv::Mat yuv, mask, labels, stats, centroids;
@@ -123,8 +127,10 @@ int main() {
   for (int i = 0; i < 20; ++i) {
     anchor(i);
   }
+  matched = 0;
+  long allocations = 0;
   long anchorAllocations = 0;
-  const double theirs = medianMs(n, anchor, anchorAllocations);
+  const auto [ours, theirs] = medianMs(n, pipeline, anchor, allocations, anchorAllocations);
 
   // All six colors against all seven models, as confirmmodel does.
   Result<ColorSet> six = lab->colorSet();
@@ -135,7 +141,8 @@ int main() {
     full(i);
   }
   long classifyAllocations = 0;
-  const double classifyAll = medianMs(n, full, classifyAllocations);
+  long unused = 0;
+  const double classifyAll = medianMs(n, full, [](int) {}, classifyAllocations, unused).first;
 
   std::printf("vision pipeline, 640x480 frame, one core, median of %d frames:\n", n);
   std::printf("  labseq (3 colors, regions, COGs, model match, 4:2:0 chroma): %.3f ms  (%d/%d matched, %ld allocations)\n",

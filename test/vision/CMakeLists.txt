@@ -9,5 +9,6 @@ labseq_add_test(labseq_test_vision
     test_accuracy.cpp
     test_debug_pictures.cpp
     test_image_io.cpp
+    test_cameras.cpp
   LIBS labseq_vision)
 labseq_add_bench(bench_vision SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_vision.cpp LIBS labseq_vision benchmark::benchmark)

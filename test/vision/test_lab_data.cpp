@@ -13,7 +13,7 @@ TEST_CASE("the default lab describes every device the paper names") {
     REQUIRE(dev != nullptr);
     CHECK(dev->labels.size() >= 3);
   }
-  CHECK(lab.colorAngle("blue").value_or(0.0) == doctest::Approx(215.0 * 3.14159265358979 / 180.0));
+  CHECK(lab.colorAngle("blue").value_or(0.0) == doctest::Approx(347.0 * 3.14159265358979 / 180.0));
   CHECK(lab.device("storage")->slots.size() == 6);
   CHECK(lab.device("storage")->slotColor == "green");
   CHECK(lab.device("centrifuge")->labels[2].z == doctest::Approx(0.003));

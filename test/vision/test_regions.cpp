@@ -45,8 +45,8 @@ YuvFrame syntheticFrame(const std::vector<Blob>& blobs) {
 
 ColorSet twoColors() {
   ColorSet s;
-  (void)s.add(Color{"blue", 215.0 * std::numbers::pi / 180.0});
-  (void)s.add(Color{"yellow", 35.0 * std::numbers::pi / 180.0});
+  (void)s.add(Color{"blue", 347.0 * std::numbers::pi / 180.0});
+  (void)s.add(Color{"yellow", 167.0 * std::numbers::pi / 180.0});
   return s;
 }
 
