@@ -1,6 +1,7 @@
 // labseq state / state set / journal: the live state and its history, and the operator override.
 #include <cstdlib>
 #include <iostream>
+#include <optional>
 #include <unistd.h>
 
 #include "builtins/standard.hpp"
@@ -24,20 +25,37 @@ struct StateOptions {
 };
 
 // The journal's schema comes from the scripts' attribute declarations.
-std::unique_ptr<state::StateMachine> openState(const StateOptions& o, std::string& error) {
+std::optional<state::Schema> scriptSchema(const StateOptions& o, std::string& error) {
   vm::BuiltinTable table;
   builtins::registerStandard(table, nullptr);
   Database db(o.roots.empty() ? defaultRoots() : o.roots, table);
   db.refresh();
   if (!db.lastGood()) {
     error = "the script database has errors (run labseq lint); its attributes are the journal's schema";
-    return nullptr;
+    return std::nullopt;
   }
   auto schema = schemaOf(*db.lastGood());
   if (!schema) {
     error = schema.error().message;
+    return std::nullopt;
+  }
+  return std::move(*schema);
+}
+
+std::unique_ptr<state::Journal> openJournalReadOnly(const StateOptions& o, std::string& error) {
+  auto schema = scriptSchema(o, error);
+  if (!schema) return nullptr;
+  auto j = state::Journal::open(o.journal, *schema, state::Access::read_only);
+  if (!j) {
+    error = j.error().message;
     return nullptr;
   }
+  return std::make_unique<state::Journal>(std::move(*j));
+}
+
+std::unique_ptr<state::StateMachine> openState(const StateOptions& o, std::string& error) {
+  auto schema = scriptSchema(o, error);
+  if (!schema) return nullptr;
   auto sm = state::StateMachine::open(o.journal, *schema);
   if (!sm) {
     error = sm.error().message;
@@ -144,7 +162,8 @@ void addJournal(CLI::App& app, int& exitCode) {
   sub->add_option("--kind", *kind, "Only records of this kind");
   sub->callback([o, limit, kind, &exitCode] {
     std::string error;
-    auto sm = openState(*o, error);
+    // Read-only: takes no writer lock (a running server may hold it) and never writes.
+    auto sm = openJournalReadOnly(*o, error);
     if (!sm) {
       std::cerr << "labseq journal: " << error << '\n';
       exitCode = 1;
@@ -160,7 +179,7 @@ void addJournal(CLI::App& app, int& exitCode) {
         return;
       }
     }
-    auto rows = sm->journal().history(filter);
+    auto rows = sm->history(filter);
     if (!rows) {
       std::cerr << "labseq journal: " << rows.error().message << '\n';
       exitCode = 1;

@@ -115,6 +115,8 @@ struct File {
   std::vector<TrsfDecl> trsfs;
   std::vector<DeviceDecl> devices;
   std::vector<FunctionDecl> functions;
+  // `restrict F REQUIRES ... CHANGES ...`: command = F, args as in checkstate.
+  std::vector<Statement> restrictions;
 };
 
 }  // namespace labseq::lang::ast

@@ -74,6 +74,8 @@ class FunctionCompiler {
   void error(Loc loc, const char* code, std::string msg) { diags_.error(loc, code, std::move(msg)); ok_ = false; }
   void statement(const ast::Statement& s, std::size_t index);
   void checkstate(const ast::Statement& s, std::size_t index);
+  // Parses REQUIRES/CHANGES lists into `rule` (from a checkstate, or a `restrict` declaration).
+  void conditions(const ast::Statement& s, vm::Rule& rule, bool restriction);
   void call(const ast::Statement& s, bool conditional);
   void trsfCommand(const ast::Statement& s);
   void builtin(const ast::Statement& s);
@@ -119,6 +121,15 @@ std::shared_ptr<vm::Function> FunctionCompiler::run() {
   ok_ = sig_.paramsOk;
   fn_->code.reserve(decl_.body.size() + 1);
   fn_->lines.reserve(decl_.body.size() + 1);
+  bool ownCheckstate = !decl_.body.empty() && decl_.body[0].command.text == "checkstate";
+  if (!ownCheckstate && !decls_.restrictionsOf(sig_.index).empty()) {
+    // Restrictions on a function without checkstate give it one, tested before its first statement.
+    vm::Rule rule;
+    for (const ast::Statement* r : decls_.restrictionsOf(sig_.index)) conditions(*r, rule, true);
+    fn_->hasRule = true;
+    fn_->rule = std::move(rule);
+    emit(vm::Op::CHECKSTATE, 0, 0, 0, decl_.name.loc.line, decl_.name.loc.col);
+  }
   for (std::size_t i = 0; i < decl_.body.size(); ++i) statement(decl_.body[i], i);
   if (speedDepth_ > 0) {
     auto& d = diags_.add(Severity::Error, decl_.endLoc, "E-speed",
@@ -193,14 +204,21 @@ void FunctionCompiler::checkstate(const ast::Statement& s, std::size_t index) {
     error(s.command.loc, "E-checkstate", "checkstate must be the first statement of its function, before anything moves");
   }
   vm::Rule rule;
-  std::vector<std::pair<int, uint32_t>> lines;
+  conditions(s, rule, false);
+  for (const ast::Statement* r : decls_.restrictionsOf(sig_.index)) conditions(*r, rule, true);
+  fn_->hasRule = true;
+  fn_->rule = std::move(rule);
+  emit(vm::Op::CHECKSTATE, 0, 0, 0, s.loc.line, s.loc.col);
+}
+
+void FunctionCompiler::conditions(const ast::Statement& s, vm::Rule& rule, bool restriction) {
   int section = -1;  // 0 = REQUIRES, 1 = CHANGES
   bool sawRequires = false, sawChanges = false;
+  const char* what = restriction ? "restrict" : "checkstate";
   for (const auto& a : s.args) {
     if (a.isPlainName() && (a.plainName().text == "REQUIRES" || a.plainName().text == "CHANGES")) {
       bool req = a.plainName().text == "REQUIRES";
       if ((req && sawRequires) || (!req && sawChanges)) error(a.loc, "E-checkstate", str(a.plainName().text) + " appears twice");
-      if (!req && !sawRequires && sawChanges) {}
       if (req && sawChanges) error(a.loc, "E-checkstate", "REQUIRES comes before CHANGES");
       (req ? sawRequires : sawChanges) = true;
       section = req ? 0 : 1;
@@ -234,18 +252,19 @@ void FunctionCompiler::checkstate(const ast::Statement& s, std::size_t index) {
     }
     auto& list = section == 0 ? rule.requires_ : rule.changes;
     auto pair = std::make_pair(static_cast<uint16_t>(sym->index), static_cast<uint16_t>(v - attr.values.begin()));
-    if (std::any_of(list.begin(), list.end(), [&](auto& p) { return p.first == pair.first; }))
-      error(a.assign.key.loc, "E-checkstate", "attribute '" + attr.name + "' is listed twice in " + (section == 0 ? "REQUIRES" : "CHANGES"));
+    auto same = std::find_if(list.begin(), list.end(), [&](auto& p) { return p.first == pair.first; });
+    if (same != list.end()) {
+      // A restriction may repeat what the checkstate says, but not contradict it.
+      if (!restriction || same->second != pair.second)
+        error(a.assign.key.loc, "E-checkstate",
+              restriction ? "restrict " + fn_->name + ": " + attr.name + "=" + attr.values[pair.second] + " contradicts " + attr.name + "=" +
+                                attr.values[same->second] + " already in its " + (section == 0 ? "REQUIRES" : "CHANGES")
+                          : "attribute '" + attr.name + "' is listed twice in " + (section == 0 ? "REQUIRES" : "CHANGES"));
+      continue;
+    }
     list.push_back(pair);
-    lines.push_back({section, a.loc.line});
   }
-  if (!sawRequires && !sawChanges) error(s.command.loc, "E-checkstate", "checkstate needs REQUIRES and/or CHANGES");
-  for (int sec = 0; sec < 2; ++sec)
-    for (auto& [which, line] : lines)
-      if (which == sec) fn_->ruleLines.push_back(line);
-  fn_->hasRule = true;
-  fn_->rule = std::move(rule);
-  emit(vm::Op::CHECKSTATE, 0, 0, 0, s.loc.line, s.loc.col);
+  if (!sawRequires && !sawChanges) error(s.command.loc, "E-checkstate", std::string(what) + " needs REQUIRES and/or CHANGES");
 }
 
 void FunctionCompiler::call(const ast::Statement& s, bool conditional) {

@@ -235,7 +235,7 @@ void Declarations::addDevice(const ast::DeviceDecl& d, const SourceFile& src, co
 }
 
 void Declarations::addFunction(const ast::FunctionDecl& d, const std::string& file, Diagnostics& diags) {
-  FunctionSignature sig{&d, file, {}, true};
+  FunctionSignature sig{&d, static_cast<uint32_t>(functions_.size()), file, {}, true};
   for (std::size_t i = 0; i < d.params.size(); ++i) {
     const auto& p = d.params[i];
     vm::ArgKind kind;
@@ -288,6 +288,21 @@ void Declarations::build(const std::vector<ParsedFile>& files, const vm::Builtin
     for (const auto& d : f.tree->devices) addDevice(d, *f.source, builtins, diags);
     for (const auto& d : f.tree->functions) addFunction(d, f.source->path(), diags);
   }
+  restrictions_.assign(functions_.size(), {});
+  for (const auto& f : files)
+    for (const auto& r : f.tree->restrictions) {
+      const Symbol* s = find(r.command.text);
+      if (!s || s->kind != SymbolKind::Function) {
+        diags.error(r.command.loc, "E-unknown-function", "restrict names an unknown function '" + str(r.command.text) + "'");
+        continue;
+      }
+      restrictions_[s->index].push_back(&r);
+      fingerprint_ = mix(fingerprint_, r.command.text);
+      for (const auto& a : r.args) {
+        fingerprint_ = mix(fingerprint_, a.isPlainName() ? a.plainName().text : a.assign.key.text);
+        fingerprint_ = mix(fingerprint_, a.assign.valueName.text);
+      }
+    }
   // A parameter must not hide a database name: a technician reading `move lid` must know what lid is.
   for (const auto& sig : functions_)
     for (const auto& p : sig.decl->params)

@@ -23,6 +23,7 @@ struct Symbol {
 
 struct FunctionSignature {
   const ast::FunctionDecl* decl;
+  uint32_t index;
   std::string file;
   std::vector<vm::ParamInfo> params;
   bool paramsOk = true;
@@ -46,6 +47,8 @@ class Declarations {
   // Who calls whom, read from the call/callif statements (so it exists even for functions that
   // failed to compile): the basis of the recursion check.
   std::vector<std::vector<uint32_t>> callGraph() const;
+  // The `restrict F REQUIRES ... CHANGES ...` declarations that tighten function F's rule.
+  const std::vector<const ast::Statement*>& restrictionsOf(uint32_t function) const { return restrictions_[function]; }
   // A hash of every declaration's name, kind and signature, not of function bodies: if an edit
   // leaves it unchanged, only the edited file's functions need recompiling.
   uint64_t fingerprint() const { return fingerprint_; }
@@ -60,6 +63,7 @@ class Declarations {
 
   std::unordered_map<std::string_view, Symbol> symbols_;
   std::vector<FunctionSignature> functions_;
+  std::vector<std::vector<const ast::Statement*>> restrictions_;
   vm::Program program_;
   uint64_t fingerprint_ = 0;
 };

@@ -125,6 +125,7 @@ Parser::symbol_type Lexer::next() {
       "device" { lastWasNewline_ = false; return Parser::make_KW_DEVICE(here(start)); }
       "function" { lastWasNewline_ = false; return Parser::make_KW_FUNCTION(here(start)); }
       "end" { lastWasNewline_ = false; return Parser::make_KW_END(here(start)); }
+      "restrict" { lastWasNewline_ = false; return Parser::make_KW_RESTRICT(here(start)); }
       ident {
         lastWasNewline_ = false;
         return Parser::make_NAME(std::string_view(start, static_cast<std::size_t>(cursor_ - start)), here(start));

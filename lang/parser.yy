@@ -49,7 +49,7 @@ using namespace labseq::lang;
 %token <std::string_view> STRING "string"
 %token <labseq::lang::ast::Quantity> QUANTITY "number"
 %token KW_ATTRIBUTE "attribute" KW_IN "in" KW_REASONABILITY "reasonability" KW_COLOR "color"
-%token KW_TRSF "trsf" KW_DEVICE "device" KW_FUNCTION "function" KW_END "end"
+%token KW_TRSF "trsf" KW_DEVICE "device" KW_FUNCTION "function" KW_END "end" KW_RESTRICT "restrict"
 %token LBRACE "{" RBRACE "}" LPAREN "(" RPAREN ")" LBRACKET "[" RBRACKET "]" COMMA ","
 %token EQUALS "=" STAR "*" DOT "." COLON ":" LT "<" LE "<=" GT ">" GE ">="
 %token INVALID "invalid input"
@@ -77,6 +77,7 @@ item: NEWLINE
     | trsf_decl
     | device_decl
     | function_decl
+    | KW_RESTRICT statement { out.restrictions.push_back(std::move($2)); }
     | error NEWLINE { yyerrok; }
     ;
 

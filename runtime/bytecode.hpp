@@ -138,8 +138,7 @@ struct Function {
   std::vector<std::string> localTrsfNames;
   std::vector<uint32_t> callees;  // function indices, for the call graph
   bool hasRule = false;           // has a checkstate
-  Rule rule;
-  std::vector<uint32_t> ruleLines;  // source lines of rule.requires_ then rule.changes, for diagnostics
+  Rule rule;                      // its checkstate, merged with any `restrict` declarations for it
 };
 
 // Everything the VM needs to run any function of a script database.
