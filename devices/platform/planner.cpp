@@ -22,6 +22,7 @@ Planner Planner::build(const std::vector<Polygon>& obstacles, const std::vector<
   Planner pl;
   pl.radius_ = radius;
   pl.names_ = names;
+  for (size_t i = names.size(); i < obstacles.size(); ++i) pl.names_.push_back("obstacle " + std::to_string(i));
   for (size_t i = 0; i < obstacles.size(); ++i)
     for (Polygon& piece : expand_obstacle(obstacles[i], radius, options.max_arc_step)) {
       pl.pieces_.push_back(std::move(piece));
