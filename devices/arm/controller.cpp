@@ -89,6 +89,7 @@ bool ArmController::load(const Motion& m) {
   seg_ = 0;
   t_ = s_ = sdot_ = settle_t_ = hold_t_ = 0;
   delta_.setZero();
+  limit_hit_ = 0;
   msg_[0] = '\0';
   result_ = ActionState::Running;
   if (m.has_force) {  // tare the sensor at rest before moving
@@ -181,6 +182,14 @@ void ArmController::track(double s, double sdot, bool admit) {
   const double over = qd_cmd_.cwiseAbs().cwiseQuotient(m.qd_max).maxCoeff();
   if (over > 1.0) qd_cmd_ /= over;  // never command past a joint speed limit
   q_cmd_ += qd_cmd_ * cfg_.dt;
+  if (motion_.has_force) {
+    // The admittance offset leaves the validated path: guard the joint limits at run time.
+    const LimitCheck c = joint_limit_margin(m, q_cmd_);
+    if (c.margin < 0) {
+      q_cmd_ = q_cmd_.cwiseMax(m.q_min).cwiseMin(m.q_max);
+      limit_hit_ = c.joint + 1;
+    }
+  }
 }
 
 bool ArmController::check_force_limits() {
@@ -274,6 +283,11 @@ ActionState ArmController::step() {
         begin_stop(ActionState::Failed);
         break;
       }
+      if (limit_hit_ > 0) {
+        say("fmove: joint %d reached its limit while yielding to the force", limit_hit_);
+        begin_stop(ActionState::Failed);
+        break;
+      }
       if (motion_.has_force && delta_.head<3>().norm() > planner_.config().fmove_max_yield) {
         say("fmove: no contact: the force-controlled axis yielded %.1f mm without reaching the setpoint",
             delta_.head<3>().norm() * 1e3);
@@ -305,6 +319,11 @@ ActionState ArmController::step() {
       track(1.0, 0.0, true);
       const ForceSpec& f = motion_.force;
       if (motion_.has_force && check_force_limits()) {
+        finish(ActionState::Failed);
+        break;
+      }
+      if (limit_hit_ > 0) {
+        say("fmove: joint %d reached its limit while yielding to the force", limit_hit_);
         finish(ActionState::Failed);
         break;
       }

@@ -109,6 +109,7 @@ class ArmController {
   Vector6 delta_ = Vector6::Zero();  // admittance offset in the tool frame
   Vector6 tare_sum_ = Vector6::Zero();
   int tare_n_ = 0;
+  int limit_hit_ = 0;  // 1-based joint that hit its limit during force control, 0 = none
   bool grasped_ = false;
 };
 

@@ -270,7 +270,7 @@ Status Planner::plan_fmove(const Joints& q, const ForceSpec& f, const Eigen::Iso
     Joints qs;
     if (!ik_.solve(shifted, out.q_goal, qs).ok)
       return fail("fmove: the force-controlled axis %c may yield up to %.0f mm beyond the target, "
-                  "which is out of reach", "xyz"[i], cfg_.fmove_max_yield * 1e3);
+                  "which is out of reach within the joint limits", "xyz"[i], cfg_.fmove_max_yield * 1e3);
   }
   return Status::Ok();
 }

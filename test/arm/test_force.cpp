@@ -94,3 +94,26 @@ TEST_CASE("fmove refuses an empty spec") {
   Rig r;
   CHECK(r.arm.start_fmove(ForceSpec{}, r.shifted({0, 0, -0.01})).error.find("neither") != std::string::npos);
 }
+
+TEST_CASE("fmove: a joint limit reached while yielding stops the motion") {
+  Joints q;
+  q << 0, 1.52, 0, 1.0, 0, 0.62, 0;  // shoulder leaning far forward, 4 deg from its limit
+  Rig r(q);
+  ForceSpec f;
+  f.control(kFz, -10.0);  // yield down along tool z: leans the shoulder further; nothing to touch
+  // The default planner refuses this (the yield region is out of reach); plan with a planner that
+  // only checks 1 mm of yield to exercise the run-time guard behind that check.
+  const Status refused = r.arm.start_fmove(f, r.arm.tcp());
+  MESSAGE(refused.error);
+  CHECK(refused.error.find("yield") != std::string::npos);
+  PlannerConfig pc;
+  pc.fmove_max_yield = 0.001;
+  Motion m;
+  REQUIRE(Planner(r.model, pc).plan_fmove(r.arm.commanded(), f, r.arm.tcp(), 1.0, m).ok());
+  REQUIRE(r.arm.start(m).ok());
+  CHECK(r.run() == ActionState::Failed);
+  const std::string msg = r.arm.message();
+  MESSAGE(msg);
+  CHECK(msg.find("joint 2 reached its limit") != std::string::npos);
+  CHECK(joint_limit_margin(r.model, r.arm.commanded()).margin >= 0);
+}
