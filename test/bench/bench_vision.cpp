@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <new>
 #include <numbers>
 #include <vector>
@@ -35,31 +36,44 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
+// Thread CPU time: on a machine shared with builds, wall-clock time of a few-millisecond call is
+// stretched by preemption far more than that of a sub-millisecond one; CPU time is not.
+double cpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
-// Median milliseconds per call of a and of b, interleaved so that load from other processes hits both
+struct Timing {
+  double median;
+  double min;  // least disturbed by other processes on a shared machine
+};
+
+Timing stats(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return {v[v.size() / 2], v.front()};
+}
+
+// Milliseconds per call of a and of b, interleaved so that load from other processes hits both
 // alike; the allocation counts cover the calls only.
 template <class A, class B>
-std::pair<double, double> medianMs(int iterations, A&& a, B&& b, long& allocA, long& allocB) {
+std::pair<Timing, Timing> timeBoth(int iterations, A&& a, B&& b, long& allocA, long& allocB) {
   std::vector<double> ta(static_cast<std::size_t>(iterations));
   std::vector<double> tb(ta.size());
   allocA = allocB = 0;
   for (int i = 0; i < iterations; ++i) {
     long before = g_allocations;
-    auto t0 = Clock::now();
+    double t0 = cpuMs();
     a(i);
-    ta[static_cast<std::size_t>(i)] = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    ta[static_cast<std::size_t>(i)] = cpuMs() - t0;
     allocA += g_allocations - before;
     before = g_allocations;
-    t0 = Clock::now();
+    t0 = cpuMs();
     b(i);
-    tb[static_cast<std::size_t>(i)] = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    tb[static_cast<std::size_t>(i)] = cpuMs() - t0;
     allocB += g_allocations - before;
   }
-  return {median(ta), median(tb)};
+  return {stats(ta), stats(tb)};
 }
 
 }  // namespace
@@ -130,7 +144,7 @@ int main() {
   matched = 0;
   long allocations = 0;
   long anchorAllocations = 0;
-  const auto [ours, theirs] = medianMs(n, pipeline, anchor, allocations, anchorAllocations);
+  const auto [ours, theirs] = timeBoth(n, pipeline, anchor, allocations, anchorAllocations);
 
   // All six colors against all seven models, as confirmmodel does.
   Result<ColorSet> six = lab->colorSet();
@@ -142,34 +156,39 @@ int main() {
   }
   long classifyAllocations = 0;
   long unused = 0;
-  const double classifyAll = medianMs(n, full, [](int) {}, classifyAllocations, unused).first;
+  const Timing classifyAll = timeBoth(n, full, [](int) {}, classifyAllocations, unused).first;
 
-  std::printf("vision pipeline, 640x480 frame, one core, median of %d frames:\n", n);
-  std::printf("  labseq (3 colors, regions, COGs, model match, 4:2:0 chroma): %.3f ms  (%d/%d matched, %ld allocations)\n",
-              ours, matched, n, allocations);
-  std::printf("  anchor OpenCV cvtColor + inRange + connectedComponentsWithStats x3: %.3f ms\n", theirs);
-  std::printf("  ratio anchor / labseq: %.1fx\n", theirs / ours);
-  std::printf("  labseq classify (6 colors, 7 models, as confirmmodel): %.3f ms  (%ld allocations)\n", classifyAll,
-              classifyAllocations);
+  std::printf("vision pipeline, 640x480 frame, one core, thread CPU time, %d frames (median / min ms):\n", n);
+  std::printf("  labseq (3 colors, regions, COGs, model match, 4:2:0 chroma): %.3f / %.3f ms  (%d/%d matched, %ld allocations)\n",
+              ours.median, ours.min, matched, n, allocations);
+  std::printf("  anchor OpenCV cvtColor + inRange + connectedComponentsWithStats x3: %.3f / %.3f ms\n", theirs.median,
+              theirs.min);
+  std::printf("  ratio anchor / labseq: %.1fx (medians), %.1fx (minima)\n", theirs.median / ours.median,
+              theirs.min / ours.min);
+  std::printf("  labseq classify (6 colors, 7 models, as confirmmodel): %.3f / %.3f ms  (%ld allocations)\n",
+              classifyAll.median, classifyAll.min, classifyAllocations);
 
-  const auto t0 = Clock::now();
-  AccuracyOptions o;
-  const AccuracyReport r = evaluateAccuracy(*lab, engine, o);
-  const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
   const double deg = 180.0 / std::numbers::pi;
-  std::printf("accuracy, %zu devices x 4 illuminations x %d displacements (+-%.0f mm, +-%.0f deg), %.1f s:\n",
-              lab->devices.size(), o.perDeviceAndLight, o.maxShift * 1e3, o.maxRotation * deg, secs);
-  std::printf("  classified %d/%d, centred %d/%d, %.2f images per centermodel\n", r.classified, r.cases, r.centred,
-              r.cases, static_cast<double>(r.images) / r.cases);
-  std::printf("  single image:      translation p50 %.3f mm p95 %.3f mm, rotation p50 %.3f deg p95 %.3f deg\n",
-              percentile(r.singleShotTranslation, 0.5) * 1e3, percentile(r.singleShotTranslation, 0.95) * 1e3,
-              percentile(r.singleShotRotation, 0.5) * deg, percentile(r.singleShotRotation, 0.95) * deg);
-  std::printf("  after centermodel: translation p50 %.3f mm p95 %.3f mm max %.3f mm, rotation p50 %.3f deg p95 %.3f deg max %.3f deg\n",
-              percentile(r.translationError, 0.5) * 1e3, percentile(r.translationError, 0.95) * 1e3,
-              percentile(r.translationError, 1.0) * 1e3, percentile(r.rotationError, 0.5) * deg,
-              percentile(r.rotationError, 0.95) * deg, percentile(r.rotationError, 1.0) * deg);
-  for (const auto& f : r.failures) {
-    std::printf("  FAILED %s\n", f.c_str());
+  for (const double tilt : {0.0, 1.5 / deg}) {
+    const auto t0 = Clock::now();
+    AccuracyOptions o;
+    o.maxTilt = tilt;
+    const AccuracyReport r = evaluateAccuracy(*lab, engine, o);
+    const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
+    std::printf("accuracy, %zu devices x 4 illuminations x %d displacements (+-%.0f mm, +-%.0f deg, tilt +-%.1f deg), %.1f s:\n",
+                lab->devices.size(), o.perDeviceAndLight, o.maxShift * 1e3, o.maxRotation * deg, tilt * deg, secs);
+    std::printf("  classified %d/%d, centred %d/%d, %.2f images per centermodel\n", r.classified, r.cases, r.centred,
+                r.cases, static_cast<double>(r.images) / r.cases);
+    std::printf("  single image:      translation p50 %.3f mm p95 %.3f mm, rotation p50 %.3f deg p95 %.3f deg\n",
+                percentile(r.singleShotTranslation, 0.5) * 1e3, percentile(r.singleShotTranslation, 0.95) * 1e3,
+                percentile(r.singleShotRotation, 0.5) * deg, percentile(r.singleShotRotation, 0.95) * deg);
+    std::printf("  after centermodel: translation p50 %.3f mm p95 %.3f mm max %.3f mm, rotation p50 %.3f deg p95 %.3f deg max %.3f deg\n",
+                percentile(r.translationError, 0.5) * 1e3, percentile(r.translationError, 0.95) * 1e3,
+                percentile(r.translationError, 1.0) * 1e3, percentile(r.rotationError, 0.5) * deg,
+                percentile(r.rotationError, 0.95) * deg, percentile(r.rotationError, 1.0) * deg);
+    for (const auto& f : r.failures) {
+      std::printf("  FAILED %s\n", f.c_str());
+    }
   }
   return blobs > 0 ? 0 : 1;
 }
