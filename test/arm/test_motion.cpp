@@ -154,6 +154,11 @@ TEST_CASE("refusals happen before anything moves") {
     MESSAGE(st.error);
     CHECK(st.error.find("rad/s, limit") != std::string::npos);
   }
+  SUBCASE("circle through collinear points") {
+    const Status st = r.arm.start_circle(r.shifted({0.05, 0, 0}), r.shifted({0.1, 0, 0}));
+    CHECK(st.error.find("collinear") != std::string::npos);
+    nothing_moved();
+  }
   SUBCASE("busy") {
     REQUIRE(r.arm.start_move(r.shifted({0.05, 0, 0})).ok());
     CHECK_FALSE(r.arm.start_move(r.shifted({0.1, 0, 0})).ok());
