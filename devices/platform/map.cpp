@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -106,7 +107,7 @@ Result<Map> Map::parse(std::string_view text, const std::string& filename) {
       if (!number(2, Unit::Length, p.x)) return bad_number(2);
       if (!number(3, Unit::Length, p.y)) return bad_number(3);
       if (!number(4, Unit::Angle, p.phi)) return bad_number(4);
-      if (Status s = map.add_station(std::string(tok[1]), p, where); !s) return Error{s.message()};
+      if (Status s = map.add_station(std::string(tok[1]), p, where, false); !s) return Error{s.message()};
     } else {
       return fail("unknown keyword '" + std::string(kw) + "' (expected radius, obstacle, reflector or station)");
     }
@@ -134,13 +135,27 @@ Status Map::add_reflector(const std::string& name, const Vec2& p, const std::str
 }
 
 Status Map::add_station(const std::string& name, const Pose2& pose, const std::string& origin) {
-  for (const Station& s : stations_)
-    if (s.name == name)
-      return Error{origin + ": station '" + name + "' already defined at " + s.origin};
+  return add_station(name, pose, origin, true);
+}
+
+Status Map::add_station(const std::string& name, const Pose2& pose, const std::string& origin, bool allow_same) {
+  auto describe = [](const Pose2& p) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "(%.3f m, %.3f m, %.2f deg)", p.x, p.y, p.phi * 180.0 / M_PI);
+    return std::string(buf);
+  };
+  for (const Station& s : stations_) {
+    if (s.name != name) continue;
+    const bool same = (s.pose.position() - pose.position()).norm() <= 1e-3 &&
+                      std::abs(wrap_angle(s.pose.phi - pose.phi)) <= 1e-4;
+    if (!allow_same) return Error{origin + ": duplicate station name '" + name + "' (first at " + s.origin + ")"};
+    if (same) return {};  // a script repeating the map's station: consistent
+    return Error{origin + ": station '" + name + "' " + describe(pose) + " conflicts with the one at " + s.origin +
+                 " " + describe(s.pose)};
+  }
   for (const Obstacle& o : obstacles_)
     if (point_in_polygon(pose.position(), o.polygon))
-      return Error{origin + ": station '" + name + "' at (" + std::to_string(pose.x) + " m, " +
-                   std::to_string(pose.y) + " m) lies inside obstacle '" + o.name + "'"};
+      return Error{origin + ": station '" + name + "' at " + describe(pose) + " lies inside obstacle '" + o.name + "'"};
   stations_.push_back({name, pose, origin});
   return {};
 }

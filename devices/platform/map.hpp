@@ -34,8 +34,9 @@ class Map {
   static Result<Map> load(const std::string& path);
   static Result<Map> parse(std::string_view text, const std::string& filename);
 
-  // Adds a station (e.g. from a script's `station` line); refuses a duplicate name or a pose inside
-  // an obstacle, naming both origins.
+  // Adds a station (e.g. from a script's `station` line). The same name with the same pose (1 mm,
+  // 0.006 deg) is accepted as a repetition; a different pose is a conflict naming both origins;
+  // a pose inside an obstacle is refused.
   Status add_station(const std::string& name, const Pose2& pose, const std::string& origin);
   const Station* station(std::string_view name) const;
 
@@ -50,6 +51,8 @@ class Map {
   Status add_reflector(const std::string& name, const Vec2& p, const std::string& origin);
 
  private:
+  Status add_station(const std::string& name, const Pose2& pose, const std::string& origin, bool allow_same);
+
   double robot_radius_ = 0.4;
   std::vector<Obstacle> obstacles_;
   std::vector<Reflector> reflectors_;

@@ -32,7 +32,7 @@ TEST_CASE("map parse errors name file:line and why") {
   CHECK(parse_error("radius 0.4\nobstacle bow 0 0 1 1 1 0 0 1\n").find("t.map:2: obstacle 'bow' is not a simple polygon") == 0);
   CHECK(parse_error("radius 0.4\nreflector r 1 2\nreflector r 3 4\n").find("t.map:3: duplicate reflector name 'r' (first at t.map:2)") == 0);
   CHECK(parse_error("radius 0.4\nstation s 1 x1 0\n").find("t.map:2: bad number 'x1'") == 0);
-  CHECK(parse_error("radius 0.4\nstation s 1 1 0\nstation s 2 2 0\n").find("t.map:3: station 's' already defined at t.map:2") == 0);
+  CHECK(parse_error("radius 0.4\nstation s 1 1 0\nstation s 2 2 0\n").find("t.map:3: duplicate station name 's' (first at t.map:2)") == 0);
   CHECK(parse_error("radius 0.4\nobstacle a 0 0 1 0 1\n").find("t.map:2: odd number of coordinates") == 0);
   CHECK(parse_error("radius 0.4\nwall 0 0\n").find("t.map:2: unknown keyword 'wall'") == 0);
   CHECK(parse_error("radius -1\n").find("t.map:1: robot radius must be positive") == 0);
@@ -46,7 +46,11 @@ TEST_CASE("stations added programmatically detect conflicts and obstacles") {
   CHECK(m->add_station("centrifuge", {4.2, 1.35, M_PI / 2}, "main.lsq:12").ok());
   const Status dup = m->add_station("fridge", {5, 5, 0}, "main.lsq:20");
   REQUIRE_FALSE(dup.ok());
-  CHECK(dup.message() == "main.lsq:20: station 'fridge' already defined at lab.map:3");
+  CHECK(dup.message() ==
+        "main.lsq:20: station 'fridge' (5.000 m, 5.000 m, 0.00 deg) conflicts with the one at lab.map:3 (3.000 m, 3.000 m, 0.00 deg)");
+  CHECK(m->add_station("fridge", {3.0004, 3, 0}, "main.lsq:21").ok());  // the script repeats the map
+  CHECK(m->stations().size() == 2);
+  CHECK(m->station("fridge")->origin == "lab.map:3");
   const Status inside = m->add_station("bad", {1, 0.5, 0}, "main.lsq:30");
   REQUIRE_FALSE(inside.ok());
   CHECK(inside.message().find("inside obstacle 'b'") != std::string::npos);

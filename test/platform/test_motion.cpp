@@ -163,3 +163,20 @@ TEST_CASE("accuracy over 100 random missions: p95 stop error < 5 mm and < 0.3 de
   CHECK(p95(head) < 0.3 * M_PI / 180);
   CHECK(p95(rep) < 0.003);
 }
+
+TEST_CASE("stations added from a script's device blocks are planned to like the map's") {
+  Map map = lab();
+  // As in scripts/lab.seq: two extra racks on the south bench and a repeated map station.
+  REQUIRE(map.add_station("cedexstorage", {3.70, 1.25, -M_PI / 2}, "lab.seq:93"));
+  REQUIRE(map.add_station("barcodestorage", {4.40, 1.25, -M_PI / 2}, "lab.seq:104"));
+  REQUIRE(map.add_station("fridge", {5.50, 1.35, -M_PI / 2}, "lab.seq:114"));
+  DryRun dr(map);
+  dr.place(map.station("centrifuge")->pose);
+  dr.step(0.01);
+  for (const char* s : {"cedexstorage", "barcodestorage", "fridge"}) {
+    CAPTURE(s);
+    REQUIRE(dr.platform.start_move(s));
+    REQUIRE(dr.run(0.01, 120) == ActionStatus::Succeeded);
+    CHECK(std::hypot(dr.true_deviation().dx, dr.true_deviation().dy) < 0.005);
+  }
+}
