@@ -1,0 +1,284 @@
+// Lint-and-compile throughput of the script database, with `luac5.4 -p` on the equivalent Lua as
+// an anchor, and the cost of re-checking one edited file before an invocation.
+//   1. 200,000 lines in 2,000 functions (100 files), Database refresh from scratch on one core:
+//      figure to meet >= 2.4 million lines/s.
+//   2. The same program written in Lua, parsed by `luac5.4 -p` (skipped with a note if absent).
+//   3. A database of 500 files: one body edit, then refresh(): figure < 2 ms.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "builtins/standard.hpp"
+#include "runtime/database.hpp"
+
+using namespace labseq;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+
+const char* kDecls = R"(# Declarations shared by every generated file.
+attribute holding in {false, charger, sampler, pipette, scanner} = charger
+attribute gripper in {empty, nunc, cedex} = empty
+attribute tubeempty in {true, false} = true  reasonability
+color blue angle 215deg
+color red angle 20deg
+trsf lidgrip = 0 0 120mm 0 180deg 0
+trsf disp = 0 0 0 0 0 0
+trsf approach = 0 0 -50mm 0 0 0
+trsf camera = 0 0 300mm 180deg 0 0
+trsf via = 10mm 20mm 0 0 0 0
+trsf stop = 20mm 0 0 0 0 0
+device centrifuge
+  station 4.20m 1.35m 90deg
+  base 600mm 0 400mm 0 0 90deg
+  frame lid 0 0 100mm 0 0 0
+  frame rotor 0 0 50mm 0 0 0
+end
+device rack
+  station 1.20m 3.35m 0deg
+  base 500mm 100mm 300mm 0 0 0
+  frame slot1 10mm 0 0 0 0 0
+  frame slot2 20mm 0 0 0 0 0
+end
+function Leaf0(at: device, depth: length)
+  move at * approach
+  fmove [ABORT, fz=15N] at * lidgrip
+end
+function Leaf1(at: device, depth: length)
+  movej at * approach
+end
+function Leaf2(at: device, depth: length)
+  mobile move at
+end
+)";
+constexpr int kDeclLines = 30;
+
+// A realistic statement, and the same in Lua.
+struct Stmt {
+  std::string seq, lua;
+};
+
+Stmt statement(int fn, int i) {
+  switch ((fn * 7 + i) % 16) {
+    case 0: return {"  move centrifuge * disp * lidgrip", "  move(centrifuge * disp * lidgrip)"};
+    case 1: return {"  movej rack.slot1 * inv(lidgrip)", "  movej(rack.slot1 * inv(lidgrip))"};
+    case 2: return {"  fmove [CTRL, fz=-5N] [ABORT, fz=15N, f=30N] centrifuge.lid * lidgrip",
+                    "  fmove({ctrl={fz=-5}, abort={fz=15, f=30}}, centrifuge.lid * lidgrip)"};
+    case 3: return {"  call Leaf" + std::to_string(i % 3) + " centrifuge 35mm", "  Leaf" + std::to_string(i % 3) + "(centrifuge, 0.035)"};
+    case 4: return {"  pushspeed 0.5", "  pushspeed(0.5)"};
+    case 5: return {"  popspeed", "  popspeed()"};
+    case 6: return {"  newtrsf t" + std::to_string(i) + " 0 0 " + std::to_string(i % 50) + "mm 0 0 0",
+                    "  local t" + std::to_string(i) + " = trsf(0, 0, " + std::to_string(i % 50) + "e-3, 0, 0, 0)"};
+    case 7: return {"  settrsf disp 0 0 5mm 0 0 10deg", "  settrsf(disp, 0, 0, 5e-3, 0, 0, rad(10))"};
+    case 8: return {"  multtrsf disp approach", "  multtrsf(disp, approach)"};
+    case 9: return {"  open", "  open()"};
+    case 10: return {"  close   # grip the tube", "  close()   -- grip the tube"};
+    case 11: return {"  callif TRANS disp < 5mm Leaf1 rack 2mm", "  if norm(disp) < 5e-3 then Leaf1(rack, 2e-3) end"};
+    case 12: return {"  mobile move centrifuge", "  mobile.move(centrifuge)"};
+    case 13: return {"  centermodel centrifuge disp camera * centrifuge", "  centermodel(centrifuge, disp, camera * centrifuge)"};
+    case 14: return {"  circle approach via stop rack * lidgrip", "  circle(approach, via, stop, rack * lidgrip)"};
+    default: return {"  wait 2s", "  wait(2)"};
+  }
+}
+
+// Writes `files` files with `fnPerFile` functions of `linesPerFn` lines (function and end included)
+// plus decl.seq; returns the total line count. Optionally the equivalent Lua into `lua`.
+std::size_t generate(const std::string& dir, int files, int fnPerFile, int linesPerFn, std::string* lua) {
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream out(dir + "/decl.seq");
+    out << kDecls;
+  }
+  std::size_t lines = kDeclLines;
+  if (lua) *lua = "-- generated\n";
+  for (int f = 0; f < files; ++f) {
+    std::ostringstream out;
+    for (int k = 0; k < fnPerFile; ++k) {
+      int fn = f * fnPerFile + k;
+      out << "function Action" << fn << "\n";
+      if (lua) *lua += "function Action" + std::to_string(fn) + "()\n";
+      int body = linesPerFn - 2;
+      // checkstate first; pushspeed/popspeed kept balanced.
+      out << "  checkstate REQUIRES holding=false, gripper=nunc CHANGES gripper=empty\n";
+      if (lua) *lua += "  checkstate{requires={holding='false', gripper='nunc'}, changes={gripper='empty'}}\n";
+      int depth = 0;
+      for (int i = 1; i < body; ++i) {
+        Stmt s = statement(fn, i);
+        bool isPush = s.seq == "  pushspeed 0.5", isPop = s.seq == "  popspeed";
+        if (isPop && depth == 0) s = statement(fn, i + 5);
+        if (isPush && i >= body - 2) s = {"  open", "  open()"};
+        if (s.seq == "  pushspeed 0.5") ++depth;
+        if (s.seq == "  popspeed") --depth;
+        if (i == body - 1)
+          while (depth > 0) {  // close what is open on the last body line
+            --depth;
+            s = {"  popspeed", "  popspeed()"};
+          }
+        out << s.seq << "\n";
+        if (lua) *lua += s.lua + "\n";
+      }
+      out << "end\n";
+      if (lua) *lua += "end\n";
+      lines += static_cast<std::size_t>(linesPerFn);
+    }
+    std::ofstream file(dir + "/actions" + std::to_string(f) + ".seq");
+    file << out.str();
+  }
+  return lines;
+}
+
+std::size_t countLines(const std::string& dir) {
+  std::size_t n = 0;
+  for (auto& e : std::filesystem::recursive_directory_iterator(dir)) {
+    if (!e.is_regular_file()) continue;
+    std::ifstream in(e.path());
+    n += static_cast<std::size_t>(std::count(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(), '\n'));
+  }
+  return n;
+}
+
+bool hasProgram(const char* name) {
+  std::string cmd = std::string("command -v ") + name + " >/dev/null 2>&1";
+  return std::system(cmd.c_str()) == 0;
+}
+
+double runLuac(const std::string& file) {
+  auto t0 = Clock::now();
+  pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execlp("luac5.4", "luac5.4", "-p", file.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  auto t1 = Clock::now();
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1;
+  return ms(t1 - t0);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+int main() {
+  vm::BuiltinTable table;
+  builtins::registerStandard(table, nullptr);
+  char tmpl[] = "/tmp/labseq_bench_lint_XXXXXX";
+  std::string root = ::mkdtemp(tmpl);
+
+  // 1. 200,000 lines in 2,000 functions.
+  std::string big = root + "/big";
+  std::string lua;
+  std::size_t lines = generate(big, 100, 20, 100, &lua) ;
+  std::size_t counted = countLines(big);
+  std::vector<double> times;
+  for (int rep = 0; rep < 5; ++rep) {
+    auto t0 = Clock::now();
+    Database db({big}, table);
+    bool ok = db.refresh();
+    auto t1 = Clock::now();
+    if (!ok || db.declarations().functions().size() != 2003) {
+      std::cerr << "generated database is not clean: " << db.diagnostics().errorCount() << " errors\n";
+      lang::printDiagnostics(std::cerr, db.sources(), db.diagnostics(), lang::DiagnosticFormat::Text);
+      return 1;
+    }
+    times.push_back(ms(t1 - t0));
+  }
+  double best = *std::min_element(times.begin(), times.end()), med = median(times);
+  std::printf("bench_lint: %zu lines (%zu counted), 2,003 functions in 101 files; Database refresh from scratch, one core, 5 runs\n",
+              lines, counted);
+  std::printf("  lint+compile: best %.1f ms (%.2f M lines/s)  median %.1f ms (%.2f M lines/s)  (figure: >= 2.4 M lines/s) %s\n",
+              best, counted / best / 1e3, med, counted / med / 1e3, counted / med / 1e3 >= 2.4 ? "MET" : "MISSED");
+
+  // 2. The Lua anchor.
+  std::string luaFile = root + "/big.lua";
+  {
+    std::ofstream out(luaFile);
+    out << lua;
+  }
+  if (hasProgram("luac5.4")) {
+    std::vector<double> lt;
+    for (int rep = 0; rep < 5; ++rep) {
+      double t = runLuac(luaFile);
+      if (t < 0) {
+        std::printf("  luac5.4 -p: the generated Lua did not parse (anchor skipped)\n");
+        lt.clear();
+        break;
+      }
+      lt.push_back(t);
+    }
+    if (!lt.empty()) {
+      std::size_t luaLines = static_cast<std::size_t>(std::count(lua.begin(), lua.end(), '\n'));
+      double lb = *std::min_element(lt.begin(), lt.end()), lm = median(lt);
+      std::printf("  anchor luac5.4 -p on the same program in Lua (%zu lines, %zu bytes, one file, process included): best %.1f ms "
+                  "(%.2f M lines/s)  median %.1f ms (%.2f M lines/s)\n",
+                  luaLines, lua.size(), lb, luaLines / lb / 1e3, lm, luaLines / lm / 1e3);
+    }
+  } else {
+    std::printf("  anchor skipped: luac5.4 is not installed (apt-get install lua5.4)\n");
+  }
+
+  // 3. One edited file in a database of 500 files, re-checked before an invocation.
+  std::string five = root + "/five";
+  std::size_t fiveLines = generate(five, 500, 4, 100, nullptr);
+  Database db({five}, table);
+  if (!db.refresh()) {
+    std::cerr << "500-file database is not clean\n";
+    return 1;
+  }
+  std::string edited = five + "/actions250.seq";
+  std::string original;
+  {
+    std::ifstream in(edited);
+    original.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  std::vector<double> edits, noEdit;
+  std::size_t compiled = 0;
+  bool full = false;
+  for (int rep = 0; rep < 40; ++rep) {
+    // A body-only edit: the size changes too, so the edit is seen whatever the clock granularity.
+    std::string text = original;
+    std::size_t at = text.find("  open\n");
+    if (rep % 2 == 0 && at != std::string::npos) text.replace(at, 7, "  close\n");
+    {
+      std::ofstream out(edited, std::ios::trunc);
+      out << text;
+    }
+    auto t0 = Clock::now();
+    bool ok = db.refresh();
+    auto t1 = Clock::now();
+    if (!ok || db.stats().filesReparsed != 1) {
+      std::cerr << "edit not seen or not clean (reparsed " << db.stats().filesReparsed << ")\n";
+      return 1;
+    }
+    compiled = db.stats().functionsCompiled;
+    full = full || db.stats().fullRecheck;
+    edits.push_back(ms(t1 - t0));
+    auto t2 = Clock::now();
+    db.refresh();
+    auto t3 = Clock::now();
+    noEdit.push_back(ms(t3 - t2));
+  }
+  std::printf("  re-check after a body edit of one file in a database of 500 files (%zu lines): median %.3f ms  best %.3f ms "
+              "(%zu functions recompiled, full recheck: %s)  (figure: < 2 ms) %s\n",
+              fiveLines, median(edits), *std::min_element(edits.begin(), edits.end()), compiled, full ? "yes" : "no",
+              median(edits) < 2.0 ? "MET" : "MISSED");
+  std::printf("  refresh with nothing changed (500 stats): median %.3f ms\n", median(noEdit));
+  std::filesystem::remove_all(root);
+  return 0;
+}

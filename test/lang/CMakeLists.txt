@@ -1,0 +1,15 @@
+# Front end: every check of the language contract with its exact diagnostic, hostile input,
+# the three output formats and the incremental script database.
+labseq_add_test(labseq_test_lang SOURCES
+  test_syntax.cpp
+  test_names.cpp
+  test_arguments.cpp
+  test_structure.cpp
+  test_formats.cpp
+  test_hostile.cpp
+  test_database.cpp
+  LIBS labseq_runtime labseq_builtins nlohmann_json::nlohmann_json)
+target_compile_definitions(labseq_test_lang PRIVATE LABSEQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+labseq_add_bench(bench_lint SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_lint.cpp
+                 LIBS labseq_runtime labseq_builtins)

@@ -1,0 +1,148 @@
+// The incremental script database: content hash, stat shortcut, body-only recompiles,
+// declaration edits, broken edits.
+#include <sys/stat.h>
+#include <fcntl.h>
+
+#include <thread>
+
+#include "test/lang/lint_helper.hpp"
+
+using namespace labseq::test;
+
+namespace {
+
+void touch(const std::string& path) {
+  struct stat st {};
+  REQUIRE(::stat(path.c_str(), &st) == 0);
+  // A later mtime and a new ctime, the same content.
+  struct timespec ts[2] = {{st.st_atim.tv_sec + 5, 0}, {st.st_mtim.tv_sec + 5, 0}};
+  REQUIRE(::utimensat(AT_FDCWD, path.c_str(), ts, 0) == 0);
+}
+
+const char* kA = "trsf ta = 0 0 1mm 0 0 0\nfunction A1\n  move ta\nend\nfunction A2\n  call A1\nend\n";
+const char* kB = "function B1\n  move tb\nend\nfunction B2\n  call A1\nend\nfunction B3\n  open\nend\n";
+const char* kC = "trsf tb = 0 0 2mm 0 0 0\nfunction C1\n  close\nend\n";
+
+struct Fixture {
+  TempDir dir;
+  labseq::Database db{{dir.path()}, standardTable()};
+  Fixture() {
+    dir.write("a.seq", kA);
+    dir.write("b.seq", kB);
+    dir.write("c.seq", kC);
+    REQUIRE(db.refresh());
+    REQUIRE(db.stats().filesReparsed == 3);
+    REQUIRE(db.stats().functionsCompiled == 6);
+    REQUIRE(db.stats().fullRecheck);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("nothing changed: nothing reparsed or recompiled") {
+  Fixture f;
+  auto before = f.db.program();
+  CHECK(f.db.refresh());
+  CHECK(f.db.stats().filesSeen == 3);
+  CHECK(f.db.stats().filesReparsed == 0);
+  CHECK(f.db.stats().functionsCompiled == 0);
+  CHECK_FALSE(f.db.stats().changed);
+  CHECK(f.db.program() == before);
+}
+
+TEST_CASE("an unchanged but touched file is not reparsed") {
+  Fixture f;
+  auto before = f.db.program();
+  touch(f.dir.file("b.seq"));
+  CHECK(f.db.refresh());
+  CHECK(f.db.stats().filesReparsed == 0);
+  CHECK(f.db.stats().functionsCompiled == 0);
+  CHECK_FALSE(f.db.stats().changed);
+  CHECK(f.db.program() == before);
+}
+
+TEST_CASE("a body-only edit recompiles only that file's functions") {
+  Fixture f;
+  auto before = f.db.program();
+  f.dir.write("b.seq", "function B1\n  move tb * tb\n  open\nend\nfunction B2\n  call A1\nend\nfunction B3\n  close\nend\n");
+  CHECK(f.db.refresh());
+  CHECK(f.db.stats().filesReparsed == 1);
+  CHECK_FALSE(f.db.stats().fullRecheck);
+  CHECK(f.db.stats().functionsCompiled == 3);
+  auto after = f.db.program();
+  REQUIRE(after != nullptr);
+  CHECK(after != before);
+  int b1 = after->findFunction("B1"), a1 = after->findFunction("A1");
+  REQUIRE(b1 >= 0);
+  REQUIRE(a1 >= 0);
+  CHECK(after->functions[b1]->code.size() == 3);  // move, open, ret
+  // A function of an unchanged file is shared, not recompiled.
+  CHECK(after->functions[a1] == before->functions[a1]);
+}
+
+TEST_CASE("a declaration edit triggers a full recheck") {
+  Fixture f;
+  SUBCASE("a transform's value") { f.dir.write("c.seq", "trsf tb = 0 0 3mm 0 0 0\nfunction C1\n  close\nend\n"); }
+  SUBCASE("a new function") { f.dir.write("c.seq", std::string(kC) + "function C2\nend\n"); }
+  SUBCASE("a parameter") { f.dir.write("c.seq", "trsf tb = 0 0 2mm 0 0 0\nfunction C1(d: length)\n  close\nend\n"); }
+  CHECK(f.db.refresh());
+  CHECK(f.db.stats().filesReparsed == 1);
+  CHECK(f.db.stats().fullRecheck);
+  CHECK(f.db.stats().functionsCompiled >= 6);
+}
+
+TEST_CASE("a declaration edit that breaks callers in other files is found") {
+  Fixture f;
+  f.dir.write("a.seq", "trsf ta = 0 0 1mm 0 0 0\nfunction A1(d: length)\n  move ta\nend\nfunction A2\n  call A1 1mm\nend\n");
+  CHECK_FALSE(f.db.refresh());
+  auto lines = headerLines(stripDir(formatDiags(f.db), f.dir.path()));
+  CHECK_DIAGS(fromLines(lines), {"b.seq:5:8: error: function 'A1' takes 1 argument, given 0 [E-arity]"});
+}
+
+TEST_CASE("a broken edit makes program() null while lastGood() stays") {
+  Fixture f;
+  auto good = f.db.program();
+  REQUIRE(good != nullptr);
+  f.dir.write("b.seq", "function B1\n  move tb\nend\nfunction B2\n  call A1\nend\nfunction B3\n  opne\nend\n");
+  CHECK_FALSE(f.db.refresh());
+  CHECK(f.db.program() == nullptr);
+  CHECK(f.db.lastGood() == good);
+  CHECK(f.db.diagnostics().errorCount() == 1);
+  // Refreshing again without an edit keeps refusing.
+  CHECK_FALSE(f.db.refresh());
+  CHECK(f.db.program() == nullptr);
+  // Fixing it brings a new good program.
+  f.dir.write("b.seq", kB);
+  CHECK(f.db.refresh());
+  REQUIRE(f.db.program() != nullptr);
+  CHECK(f.db.lastGood() == f.db.program());
+  CHECK(f.db.lastGood() != good);
+}
+
+TEST_CASE("a new file and a removed file are structure changes") {
+  Fixture f;
+  f.dir.write("d.seq", "function D1\n  call C1\nend\n");
+  CHECK(f.db.refresh());
+  CHECK(f.db.stats().fullRecheck);
+  CHECK(f.db.program()->findFunction("D1") >= 0);
+  std::filesystem::remove(f.dir.file("d.seq"));
+  CHECK(f.db.refresh());
+  CHECK(f.db.stats().fullRecheck);
+  CHECK(f.db.program()->findFunction("D1") < 0);
+}
+
+TEST_CASE("an edit of the same size right after a refresh is seen (content hash, not only stat)") {
+  // Filesystem timestamps are coarse (one kernel tick): an edit within the same tick as the last
+  // read keeps size, inode and mtime. The database must still see it.
+  TempDir dir;
+  dir.write("a.seq", "function F\n  open\nend\n");
+  labseq::Database db({dir.path()}, standardTable());
+  REQUIRE(db.refresh());
+  int missed = 0;
+  for (int i = 0; i < 50; ++i) {
+    dir.write("a.seq", i % 2 ? "function F\n  open\nend\n" : "function F\n  opne\nend\n");
+    bool ok = db.refresh();
+    if (ok != (i % 2 == 1)) ++missed;
+  }
+  CHECK(missed == 0);
+}
