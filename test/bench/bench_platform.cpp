@@ -99,6 +99,26 @@ void bench_planner() {
               quantile(query, 0.5), quantile(query, 0.95), length / (2000 - failed), failed);
 }
 
+void bench_lab_planner(const Map& map) {
+  std::vector<double> build, query;
+  for (int i = 0; i < 30; ++i) {
+    const auto t0 = Clock::now();
+    const Planner pl = Planner::build(map);
+    build.push_back(us_since(t0));
+    benchmark::DoNotOptimize(pl.vertices().size());
+  }
+  const Planner pl = Planner::build(map);
+  for (const Station& a : map.stations())
+    for (const Station& b : map.stations()) {
+      const auto t0 = Clock::now();
+      auto path = pl.plan(a.pose.position(), b.pose.position());
+      query.push_back(us_since(t0));
+      benchmark::DoNotOptimize(path.ok());
+    }
+  std::printf("FIGURE planner_lab_map: build median %.2f ms (%zu graph vertices, %zu edges), station-to-station query median %.1f us\n",
+              quantile(build, 0.5) / 1e3, pl.vertices().size(), pl.edges().size(), quantile(query, 0.5));
+}
+
 void bench_missions(const Map& map, const char* svg) {
   SimConfig sc;
   sc.seed = 77;
@@ -184,6 +204,7 @@ int main(int argc, char** argv) {
   }
   bench_ekf();
   bench_planner();
+  bench_lab_planner(*map);
   bench_missions(*map, svg);
   return 0;
 }
