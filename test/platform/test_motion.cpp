@@ -180,3 +180,19 @@ TEST_CASE("stations added from a script's device blocks are planned to like the 
     CHECK(std::hypot(dr.true_deviation().dx, dr.true_deviation().dy) < 0.005);
   }
 }
+
+TEST_CASE("UnparkCharger / ParkCharger: mobile forward -300mm off the charger, then back") {
+  const Map map = lab();
+  DryRun dr(map);
+  const Pose2 charger = map.station("charger")->pose;
+  dr.place(charger);
+  dr.step(0.01);
+  REQUIRE(dr.platform.start_forward(-0.300));
+  REQUIRE(dr.run(0.01, 30) == ActionStatus::Succeeded);
+  // Heading 180 deg: backwards is east.
+  CHECK(dr.sim.truth().x - charger.x == doctest::Approx(0.300).epsilon(0.01));
+  CHECK(std::abs(dr.platform.deviation().dx) < 0.003);
+  REQUIRE(dr.platform.start_move("charger"));
+  REQUIRE(dr.run(0.01, 60) == ActionStatus::Succeeded);
+  CHECK(std::hypot(dr.true_deviation().dx, dr.true_deviation().dy) < 0.005);
+}
