@@ -67,7 +67,8 @@ Result<std::vector<std::string>> writeDebugPictures(VisionEngine& engine, const 
     return Error{"vision debug: " + s.message()};
   }
   cv::Mat gray;
-  cv::cvtColor(frame.y, gray, cv::COLOR_GRAY2BGR);
+  cv::normalize(frame.y, gray, 0, 180, cv::NORM_MINMAX);  // stretched but dimmed luma: dark scenes stay readable
+  cv::cvtColor(gray, gray, cv::COLOR_GRAY2BGR);
   cv::Mat regionsImg = gray.clone();
   for (const Region& r : engine.regions()) {
     const cv::Scalar col = hueColor(colors.color(r.color).angle);
@@ -85,6 +86,8 @@ Result<std::vector<std::string>> writeDebugPictures(VisionEngine& engine, const 
   cv::Mat matchImg = gray.clone();
   const auto& rank = engine.ranking();
   int line = 0;
+  cv::Mat band = matchImg(cv::Rect(0, 0, matchImg.cols, std::min(matchImg.rows, 8 + 16 * static_cast<int>(rank.size()))));
+  band *= 0.4;  // darkened, not hidden, behind the scoreboard
   for (const DeviceMatch& m : rank) {  // the scoreboard: every device and its LSE
     char text[128];
     const std::string& name = engine.matcher().model(m.model).device;
@@ -92,8 +95,13 @@ Result<std::vector<std::string>> writeDebugPictures(VisionEngine& engine, const 
       std::snprintf(text, sizeof text, "%s: LSE %.2f px (limit %.2f)", name.c_str(), m.fit.lse,
                     engine.params().match.lseLimit);
     } else {
-      std::snprintf(text, sizeof text, "%s: no assignment (missing %s)", name.c_str(),
-                    m.missingColor >= 0 ? colors.color(m.missingColor).name.c_str() : "?");
+      if (m.missingColor >= 0) {
+        std::snprintf(text, sizeof text, "%s: not seen (too few %s regions)", name.c_str(),
+                      colors.color(m.missingColor).name.c_str());
+      } else {
+        std::snprintf(text, sizeof text, "%s: no plausible assignment (all rotate > %.0f deg)", name.c_str(),
+                      engine.params().match.maxRotation * 180.0 / 3.14159265358979);
+      }
     }
     const cv::Scalar ink = line == 0 ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 200, 255);
     cv::putText(matchImg, text, cv::Point(8, 18 + 16 * line), cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1);
@@ -111,6 +119,13 @@ Result<std::vector<std::string>> writeDebugPictures(VisionEngine& engine, const 
       cv::circle(matchImg, pq, 10, hueColor(colors.color(r.color).angle), 2);
       cv::line(matchImg, pq, pr, cv::Scalar(255, 255, 255), 1);
       cv::drawMarker(matchImg, pr, cv::Scalar(255, 255, 255), cv::MARKER_TILTED_CROSS, 8, 1);
+    }
+    for (std::size_t i = 0; i < model.slots.size(); ++i) {  // racks: where the slots are expected
+      const Eigen::Vector2d q = engine.matcher().project(best.fit, model.slots[i].x, model.slots[i].y);
+      const cv::Point pq(static_cast<int>(std::lround(q.x())), static_cast<int>(std::lround(q.y())));
+      cv::rectangle(matchImg, pq - cv::Point(8, 8), pq + cv::Point(8, 8), cv::Scalar(255, 255, 255), 1);
+      cv::putText(matchImg, std::to_string(i), pq + cv::Point(10, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                  cv::Scalar(255, 255, 255), 1);
     }
   }
   if (Status s = write(base + "_match.png", matchImg, written); !s) {

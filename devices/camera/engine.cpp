@@ -96,7 +96,8 @@ Result<Confirmation> VisionEngine::decide(std::string_view device) const {
   if (!mine->found) {
     return Error{name + " not seen: " +
                  (mine->missingColor >= 0 ? "too few regions of color '" + colors_.color(mine->missingColor).name + "'"
-                                          : std::string("no consistent assignment")) +
+                                          : "no assignment of its regions with a plausible rotation (<= " +
+                                                formatAngle(mp.maxRotation) + ")") +
                  " (LSE limit " + formatPixels(mp.lseLimit) + ")"};
   }
   if (mine->fit.lse > mp.lseLimit) {
