@@ -16,6 +16,7 @@ add_library(labseq_lang STATIC
   source.cpp diagnostics.cpp units.cpp parse.cpp declarations.cpp compiler.cpp statecheck.cpp
   ${GEN}/parser.cpp ${GEN}/lexer.cpp)
 target_include_directories(labseq_lang PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/gen>)
+  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/gen>
+  $<INSTALL_INTERFACE:include/labseq>)
 target_link_libraries(labseq_lang PUBLIC labseq_vm nlohmann_json::nlohmann_json Eigen3::Eigen)
 labseq_target_defaults(labseq_lang)

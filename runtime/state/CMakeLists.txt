@@ -7,6 +7,7 @@ add_library(labseq_state STATIC
   schema.cpp
   sqlite.cpp
   state_machine.cpp)
-target_include_directories(labseq_state PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/runtime>)
+target_include_directories(labseq_state PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/runtime>
+  $<INSTALL_INTERFACE:include/labseq/runtime>)
 target_link_libraries(labseq_state PUBLIC SQLite::SQLite3 PRIVATE nlohmann_json::nlohmann_json)
 labseq_target_defaults(labseq_state)
