@@ -1,0 +1,303 @@
+// A complete small host program for labseq (docs/embedding.md walks through it).
+//
+// It binds the standard commands to a toy robot, registers one custom command (`shake`), writes a
+// tiny script database into a temporary directory, and then, through labseq::Runtime:
+//   1. runs LoadPlate (checkstate only) and ShakePlate (a motion and the custom command),
+//   2. shows a refusal (REQUIRES no longer holds),
+//   3. sets the state back by an operator override, starts ShakePlate again and aborts it halfway,
+//   4. prints the journal.
+// Every step is checked; the program exits non-zero if anything is not as documented. It is built
+// and run by CTest as `docs_example_host` (test/docs/CMakeLists.txt).
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "builtins/standard.hpp"
+#include "runtime/labseq.hpp"
+
+namespace {
+
+using namespace labseq;
+using vm::Status;
+
+int failures = 0;
+#define EXPECT(cond)                                                        \
+  do {                                                                      \
+    if (!(cond)) {                                                          \
+      std::fprintf(stderr, "%s:%d: FAILED: %s\n", __FILE__, __LINE__, #cond); \
+      ++failures;                                                           \
+    }                                                                       \
+  } while (0)
+
+// ---------------------------------------------------------------------------------------------
+// 1. The robot behind the standard commands (builtins/robot.hpp). A real host forwards these to
+//    its arm, platform and camera engines; this one completes every motion after a few ticks and
+//    remembers the last target.
+class ToyRobot : public builtins::Robot {
+ public:
+  Eigen::Isometry3d lastTarget = Eigen::Isometry3d::Identity();
+  int motions = 0, halts = 0;
+  std::string lastMessage;
+
+  Status armStart(vm::ErrorText&) override { return Status::Done; }
+  Status armStop(vm::ErrorText&) override { return Status::Done; }
+  Status beginApproach(const Eigen::Isometry3d& t, vm::ErrorText&) override { return begin(t); }
+  Status beginRetreat(const Eigen::Isometry3d& t, vm::ErrorText&) override { return begin(t); }
+  Status beginMove(const Eigen::Isometry3d& t, bool, vm::ErrorText&) override { return begin(t); }
+  Status beginCircle(const Eigen::Isometry3d&, const Eigen::Isometry3d&, const Eigen::Isometry3d& end, vm::ErrorText&) override {
+    return begin(end);
+  }
+  Status beginForceMove(const Eigen::Isometry3d& t, const vm::ForceSpec*, const vm::ForceSpec*, vm::ErrorText&) override { return begin(t); }
+  Status beginGripper(bool, vm::ErrorText&) override { return begin(lastTarget); }
+  Status pushSpeed(double, vm::ErrorText&) override { return Status::Done; }
+  Status popSpeed(vm::ErrorText&) override { return Status::Done; }
+  Eigen::Isometry3d toolPose() const override { return lastTarget; }
+  Status lookForRegion(uint32_t, builtins::Displacement& d, vm::ErrorText&) override { return look(d); }
+  Status lookForModel(uint32_t, builtins::Displacement& d, vm::ErrorText&) override { return look(d); }
+  Status lookForSlot(uint32_t, bool, builtins::Displacement& d, vm::ErrorText&) override { return look(d); }
+  double centerTolerance() const override { return 0.5e-3; }
+  double centerToleranceAngle() const override { return 0.5 * M_PI / 180; }
+  int centerMaxTries() const override { return 5; }
+  Status beginDriveTo(uint32_t, vm::ErrorText&) override { return begin(lastTarget); }
+  Status beginDriveForward(double, vm::ErrorText&) override { return begin(lastTarget); }
+  Status beginWait(double, vm::ErrorText&) override { return begin(lastTarget); }
+  Status beginReadBarcode(uint32_t, vm::ErrorText&) override { return begin(lastTarget); }
+  void message(std::string_view text) override {
+    lastMessage = std::string(text);  // a real host shows it to the operator
+    std::printf("  message: %s\n", lastMessage.c_str());
+  }
+  // The one running action: done after three ticks.
+  Status poll(vm::ErrorText&) override { return --ticksLeft_ > 0 ? Status::Running : Status::Done; }
+  void halt() override { ++halts; ticksLeft_ = 0; }
+
+ private:
+  Status begin(const Eigen::Isometry3d& target) {
+    lastTarget = target;
+    ++motions;
+    ticksLeft_ = 3;
+    return Status::Running;
+  }
+  static Status look(builtins::Displacement& d) {
+    d = builtins::Displacement{};  // "seen exactly where expected"
+    return Status::Done;
+  }
+  int ticksLeft_ = 0;
+};
+
+// ---------------------------------------------------------------------------------------------
+// 2. A custom command:  shake <device> <time>  (e.g. `shake at 2s`).
+//    The engine it drives is its `self`; per-invocation data lives in the ActionSlot.
+struct Shaker {
+  double tick = 0.5;  // seconds per control period of this toy
+  int starts = 0, ticks = 0, halts = 0;
+  uint32_t lastDevice = 0;
+  double shakenSeconds = 0;
+};
+struct ShakeRun {
+  double remaining;
+};
+
+Status shakeStart(const vm::CallContext& c, vm::ActionSlot& slot) {
+  auto& shaker = c.self<Shaker>();
+  double seconds = c.number(1);  // SI: the compiler already converted 2s / 2000ms
+  if (seconds <= 0) {
+    c.error().format("shake: the time must be positive, got %g s", seconds);
+    return Status::Failed;  // refused in start(): nothing moved
+  }
+  ++shaker.starts;
+  shaker.lastDevice = c.device(0);
+  slot.as<ShakeRun>().remaining = seconds;
+  return Status::Running;  // the VM suspends; the host's loop calls resume() once per tick
+}
+
+Status shakeRunning(const vm::CallContext& c, vm::ActionSlot& slot) {
+  auto& shaker = c.self<Shaker>();
+  auto& run = slot.as<ShakeRun>();
+  ++shaker.ticks;
+  shaker.shakenSeconds += shaker.tick;
+  run.remaining -= shaker.tick;
+  return run.remaining > 1e-9 ? Status::Running : Status::Done;
+}
+
+void shakeHalted(const vm::CallContext& c, vm::ActionSlot&) { ++c.self<Shaker>().halts; }  // stop the motor
+
+void registerShake(vm::BuiltinTable& table, Shaker& shaker) {
+  vm::Builtin b;
+  b.signature = vm::Signature{"shake",
+                              {vm::ParamSpec{vm::ArgKind::Device, "device", false, {}},
+                               vm::ParamSpec{vm::ArgKind::Time, "time", false, {}}},
+                              vm::kMoves,
+                              "shake the plate standing on the device for a time"};
+  b.start = shakeStart;
+  b.running = shakeRunning;
+  b.halted = shakeHalted;
+  b.self = &shaker;
+  table.add(std::move(b));
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3. The Host: where a device is now. A real host composes the device's nominal frame with the
+//    deviation the platform reported at the device's station.
+class LabHost : public vm::Host {
+ public:
+  Runtime* runtime = nullptr;
+  Eigen::Isometry3d deviceFrame(uint32_t device) override { return runtime->program()->devices[device].frame; }
+};
+
+// 4. Observing events (called synchronously from the VM; must not block).
+struct Trace {
+  Runtime* runtime = nullptr;
+  int builtinStarts = 0, calls = 0, aborted = 0;
+};
+void observe(void* user, const vm::Event& e) {
+  auto& t = *static_cast<Trace*>(user);
+  const vm::Program& p = *t.runtime->program();
+  switch (e.kind) {
+    case vm::EventKind::CallEnter: ++t.calls; break;
+    case vm::EventKind::BuiltinStart:
+      ++t.builtinStarts;
+      std::printf("  %s:%u  %s\n", p.functions[e.function]->name.c_str(), e.line, p.builtinNames[e.builtin].c_str());
+      break;
+    case vm::EventKind::Aborted: ++t.aborted; break;
+    default: break;
+  }
+}
+
+const char* kScript = R"(# written by docs/example_host.cpp
+attribute plate in {none, onshaker, shaken} = none
+
+device shaker
+  station 1.20m 2.00m 90deg
+  base 600mm 0 100mm 180deg 0 0
+  frame plate 0 40mm 0 0 0 0
+end
+
+trsf above = 0 0 -50mm 0 0 0
+
+function LoadPlate
+  checkstate REQUIRES plate=none CHANGES plate=onshaker
+  message "put the plate on the shaker"
+end
+
+function ShakePlate(at: device, t: time)
+  checkstate REQUIRES plate=onshaker CHANGES plate=shaken
+  move at.plate * above
+  shake at t
+end
+)";
+
+// Runs the started invocation to its end: one resume() per tick while a builtin is Running.
+vm::RunState runToEnd(Runtime& rt, int maxTicks = 1000) {
+  vm::RunState s = rt.run();
+  while (s == vm::RunState::Suspended && maxTicks-- > 0) s = rt.resume();  // a real loop waits for the next tick here
+  return s;
+}
+
+std::string valueOf(Runtime& rt, const char* attribute) {
+  auto& sm = rt.stateMachine();
+  auto a = sm.schema().find_attribute(attribute);
+  return a ? std::string(sm.schema().value_name(*a, sm.value(*a))) : "?";
+}
+
+}  // namespace
+
+int main() {
+  // The script database: a directory of .seq files.
+  char tmpl[] = "/tmp/labseq_example_XXXXXX";
+  if (!::mkdtemp(tmpl)) return 2;
+  const std::filesystem::path dir = tmpl;
+  std::ofstream(dir / "lab.seq") << kScript;
+
+  ToyRobot robot;
+  Shaker shaker;
+  vm::BuiltinTable table;
+  builtins::registerStandard(table, &robot);  // move, open, close, message, ... bound to the robot
+  registerShake(table, shaker);
+
+  LabHost host;
+  std::string error;
+  RuntimeOptions options;
+  options.roots = {dir.string()};
+  options.journal = dir / "lab.journal";
+  auto rt = Runtime::open(options, table, host, error);
+  if (!rt) {
+    std::fprintf(stderr, "open: %s\n", error.c_str());
+    return 1;
+  }
+  host.runtime = rt.get();
+  Trace trace{rt.get()};
+  rt->vm().setObserver(observe, &trace);
+
+  // 1. Two invocations that succeed.
+  std::printf("LoadPlate\n");
+  EXPECT(rt->start("LoadPlate", {}));
+  EXPECT(runToEnd(*rt) == vm::RunState::Finished);
+  EXPECT(robot.lastMessage == "put the plate on the shaker");
+  EXPECT(valueOf(*rt, "plate") == "onshaker");
+
+  std::printf("ShakePlate shaker 2s\n");
+  EXPECT(rt->start("ShakePlate", {"shaker", "2s"}));
+  EXPECT(runToEnd(*rt) == vm::RunState::Finished);
+  EXPECT(shaker.starts == 1);
+  EXPECT(shaker.ticks == 4);  // 2 s at 0.5 s a tick
+  EXPECT(std::abs(shaker.shakenSeconds - 2.0) < 1e-9);
+  EXPECT(shaker.lastDevice == static_cast<uint32_t>(rt->program()->findDevice("shaker")));
+  // move at.plate * above = base * plate * above. The base frame is turned 180 deg about x (z points
+  // down into the device), so plate's +40 mm y is -40 mm and above's -50 mm z is +50 mm in the arm's frame.
+  EXPECT((robot.lastTarget.translation() - Eigen::Vector3d(0.600, -0.040, 0.150)).norm() < 1e-9);
+  EXPECT(valueOf(*rt, "plate") == "shaken");
+
+  // 2. Refused: the REQUIRES plate=onshaker does not hold any more. Nothing moves.
+  int motionsBefore = robot.motions;
+  EXPECT(rt->start("ShakePlate", {"shaker", "2s"}));
+  EXPECT(runToEnd(*rt) == vm::RunState::Failed);
+  std::printf("refused: %.*s\n", static_cast<int>(rt->error().size()), rt->error().data());
+  EXPECT(rt->error().find("requires plate=onshaker, but plate is shaken") != std::string_view::npos);
+  EXPECT(robot.motions == motionsBefore);
+
+  // A bad argument is refused by start() itself, before the VM runs.
+  EXPECT(!rt->start("ShakePlate", {"shaker", "2"}));
+  std::printf("bad argument: %.*s\n", static_cast<int>(rt->error().size()), rt->error().data());
+
+  // 3. The operator puts the plate back (journaled with a reason), then aborts a long shake halfway.
+  {
+    auto& sm = rt->stateMachine();
+    auto a = sm.schema().find_attribute("plate");
+    auto v = sm.schema().find_value(*a, "onshaker");
+    EXPECT(sm.override_value(*a, *v, "plate put back by hand", "example").ok());
+  }
+  EXPECT(rt->start("ShakePlate", {"shaker", "10s"}));
+  vm::RunState s = rt->run();
+  for (int i = 0; i < 5 && s == vm::RunState::Suspended; ++i) s = rt->resume();
+  EXPECT(s == vm::RunState::Suspended);
+  EXPECT(rt->vm().runningBuiltin() == table.indexOf("shake"));
+  rt->abort("operator pressed stop");
+  EXPECT(rt->state() == vm::RunState::Aborted);
+  EXPECT(shaker.halts == 1);                   // the running builtin was halted
+  EXPECT(valueOf(*rt, "plate") == "unknown");  // its CHANGES are unknown until an operator sets them
+  EXPECT(trace.aborted == 1);
+  EXPECT(trace.builtinStarts >= 5);
+
+  // 4. The journal: every invocation, change, override and refusal, durably.
+  auto history = rt->stateMachine().journal().history(state::HistoryFilter{});
+  EXPECT(history.ok());
+  int ends = 0;
+  if (history) {
+    std::printf("journal\n");
+    for (const auto& r : *history) {
+      std::printf("  %s\n", state::format_record(r).c_str());
+      ends += r.kind == state::RecordKind::end;
+    }
+  }
+  EXPECT(ends == 4);  // success, success, refused, aborted
+
+  rt.reset();
+  std::filesystem::remove_all(dir);
+  if (failures) std::fprintf(stderr, "%d check(s) failed\n", failures);
+  else std::printf("all checks passed\n");
+  return failures ? 1 : 0;
+}
