@@ -119,7 +119,7 @@ void Ekf::predict(double dt) {
   P_.topLeftCorner<8, 8>().noalias() = F * Prr * F.transpose();
   if (nl > 0) {
     Eigen::Matrix<double, 8, Eigen::Dynamic, 0, 8, 2 * kMaxLandmarks> Prl = P_.topRightCorner(8, nl);
-    P_.topRightCorner(8, nl).noalias() = F * Prl;
+    P_.topRightCorner(8, nl).noalias() = F.lazyProduct(Prl);  // 8 x 8 times 8 x nl: no GEMM blocking
     P_.bottomLeftCorner(nl, 8) = P_.topRightCorner(8, nl).transpose();
   }
   const double qw = cfg_.wheel_accel_sigma * cfg_.wheel_accel_sigma * dt;
@@ -137,13 +137,13 @@ void Ekf::predict(double dt) {
 void Ekf::scalar_update(int i, double z, double r) {
   const double s = P_(i, i) + r;
   const double nu = z - x_(i);
-  A_.col(0) = P_.col(i);
+  sym_col(i, col_.data());
+  A_.col(0) = col_.head(n_);
   K_.col(0) = A_.col(0) / s;
   C_.col(0) = A_.col(0) - K_.col(0) * s;
   x_.noalias() += K_.col(0) * nu;
   joseph_lower(P_.data(), static_cast<int>(P_.outerStride()), n_, 1, K_.data(), A_.data(), C_.data(),
                static_cast<int>(K_.outerStride()));
-  mirror();
   x_(PHI) = wrap_angle(x_(PHI));
 }
 
@@ -151,9 +151,13 @@ void Ekf::update_wheels(double omega_right, double omega_left) {
   const double r = cfg_.odo_sigma * cfg_.odo_sigma;
   scalar_update(WR, omega_right, r);
   scalar_update(WL, omega_left, r);
+  mirror();
 }
 
-void Ekf::update_gyro(double rate) { scalar_update(PD, rate, cfg_.gyro_sigma * cfg_.gyro_sigma); }
+void Ekf::update_gyro(double rate) {
+  scalar_update(PD, rate, cfg_.gyro_sigma * cfg_.gyro_sigma);
+  mirror();
+}
 
 void Ekf::observe(int l, const ScannerMount& m, double& range, double& bearing, double (*h)[5]) const {
   const double phi = x_(PHI), c = std::cos(phi), s = std::sin(phi);

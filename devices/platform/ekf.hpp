@@ -72,6 +72,8 @@ class Ekf {
   const EkfConfig& config() const { return cfg_; }
 
  private:
+  // scalar_update and apply_update read P through its lower triangle and update only that;
+  // the public update_* functions mirror() once at their end.
   void scalar_update(int index, double z, double r);
   void mirror();
   void sym_col(int c, double* out) const;
