@@ -1,0 +1,147 @@
+#pragma once
+// The runtime loop of `labseq serve` (docs/server.md, "Threads"): one thread owns the
+// labseq::Runtime (script database, VM, state machine) and steps the robot once per tick. The
+// network threads talk to it only through two lock-free rings:
+//   commands  network -> loop   MpscRing (any producer; the loop drains at most 64 per tick)
+//   events    loop -> network   SpscRing (replies, status snapshots, progress, execution changes)
+// plus an eventfd the loop writes (a non-blocking syscall) so the network thread wakes up, and an
+// atomic flag for the emergency stop that the loop tests before every robot poll.
+// The loop never waits for the network: a full event ring keeps events in a loop-side overflow
+// list that is retried next tick.
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "builtins/robot.hpp"
+#include "runtime/labseq.hpp"
+#include "runtime/server/protocol.hpp"
+#include "runtime/server/ring.hpp"
+
+namespace labseq::server {
+
+enum class CmdKind : uint8_t { Invoke, Exec, Pause, Resume, Step, Abort, EStop, EStopReset, Reload, StateSet, Journal, Shutdown };
+
+struct Command {
+  CmdKind kind = CmdKind::Invoke;
+  uint64_t ticket = 0;            // the reply carries it back
+  std::string function;           // Invoke: the function; Exec: the source lines
+  std::vector<std::string> args;
+  std::string text;               // reason / attribute / journal kind
+  std::string value;              // StateSet: value
+  std::string who;                // the client (for the journal)
+  int64_t limit = 0;
+  bool flag = false;              // Step: on/off
+  double speed = 1;               // Exec: speed scale (pushspeed) around the lines
+};
+
+enum class EvKind : uint8_t { Reply, Status, Progress, Execution, Program };
+
+struct Event {
+  EvKind kind = EvKind::Reply;
+  uint64_t ticket = 0;
+  bool ok = true;
+  RpcError error;                 // Reply with !ok
+  json body;                      // Reply result, Status snapshot, Progress, Execution record
+  std::shared_ptr<const vm::Program> program;  // Program
+};
+
+struct EngineOptions {
+  RuntimeOptions runtime;
+  double tick = 0.01;             // s per loop tick (one robot poll); 0 = unpaced (as fast as possible)
+  double progressInterval = 0.1;  // s between progress notifications while running
+  std::string scratchDir;         // directory for REPL lines (added to the database roots); empty = no exec
+  // Called once with the first good program before the loop starts (binds a simulated lab).
+  std::function<bool(const vm::Program&, std::string&)> setup;
+  int realtimePriority = 0;       // >0: run the loop thread SCHED_FIFO at this priority (if permitted)
+};
+
+// A tick is a *motion tick* when a command was running before it and still runs after it (the
+// robot is moving): its deadline is the next tick. Ticks at a statement boundary (a command
+// ended or started, a checkstate or a return journaled durably) are counted apart: the robot is
+// at rest there, between two commands.
+struct LoopStats {
+  std::atomic<uint64_t> ticks{0}, runningTicks{0}, motionTicks{0}, misses{0}, maxWorkUs{0}, maxLateUs{0}, overflow{0};
+  std::atomic<uint64_t> boundaryTicks{0}, boundaryOverruns{0}, maxBoundaryWorkUs{0};
+};
+
+class Engine {
+ public:
+  Engine(EngineOptions options, const vm::BuiltinTable& builtins, builtins::Robot* robot, vm::Host& host);
+  ~Engine();
+
+  // On the caller's thread, before start(): opens the runtime, binds the robot, recovers
+  // executions from the journal. False with `why`.
+  bool open(std::string& why);
+  void start();
+  void stop();  // asks the loop to end (aborting what runs) and joins it
+
+  // Any thread. False if the ring is full (the caller answers kOverloaded).
+  bool submit(Command&& c) { return commands_.push(std::move(c)); }
+  // The one network thread.
+  bool poll(Event& e) { return events_.pop(e); }
+  // Any thread: the loop halts the robot before its next poll, and latches the stop.
+  void requestEstop() { estop_.store(true, std::memory_order_release); }
+  int eventFd() const { return eventFd_; }
+  const LoopStats& stats() const { return stats_; }
+  double tick() const { return options_.tick; }
+  // Whether the loop thread got its real-time priority (false if not asked for or not permitted).
+  bool realtime() const { return realtime_.load(); }
+
+ private:
+  struct Exec;
+  class Gate;
+  static void observe(void* self, const vm::Event& e);
+  void loop();
+  void handle(Command& c);
+  void reply(uint64_t ticket, json result);
+  void replyError(uint64_t ticket, int code, std::string message, json data = nullptr);
+  void emit(Event&& e);
+  void flushEvents();
+  void beginInvocation(uint64_t ticket, const std::string& function, const std::vector<std::string>& args, bool exec);
+  void afterStep(vm::RunState st);
+  void finish(vm::RunState st);
+  void doEstop(const std::string& reason);
+  void abortRunning(const std::string& reason);
+  json statusJson();
+  json executionJson(const Exec& x) const;
+  json diagnosticsJson() const;
+  json attributesJson() const;
+  void publishProgram();
+  void recover();
+  std::string deviceOf(uint16_t builtin) const;
+  std::string sourceLine(uint32_t function, uint32_t line) const;
+
+  EngineOptions options_;
+  const vm::BuiltinTable& builtins_;
+  builtins::Robot* robot_;
+  vm::Host& host_;
+  std::unique_ptr<Runtime> rt_;
+  std::unique_ptr<Gate> gate_;
+  MpscRing<Command, 1024> commands_;
+  SpscRing<Event, 4096> events_;
+  std::deque<Event> overflow_;  // loop side only
+  int eventFd_ = -1;
+  bool signalled_ = false;
+  std::atomic<bool> estop_{false}, quit_{false}, realtime_{false};
+  std::thread thread_;
+  LoopStats stats_;
+
+  std::unique_ptr<Exec> exec_;  // the running execution, if any
+  bool paused_ = false, stepMode_ = false, pauseAfterStatement_ = false;
+  bool latched_ = false;
+  std::string latchReason_;
+  bool statusDirty_ = true;
+  bool boundary_ = false;  // this tick crossed a statement boundary
+  std::chrono::steady_clock::time_point lastProgress_{};
+  std::shared_ptr<const vm::Program> published_;
+  std::shared_ptr<const vm::Program> setupProgram_;  // the robot was bound to it: kept alive
+  std::vector<double> knownStepSeconds_;  // per function index: last measured wall duration (0 = unknown)
+};
+
+}  // namespace labseq::server

@@ -1,0 +1,53 @@
+#pragma once
+// `labseq serve`: JSON-RPC 2.0 over TCP (or TLS) in front of the runtime loop (docs/server.md).
+// One network thread runs every connection (Asio, standalone); lint runs on a worker thread;
+// the loop (Engine) is reached only through its lock-free rings.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "runtime/builtin.hpp"
+#include "runtime/server/protocol.hpp"
+
+namespace labseq::server {
+
+class Engine;
+
+struct ServerOptions {
+  std::string address = "127.0.0.1";   // loopback unless configured
+  uint16_t port = 7878;                 // 0 = any free port (see Server::port())
+  bool plain = false;                   // plain TCP: only when explicitly asked for (logged warning)
+  std::string certFile, keyFile;        // TLS: PEM certificate chain and private key (the operator's)
+  std::string token;                    // the access token every connection presents first
+  std::size_t maxFrame = kDefaultMaxFrame;
+  double lockTimeout = 60;              // s without a call from the holder before the lock lapses (default)
+  double lockMaxTimeout = 3600;
+  std::size_t maxClients = 128;
+  std::size_t maxQueuedBytes = 8u << 20;  // per connection; a client that does not read is dropped
+  std::vector<std::string> roots;       // the script database (for lint)
+  std::function<void(const std::string&)> log;  // one line per event worth logging (stderr by default)
+};
+
+class Server {
+ public:
+  Server(ServerOptions options, Engine& engine, const vm::BuiltinTable& builtins);
+  ~Server();
+  // Binds and listens, then serves on its own thread. False with `why` (address in use, bad cert).
+  bool start(std::string& why);
+  void stop();
+  uint16_t port() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+// Lints `source` against the database `roots` (replacing the file `replaces` if given) and returns
+// the diagnostics JSON of `labseq lint --format json` plus "ok". Used by the lint method; pure.
+json lintSource(const std::vector<std::string>& roots, const vm::BuiltinTable& builtins, const std::string& source,
+                const std::string& replaces);
+
+}  // namespace labseq::server

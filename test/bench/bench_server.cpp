@@ -1,0 +1,60 @@
+// Load on labseq serve: N clients poll status at H Hz each while SampleManagement runs on the
+// simulated lab (paced: one robot poll per 10 ms tick, --speed times real time). Prints the
+// status latency percentiles and the loop's deadline misses.
+//   bench_server [clients=50] [hz=20] [seconds=10] [speed=20]
+#include <cstdio>
+#include <cstdlib>
+
+#include "builtins/standard.hpp"
+#include "lab/sim_robot.hpp"
+#include "load.hpp"
+
+using namespace labseq;
+
+int main(int argc, char** argv) {
+  int clients = argc > 1 ? std::atoi(argv[1]) : 50;
+  double hz = argc > 2 ? std::atof(argv[2]) : 20;
+  double seconds = argc > 3 ? std::atof(argv[3]) : 10;
+  double speed = argc > 4 ? std::atof(argv[4]) : 20;
+  const double tick = 0.01;
+  lab::LabOptions lo;
+  lo.chunk = tick * speed;  // simulated seconds per robot poll
+  lab::SimRobot robot(lo);
+  vm::BuiltinTable table;
+  builtins::registerStandard(table, &robot);
+  std::string dir = test::tmpDir("bench");
+  server::EngineOptions eo;
+  eo.runtime.roots = {"scripts", "stdlib"};
+  eo.runtime.journal = dir + "/journal";
+  eo.tick = tick;
+  eo.setup = [&](const vm::Program& p, std::string& why) { return robot.setup(p, why); };
+  server::Engine engine(eo, table, &robot, robot);
+  std::string why;
+  if (!engine.open(why)) {
+    std::fprintf(stderr, "bench_server: %s\n", why.c_str());
+    return 1;
+  }
+  engine.start();
+  server::ServerOptions so;
+  so.port = 0;
+  so.plain = true;
+  so.token = server::randomToken();
+  so.roots = eo.runtime.roots;
+  so.log = [](const std::string&) {};
+  server::Server srv(so, engine, table);
+  if (!srv.start(why)) {
+    std::fprintf(stderr, "bench_server: %s\n", why.c_str());
+    return 1;
+  }
+  test::LoadResult r = test::runLoad(engine, srv.port(), so.token, "SampleManagement", clients, hz, seconds);
+  std::printf("bench_server: %d clients x %.0f Hz status for %.1f s while SampleManagement runs on the simulated lab (tick %.0f ms, %.0fx real time)\n",
+              clients, hz, seconds, tick * 1e3, speed);
+  std::printf("  requests %zu, answered %zu, errors %zu\n", r.sent, r.answered, r.errors);
+  std::printf("  status latency p50 %.3f ms, p99 %.3f ms, max %.3f ms\n", r.p50 * 1e3, r.p99 * 1e3, r.max * 1e3);
+  std::printf("  loop: %llu running ticks, %llu deadline misses, max tick work %llu us (budget %.0f us)\n",
+              static_cast<unsigned long long>(r.runningTicks), static_cast<unsigned long long>(r.misses),
+              static_cast<unsigned long long>(r.maxWorkUs), tick * 1e6);
+  srv.stop();
+  engine.stop();
+  return r.answered == r.sent && r.errors == 0 ? 0 : 1;
+}
