@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 
 #include "camera/center_model.hpp"
@@ -183,4 +184,52 @@ TEST_CASE("centermodel refuses bad starts and fails with the remaining displacem
   REQUIRE(action.start(fx.engine, "centrifuge", [](YuvFrame&) { return Status(Error{"no device"}); }));
   CHECK(action.step(0.0) == ActionStatus::Failed);
   CHECK(action.message().find("no device") != std::string::npos);
+}
+
+TEST_CASE("clutter of the same and other colors does not fool the assignment") {
+  Fixture fx;
+  LabData lab = test::defaultLab();
+  DeviceLayout cluttered = *lab.device("centrifuge");
+  cluttered.name = "cluttered";
+  LabelShape stray = cluttered.labels[0];  // a second-hand blue sticker and a cyan one nearby
+  stray.x = 0.020;
+  stray.y = 0.012;
+  cluttered.labels.push_back(stray);
+  stray.color = "cyan";
+  stray.x = -0.025;
+  stray.y = 0.010;
+  cluttered.labels.push_back(stray);
+  lab.devices.push_back(cluttered);
+  SimCamera cam(lab, lab.devices.back());
+  cam.setDisplacement({-0.006, 0.004, -3.0 * kDeg});
+  YuvFrame f;
+  REQUIRE(cam.grab(f));
+  Result<Confirmation> c = fx.engine.confirmModel(f, "centrifuge");
+  REQUIRE_MESSAGE(c, c.error().message);
+  CHECK((c->displacement.translation() - Eigen::Vector3d(-0.006, 0.004, 0.0)).norm() < 0.4e-3);
+  CHECK(std::abs(rotZ(c->displacement) + 3.0 * kDeg) < 0.4 * kDeg);
+}
+
+TEST_CASE("teachToFile writes a model that the engine then recognises") {
+  const LabData& lab = test::defaultLab();
+  const ColorSet colors = test::defaultColors();
+  SimCamera cam(lab, *lab.device("scanner"), CameraModel{}, 77);
+  YuvFrame f;
+  REQUIRE(cam.grab(f));
+  const std::string dir = (std::filesystem::temp_directory_path() / "labseq_vision_teach").string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  Result<Model> m = teachToFile(f, colors, "scanner", dir);
+  REQUIRE_MESSAGE(m, m.error().message);
+  CHECK(std::filesystem::exists(dir + "/scanner.model"));
+  VisionEngine engine(test::defaultColors());
+  REQUIRE(engine.loadModels(dir));
+  cam.setDisplacement({0.003, 0.0, 0.0});
+  REQUIRE(cam.grab(f));
+  Result<Confirmation> c = engine.confirmModel(f, "scanner");
+  REQUIRE_MESSAGE(c, c.error().message);
+  CHECK(c->displacement.translation().x() == doctest::Approx(0.003).epsilon(0.1));
+  CHECK_FALSE(teachToFile(f, colors, "scanner", "/nonexistent/dir"));
+  VisionEngine empty(test::defaultColors());
+  CHECK_FALSE(empty.loadModels(dir + "/none"));
 }
