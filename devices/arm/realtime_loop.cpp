@@ -76,7 +76,8 @@ void RealtimeLoop::run() {
     tel.q = controller_.joints();
     tel.wrench = controller_.wrench();
     std::memcpy(tel.message.data(), controller_.message(), tel.message.size());  // same size as the controller's
-    telemetry_.push(tel);  // dropped if nobody reads: telemetry is advisory
+    telemetry_.push(tel);  // dropped if nobody reads: the history is advisory
+    latest_.write(tel);
 
     timespec done{};
     clock_gettime(CLOCK_MONOTONIC, &done);

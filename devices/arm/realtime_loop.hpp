@@ -7,6 +7,7 @@
 // controller: read its state through poll(), plan with the controller's (immutable) planner().
 #include "arm/controller.hpp"
 #include "arm/spsc_ring.hpp"
+#include "arm/triple_buffer.hpp"
 
 #include <array>
 #include <atomic>
@@ -47,7 +48,10 @@ class RealtimeLoop {
   std::string start();
   void stop();
   bool submit(const ArmCommand& cmd) { return commands_.push(cmd); }
-  bool poll(ArmTelemetry& t) { return telemetry_.pop(t); }  // oldest first
+  // Every cycle's telemetry, oldest first; when nobody reads for 256 cycles new entries are dropped.
+  bool poll(ArmTelemetry& t) { return telemetry_.pop(t); }
+  // The most recent cycle's telemetry, never stale because of a full ring.
+  ArmTelemetry latest() { return latest_.read(); }
   void estop() { controller_.estop(); }
   void halt() { controller_.halt(); }
   LoopStats stats() const;  // call after stop()
@@ -63,6 +67,7 @@ class RealtimeLoop {
   bool realtime_ = false;
   SpscRing<ArmCommand, 8> commands_;
   SpscRing<ArmTelemetry, 256> telemetry_;
+  TripleBuffer<ArmTelemetry> latest_;
   // Wake-up latency histogram in 1 us bins, the last bin catches everything above.
   std::array<uint32_t, 5001> hist_{};
   uint64_t cycles_ = 0, overruns_ = 0;

@@ -63,7 +63,8 @@ TEST_CASE("realtime loop runs a motion at 1 kHz and honours an emergency stop") 
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   loop.estop();
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  while (loop.poll(t)) last = t.state;
+  t = loop.latest();  // the ring is full by now (nobody polled for 220 cycles)
+  last = t.state;
   CHECK(last == ActionState::Failed);
   CHECK(std::string(t.message.data()).find("emergency stop") != std::string::npos);
   loop.stop();
@@ -72,4 +73,30 @@ TEST_CASE("realtime loop runs a motion at 1 kHz and honours an emergency stop") 
   const LoopStats s = loop.stats();
   MESSAGE("cycles " << s.cycles << ", overruns " << s.overruns << ", p99 latency " << s.p99_latency_us << " us");
   CHECK(s.cycles > 300);
+}
+
+TEST_CASE("triple buffer: the reader always sees the latest complete value") {
+  TripleBuffer<std::array<long, 8>> tb;
+  CHECK(tb.read()[0] == 0);
+  std::atomic<bool> done{false};
+  std::thread writer([&] {
+    for (long i = 1; i <= 200000; ++i) {
+      std::array<long, 8> v;
+      v.fill(i);
+      tb.write(v);
+    }
+    done = true;
+  });
+  long prev = 0;
+  bool consistent = true, monotonic = true;
+  while (!done) {
+    const auto v = tb.read();
+    for (long x : v) consistent = consistent && x == v[0];
+    monotonic = monotonic && v[0] >= prev;
+    prev = v[0];
+  }
+  writer.join();
+  CHECK(consistent);
+  CHECK(monotonic);
+  CHECK(tb.read()[0] == 200000);
 }
