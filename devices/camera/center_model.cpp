@@ -69,6 +69,9 @@ ActionStatus CenterModelAction::step(double /*dt: one image per step, the arm mo
 }
 
 void CenterModelAction::halt() {
+  if (active_) {
+    message_ = "centermodel " + device_ + ": halted after " + std::to_string(tries_) + " image(s)";
+  }
   active_ = false;
   correction_ = Eigen::Isometry3d::Identity();
 }

@@ -181,6 +181,14 @@ TEST_CASE("centermodel refuses bad starts and fails with the remaining displacem
          action.message().find("remaining 10.") != std::string::npos));
   CHECK(action.message().find("LSE") != std::string::npos);
 
+  cam.setDisplacement({0.01, 0.0, 0.0});
+  REQUIRE(action.start(fx.engine, "centrifuge", [&cam](YuvFrame& f) { return cam.grab(f); }));
+  CHECK(action.step(0.0) == ActionStatus::Running);
+  action.halt();
+  CHECK(action.correction().isApprox(Eigen::Isometry3d::Identity()));  // nothing more to move
+  CHECK(action.step(0.0) == ActionStatus::Failed);
+  CHECK(action.message().find("halted") != std::string::npos);
+
   REQUIRE(action.start(fx.engine, "centrifuge", [](YuvFrame&) { return Status(Error{"no device"}); }));
   CHECK(action.step(0.0) == ActionStatus::Failed);
   CHECK(action.message().find("no device") != std::string::npos);
