@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <string>
 
 #include "builtins/standard.hpp"
@@ -60,7 +61,7 @@ class ToyRobot : public builtins::Robot {
   Status lookForModel(uint32_t, builtins::Displacement& d, vm::ErrorText&) override { return look(d); }
   Status lookForSlot(uint32_t, bool, builtins::Displacement& d, vm::ErrorText&) override { return look(d); }
   double centerTolerance() const override { return 0.5e-3; }
-  double centerToleranceAngle() const override { return 0.5 * M_PI / 180; }
+  double centerToleranceAngle() const override { return 0.5 * std::numbers::pi / 180; }
   int centerMaxTries() const override { return 5; }
   Status beginDriveTo(uint32_t, vm::ErrorText&) override { return begin(lastTarget); }
   Status beginDriveForward(double, vm::ErrorText&) override { return begin(lastTarget); }
