@@ -1,0 +1,241 @@
+#pragma once
+// The simulated lab (docs/lab.md): a builtins::Robot over the arm, platform and vision engines on
+// SIMULATED time, plus the lab's devices with their physical state and checks. It is also the
+// vm::Host that gives position equations the device frames.
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "builtins/robot.hpp"
+#include "runtime/bytecode.hpp"
+#include "runtime/vm.hpp"
+
+namespace labseq::arm {
+class ArmController;
+class SimArm;
+struct SimWorld;
+struct ArmModel;
+}  // namespace labseq::arm
+namespace labseq::platform {
+class DryRun;
+class Map;
+struct Pose2;
+}  // namespace labseq::platform
+namespace labseq::vision {
+class VisionEngine;
+class SimCamera;
+struct LabData;
+}  // namespace labseq::vision
+
+namespace labseq::lab {
+
+using vm::ErrorText;
+using vm::Status;
+
+// Faults a dry run can inject (labseq dryrun --fault KIND --seed N).
+enum class FaultKind : uint8_t {
+  None,
+  BarcodeUnreadable,  // the scanner fails the first n reads (n from the seed: 1..12)
+  Obstacle,           // a person stands on the platform's path for a while (5..40 s)
+  DeviceMoved,        // a device was moved by hand: up to 1 cm and 5 deg
+  ModelNotFound,      // the labels of a device are covered: the camera finds no model
+  ForceLimit,         // something is in the way of a force-guarded move
+  LidStuck,           // the centrifuge lid does not open
+  CanTimeout,         // the drive's odometry frames stop arriving during a drive
+  TubeDropped,        // the held tube slips out of the gripper during a move
+};
+const char* faultName(FaultKind k);
+bool parseFault(const std::string& name, FaultKind& out);
+
+struct HandDisplacement {  // a device moved by hand, in its own frame (on the bench plane)
+  std::string device;
+  double dx = 0, dy = 0, dtheta = 0;
+};
+
+struct LabOptions {
+  std::string mapFile = "scripts/lab.map";
+  std::string modelDir = "scripts/models";
+  uint64_t seed = 1;             // sensor noise of the platform, arm and camera
+  FaultKind fault = FaultKind::None;
+  uint64_t faultSeed = 1;
+  std::vector<HandDisplacement> moved;
+  double armDt = 0.001;          // s per arm control step
+  double platformDt = 0.01;      // s per platform control step
+  double chunk = 2.0;            // s of simulated time one poll() may advance at most
+  bool record = false;           // keep trajectories for a report
+  std::string snapshotDir;       // if set: every vision look is saved there as a PNG
+  double centerTolerance = 0.4e-3;
+  double centerToleranceAngle = 0.3 * 3.14159265358979 / 180;
+  int centerMaxTries = 6;
+};
+
+struct SampleRecord {
+  std::string sampleTube;       // the nunc tube filled at the sampler
+  bool sampled = false;
+  double spunSeconds = 0;       // centrifuge run of the sample tube
+  std::string cedexTube;
+  bool counted = false;
+  double cellCount = 0;         // cells per ml
+  double viability = 0;         // percent
+  std::string supernatantTube;  // barcode read by the scanner
+  bool barcodeRead = false;
+  std::string fridgePlace;      // e.g. "fridge slot2"
+};
+
+// One arm motion as planned and run, for the report and the reach-margin statistics.
+struct ArmMotionRecord {
+  double start = 0, end = 0;
+  std::string kind;
+  std::string device;             // the station's device
+  double jointMargin = 0;         // rad, closest distance to a joint limit along the path
+  int joint = 0;
+  double minManipulability = 0;
+  std::vector<Eigen::Vector3d> tcp;  // sampled every 20 ms when recording
+};
+
+struct PlatformRecord {
+  double start = 0, end = 0;
+  std::string target;
+  std::vector<std::pair<double, double>> path;      // planned
+  std::vector<std::pair<double, double>> truth, estimate;
+  double dx = 0, dy = 0, dphi = 0;                   // reported deviation
+};
+
+struct Snapshot {  // a vision look, for the report
+  double time = 0;
+  std::string device, what;
+  std::string file;  // PNG written when LabOptions::snapshotDir is set
+};
+
+class SimRobot final : public builtins::Robot, public vm::Host {
+ public:
+  explicit SimRobot(LabOptions options = {});
+  ~SimRobot() override;
+
+  // Binds to a program's devices: reads the map and models, checks stations against the map and the
+  // device frames against the `<device>_<frame>` transforms, stocks the lab. False with why.
+  bool setup(const vm::Program& program, std::string& why);
+
+  // builtins::Robot
+  Status armStart(ErrorText& err) override;
+  Status armStop(ErrorText& err) override;
+  Status beginApproach(const Eigen::Isometry3d& target, ErrorText& err) override;
+  Status beginRetreat(const Eigen::Isometry3d& from, ErrorText& err) override;
+  Status beginMove(const Eigen::Isometry3d& target, bool jointSpace, ErrorText& err) override;
+  Status beginCircle(const Eigen::Isometry3d& start, const Eigen::Isometry3d& via, const Eigen::Isometry3d& end, ErrorText& err) override;
+  Status beginForceMove(const Eigen::Isometry3d& target, const vm::ForceSpec* ctrl, const vm::ForceSpec* abort, ErrorText& err) override;
+  Status beginGripper(bool close, ErrorText& err) override;
+  Status pushSpeed(double scale, ErrorText& err) override;
+  Status popSpeed(ErrorText& err) override;
+  Eigen::Isometry3d toolPose() const override;
+  Status lookForRegion(uint32_t color, builtins::Displacement& out, ErrorText& err) override;
+  Status lookForModel(uint32_t device, builtins::Displacement& out, ErrorText& err) override;
+  Status lookForSlot(uint32_t device, bool full, builtins::Displacement& out, ErrorText& err) override;
+  double centerTolerance() const override { return opt_.centerTolerance; }
+  double centerToleranceAngle() const override { return opt_.centerToleranceAngle; }
+  int centerMaxTries() const override { return opt_.centerMaxTries; }
+  Status beginDriveTo(uint32_t device, ErrorText& err) override;
+  Status beginDriveForward(double distance, ErrorText& err) override;
+  Status beginWait(double seconds, ErrorText& err) override;
+  Status beginReadBarcode(uint32_t device, ErrorText& err) override;
+  void message(std::string_view text) override;
+  Status poll(ErrorText& err) override;
+  void halt() override;
+
+  // vm::Host
+  Eigen::Isometry3d deviceFrame(uint32_t device) override;
+
+  // Queries
+  double time() const { return now_; }  // simulated seconds since the start
+  const SampleRecord& sample() const { return sample_; }
+  void settle();  // brings lazily computed device results (the CEDEX count) up to now()
+  const std::vector<std::string>& messages() const { return messages_; }
+  const std::vector<std::string>& events() const { return events_; }  // fault and recovery notes
+  const std::vector<ArmMotionRecord>& armMotions() const { return armLog_; }
+  const std::vector<PlatformRecord>& drives() const { return driveLog_; }
+  const std::vector<Snapshot>& snapshots() const { return snapshots_; }
+  std::string deviceSummary() const;  // one line per device: its physical state
+  const platform::Map& map() const;
+  const platform::DryRun& platformSim() const;
+  // The arm's smallest joint-limit margin (rad) over all motions so far.
+  double minJointMargin() const;
+  // The true pose error of the platform at its last stop (x, y in m, phi in rad).
+  Eigen::Vector3d lastTrueDeviation() const;
+  bool parked() const;
+
+  struct Tube;
+  struct Place;
+  struct Dev;
+
+ private:
+  enum class Act : uint8_t { None, Arm, Platform, Wait, Barcode };
+  Status startArm(const char* what, const std::string& planError, ErrorText& err);
+  Status failNow(ErrorText& err);
+  Status armFinished(bool ok, ErrorText& err);
+  Status stepArm(double until, ErrorText& err);
+  Status stepPlatform(double until, ErrorText& err);
+  Status stepBarcode(double until, ErrorText& err);
+  bool checkMotion(std::string& why);     // physical checks while the arm moves
+  void afterMotion();
+  int atStation() const;                  // device the platform stands at, or -1
+  bool sameStation(int a, int b) const;
+  Eigen::Isometry3d trueFrame(int dev) const;
+  Eigen::Isometry3d placePose(int dev, int place) const;  // true grip pose in the arm base frame
+  int visibleDevice(Eigen::Isometry3d& residual) const;
+  std::string where(int dev) const;
+  void note(std::string text);
+
+  LabOptions opt_;
+  const vm::Program* prog_ = nullptr;
+  std::unique_ptr<arm::ArmModel> model_;
+  std::unique_ptr<arm::SimWorld> world_;
+  std::unique_ptr<arm::SimArm> simArm_;
+  std::unique_ptr<arm::ArmController> ctrl_;
+  std::unique_ptr<platform::Map> map_;
+  std::unique_ptr<platform::DryRun> plat_;
+  std::unique_ptr<vision::LabData> labData_;
+  std::unique_ptr<vision::VisionEngine> vision_;
+  std::vector<std::unique_ptr<vision::SimCamera>> cameras_;  // per device (null if no model)
+  std::vector<Dev> devs_;
+  std::vector<Tube> tubes_;
+  std::mt19937_64 rng_, faultRng_;
+
+  double now_ = 0;
+  Act act_ = Act::None;
+  double actEnd_ = 0;
+  std::string pendingFailure_;
+  bool halting_ = false;
+  int stationDev_ = -1;  // where the platform last stopped (a device index), -1 elsewhere
+  Eigen::Isometry3d reported_ = Eigen::Isometry3d::Identity(), truth_ = Eigen::Isometry3d::Identity();  // platform poses (world)
+  int heldTube_ = -1;
+  // the running arm motion
+  std::string motionKind_;
+  int lidMotion_ = 0;         // +1 opening / -1 closing a hooked lid (device in lidDev_)
+  int lidDev_ = -1;
+  bool pressing_ = false;     // an fmove against a button
+  int pressDev_ = -1;
+  double maxForce_ = 0;
+  int stepCount_ = 0;
+  double lastTcpSample_ = 0;
+  // barcode reading
+  int barcodeDev_ = -1, barcodeTries_ = 0, barcodePhase_ = 0;
+  double barcodeUntil_ = 0;
+  // faults
+  int faultCountdown_ = 0;    // fault-specific counter
+  bool faultArmed_ = false;
+  int obstacleId_ = -1;
+  double obstacleUntil_ = 0;
+  bool canMuted_ = false;
+  int lookStop_ = -1;
+
+  SampleRecord sample_;
+  std::vector<std::string> messages_, events_;
+  std::vector<ArmMotionRecord> armLog_;
+  std::vector<PlatformRecord> driveLog_;
+  std::vector<Snapshot> snapshots_;
+};
+
+}  // namespace labseq::lab
