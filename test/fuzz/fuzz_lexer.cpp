@@ -3,6 +3,7 @@
 #include "lang/diagnostics.hpp"
 #include "lang/lexer.hpp"
 #include "test/fuzz/fuzz_common.hpp"
+#include "test/fuzz/lexer_compat.hpp"
 
 using namespace labseq;
 
@@ -10,11 +11,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   lang::SourceFile src = fuzz::sourceFrom(data, size);
   lang::Diagnostics diags;
   lang::Lexer lexer(src, 0, diags);
-  for (std::size_t n = 0;; ++n) {
-    auto tok = lexer.next();
-    if (tok.kind() == lang::Parser::symbol_kind::S_YYEOF) break;
+  lang::Loc loc;
+  for (std::size_t n = 0; fuzz::nextToken(lexer, loc); ++n) {
     if (n > size + 1) __builtin_trap();  // no progress: the lexer loops
-    const lang::Loc& loc = tok.location;
     if (loc.line == 0 || loc.col == 0) __builtin_trap();
   }
   // Every diagnostic points into the file.

@@ -5,6 +5,7 @@
 
 #include "lang/lexer.hpp"
 #include "lang/parse.hpp"
+#include "test/fuzz/lexer_compat.hpp"
 #include "test/lang/lint_helper.hpp"
 
 using namespace labseq::test;
@@ -201,7 +202,8 @@ TEST_CASE("the lexer reaches end of file on every prefix of a script") {
     labseq::lang::Diagnostics d;
     labseq::lang::Lexer lex(f, 0, d);
     int count = 0;
-    while (lex.next().kind() != labseq::lang::Parser::symbol_kind::S_YYEOF) REQUIRE(++count < 10000);
+    labseq::lang::Loc loc;
+    while (labseq::fuzz::nextToken(lex, loc)) REQUIRE(++count < 10000);
     labseq::lang::Diagnostics pd;
     REQUIRE_NOTHROW((void)labseq::lang::parseFile(f, 0, pd));
   }
