@@ -4,6 +4,7 @@
 //      figure to meet >= 2.4 million lines/s.
 //   2. The same program written in Lua, parsed by `luac5.4 -p` (skipped with a note if absent).
 //   3. A database of 500 files: one body edit, then refresh(): figure < 2 ms.
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -168,7 +169,8 @@ bool hasProgram(const char* name) {
   return std::system(cmd.c_str()) == 0;
 }
 
-double runLuac(const std::string& file) {
+// Wall time of `luac5.4 -p file`; `cpu` gets the child's user+system CPU time.
+double runLuac(const std::string& file, double& cpu) {
   auto t0 = Clock::now();
   pid_t pid = ::fork();
   if (pid == 0) {
@@ -176,8 +178,10 @@ double runLuac(const std::string& file) {
     ::_exit(127);
   }
   int status = 0;
-  ::waitpid(pid, &status, 0);
+  struct rusage ru {};
+  ::wait4(pid, &status, 0, &ru);
   auto t1 = Clock::now();
+  cpu = (ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) * 1e3 + (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e3;
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1;
   return ms(t1 - t0);
 }
@@ -243,9 +247,11 @@ int main(int argc, char** argv) {
     out << lua;
   }
   if (hasProgram("luac5.4")) {
-    std::vector<double> lt;
+    std::vector<double> lt, lcpu;
     for (int rep = 0; rep < 5; ++rep) {
-      double t = runLuac(luaFile);
+      double c = 0;
+      double t = runLuac(luaFile, c);
+      lcpu.push_back(c);
       if (t < 0) {
         std::printf("  luac5.4 -p: the generated Lua did not parse (anchor skipped)\n");
         lt.clear();
@@ -256,9 +262,10 @@ int main(int argc, char** argv) {
     if (!lt.empty()) {
       std::size_t luaLines = static_cast<std::size_t>(std::count(lua.begin(), lua.end(), '\n'));
       double lb = *std::min_element(lt.begin(), lt.end()), lm = median(lt);
-      std::printf("  anchor luac5.4 -p on the same program in Lua (%zu lines, %zu bytes, one file, process included): best %.1f ms "
-                  "(%.2f M lines/s)  median %.1f ms (%.2f M lines/s)\n",
-                  luaLines, lua.size(), lb, luaLines / lb / 1e3, lm, luaLines / lm / 1e3);
+      double lc = median(lcpu);
+      std::printf("  anchor luac5.4 -p on the same program in Lua (%zu lines, %zu bytes, one file, process included): wall best %.1f ms "
+                  "(%.2f M lines/s)  median %.1f ms (%.2f M lines/s); cpu median %.1f ms (%.2f M lines/s)\n",
+                  luaLines, lua.size(), lb, luaLines / lb / 1e3, lm, luaLines / lm / 1e3, lc, luaLines / lc / 1e3);
     }
   } else {
     std::printf("  anchor skipped: luac5.4 is not installed (apt-get install lua5.4)\n");

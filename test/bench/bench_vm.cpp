@@ -112,8 +112,10 @@ int main(int argc, char** argv) {
   auto [best, median, cpu] = measure("Bench");
   auto [best0, median0, cpu0] = measure("Bench0");
   std::printf("bench_vm: %d invocations x %d builtin calls (Number, Length, Symbol), 5 repetitions\n", kInvocations, kCalls);
-  std::printf("  ns per call (noop3 with 3 operands): wall best %.2f  median %.2f; cpu median %.2f  (figure: <= 10 ns) %s\n", best,
-              median, cpu, best <= 10.0 ? "MET" : "MISSED");
+  // The verdict uses this thread's CPU time: on a shared machine wall time also counts the time the
+  // thread waited for a core.
+  std::printf("  ns per call (noop3 with 3 operands): wall best %.2f  median %.2f; cpu median %.2f  (figure: <= 10 ns, cpu) %s\n",
+              best, median, cpu, cpu <= 10.0 ? "MET" : "MISSED");
   std::printf("  ns per call (noop without operands): wall best %.2f  median %.2f; cpu median %.2f\n", best0, median0, cpu0);
   std::printf("  (checksum %.1f %zu)\n", sink, symbolBytes);
   return 0;
