@@ -41,10 +41,11 @@ TEST_CASE("SPSC ring: FIFO across two threads, bounded") {
 TEST_CASE("realtime loop runs a motion at 1 kHz and honours an emergency stop") {
   Rig r;
   RealtimeLoop loop(r.arm);
-  loop.start();  // may warn (no SCHED_FIFO in a container); works either way
   ArmCommand cmd;
-  // Planning happens here, on the caller's thread; the loop only copies the motion in.
+  // Planning happens here, on the caller's thread; the loop only copies the motion in. (Before
+  // start(): afterwards only the loop thread may touch the controller.)
   REQUIRE(r.arm.planner().plan_move(r.arm.commanded(), r.shifted({0.05, 0, 0}), 1.0, cmd.motion).ok());
+  loop.start();  // may warn (no SCHED_FIFO in a container); works either way
   REQUIRE(loop.submit(cmd));
   ArmTelemetry t;
   ActionState last = ActionState::Idle;

@@ -138,11 +138,11 @@ void jitter_figures(double seconds, int load_procs) {
   SimArm sim(m, world, work_q());
   ArmController arm(sim, m);
   RealtimeLoop loop(arm);
-  const std::string warn = loop.start();
+  Joints q = arm.commanded();  // from here on only the loop thread touches the controller
+  loop.start();                // prints a warning itself if SCHED_FIFO / mlockall are refused
   ArmCommand cmd;
   const auto t_end = Clock::now() + std::chrono::duration<double>(seconds);
   ArmTelemetry tel;
-  Joints q = arm.commanded();
   bool out = true, idle = true, seen_running = false;
   while (Clock::now() < t_end) {
     // Back and forth 10 cm moves, planned on this thread from telemetry, executed by the loop.
