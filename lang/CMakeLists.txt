@@ -13,7 +13,7 @@ add_custom_command(
   COMMENT "re2c: lang/lexer.re")
 
 add_library(labseq_lang STATIC
-  source.cpp diagnostics.cpp units.cpp parse.cpp declarations.cpp compiler.cpp statecheck.cpp
+  source.cpp diagnostics.cpp units.cpp parse.cpp ast_builder.cpp declarations.cpp compiler.cpp statecheck.cpp
   ${GEN}/parser.cpp ${GEN}/lexer.cpp)
 target_include_directories(labseq_lang PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/gen>

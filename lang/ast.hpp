@@ -5,6 +5,7 @@
 // and what they take is not in the grammar but in the signature table (runtime/signature.hpp), so
 // adding a builtin never touches the parser.
 #include <cstdint>
+#include <span>
 #include <string_view>
 #include <vector>
 
@@ -50,16 +51,20 @@ enum class ArgType : uint8_t {
   String,    // "text"
 };
 
+// Arguments, factors and clause items of a whole file live in three flat arrays of ast::File;
+// the spans below view into them (set when the file is complete), so parsing a statement
+// allocates nothing of its own.
 struct Arg {
-  ArgType type;
+  ArgType type = ArgType::Quantity;
   Loc loc;
-  Quantity qty;                 // Quantity
-  std::vector<Factor> factors;  // Product
-  Assign assign;                // Assign
-  Name clauseHead;              // Clause: CTRL / ABORT
-  std::vector<Assign> clauseItems;
-  CmpOp cmp = CmpOp::Less;      // Compare
-  std::string_view text;        // String (without quotes, escapes kept as written)
+  Quantity qty;                      // Quantity
+  std::span<const Factor> factors;   // Product
+  Assign assign;                     // Assign
+  Name clauseHead;                   // Clause: CTRL / ABORT
+  std::span<const Assign> clauseItems;
+  CmpOp cmp = CmpOp::Less;           // Compare
+  std::string_view text;             // String (without quotes, escapes kept as written)
+  uint32_t first = 0, count = 0;     // where factors / clauseItems are in the file's arrays
 
   // A product of exactly one plain factor is how a bare name arrives.
   bool isPlainName() const { return type == ArgType::Product && factors.size() == 1 && !factors[0].inverse && factors[0].member.text.empty(); }
@@ -68,8 +73,9 @@ struct Arg {
 
 struct Statement {
   Name command;
-  std::vector<Arg> args;
+  std::span<const Arg> args;
   Loc loc;  // the whole statement's line
+  uint32_t firstArg = 0, argCount = 0;
 };
 
 struct Param {
@@ -110,6 +116,15 @@ struct FunctionDecl {
 };
 
 struct File {
+  File() = default;
+  File(File&&) = default;
+  File& operator=(File&&) = default;
+  File(const File&) = delete;  // the spans view into this file's own arrays
+  File& operator=(const File&) = delete;
+
+  std::vector<Arg> args;
+  std::vector<Factor> factors;
+  std::vector<Assign> clauseItems;
   std::vector<AttributeDecl> attributes;
   std::vector<ColorDecl> colors;
   std::vector<TrsfDecl> trsfs;

@@ -82,13 +82,13 @@ class FunctionCompiler {
   Resolved resolve(const ast::Name& n) const;
   std::string describe(const Resolved& r) const;
   // Lowers args[pos..] to one operand of `spec`; advances pos. False (with a diagnostic) if it doesn't fit.
-  bool lower(const std::vector<ast::Arg>& args, std::size_t& pos, const vm::ParamSpec& spec, Loc stmtEnd,
+  bool lower(std::span<const ast::Arg> args, std::size_t& pos, const vm::ParamSpec& spec, Loc stmtEnd,
              std::string_view command);
   bool lowerScalar(const ast::Arg& a, ArgKind kind, std::string_view what);
   bool lowerName(const ast::Arg& a, ArgKind kind, std::string_view what);
   bool lowerPoseq(const ast::Arg& a);
   bool lowerForce(const ast::Arg& a, ArgKind kind);
-  bool lowerCoordspec(const std::vector<ast::Arg>& args, std::size_t& pos, Loc where);
+  bool lowerCoordspec(std::span<const ast::Arg> args, std::size_t& pos, Loc where);
   void emit(vm::Op op, uint8_t a, uint16_t b, uint32_t c, uint32_t line, uint32_t col = 1) {
     fn_->code.push_back({op, a, b, c});
     fn_->lines.push_back(line);
@@ -269,7 +269,7 @@ void FunctionCompiler::conditions(const ast::Statement& s, vm::Rule& rule, bool 
 
 void FunctionCompiler::call(const ast::Statement& s, bool conditional) {
   sawCommand_ = true;
-  const auto& args = s.args;
+  auto args = s.args;
   std::size_t pos = 0;
   uint32_t opStart = static_cast<uint32_t>(fn_->operands.size());
   std::string_view cmd = conditional ? "callif" : "call";
@@ -331,7 +331,7 @@ void FunctionCompiler::call(const ast::Statement& s, bool conditional) {
 void FunctionCompiler::trsfCommand(const ast::Statement& s) {
   sawCommand_ = true;
   std::string_view cmd = s.command.text;
-  const auto& args = s.args;
+  auto args = s.args;
   uint32_t opStart = static_cast<uint32_t>(fn_->operands.size());
   if (args.empty() || !args[0].isPlainName()) {
     error(s.command.loc, "E-arity", str(cmd) + " needs a transform name first");
@@ -433,7 +433,7 @@ void FunctionCompiler::builtin(const ast::Statement& s) {
   emit(vm::Op::BUILTIN, static_cast<uint8_t>(fn_->operands.size() - opStart), static_cast<uint16_t>(index), opStart, s.loc.line);
 }
 
-bool FunctionCompiler::lower(const std::vector<ast::Arg>& args, std::size_t& pos, const vm::ParamSpec& spec, Loc stmt,
+bool FunctionCompiler::lower(std::span<const ast::Arg> args, std::size_t& pos, const vm::ParamSpec& spec, Loc stmt,
                              std::string_view command) {
   auto missing = [&] {
     Loc at = args.empty() ? stmt : args.back().loc;
@@ -664,7 +664,7 @@ bool FunctionCompiler::lowerForce(const ast::Arg& a, ArgKind kind) {
   return true;
 }
 
-bool FunctionCompiler::lowerCoordspec(const std::vector<ast::Arg>& args, std::size_t& pos, Loc where) {
+bool FunctionCompiler::lowerCoordspec(std::span<const ast::Arg> args, std::size_t& pos, Loc where) {
   std::vector<ast::Quantity> q;
   std::size_t start = pos;
   while (pos < args.size() && args[pos].type == ast::ArgType::Quantity && q.size() < 6) q.push_back(args[pos++].qty);
@@ -685,9 +685,8 @@ std::shared_ptr<vm::Function> compileFunction(const FunctionSignature& sig, cons
   return FunctionCompiler(sig, decls, program, builtins, diags).run();
 }
 
-void checkCallGraph(const Declarations& decls, Diagnostics& diags) {
+void checkCallGraph(const Declarations& decls, const std::vector<std::vector<uint32_t>>& graph, Diagnostics& diags) {
   // Iterative DFS with colors; a back edge closes a cycle, reported at the function it returns to.
-  const auto graph = decls.callGraph();
   const auto& fns = decls.functions();
   const std::size_t n = graph.size();
   std::vector<uint8_t> color(n, 0);

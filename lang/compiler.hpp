@@ -11,7 +11,8 @@ namespace labseq::lang {
 std::shared_ptr<vm::Function> compileFunction(const FunctionSignature& sig, const Declarations& decls,
                                               const vm::Program& program, const vm::BuiltinTable& builtins, Diagnostics& diags);
 
-// No recursion: reports every cycle of the call graph once, naming its functions in order.
-void checkCallGraph(const Declarations& decls, Diagnostics& diags);
+// No recursion: reports every cycle of the call graph (function index -> callees) once, naming
+// its functions in order.
+void checkCallGraph(const Declarations& decls, const std::vector<std::vector<uint32_t>>& graph, Diagnostics& diags);
 
 }  // namespace labseq::lang

@@ -101,7 +101,6 @@ bool Declarations::define(std::string_view name, SymbolKind kind, uint32_t index
     d.notes.push_back({it->second.loc, "first defined here"});
     return false;
   }
-  fingerprint_ = mix(mix(fingerprint_, name), symbolKindName(kind));
   return true;
 }
 
@@ -133,9 +132,6 @@ void Declarations::addAttribute(const ast::AttributeDecl& d, Diagnostics& diags)
   }
   // A declaration with errors is still entered, so that its uses don't cascade into more errors.
   if (!define(d.name.text, SymbolKind::Attribute, static_cast<uint32_t>(program_.attributes.size()), d.name.loc, diags)) return;
-  for (auto& v : attr.values) fingerprint_ = mix(fingerprint_, v);
-  fingerprint_ = mix(fingerprint_, d.initial.text);
-  fingerprint_ = mix(fingerprint_, d.reasonability ? "r" : "-");
   program_.attributes.push_back(std::move(attr));
 }
 
@@ -146,7 +142,6 @@ void Declarations::addColor(const ast::ColorDecl& d, Diagnostics& diags) {
     diags.error(d.angle.loc, "E-unit", quantityMismatch(d.angle, Dimension::Angle, "the color's angle"));
   }
   if (!define(d.name.text, SymbolKind::Color, static_cast<uint32_t>(program_.colors.size()), d.name.loc, diags)) return;
-  fingerprint_ = mixNumber(fingerprint_, d.angle.value);
   program_.colors.push_back({str(d.name.text), d.angle.value});
 }
 
@@ -154,7 +149,6 @@ void Declarations::addTrsf(const ast::TrsfDecl& d, Diagnostics& diags) {
   Eigen::Isometry3d pose;
   if (!coordspecToIsometry(d.coords, d.name.loc, pose, diags)) pose.setIdentity();
   if (!define(d.name.text, SymbolKind::Trsf, static_cast<uint32_t>(program_.globalTrsfNames.size()), d.name.loc, diags)) return;
-  for (auto& q : d.coords) fingerprint_ = mixNumber(fingerprint_, q.value);
   program_.globalTrsfNames.push_back(str(d.name.text));
   program_.globalTrsfInit.push_back(pose);
 }
@@ -229,13 +223,11 @@ void Declarations::addDevice(const ast::DeviceDecl& d, const SourceFile& src, co
     seenKeys.push_back(key);
   }
   if (!define(d.name.text, SymbolKind::Device, static_cast<uint32_t>(program_.devices.size()), d.name.loc, diags)) return;
-  for (auto& f : dev.frames) fingerprint_ = mix(fingerprint_, f.name);
-  fingerprint_ = mixNumber(mixNumber(mixNumber(fingerprint_, dev.station[0]), dev.station[1]), dev.station[2]);
   program_.devices.push_back(std::move(dev));
 }
 
-void Declarations::addFunction(const ast::FunctionDecl& d, const std::string& file, Diagnostics& diags) {
-  FunctionSignature sig{&d, static_cast<uint32_t>(functions_.size()), file, {}, true};
+void Declarations::addFunction(const ast::FunctionDecl& d, uint32_t fileIndex, const std::string& file, Diagnostics& diags) {
+  FunctionSignature sig{&d, static_cast<uint32_t>(functions_.size()), fileIndex, file, {}, true};
   for (std::size_t i = 0; i < d.params.size(); ++i) {
     const auto& p = d.params[i];
     vm::ArgKind kind;
@@ -254,7 +246,6 @@ void Declarations::addFunction(const ast::FunctionDecl& d, const std::string& fi
       // Checked again after all declarations are in: see Declarations::build.
     }
     sig.params.push_back({str(p.name.text), kind});
-    fingerprint_ = mix(mix(fingerprint_, p.name.text), argKindName(kind));
   }
   if (d.params.size() > 16) {
     diags.error(d.name.loc, "E-param", "a function takes at most 16 parameters");
@@ -276,33 +267,88 @@ std::vector<std::vector<uint32_t>> Declarations::callGraph() const {
   return graph;
 }
 
-void Declarations::build(const std::vector<ParsedFile>& files, const vm::BuiltinTable& builtins, Diagnostics& diags) {
-  symbols_.clear();
-  functions_.clear();
-  program_ = vm::Program{};
-  fingerprint_ = 1469598103934665603ull;
-  for (const auto& f : files) {
-    for (const auto& d : f.tree->attributes) addAttribute(d, diags);
-    for (const auto& d : f.tree->colors) addColor(d, diags);
-    for (const auto& d : f.tree->trsfs) addTrsf(d, diags);
-    for (const auto& d : f.tree->devices) addDevice(d, *f.source, builtins, diags);
-    for (const auto& d : f.tree->functions) addFunction(d, f.source->path(), diags);
-  }
+void Declarations::collectRestrictions(const std::vector<ParsedFile>& files, Diagnostics* diags) {
   restrictions_.assign(functions_.size(), {});
   for (const auto& f : files)
     for (const auto& r : f.tree->restrictions) {
       const Symbol* s = find(r.command.text);
       if (!s || s->kind != SymbolKind::Function) {
-        diags.error(r.command.loc, "E-unknown-function", "restrict names an unknown function '" + str(r.command.text) + "'");
+        if (diags) diags->error(r.command.loc, "E-unknown-function", "restrict names an unknown function '" + str(r.command.text) + "'");
         continue;
       }
       restrictions_[s->index].push_back(&r);
-      fingerprint_ = mix(fingerprint_, r.command.text);
-      for (const auto& a : r.args) {
-        fingerprint_ = mix(fingerprint_, a.isPlainName() ? a.plainName().text : a.assign.key.text);
-        fingerprint_ = mix(fingerprint_, a.assign.valueName.text);
-      }
     }
+}
+
+void Declarations::rebind(const std::vector<ParsedFile>& files, uint32_t fileIndex, const ast::File& tree) {
+  // This file's symbol keys view its old text (still alive while we are called): re-key them to
+  // the new text, and take the new places.
+  auto rekey = [&](const ast::Name& n) {
+    auto node = symbols_.extract(n.text);
+    if (node.empty()) return;
+    Symbol sym = node.mapped();
+    sym.loc = n.loc;
+    symbols_.emplace(n.text, sym);
+  };
+  for (const auto& d : tree.attributes) rekey(d.name);
+  for (const auto& d : tree.colors) rekey(d.name);
+  for (const auto& d : tree.trsfs) rekey(d.name);
+  for (const auto& d : tree.devices) rekey(d.name);
+  for (const auto& d : tree.functions) rekey(d.name);
+  std::size_t k = 0;
+  for (auto& sig : functions_)
+    if (sig.fileIndex == fileIndex && k < tree.functions.size()) sig.decl = &tree.functions[k++];
+  collectRestrictions(files, nullptr);
+}
+
+uint64_t declarationFingerprint(const ast::File& f) {
+  uint64_t h = 1469598103934665603ull;
+  auto name = [&](const ast::Name& n) { h = mix(h, n.text); };
+  auto qty = [&](const ast::Quantity& q) { h = mixNumber(h, q.value); h = mixNumber(h, static_cast<double>(q.dim)); };
+  auto args = [&](const ast::Statement& st) {
+    name(st.command);
+    for (const auto& a : st.args) {
+      h = mixNumber(h, static_cast<double>(a.type));
+      if (a.type == ast::ArgType::Quantity) qty(a.qty);
+      for (const auto& fa : a.factors) name(fa.name), name(fa.member);
+      name(a.assign.key), name(a.assign.valueName), qty(a.assign.valueQty);
+      h = mix(h, a.text);
+    }
+  };
+  for (const auto& d : f.attributes) {
+    name(d.name), name(d.initial);
+    for (const auto& v : d.values) name(v);
+    h = mix(h, d.reasonability ? "r" : "-");
+  }
+  for (const auto& d : f.colors) name(d.name), name(d.keyword), qty(d.angle);
+  for (const auto& d : f.trsfs) {
+    name(d.name);
+    for (const auto& q : d.coords) qty(q);
+  }
+  for (const auto& d : f.devices) {
+    name(d.name);
+    for (const auto& line : d.lines) args(line);
+  }
+  for (const auto& d : f.functions) {
+    name(d.name);
+    for (const auto& p : d.params) name(p.name), name(p.kind);
+  }
+  for (const auto& r : f.restrictions) args(r);
+  return h;
+}
+
+void Declarations::build(const std::vector<ParsedFile>& files, const vm::BuiltinTable& builtins, Diagnostics& diags) {
+  symbols_.clear();
+  functions_.clear();
+  program_ = vm::Program{};
+  for (const auto& f : files) {
+    for (const auto& d : f.tree->attributes) addAttribute(d, diags);
+    for (const auto& d : f.tree->colors) addColor(d, diags);
+    for (const auto& d : f.tree->trsfs) addTrsf(d, diags);
+    for (const auto& d : f.tree->devices) addDevice(d, *f.source, builtins, diags);
+    for (const auto& d : f.tree->functions) addFunction(d, f.fileIndex, f.source->path(), diags);
+  }
+  collectRestrictions(files, &diags);
   // A parameter must not hide a database name: a technician reading `move lid` must know what lid is.
   for (const auto& sig : functions_)
     for (const auto& p : sig.decl->params)

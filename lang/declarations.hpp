@@ -24,6 +24,7 @@ struct Symbol {
 struct FunctionSignature {
   const ast::FunctionDecl* decl;
   uint32_t index;
+  uint32_t fileIndex;
   std::string file;
   std::vector<vm::ParamInfo> params;
   bool paramsOk = true;
@@ -49,9 +50,10 @@ class Declarations {
   std::vector<std::vector<uint32_t>> callGraph() const;
   // The `restrict F REQUIRES ... CHANGES ...` declarations that tighten function F's rule.
   const std::vector<const ast::Statement*>& restrictionsOf(uint32_t function) const { return restrictions_[function]; }
-  // A hash of every declaration's name, kind and signature, not of function bodies: if an edit
-  // leaves it unchanged, only the edited file's functions need recompiling.
-  uint64_t fingerprint() const { return fingerprint_; }
+  // After an edit that left a file's declarations as they were (same declarationFingerprint):
+  // points the declarations at the file's new tree, so that only its functions need recompiling.
+  // The file's old source must still be alive during the call.
+  void rebind(const std::vector<ParsedFile>& files, uint32_t fileIndex, const ast::File& tree);
 
  private:
   bool define(std::string_view name, SymbolKind kind, uint32_t index, Loc loc, Diagnostics& diags);
@@ -59,13 +61,13 @@ class Declarations {
   void addColor(const ast::ColorDecl& d, Diagnostics& diags);
   void addTrsf(const ast::TrsfDecl& d, Diagnostics& diags);
   void addDevice(const ast::DeviceDecl& d, const SourceFile& src, const vm::BuiltinTable& builtins, Diagnostics& diags);
-  void addFunction(const ast::FunctionDecl& d, const std::string& file, Diagnostics& diags);
+  void addFunction(const ast::FunctionDecl& d, uint32_t fileIndex, const std::string& file, Diagnostics& diags);
+  void collectRestrictions(const std::vector<ParsedFile>& files, Diagnostics* diags);
 
   std::unordered_map<std::string_view, Symbol> symbols_;
   std::vector<FunctionSignature> functions_;
   std::vector<std::vector<const ast::Statement*>> restrictions_;
   vm::Program program_;
-  uint64_t fingerprint_ = 0;
 };
 
 // Shared by declarations and the compiler.
@@ -74,6 +76,9 @@ std::string quantityMismatch(const ast::Quantity& q, Dimension want, std::string
 // Six quantities x y z rx ry rz (fixed axes: R = Rz * Ry * Rx); false with a diagnostic if they don't fit.
 bool coordspecToIsometry(const std::vector<ast::Quantity>& q, Loc where, Eigen::Isometry3d& out, Diagnostics& diags);
 std::string withArticle(std::string_view noun);
+// A hash of everything a file declares (names, kinds, values, device data, signatures,
+// restrictions) and nothing of its function bodies.
+uint64_t declarationFingerprint(const ast::File& file);
 bool paramKindFromName(std::string_view name, vm::ArgKind& kind);
 
 }  // namespace labseq::lang

@@ -14,7 +14,8 @@ class Lexer {
   static constexpr int kMaxNesting = 32;
 
   Lexer(const SourceFile& file, uint32_t fileIndex, Diagnostics& diags);
-  Parser::symbol_type next();
+  // The next token's kind; fills its value and location.
+  int next(SemValue& value, Loc& loc);
   // True once after the lexer returned INVALID (already reported): the parser's own syntax error
   // for it would only repeat the same problem.
   bool takeInvalid() {
@@ -24,10 +25,11 @@ class Lexer {
   }
 
  private:
+  using Tok = Parser::token;
   Loc here(const char* tokenStart) const;
-  Parser::symbol_type number(const char* start, Loc loc);
-  Parser::symbol_type open(Parser::symbol_type tok);
-  Parser::symbol_type close(Parser::symbol_type tok);
+  int number(const char* start, SemValue& value);
+  int open(int kind, const Loc& loc);
+  int close(int kind);
 
   const char* cursor_;
   const char* limit_;

@@ -18,21 +18,22 @@ Loc Lexer::here(const char* tokenStart) const {
              static_cast<uint32_t>(cursor_ - tokenStart)};
 }
 
-Parser::symbol_type Lexer::open(Parser::symbol_type tok) {
+int Lexer::open(int kind, const Loc& loc) {
   if (++nesting_ > kMaxNesting) {
-    diags_.error(tok.location, "E-nesting", "nesting deeper than " + std::to_string(kMaxNesting) + " levels");
+    diags_.error(loc, "E-nesting", "nesting deeper than " + std::to_string(kMaxNesting) + " levels");
     invalidPending_ = true;
-    return Parser::make_INVALID(tok.location);
+    return Tok::INVALID;
   }
-  return tok;
+  return kind;
 }
 
-Parser::symbol_type Lexer::close(Parser::symbol_type tok) {
+int Lexer::close(int kind) {
   if (nesting_ > 0) --nesting_;
-  return tok;
+  return kind;
 }
 
-Parser::symbol_type Lexer::number(const char* start, Loc loc) {
+int Lexer::number(const char* start, SemValue& q) {
+  Loc loc = here(start);
   const char* unitStart = start;
   while (unitStart < cursor_ && !((*unitStart >= 'A' && *unitStart <= 'Z') || (*unitStart >= 'a' && *unitStart <= 'z'))) ++unitStart;
   // An exponent's 'e' belongs to the number, not to the unit.
@@ -44,26 +45,27 @@ Parser::symbol_type Lexer::number(const char* start, Loc loc) {
   const char* numStart = (*start == '+') ? start + 1 : start;
   double value = 0;
   auto [end, ec] = std::from_chars(numStart, unitStart, value);
-  ast::Quantity q;
-  q.loc = loc;
+  q.number = 0;
+  q.dim = Dimension::None;
+  q.plainZero = false;
   if (ec != std::errc() || end != unitStart || !std::isfinite(value)) {
     diags_.error(loc, "E-number", "'" + printableLine(std::string_view(start, static_cast<std::size_t>(cursor_ - start))) + "' is not a valid number");
-    return Parser::make_QUANTITY(q, loc);
+    return Tok::QUANTITY;
   }
   std::string_view suffix(unitStart, static_cast<std::size_t>(cursor_ - unitStart));
   if (suffix.empty()) {
-    q.value = value;
+    q.number = value;
     q.plainZero = value == 0.0;
   } else if (auto unit = unitFromSuffix(suffix)) {
-    q.value = value * unit->toSI;
+    q.number = value * unit->toSI;
     q.dim = unit->dim;
   } else {
     diags_.error(loc, "E-unit", "unknown unit '" + printableLine(suffix) + "' (known: m cm mm deg rad s ms N Nm)");
   }
-  return Parser::make_QUANTITY(q, loc);
+  return Tok::QUANTITY;
 }
 
-Parser::symbol_type Lexer::next() {
+int Lexer::next(SemValue& value, Loc& loc) {
   for (;;) {
     const char* start = cursor_;
     const char* YYMARKER = nullptr;
@@ -82,10 +84,10 @@ Parser::symbol_type Lexer::next() {
       "\x00" {
         if (start >= limit_) {
           cursor_ = limit_;
-          Loc loc{fileIndex_, line_, static_cast<uint32_t>(start - lineStart_ + 1), 0};
+          loc = Loc{fileIndex_, line_, static_cast<uint32_t>(start - lineStart_ + 1), 0};
           // The last statement needs no final newline.
-          if (!lastWasNewline_) { lastWasNewline_ = true; return Parser::make_NEWLINE(loc); }
-          return Parser::make_END_OF_FILE(loc);
+          if (!lastWasNewline_) { lastWasNewline_ = true; return Tok::NEWLINE; }
+          return Tok::END_OF_FILE;
         }
         diags_.error(here(start), "E-char", "NUL byte in the script");
         continue;
@@ -94,57 +96,61 @@ Parser::symbol_type Lexer::next() {
       "#" [^\n\x00]* { continue; }
       "\\" [ \t\r]* "\n" { ++line_; lineStart_ = cursor_; continue; }
       "\n" {
-        Loc loc = here(start);
+        loc = here(start);
         ++line_;
         lineStart_ = cursor_;
         nesting_ = 0;
         if (lastWasNewline_) continue;  // blank lines produce no tokens
         lastWasNewline_ = true;
-        return Parser::make_NEWLINE(loc);
+        return Tok::NEWLINE;
       }
       "\"" ([^"\\\n\x00] | "\\" [^\n\x00])* "\"" {
         lastWasNewline_ = false;
-        Loc loc = here(start);
-        std::string_view body(start + 1, static_cast<std::size_t>(cursor_ - start - 2));
-        if (printableLine(body) != body && body.find('\t') == std::string_view::npos)
+        loc = here(start);
+        value.text = std::string_view(start + 1, static_cast<std::size_t>(cursor_ - start - 2));
+        if (printableLine(value.text) != value.text && value.text.find('\t') == std::string_view::npos)
           diags_.error(loc, "E-utf8", "string is not valid UTF-8 text");
-        return Parser::make_STRING(body, loc);
+        return Tok::STRING;
       }
       "\"" {
         lastWasNewline_ = false;
         while (cursor_ < limit_ && *cursor_ != '\n') ++cursor_;
-        diags_.error(here(start), "E-string", "unterminated string: a string ends on its own line with \"");
-        return Parser::make_STRING(std::string_view(start + 1, static_cast<std::size_t>(cursor_ - start - 1)), here(start));
+        loc = here(start);
+        diags_.error(loc, "E-string", "unterminated string: a string ends on its own line with \"");
+        value.text = std::string_view(start + 1, static_cast<std::size_t>(cursor_ - start - 1));
+        return Tok::STRING;
       }
-      number [A-Za-z]* { lastWasNewline_ = false; return number(start, here(start)); }
-      "attribute" { lastWasNewline_ = false; return Parser::make_KW_ATTRIBUTE(here(start)); }
-      "in" { lastWasNewline_ = false; return Parser::make_KW_IN(here(start)); }
-      "reasonability" { lastWasNewline_ = false; return Parser::make_KW_REASONABILITY(here(start)); }
-      "color" { lastWasNewline_ = false; return Parser::make_KW_COLOR(here(start)); }
-      "trsf" { lastWasNewline_ = false; return Parser::make_KW_TRSF(here(start)); }
-      "device" { lastWasNewline_ = false; return Parser::make_KW_DEVICE(here(start)); }
-      "function" { lastWasNewline_ = false; return Parser::make_KW_FUNCTION(here(start)); }
-      "end" { lastWasNewline_ = false; return Parser::make_KW_END(here(start)); }
-      "restrict" { lastWasNewline_ = false; return Parser::make_KW_RESTRICT(here(start)); }
+      number [A-Za-z]* { lastWasNewline_ = false; loc = here(start); return number(start, value); }
+      "attribute" { lastWasNewline_ = false; loc = here(start); return Tok::KW_ATTRIBUTE; }
+      "in" { lastWasNewline_ = false; loc = here(start); return Tok::KW_IN; }
+      "reasonability" { lastWasNewline_ = false; loc = here(start); return Tok::KW_REASONABILITY; }
+      "color" { lastWasNewline_ = false; loc = here(start); return Tok::KW_COLOR; }
+      "trsf" { lastWasNewline_ = false; loc = here(start); return Tok::KW_TRSF; }
+      "device" { lastWasNewline_ = false; loc = here(start); return Tok::KW_DEVICE; }
+      "function" { lastWasNewline_ = false; loc = here(start); return Tok::KW_FUNCTION; }
+      "end" { lastWasNewline_ = false; loc = here(start); return Tok::KW_END; }
+      "restrict" { lastWasNewline_ = false; loc = here(start); return Tok::KW_RESTRICT; }
       ident {
         lastWasNewline_ = false;
-        return Parser::make_NAME(std::string_view(start, static_cast<std::size_t>(cursor_ - start)), here(start));
+        loc = here(start);
+        value.text = std::string_view(start, static_cast<std::size_t>(cursor_ - start));
+        return Tok::NAME;
       }
-      "{" { lastWasNewline_ = false; return Parser::make_LBRACE(here(start)); }
-      "}" { lastWasNewline_ = false; return Parser::make_RBRACE(here(start)); }
-      "(" { lastWasNewline_ = false; return open(Parser::make_LPAREN(here(start))); }
-      ")" { lastWasNewline_ = false; return close(Parser::make_RPAREN(here(start))); }
-      "[" { lastWasNewline_ = false; return open(Parser::make_LBRACKET(here(start))); }
-      "]" { lastWasNewline_ = false; return close(Parser::make_RBRACKET(here(start))); }
-      "," { lastWasNewline_ = false; return Parser::make_COMMA(here(start)); }
-      "=" { lastWasNewline_ = false; return Parser::make_EQUALS(here(start)); }
-      "*" { lastWasNewline_ = false; return Parser::make_STAR(here(start)); }
-      "." { lastWasNewline_ = false; return Parser::make_DOT(here(start)); }
-      ":" { lastWasNewline_ = false; return Parser::make_COLON(here(start)); }
-      "<=" { lastWasNewline_ = false; return Parser::make_LE(here(start)); }
-      ">=" { lastWasNewline_ = false; return Parser::make_GE(here(start)); }
-      "<" { lastWasNewline_ = false; return Parser::make_LT(here(start)); }
-      ">" { lastWasNewline_ = false; return Parser::make_GT(here(start)); }
+      "{" { lastWasNewline_ = false; loc = here(start); return Tok::LBRACE; }
+      "}" { lastWasNewline_ = false; loc = here(start); return Tok::RBRACE; }
+      "(" { lastWasNewline_ = false; loc = here(start); return open(Tok::LPAREN, loc); }
+      ")" { lastWasNewline_ = false; loc = here(start); return close(Tok::RPAREN); }
+      "[" { lastWasNewline_ = false; loc = here(start); return open(Tok::LBRACKET, loc); }
+      "]" { lastWasNewline_ = false; loc = here(start); return close(Tok::RBRACKET); }
+      "," { lastWasNewline_ = false; loc = here(start); return Tok::COMMA; }
+      "=" { lastWasNewline_ = false; loc = here(start); return Tok::EQUALS; }
+      "*" { lastWasNewline_ = false; loc = here(start); return Tok::STAR; }
+      "." { lastWasNewline_ = false; loc = here(start); return Tok::DOT; }
+      ":" { lastWasNewline_ = false; loc = here(start); return Tok::COLON; }
+      "<=" { lastWasNewline_ = false; loc = here(start); return Tok::LE; }
+      ">=" { lastWasNewline_ = false; loc = here(start); return Tok::GE; }
+      "<" { lastWasNewline_ = false; loc = here(start); return Tok::LT; }
+      ">" { lastWasNewline_ = false; loc = here(start); return Tok::GT; }
       * {
         lastWasNewline_ = false;
         auto c = static_cast<unsigned char>(*start);

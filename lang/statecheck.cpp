@@ -19,7 +19,12 @@ std::string valueList(const vm::Attribute& a, ValueSet set) {
 
 }  // namespace
 
-StateChecker::StateChecker(const vm::Program& program, const Declarations* decls) : program_(program), decls_(decls) {}
+StateChecker::StateChecker(const vm::Program& program, const Declarations* decls)
+    : program_(program), decls_(decls), called_(program.functions.size(), false) {
+  for (const auto& f : program_.functions)
+    for (const auto& in : f->code)
+      if (in.op == vm::Op::CALL || in.op == vm::Op::CALLIF) called_[in.b] = true;
+}
 
 std::vector<ValueSet> StateChecker::initialState() const {
   std::vector<ValueSet> v;
@@ -109,27 +114,24 @@ void StateChecker::analyze(uint32_t function, State& st, uint32_t& step, bool to
 }
 
 void StateChecker::checkAll(Diagnostics& diags) {
-  const std::size_t n = program_.functions.size();
-  std::vector<bool> called(n, false);
-  for (const auto& f : program_.functions)
-    for (const auto& in : f->code)
-      if (in.op == vm::Op::CALL || in.op == vm::Op::CALLIF) called[in.b] = true;
-  for (uint32_t i = 0; i < n; ++i) {
-    const vm::Function& fn = *program_.functions[i];
-    State st;
-    st.setBy.assign(program_.attributes.size(), Setter{});
-    if (fn.hasRule) {
-      // An action's body runs where its REQUIRES hold; nothing is known of the rest.
-      st.values.assign(program_.attributes.size(), kUnknownBit);
-      for (auto [a, v] : fn.rule.requires_) st.values[a] = 1ull << v;
-    } else if (!called[i]) {
-      st.values = initialState();
-    } else {
-      continue;  // a sub-script: checked inline where it is called
-    }
-    uint32_t step = 0;
-    analyze(i, st, step, true, &diags, nullptr, 0);
+  for (uint32_t i = 0; i < program_.functions.size(); ++i) checkFunction(i, diags);
+}
+
+void StateChecker::checkFunction(uint32_t i, Diagnostics& diags) {
+  const vm::Function& fn = *program_.functions[i];
+  State st;
+  st.setBy.assign(program_.attributes.size(), Setter{});
+  if (fn.hasRule) {
+    // An action's body runs where its REQUIRES hold; nothing is known of the rest.
+    st.values.assign(program_.attributes.size(), kUnknownBit);
+    for (auto [a, v] : fn.rule.requires_) st.values[a] = 1ull << v;
+  } else if (!called_[i]) {
+    st.values = initialState();
+  } else {
+    return;  // a sub-script: checked inline where it is called
   }
+  uint32_t step = 0;
+  analyze(i, st, step, true, &diags, nullptr, 0);
 }
 
 uint32_t StateChecker::checkCalls(std::span<const uint32_t> functions, std::vector<CallFinding>* findings) {
@@ -205,8 +207,10 @@ std::string formatSummary(const vm::Program& program, const Summary& s) {
   return out;
 }
 
-void checkStateMachine(const vm::Program& program, const Declarations& decls, Diagnostics& diags) {
-  StateChecker(program, &decls).checkAll(diags);
+std::unique_ptr<Analysis> checkStateMachine() { return std::make_unique<StateMachineAnalysis>(); }
+
+void StateMachineAnalysis::prepare(const vm::Program& program, const Declarations& decls) {
+  checker_ = std::make_unique<StateChecker>(program, &decls);
 }
 
 }  // namespace labseq::lang

@@ -3,10 +3,12 @@
 // attribute may have, through the calls of a sequence, sub-scripts (inlined) and callif (both
 // outcomes). Runs over the compiled bytecode, so it sees exactly what the VM will run.
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "lang/analysis.hpp"
 #include "lang/declarations.hpp"
 #include "lang/diagnostics.hpp"
 #include "runtime/bytecode.hpp"
@@ -36,6 +38,8 @@ class StateChecker {
   // Checks every root (a function without checkstate that no one calls) from the declared initial
   // state, and every function with checkstate from the state its REQUIRES guarantee.
   void checkAll(Diagnostics& diags);
+  // The same for one function (nothing for a sub-script: it is checked where it is called).
+  void checkFunction(uint32_t function, Diagnostics& diags);
   // Checks a list of calls from the initial state (what a sequence function does), without
   // diagnostics: the findings, and the step of the first call that fails on every path (0 if none).
   uint32_t checkCalls(std::span<const uint32_t> functions, std::vector<CallFinding>* findings = nullptr);
@@ -64,6 +68,7 @@ class StateChecker {
 
   const vm::Program& program_;
   const Declarations* decls_;
+  std::vector<bool> called_;  // by some function: not a root
   uint32_t firstFailure_ = 0;
 };
 
@@ -78,7 +83,16 @@ struct Summary {
 Summary summarize(const vm::Program& program, uint32_t function);
 std::string formatSummary(const vm::Program& program, const Summary& s);
 
-// The analysis hook the script database runs after compiling.
-void checkStateMachine(const vm::Program& program, const Declarations& decls, Diagnostics& diags);
+// The state-machine checker as the script database's analysis.
+class StateMachineAnalysis : public Analysis {
+ public:
+  void prepare(const vm::Program& program, const Declarations& decls) override;
+  void analyze(uint32_t function, Diagnostics& diags) override { checker_->checkFunction(function, diags); }
+
+ private:
+  std::unique_ptr<StateChecker> checker_;
+};
+// For Database::setAnalysis.
+std::unique_ptr<Analysis> checkStateMachine();
 
 }  // namespace labseq::lang

@@ -13,9 +13,13 @@ struct Database::Unit {
   std::string path;
   struct stat st {};
   uint64_t hash = 0;
+  uint64_t declPrint = 0, oldDeclPrint = 0;
   bool present = false, changed = false;
   std::unique_ptr<lang::SourceFile> source;
   std::unique_ptr<lang::ast::File> tree;
+  // The previous version stays alive through one refresh: the declarations view into it until rebound.
+  std::unique_ptr<lang::SourceFile> oldSource;
+  std::unique_ptr<lang::ast::File> oldTree;
   lang::Diagnostics parseDiags;
 };
 
@@ -87,7 +91,8 @@ bool Database::reload(Unit& u, const std::string& path) {
   std::string why;
   auto source = lang::readSourceFile(path, why);
   if (!source) {
-    u.source.reset();
+    u.oldSource = std::move(u.source);
+    u.oldTree = std::move(u.tree);
     u.tree = std::make_unique<lang::ast::File>();
     u.parseDiags.clear();
     u.parseDiags.error(lang::Loc{0, 0, 0, 0}, "E-io", "cannot read '" + path + "': " + why);
@@ -99,6 +104,7 @@ bool Database::reload(Unit& u, const std::string& path) {
   u.st = st;
   if (u.source && h == u.hash) return false;  // touched but not changed
   u.hash = h;
+  u.oldSource = std::move(u.source);
   u.source = std::move(source);
   return true;
 }
@@ -108,40 +114,45 @@ bool Database::refresh() {
   std::vector<std::string> paths;
   scan(paths);
   stats_.filesSeen = paths.size();
-  bool structureChanged = first_;
+  bool full = first_;
   for (auto& u : units_) u->present = false, u->changed = false;
   for (const auto& path : paths) {
-    auto it = std::find_if(units_.begin(), units_.end(), [&](auto& u) { return u->path == path; });
-    if (it == units_.end()) {
+    auto [it, added] = unitByPath_.emplace(path, static_cast<uint32_t>(units_.size()));
+    if (added) {
       units_.push_back(std::make_unique<Unit>());
       units_.back()->path = path;
-      it = units_.end() - 1;
-      structureChanged = true;
+      full = true;
     }
-    Unit& u = **it;
+    uint32_t fileIndex = it->second;
+    Unit& u = *units_[fileIndex];
+    if (!u.present && !u.tree && !added) full = true;  // a file that comes back
     u.present = true;
-    uint32_t fileIndex = static_cast<uint32_t>(it - units_.begin());
-    if (reload(u, path)) {
-      u.changed = true;
-      ++stats_.filesReparsed;
-      if (u.source) {
-        u.parseDiags.clear();
-        u.tree = std::make_unique<lang::ast::File>(lang::parseFile(*u.source, fileIndex, u.parseDiags));
-      } else {
-        for (auto& d : const_cast<std::vector<lang::Diagnostic>&>(u.parseDiags.all())) d.loc.file = fileIndex;
-      }
+    if (!reload(u, path)) continue;
+    u.changed = true;
+    ++stats_.filesReparsed;
+    if (u.source) {
+      u.parseDiags.clear();
+      u.oldTree = std::move(u.tree);
+      u.tree = std::make_unique<lang::ast::File>(lang::parseFile(*u.source, fileIndex, u.parseDiags));
+    } else {
+      for (auto& d : const_cast<std::vector<lang::Diagnostic>&>(u.parseDiags.all())) d.loc.file = fileIndex;
     }
+    u.oldDeclPrint = u.declPrint;
+    u.declPrint = lang::declarationFingerprint(*u.tree);
+    if (u.declPrint != u.oldDeclPrint || !u.source) full = true;
   }
   for (auto& u : units_)
     if (!u->present && u->tree) {
-      u->tree.reset();
-      u->source.reset();
+      u->oldTree = std::move(u->tree);
+      u->oldSource = std::move(u->source);
       u->parseDiags.clear();
-      structureChanged = true;
+      full = true;
     }
-  bool anyChange = structureChanged || std::any_of(units_.begin(), units_.end(), [](auto& u) { return u->changed; });
+  bool anyChange = full || std::any_of(units_.begin(), units_.end(), [](auto& u) { return u->changed; });
   stats_.changed = anyChange;
   if (!anyChange) return ok_;
+  // Declaration errors carry places that an edit may have moved: they are only kept by a full check.
+  if (declDiags_.all().size()) full = true;
 
   sources_.clear();
   std::vector<lang::ParsedFile> files;
@@ -149,43 +160,100 @@ bool Database::refresh() {
     sources_.add(units_[i]->present ? units_[i]->source.get() : nullptr);
     if (units_[i]->present && units_[i]->tree && units_[i]->source) files.push_back({units_[i]->source.get(), i, units_[i]->tree.get()});
   }
-  lang::Diagnostics declDiags;
-  decls_.build(files, builtins_, declDiags);
+  if (full) {
+    declDiags_.clear();
+    decls_.build(files, builtins_, declDiags_);
+  } else {
+    for (uint32_t i = 0; i < units_.size(); ++i)
+      if (units_[i]->changed) decls_.rebind(files, i, *units_[i]->tree);
+  }
+  for (auto& u : units_) u->oldTree.reset(), u->oldSource.reset();
+
   vm::Program& prog = decls_.program();
   const auto& sigs = decls_.functions();
-  bool full = structureChanged || decls_.fingerprint() != lastFingerprint_ || compiled_.size() != sigs.size();
   stats_.fullRecheck = full;
+  std::vector<std::shared_ptr<const vm::Function>> previous;
   if (full) {
     compiled_.assign(sigs.size(), nullptr);
     compileDiags_.assign(sigs.size(), {});
+    analysisDiags_.assign(sigs.size(), {});
+  } else {
+    previous = compiled_;
   }
+  std::vector<bool> recompiled(sigs.size(), false);
+  bool callsOrRulesChanged = full;
   for (std::size_t i = 0; i < sigs.size(); ++i) {
-    bool fromChanged = false;
-    if (!full)
-      for (auto& u : units_)
-        if (u->changed && u->source && u->source->path() == sigs[i].file) fromChanged = true;
-    if (!full && !fromChanged) continue;
+    if (!full && !units_[sigs[i].fileIndex]->changed) continue;
     compileDiags_[i].clear();
     compiled_[i] = lang::compileFunction(sigs[i], decls_, prog, builtins_, compileDiags_[i]);
+    recompiled[i] = true;
     ++stats_.functionsCompiled;
+    if (!full) {
+      const auto& before = previous[i];
+      const auto& after = compiled_[i];
+      if (!before || !after || before->callees != after->callees || before->hasRule != after->hasRule ||
+          before->rule.requires_ != after->rule.requires_ || before->rule.changes != after->rule.changes)
+        callsOrRulesChanged = true;
+    }
   }
   prog.functions.assign(compiled_.begin(), compiled_.end());
   diags_.clear();
   for (auto& u : units_)
     if (u->present) diags_.append(u->parseDiags);
-  diags_.append(declDiags);
+  diags_.append(declDiags_);
   for (auto& d : compileDiags_) diags_.append(d);
   bool allCompiled = std::all_of(compiled_.begin(), compiled_.end(), [](auto& f) { return f != nullptr; });
-  lang::checkCallGraph(decls_, diags_);
-  if (allCompiled && !diags_.hasErrors() && analysis_) analysis_(prog, decls_, diags_);
+  // Recursion can only appear where calls changed.
+  if (callsOrRulesChanged || !allCompiled) {
+    recursionDiags_.clear();
+    std::vector<std::vector<uint32_t>> graph;
+    if (allCompiled)
+      for (const auto& f : compiled_) graph.push_back(f->callees);
+    else
+      graph = decls_.callGraph();
+    lang::checkCallGraph(decls_, graph, recursionDiags_);
+  }
+  diags_.append(recursionDiags_);
+  if (allCompiled && !diags_.hasErrors() && analysis_) {
+    analysis_->prepare(prog, decls_);
+    std::vector<bool> redo = toReanalyze(recompiled, callsOrRulesChanged || previousAnalysisIncomplete_);
+    for (uint32_t i = 0; i < sigs.size(); ++i)
+      if (redo[i]) {
+        analysisDiags_[i].clear();
+        analysis_->analyze(i, analysisDiags_[i]);
+      }
+    for (auto& d : analysisDiags_) diags_.append(d);
+    previousAnalysisIncomplete_ = false;
+  } else {
+    previousAnalysisIncomplete_ = true;
+  }
   diags_.sortByLocation();
-  lastFingerprint_ = decls_.fingerprint();
   first_ = false;
   ok_ = !diags_.hasErrors();
   auto snapshot = std::make_shared<vm::Program>(prog);
   program_ = snapshot;
   if (ok_) lastGood_ = snapshot;
   return ok_;
+}
+
+std::vector<bool> Database::toReanalyze(const std::vector<bool>& recompiled, bool everything) const {
+  const auto& fns = decls_.program().functions;
+  std::vector<bool> redo(fns.size(), everything);
+  if (everything) return redo;
+  // A function's findings depend on the code it runs: its own and its callees', transitively.
+  std::vector<std::vector<uint32_t>> callers(fns.size());
+  for (uint32_t i = 0; i < fns.size(); ++i)
+    for (uint32_t c : fns[i]->callees) callers[c].push_back(i);
+  std::vector<uint32_t> work;
+  for (uint32_t i = 0; i < fns.size(); ++i)
+    if (recompiled[i]) redo[i] = true, work.push_back(i);
+  while (!work.empty()) {
+    uint32_t f = work.back();
+    work.pop_back();
+    for (uint32_t c : callers[f])
+      if (!redo[c]) redo[c] = true, work.push_back(c);
+  }
+  return redo;
 }
 
 }  // namespace labseq

@@ -6,8 +6,10 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
+#include "lang/analysis.hpp"
 #include "lang/declarations.hpp"
 #include "lang/diagnostics.hpp"
 #include "runtime/builtin.hpp"
@@ -21,8 +23,8 @@ struct RefreshStats {
   bool changed = false;
 };
 
-// An extra analysis run after compiling (the state-machine checker plugs in here).
-using Analysis = void (*)(const vm::Program& program, const lang::Declarations& decls, lang::Diagnostics& diags);
+// Makes the analysis run after compiling (the state-machine checker: lang::checkStateMachine).
+using AnalysisFactory = std::unique_ptr<lang::Analysis> (*)();
 
 class Database {
  public:
@@ -33,7 +35,7 @@ class Database {
   // last good program stays available through lastGood() but program() is null: by default an
   // invocation is refused with the diagnostics.
   bool refresh();
-  void setAnalysis(Analysis analysis) { analysis_ = analysis; }
+  void setAnalysis(AnalysisFactory make) { analysis_ = make(); }
 
   std::shared_ptr<const vm::Program> program() const { return ok_ ? program_ : nullptr; }
   std::shared_ptr<const vm::Program> lastGood() const { return lastGood_; }
@@ -47,19 +49,24 @@ class Database {
   struct Unit;
   void scan(std::vector<std::string>& paths) const;
   bool reload(Unit& unit, const std::string& path);
+  // Which functions an edit can affect, given which were recompiled and how their rules and calls changed.
+  std::vector<bool> toReanalyze(const std::vector<bool>& recompiled, bool callsOrRulesChanged) const;
 
   std::vector<std::string> roots_;
   const vm::BuiltinTable& builtins_;
   std::vector<std::unique_ptr<Unit>> units_;  // index = Loc::file
+  std::unordered_map<std::string, uint32_t> unitByPath_;
   lang::SourceSet sources_;
   lang::Declarations decls_;
   lang::Diagnostics diags_;
   std::vector<std::shared_ptr<const vm::Function>> compiled_;
   std::vector<lang::Diagnostics> compileDiags_;  // per function
+  std::vector<lang::Diagnostics> analysisDiags_;  // per function
+  lang::Diagnostics declDiags_, recursionDiags_;
+  bool previousAnalysisIncomplete_ = true;
   std::shared_ptr<const vm::Program> program_, lastGood_;
-  uint64_t lastFingerprint_ = 0;
   bool ok_ = false, first_ = true;
-  Analysis analysis_ = nullptr;
+  std::unique_ptr<lang::Analysis> analysis_;
   RefreshStats stats_;
 };
 

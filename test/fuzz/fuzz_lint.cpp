@@ -55,7 +55,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     diags.append(d);
     prog.functions.push_back(std::move(fn));
   }
-  lang::checkCallGraph(decls, diags);
+  lang::checkCallGraph(decls, decls.callGraph(), diags);
   lang::SourceSet set;
   set.add(&src);
   std::ostringstream out;

@@ -133,6 +133,7 @@ TEST_CASE("the runtime refuses exactly the calls the simulation says fail, befor
     b.halted = nullptr;
     table.add(std::move(b));
   }
+  builtins::registerDeviceKeys(table);
   struct NullHost : vm::Host {
     Eigen::Isometry3d deviceFrame(uint32_t) override { return Eigen::Isometry3d::Identity(); }
   } host;
