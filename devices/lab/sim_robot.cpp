@@ -29,7 +29,8 @@ constexpr double kLookTime = 0.08;      // s: one frame grabbed and analysed
 constexpr double kFingerClearance = 0.004;  // m: open fingers around a standing tube
 constexpr double kGraspTolerance = 0.002;   // m: closing this far off the tube axis still centres it
 constexpr double kRotorRunDown = 15.0;      // s after the stop button
-constexpr double kCamHeight = 0.14;         // m: the camera's viewing height at a taught pose
+constexpr double kCamHeight = 0.14;
+constexpr int kBarcodeTries = 24;             // two turns of the tube         // m: the camera's viewing height at a taught pose
 
 Eigen::Isometry3d planar(double x, double y, double phi) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -413,6 +414,11 @@ std::string SimRobot::where(int dev) const { return dev >= 0 ? devs_[dev].name :
 Eigen::Isometry3d SimRobot::toolPose() const { return ctrl_->tcp(); }
 
 bool SimRobot::parked() const { return (ctrl_->joints() - model_->park).cwiseAbs().maxCoeff() < 0.05; }
+
+bool SimRobot::brakesOn() const { return simArm_->brakes_engaged(); }
+bool SimRobot::platformMoving() const {
+  return std::abs(plat_->sim.wheel_speed_left()) > 1e-3 || std::abs(plat_->sim.wheel_speed_right()) > 1e-3;
+}
 
 double SimRobot::minJointMargin() const {
   double m = 1e9;
@@ -853,7 +859,7 @@ Status SimRobot::stepArm(double until, ErrorText& err) {
       }
       if (st == arm::ActionState::Failed) {
         act_ = Act::None;
-        err.format("%s: %s", motionKind_.c_str(), ctrl_->message());
+        err.format("%s (the arm at %s)", ctrl_->message(), where(stationDev_).c_str());
         return Status::Failed;
       }
       afterMotion();
@@ -1128,6 +1134,11 @@ Status SimRobot::stepPlatform(double until, ErrorText& err) {
       plat_->bus.mute(platform::can::kOdometry, false);
       canMuted_ = false;
     }
+    if (st == platform::ActionStatus::Failed)  // come to rest: the drive stops itself without commands
+      for (int i = 0; i < 200 && platformMoving(); ++i) {
+        plat_->step(dt);
+        now_ += dt;
+      }
     if (obstacleId_ >= 0) {
       plat_->sim.remove_obstacle(obstacleId_);
       obstacleId_ = -1;
@@ -1135,7 +1146,7 @@ Status SimRobot::stepPlatform(double until, ErrorText& err) {
     truth_ = pose3(plat_->sim.truth());
     if (st == platform::ActionStatus::Failed) {
       reported_ = pose3(plat_->platform.pose());
-      err.format("mobile %s: %s; the platform stopped at %.2f m %.2f m", rec.target.c_str(), plat_->platform.failure(), plat_->platform.pose().x,
+      err.format("mobile %s%s: %s; the platform stopped at %.2f m %.2f m", actEnd_ >= 0 ? "move " : "", rec.target.c_str(), plat_->platform.failure(), plat_->platform.pose().x,
                  plat_->platform.pose().y);
       return Status::Failed;
     }
@@ -1183,6 +1194,7 @@ Status SimRobot::beginReadBarcode(uint32_t device, ErrorText& err) {
     return Status::Failed;
   }
   barcodeDev_ = static_cast<int>(device);
+  barcodeStart_ = ctrl_->tcp();
   barcodeTries_ = 0;
   barcodePhase_ = 0;
   barcodeUntil_ = now_ + 0.25;
@@ -1210,7 +1222,7 @@ Status SimRobot::stepBarcode(double until, ErrorText& err) {
   const double facing = wrap(t.labelAngle + yaw(e));
   bool readable = t.barcode && lateral(e) <= d.window / 2 && std::abs(e.translation().z()) <= d.window / 2 && std::abs(facing) <= 30 * kDeg;
   ++barcodeTries_;
-  if (readable && opt_.fault == FaultKind::BarcodeUnreadable && faultCountdown_ > 0) {
+  if (opt_.fault == FaultKind::BarcodeUnreadable && faultCountdown_ > 0) {
     --faultCountdown_;
     note(fmt("fault: the scanner failed to read tube %s (%d more)", t.id.c_str(), faultCountdown_));
     readable = false;
@@ -1222,16 +1234,21 @@ Status SimRobot::stepBarcode(double until, ErrorText& err) {
     act_ = Act::None;
     return Status::Done;
   }
-  if (barcodeTries_ >= 12) {
+  if (barcodeTries_ >= kBarcodeTries) {
     act_ = Act::None;
     err.format("readbarcode %s: no barcode read in %d tries on tube %s (%s, label %.0f deg from the window, %.1f mm off)", d.name.c_str(),
                barcodeTries_, t.id.c_str(), t.barcode ? "labelled" : "no label", facing / kDeg, lateral(e) * 1e3);
     return Status::Failed;
   }
-  // turn the tube a little about its axis and try again
-  Eigen::Isometry3d target = ctrl_->tcp() * planar(0, 0, (barcodeTries_ % 2 ? 1 : -1) * 30 * kDeg * ((barcodeTries_ + 1) / 2));
-  target = ctrl_->tcp() * planar(0, 0, 30 * kDeg);
-  auto st = ctrl_->start_move(target);
+  // turn the tube about its axis to the next of 0, +30, -30, +60, ... +180 deg and read again;
+  // an orientation the arm cannot reach is skipped
+  arm::Status st = arm::Status::Fail("no orientation reachable");
+  for (int k = 0; k < 12 && !st.ok(); ++k) {
+    const int i = (barcodeTries_ + k) % 12;
+    const double offset = (i % 2 ? 1 : -1) * 30 * kDeg * ((i + 1) / 2);
+    st = ctrl_->start_move(barcodeStart_ * planar(0, 0, offset));
+    if (!st.ok()) ++barcodeTries_;
+  }
   if (!st.ok()) {
     act_ = Act::None;
     err.format("readbarcode %s: cannot turn the tube: %s", d.name.c_str(), st.error.c_str());

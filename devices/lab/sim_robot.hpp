@@ -165,6 +165,8 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   // The true pose error of the platform at its last stop (x, y in m, phi in rad).
   Eigen::Vector3d lastTrueDeviation() const;
   bool parked() const;
+  bool brakesOn() const;
+  bool platformMoving() const;
 
   struct Tube;
   struct Place;
@@ -223,6 +225,7 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   // barcode reading
   int barcodeDev_ = -1, barcodeTries_ = 0, barcodePhase_ = 0;
   double barcodeUntil_ = 0;
+  Eigen::Isometry3d barcodeStart_ = Eigen::Isometry3d::Identity();
   // faults
   int faultCountdown_ = 0;    // fault-specific counter
   bool faultArmed_ = false;

@@ -118,7 +118,13 @@ void World::observe(void* self, const vm::Event& e) {
       break;
     case vm::EventKind::Failed:
     case vm::EventKind::Aborted:
-      r->where = fn.name + " (" + fn.file + ":" + std::to_string(e.line) + ")";
+      r->where.clear();
+      for (uint32_t i = 0; i + 1 < w.vm_->depth(); ++i) {  // the call chain, outermost first
+        const vm::Frame& f = w.vm_->frame(i);
+        const uint32_t pc = f.pc ? f.pc - 1 : 0;
+        r->where += f.fn->name + ":" + std::to_string(pc < f.fn->lines.size() ? f.fn->lines[pc] : f.fn->line) + " > ";
+      }
+      r->where += fn.name + " (" + fn.file + ":" + std::to_string(e.line) + ")";
       for (std::size_t i : w.open_) {
         r->timeline[i].end = now;
         r->timeline[i].failed = true;
