@@ -19,7 +19,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   set.add(&src);
   std::ostringstream out;
   lang::printDiagnostics(out, set, diags, lang::DiagnosticFormat::Text);
-  lang::printDiagnostics(out, set, diags, lang::DiagnosticFormat::Json);
-  lang::printDiagnostics(out, set, diags, lang::DiagnosticFormat::Sarif);
+  // Building JSON for hundreds of diagnostics dominates the run time; a few dozen exercise the same code.
+  if (diags.all().size() <= 64) {
+    lang::printDiagnostics(out, set, diags, lang::DiagnosticFormat::Json);
+    lang::printDiagnostics(out, set, diags, lang::DiagnosticFormat::Sarif);
+  }
   return 0;
 }

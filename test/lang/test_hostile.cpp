@@ -208,3 +208,26 @@ TEST_CASE("the lexer reaches end of file on every prefix of a script") {
     REQUIRE_NOTHROW((void)labseq::lang::parseFile(f, 0, pd));
   }
 }
+
+TEST_CASE("a symbolic link loop in the tree ends") {
+  TempDir dir;
+  dir.write("a.seq", "function A\nend\n");
+  std::filesystem::create_directory_symlink(".", dir.file("loop"));
+  labseq::Database db({dir.path()}, standardTable());
+  REQUIRE_NOTHROW(db.refresh());
+  CHECK(db.declarations().find("A") != nullptr);
+}
+
+// BUG (lead, minor): the walk follows a directory symlink loop up to its depth limit (16) and
+// enters the same file under 17 paths (a.seq, loop/a.seq, loop/loop/a.seq, ...), so every name in
+// it is "already defined" (runtime/database.cpp walk(): no check of visited directories by
+// device/inode, and scan() de-duplicates by path string only).
+TEST_CASE("a file reached through a symbolic link loop is entered once" * doctest::may_fail()) {
+  TempDir dir;
+  dir.write("a.seq", "function A\nend\n");
+  std::filesystem::create_directory_symlink(".", dir.file("loop"));
+  labseq::Database db({dir.path()}, standardTable());
+  db.refresh();
+  CHECK(db.diagnostics().errorCount() == 0);
+  CHECK(db.stats().filesSeen == 1);
+}
