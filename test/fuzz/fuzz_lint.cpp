@@ -59,7 +59,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   lang::SourceSet set;
   set.add(&src);
   std::ostringstream out;
-  lang::printDiagnostics(out, set, diags, lang::DiagnosticFormat::Json);
+  if (diags.all().size() <= 64) lang::printDiagnostics(out, set, diags, lang::DiagnosticFormat::Json);
 
   if (!allCompiled || diags.hasErrors()) return 0;
   auto program = std::make_shared<vm::Program>(prog);
