@@ -373,7 +373,7 @@ bool SimRobot::setup(const vm::Program& program, std::string& why) {
     }
   plat_->place(start);
   plat_->platform.on_obstacle([this](const platform::ObstacleEvent& e) {
-    note(fmt("platform %s by an obstacle at %.2f m %.2f m", e.kind == platform::ObstacleEvent::Blocked ? "stopped" : "resumes after",
+    note(fmt("platform %s at %.2f m %.2f m", e.kind == platform::ObstacleEvent::Blocked ? "stopped for an obstacle" : "resumes: the obstacle is gone,",
              e.pose.x, e.pose.y));
   });
   reported_ = truth_ = pose3(start);
@@ -674,7 +674,8 @@ bool SimRobot::checkMotion(std::string& why) {
       const Eigen::Vector3d tip = tcp.inverse() * (trueFrame(static_cast<int>(i)) * d.frames["needle"]).translation();
       const TubeGeometry g = geometry(tubes_[heldTube_].cedex);
       const double lat = std::hypot(tip.x(), tip.y());
-      if (tip.z() > -g.top && lat < 0.02 && lat > std::min(d.clearance, g.diameter / 2 - 0.001)) {
+      // the tip within the tube's cross-section and height, off its axis: it meets the rim or the wall
+      if (tip.z() > -g.top && tip.z() < g.below && lat < g.diameter / 2 + 0.001 && lat > std::min(d.clearance, g.diameter / 2 - 0.001)) {
         why = fmt("collision: the pipette needle hit the rim of tube %s (%.2f mm off its axis, allowed %.2f mm)", tubes_[heldTube_].id.c_str(),
                   lat * 1e3, std::min(d.clearance, g.diameter / 2 - 0.001) * 1e3);
         return false;

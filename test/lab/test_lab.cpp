@@ -104,10 +104,11 @@ TEST_CASE("faults end in a safe stop naming the line and device, or in a documen
     CHECK(r.world->robot().sample().barcodeRead);
   }
   SUBCASE("an obstacle on the path: the platform waits, then goes on or stops after its timeout") {
-    for (uint64_t seed : {1, 3}) {
+    for (uint64_t seed : {1, 4}) {  // 17 s: goes on; 38 s: stops after 30 s
       Run r = with(FaultKind::Obstacle, seed);
-      CHECK(hasEvent(r.world->robot(), "platform stopped by an obstacle"));
-      if (r.result.ok) CHECK(hasEvent(r.world->robot(), "resumes after"));
+      CHECK(r.result.ok == (seed == 1));
+      CHECK(hasEvent(r.world->robot(), "platform stopped for an obstacle"));
+      if (r.result.ok) CHECK(hasEvent(r.world->robot(), "platform resumes: the obstacle is gone"));
       else checkSafeStop(r, "obstacle in the path");
     }
   }
