@@ -29,7 +29,7 @@ TEST_CASE("callif arity and shape") {
 
 TEST_CASE("kinds: a color where a device is expected and the like") {
   CHECK_DIAGS(lintBody("  mobile move blue\n  centerregion centrifuge disp centrifuge\n  confirmmodel centrifuge blue\n"
-                       "  move blue\n  pushspeed disp\n"),
+                       "  move blue\n  pushspeed disp\n  popspeed\n"),
               {"t.seq:2:15: error: 'blue' is a color, but device must be a device [E-kind]",
                "t.seq:3:16: error: 'centrifuge' is a device, but color must be a color [E-kind]",
                "t.seq:4:27: error: 'blue' is a color, but displacement must be a trsf [E-kind]",
@@ -39,7 +39,7 @@ TEST_CASE("kinds: a color where a device is expected and the like") {
 
 TEST_CASE("units: a plain number for a length, a length for an angle, 0 accepted") {
   auto r = lintBody("  mobile forward 120\n  mobile forward 0\n  mobile forward 12cm\n  settrsf disp 0 0 120 0 0 0\n"
-                    "  settrsf disp 0 0 0 120mm 0 0\n  wait 2mm\n  pushspeed 5mm\n");
+                    "  settrsf disp 0 0 0 120mm 0 0\n  wait 2mm\n  pushspeed 5mm\n  popspeed\n");
   CHECK_DIAGS(r, {"t.seq:2:18: error: a plain number where distance (a length) is expected: write it with a unit [E-unit]",
                "t.seq:5:20: error: a plain number where z (a length) is expected: write it with a unit [E-unit]",
                "t.seq:6:22: error: a length where rx (an angle) is expected [E-unit]",
@@ -47,10 +47,8 @@ TEST_CASE("units: a plain number for a length, a length for an angle, 0 accepted
                "t.seq:8:13: error: a length where scale (a plain number) is expected [E-unit]"});
 }
 
-// BUG (lead): a pushspeed whose argument has an error is not counted for the balance, so the
-// popspeed after it gets a second, spurious E-speed error (lang/compiler.cpp builtin(): the
-// speedDepth_ update comes after the early return on a failed lower()).
-TEST_CASE("a pushspeed with a bad argument still counts for the balance" * doctest::may_fail()) {
+// A pushspeed whose argument has an error still counts for the balance: no second, spurious E-speed.
+TEST_CASE("a pushspeed with a bad argument still counts for the balance") {
   CHECK_DIAGS(lintBody("  pushspeed 5mm\n  popspeed\n"),
               {"t.seq:2:13: error: a length where scale (a plain number) is expected [E-unit]"});
 }

@@ -24,7 +24,7 @@ Out allFormats(const std::vector<std::pair<std::string, std::string>>& files) {
 
 const std::vector<std::pair<std::string, std::string>> kBad = {
     {"decl.seq", kDecls},
-    {"t.seq", "function F\n\tmobile forward 120\n  checkstate REQUIRES holding=pipete\nend\ntrsf disp = 0 0 0 0 0 0\n"}};
+    {"t.seq", "function F\n\tmobile forward 120\n  checkstate REQUIRES holding=pipete CHANGES holding=false\nend\ntrsf disp = 0 0 0 0 0 0\n"}};
 
 }  // namespace
 
@@ -34,10 +34,10 @@ TEST_CASE("text format: header, source line and caret under the span") {
   	mobile forward 120
   	               ^~~
 t.seq:3:3: error: checkstate must be the first statement of its function, before anything moves [E-checkstate]
-    checkstate REQUIRES holding=pipete
+    checkstate REQUIRES holding=pipete CHANGES holding=false
     ^~~~~~~~~~
 t.seq:3:31: error: 'pipete' is not a value of attribute 'holding' {false, charger, sampler, pipette, scanner} (did you mean 'pipette'?) [E-unknown-value]
-    checkstate REQUIRES holding=pipete
+    checkstate REQUIRES holding=pipete CHANGES holding=false
                                 ^~~~~~
 t.seq:5:6: error: 'disp' is already defined as a transform [E-duplicate]
   trsf disp = 0 0 0 0 0 0

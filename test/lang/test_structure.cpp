@@ -37,16 +37,17 @@ TEST_CASE("newtrsf may not hide another name") {
 }
 
 TEST_CASE("checkstate placement and duplicates") {
-  CHECK_DIAGS(lintBody("  open\n  checkstate REQUIRES holding=false\n  checkstate CHANGES holding=charger\n"), {"t.seq:3:3: error: checkstate must be the first statement of its function, before anything moves [E-checkstate]",
+  CHECK_DIAGS(lintBody("  open\n  checkstate REQUIRES holding=false CHANGES holding=charger\n  checkstate REQUIRES holding=charger CHANGES holding=false\n"), {"t.seq:3:3: error: checkstate must be the first statement of its function, before anything moves [E-checkstate]",
                "t.seq:4:3: error: a function has at most one checkstate [E-checkstate]"});
 }
 
 TEST_CASE("checkstate clause errors") {
-  CHECK_DIAGS(lintBody("  checkstate holding=false\n"), {"t.seq:2:3: error: checkstate needs REQUIRES and/or CHANGES [E-checkstate]",
+  CHECK_DIAGS(lintBody("  checkstate holding=false\n"), {"t.seq:2:3: error: checkstate needs both REQUIRES and CHANGES (missing REQUIRES) [E-checkstate]",
                "t.seq:2:14: error: write REQUIRES or CHANGES before the attribute list [E-checkstate]"});
-  CHECK_DIAGS(lintBody("  checkstate\n"), {"t.seq:2:3: error: checkstate needs REQUIRES and/or CHANGES [E-checkstate]"});
+  CHECK_DIAGS(lintBody("  checkstate\n"), {"t.seq:2:3: error: checkstate needs both REQUIRES and CHANGES (missing REQUIRES) [E-checkstate]"});
   CHECK_DIAGS(lintBody("  checkstate CHANGES holding=false REQUIRES gripper=empty\n"), {"t.seq:2:36: error: REQUIRES comes before CHANGES [E-checkstate]"});
-  CHECK_DIAGS(lintBody("  checkstate REQUIRES holding=false REQUIRES gripper=empty\n"), {"t.seq:2:37: error: REQUIRES appears twice [E-checkstate]"});
+  CHECK_DIAGS(lintBody("  checkstate REQUIRES holding=false REQUIRES gripper=empty\n"), {"t.seq:2:3: error: checkstate needs both REQUIRES and CHANGES (missing CHANGES) [E-checkstate]",
+               "t.seq:2:37: error: REQUIRES appears twice [E-checkstate]"});
   CHECK_DIAGS(lintBody("  checkstate REQUIRES holding=false, holding=charger CHANGES gripper=5mm\n"), {"t.seq:2:38: error: attribute 'holding' is listed twice in REQUIRES [E-checkstate]",
                "t.seq:2:62: error: expected attribute=value after REQUIRES or CHANGES [E-checkstate]"});
 }
