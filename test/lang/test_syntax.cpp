@@ -47,10 +47,8 @@ TEST_CASE("line continuation and comments") {
   CHECK(r.ok);
 }
 
-// BUG (lead): after "unknown unit 'km'" the quantity is left dimensionless, so the checker adds
-// "a plain number where distance ... write it with a unit" for a number that has a unit
-// (lang/lexer.re Lexer::number(): the E-unit path returns a plain quantity).
-TEST_CASE("unknown unit" * doctest::may_fail()) {
+// Only the unknown unit is reported, not also "a plain number where a length is expected".
+TEST_CASE("unknown unit") {
   CHECK_DIAGS(lintBody("  mobile forward 120km\n"), {"t.seq:2:18: error: unknown unit 'km' (known: m cm mm deg rad s ms N Nm) [E-unit]"});
 }
 
