@@ -68,6 +68,15 @@ TEST_CASE("the full SampleManagement dry run succeeds against the simulated lab"
   }
 }
 
+TEST_CASE("vision compensates a CEDEX moved by hand by 8 mm and 4 deg (its disk allows 0.8 mm)") {
+  LabOptions o;
+  o.moved.push_back({"cedex", 0.006, -0.0053, 4.0 * 3.14159265358979 / 180});
+  Run r = dryRun(o);
+  INFO(r.result.error, " at ", r.result.where);
+  CHECK(r.result.ok);
+  CHECK(r.world->robot().sample().counted);
+}
+
 TEST_CASE("a tube inserted with more misalignment than the device allows is a collision fault") {
   const auto dir = std::filesystem::temp_directory_path() / "labseq_test_lab_misaligned";
   std::filesystem::create_directories(dir);
