@@ -233,7 +233,11 @@ void FunctionCompiler::conditions(const ast::Statement& s, vm::Rule& rule, bool 
       continue;
     }
     const Symbol* sym = decls_.find(a.assign.key.text);
-    if (!sym || sym->kind != SymbolKind::Attribute) {
+    if (sym && sym->kind != SymbolKind::Attribute) {
+      error(a.assign.key.loc, "E-kind", "'" + str(a.assign.key.text) + "' is a " + symbolKindName(sym->kind) + ", not an attribute");
+      continue;
+    }
+    if (!sym) {
       std::vector<std::string> names;
       for (auto& at : program_.attributes) names.push_back(at.name);
       error(a.assign.key.loc, "E-unknown-attribute",
@@ -264,7 +268,9 @@ void FunctionCompiler::conditions(const ast::Statement& s, vm::Rule& rule, bool 
     }
     list.push_back(pair);
   }
-  if (!sawRequires && !sawChanges) error(s.command.loc, "E-checkstate", std::string(what) + " needs REQUIRES and/or CHANGES");
+  if (!restriction && (!sawRequires || !sawChanges))
+    error(s.command.loc, "E-checkstate", std::string("checkstate needs both REQUIRES and CHANGES (missing ") + (sawRequires ? "CHANGES" : "REQUIRES") + ")");
+  if (restriction && !sawRequires && !sawChanges) error(s.command.loc, "E-checkstate", std::string(what) + " needs REQUIRES and/or CHANGES");
 }
 
 void FunctionCompiler::call(const ast::Statement& s, bool conditional) {
@@ -410,14 +416,7 @@ void FunctionCompiler::builtin(const ast::Statement& s) {
   }
   const vm::Builtin& b = builtins_.at(static_cast<uint16_t>(index));
   uint32_t opStart = static_cast<uint32_t>(fn_->operands.size());
-  for (const auto& spec : b.signature.params)
-    if (!lower(s.args, pos, spec, s.loc, name)) return;
-  if (pos < s.args.size()) {
-    std::size_t required = static_cast<std::size_t>(std::count_if(b.signature.params.begin(), b.signature.params.end(), [](auto& p) { return !p.optional; }));
-    error(s.args[pos].loc, "E-arity", "too many arguments: " + name + " takes " + std::to_string(required) +
-                                          (required == b.signature.params.size() ? "" : " to " + std::to_string(b.signature.params.size())));
-    return;
-  }
+  // Balance is counted even when the arguments are wrong, so one mistake is reported once.
   if (b.signature.flags & vm::kPushSpeed) {
     ++speedDepth_;
     pushes_.push_back(s.command.loc);
@@ -429,6 +428,14 @@ void FunctionCompiler::builtin(const ast::Statement& s) {
     }
     --speedDepth_;
     pushes_.pop_back();
+  }
+  for (const auto& spec : b.signature.params)
+    if (!lower(s.args, pos, spec, s.loc, name)) return;
+  if (pos < s.args.size()) {
+    std::size_t required = static_cast<std::size_t>(std::count_if(b.signature.params.begin(), b.signature.params.end(), [](auto& p) { return !p.optional; }));
+    error(s.args[pos].loc, "E-arity", "too many arguments: " + name + " takes " + std::to_string(required) +
+                                          (required == b.signature.params.size() ? "" : " to " + std::to_string(b.signature.params.size())));
+    return;
   }
   emit(vm::Op::BUILTIN, static_cast<uint8_t>(fn_->operands.size() - opStart), static_cast<uint16_t>(index), opStart, s.loc.line);
 }

@@ -138,7 +138,7 @@ void Declarations::addAttribute(const ast::AttributeDecl& d, Diagnostics& diags)
 void Declarations::addColor(const ast::ColorDecl& d, Diagnostics& diags) {
   if (d.keyword.text != "angle") {
     diags.error(d.keyword.loc, "E-syntax", "a color is declared as: color NAME angle 215deg");
-  } else if (d.angle.dim != Dimension::Angle) {
+  } else if (!quantityFits(d.angle, Dimension::Angle)) {
     diags.error(d.angle.loc, "E-unit", quantityMismatch(d.angle, Dimension::Angle, "the color's angle"));
   }
   if (!define(d.name.text, SymbolKind::Color, static_cast<uint32_t>(program_.colors.size()), d.name.loc, diags)) return;

@@ -50,6 +50,7 @@ int Lexer::number(const char* start, SemValue& q) {
   q.plainZero = false;
   if (ec != std::errc() || end != unitStart || !std::isfinite(value)) {
     diags_.error(loc, "E-number", "'" + printableLine(std::string_view(start, static_cast<std::size_t>(cursor_ - start))) + "' is not a valid number");
+    q.plainZero = true;  // reported: accepted wherever it stands, so it is not reported again
     return Tok::QUANTITY;
   }
   std::string_view suffix(unitStart, static_cast<std::size_t>(cursor_ - unitStart));
@@ -61,6 +62,7 @@ int Lexer::number(const char* start, SemValue& q) {
     q.dim = unit->dim;
   } else {
     diags_.error(loc, "E-unit", "unknown unit '" + printableLine(suffix) + "' (known: m cm mm deg rad s ms N Nm)");
+    q.plainZero = true;  // reported: not reported again as a unit mismatch
   }
   return Tok::QUANTITY;
 }

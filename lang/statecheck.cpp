@@ -57,8 +57,8 @@ void StateChecker::applyCall(uint32_t callee, State& st, const Site& site, Diagn
     ValueSet possible = st.values[attr];
     ValueSet want = 1ull << val;
     const vm::Attribute& a = program_.attributes[attr];
-    Verdict verdict = possible == want ? Verdict::Holds : (possible & want) ? Verdict::MayFail : Verdict::Fails;
-    if (possible == kUnknownBit) verdict = Verdict::MayFail;
+    // An unknown value might be the required one: that is a warning, not a proof of failure.
+    Verdict verdict = possible == want ? Verdict::Holds : (possible & (want | kUnknownBit)) ? Verdict::MayFail : Verdict::Fails;
     if (verdict != Verdict::Holds) {
       if (out) out->push_back({site.step, callee, attr, val, possible, verdict, a.reasonability});
       if (verdict == Verdict::Fails && !a.reasonability && !firstFailure_) firstFailure_ = site.step;
@@ -76,7 +76,7 @@ void StateChecker::applyCall(uint32_t callee, State& st, const Site& site, Diagn
         if (s.function != UINT32_MAX) {
           const vm::Function& setter = *program_.functions[s.function];
           d.notes.push_back({locOf(s.fileFn, s.line, s.col), a.name + " set by " + setter.name + " here"});
-        } else if (decls_) {
+        } else if (decls_ && !(possible & kUnknownBit)) {
           if (const Symbol* sym = decls_->find(a.name)) d.notes.push_back({sym->loc, a.name + " has its initial value here"});
         }
       }

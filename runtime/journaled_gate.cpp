@@ -18,7 +18,7 @@ bool JournaledGate::require(uint32_t function, const vm::Rule& rule, vm::ErrorTe
   const std::string& name = program_->functions[function]->name;
   auto id = machine_.begin(name, arguments_, conditions(rule.requires_), conditions(rule.changes));
   if (!id) {
-    why.format("%s refused: %s", name.c_str(), id.error().message.c_str());
+    why.set(id.error().message);
     return false;
   }
   active_.push_back(*id);

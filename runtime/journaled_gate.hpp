@@ -22,7 +22,11 @@ class JournaledGate : public vm::StateGate {
   void interrupted(uint32_t function, const vm::Rule& rule, std::string_view why) override;
 
   // The program whose function names and arguments the journal records; set before each invocation.
-  void setProgram(const vm::Program* program, std::string arguments) { program_ = program; arguments_ = std::move(arguments); }
+  void setProgram(const vm::Program* program, std::string arguments) {
+    program_ = program;
+    arguments_ = std::move(arguments);
+    journalError_.clear();
+  }
   // A journal write that failed after the function had started: the invocation must stop.
   const std::string& journalError() const { return journalError_; }
   bool aborting = false;  // interrupted() records `aborted` rather than `failed`

@@ -5,6 +5,20 @@
 
 namespace labseq {
 
+namespace {
+
+bool sameAttributes(const vm::Program& program, const state::Schema& schema) {
+  if (program.attributes.size() != schema.size()) return false;
+  for (std::size_t i = 0; i < program.attributes.size(); ++i) {
+    const auto& a = program.attributes[i];
+    const auto& b = schema.attribute(static_cast<state::AttrIndex>(i));
+    if (a.name != b.name || a.values != b.domain || a.initial != b.initial || a.reasonability != b.reasonability) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 Runtime::Runtime(RuntimeOptions options, const vm::BuiltinTable& builtins, vm::Host& host)
     : options_(std::move(options)), db_(options_.roots, builtins), vm_(builtins, host, nullptr, options_.limits) {
   db_.setAnalysis(lang::checkStateMachine);
@@ -49,6 +63,12 @@ bool Runtime::start(std::string_view function, const std::vector<std::string>& a
     return false;
   }
   if (program != loaded_) {
+    // The journal records the attributes it was opened with: scripts whose attributes changed since
+    // would have the live state read against the wrong domains.
+    if (!sameAttributes(*program, machine_->schema())) {
+      error_ = "refused: the scripts' attributes changed since the state journal was opened; restart the runtime (an operator migrates the journal)";
+      return false;
+    }
     vm::ErrorText why;
     if (!vm_.load(program, why)) {
       error_ = std::string(why.view());
@@ -70,8 +90,18 @@ bool Runtime::start(std::string_view function, const std::vector<std::string>& a
   return vm_.invoke(static_cast<uint32_t>(index), values);
 }
 
-vm::RunState Runtime::run() { return vm_.run(); }
-vm::RunState Runtime::resume() { return vm_.resume(); }
+vm::RunState Runtime::run() { return checkJournal(vm_.run()); }
+vm::RunState Runtime::resume() { return checkJournal(vm_.resume()); }
+
+vm::RunState Runtime::checkJournal(vm::RunState state) {
+  // A state change that could not be journaled must not be acted on: stop the invocation.
+  if (!gate_->journalError().empty() && (state == vm::RunState::Suspended || state == vm::RunState::Ready)) {
+    error_ = "journal write failed: " + gate_->journalError();
+    abort(error_);
+    return vm_.state();
+  }
+  return state;
+}
 
 void Runtime::abort(std::string_view reason) {
   gate_->aborting = true;

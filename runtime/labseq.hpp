@@ -46,6 +46,7 @@ class Runtime {
 
  private:
   Runtime(RuntimeOptions options, const vm::BuiltinTable& builtins, vm::Host& host);
+  vm::RunState checkJournal(vm::RunState state);
 
   RuntimeOptions options_;
   Database db_;
