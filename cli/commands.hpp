@@ -11,6 +11,7 @@ void addLint(CLI::App& app, int& exitCode);
 void addDisasm(CLI::App& app, int& exitCode);
 void addState(CLI::App& app, int& exitCode);
 void addJournal(CLI::App& app, int& exitCode);
+void addDryrun(CLI::App& app, int& exitCode);
 
 // The roots used when no path is given: the shipped scripts/ and stdlib/ of the current directory.
 std::vector<std::string> defaultRoots();

@@ -8,6 +8,7 @@ int main(int argc, char** argv) {
   labseq::cli::addDisasm(app, exitCode);
   labseq::cli::addState(app, exitCode);
   labseq::cli::addJournal(app, exitCode);
+  labseq::cli::addDryrun(app, exitCode);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
