@@ -51,7 +51,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     lang::Diagnostics d;
     auto fn = lang::compileFunction(sig, decls, prog, table(), d);
     if (!fn) allCompiled = false;
-    if (!fn && !d.hasErrors()) __builtin_trap();  // a refusal always says why
+    // A refusal always says why: here, or in the declarations (a bad parameter kind).
+    if (!fn && !d.hasErrors() && !diags.hasErrors()) __builtin_trap();
     diags.append(d);
     prog.functions.push_back(std::move(fn));
   }

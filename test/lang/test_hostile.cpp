@@ -231,3 +231,27 @@ TEST_CASE("a file reached through a symbolic link loop is entered once" * doctes
   CHECK(db.diagnostics().errorCount() == 0);
   CHECK(db.stats().filesSeen == 1);
 }
+
+// Found by fuzz_lint (test/fuzz/corpus/regression-bad-param-kind.seq): a function whose parameter
+// kind is unknown is refused by the compiler without a diagnostic of its own (the declarations
+// reported it); the whole run must still end in diagnostics.
+TEST_CASE("fuzz: a bad parameter kind, NUL bytes and a broken device block") {
+  std::string text("trsf lidgrip = 0 0 120mm 0 180deg 0\ntrsf disp = 0 0 0 0 0 0\ncolor blue angle 215deg\ndevice centri\353uge\n  station 4.20m 1.35m 90deg\n  frame lid 0 0 100mm 0 0 0\nenstationd\nfunction Hold(at: detice, depth: length, t: trsf)\n  \000\000\000\000\000\000\000\000centrifuge * lidgrip\n  message \"done \\\"ok\\\"\"\n  wait 2s\nend\n", 288);
+  LintResult r;
+  REQUIRE_NOTHROW(r = lintFiles({{"t.seq", text}}));
+  CHECK_DIAGS(r, {"t.seq:4:14: error: non-ASCII byte \\xeb outside a string or comment [E-utf8]",
+               "t.seq:4:15: error: syntax error, unexpected name, expecting end of line [E-syntax]",
+               "t.seq:5:3: error: syntax error, unexpected name [E-syntax]",
+               "t.seq:6:3: error: syntax error, unexpected name [E-syntax]",
+               "t.seq:7:1: error: syntax error, unexpected name [E-syntax]",
+               "t.seq:8:19: error: unknown parameter kind 'detice' (known: trsf device color length angle time force torque number) [E-param]",
+               "t.seq:9:3: error: NUL byte in the script [E-char]",
+               "t.seq:9:4: error: NUL byte in the script [E-char]",
+               "t.seq:9:5: error: NUL byte in the script [E-char]",
+               "t.seq:9:6: error: NUL byte in the script [E-char]",
+               "t.seq:9:7: error: NUL byte in the script [E-char]",
+               "t.seq:9:8: error: NUL byte in the script [E-char]",
+               "t.seq:9:9: error: NUL byte in the script [E-char]",
+               "t.seq:9:10: error: NUL byte in the script [E-char]",
+               "t.seq:9:22: error: syntax error, unexpected * [E-syntax]"});
+}
