@@ -272,7 +272,10 @@ int main(int argc, char** argv) {
   }
 
   }  // !onlyEdit
-  if (part == 1) return 0;
+  if (part == 1) {
+    std::filesystem::remove_all(root);
+    return 0;
+  }
 
   // 3. One edited file in a database of 500 files, re-checked before an invocation.
   std::string five = root + "/five";
