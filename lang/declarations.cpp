@@ -97,7 +97,7 @@ bool Declarations::define(std::string_view name, SymbolKind kind, uint32_t index
   auto [it, inserted] = symbols_.emplace(name, Symbol{kind, index, loc});
   if (!inserted) {
     auto& d = diags.add(Severity::Error, loc, "E-duplicate",
-                        "'" + str(name) + "' is already defined as a " + symbolKindName(it->second.kind));
+                        "'" + str(name) + "' is already defined as " + withArticle(symbolKindName(it->second.kind)));
     d.notes.push_back({it->second.loc, "first defined here"});
     return false;
   }

@@ -7,6 +7,12 @@
 namespace labseq::lang {
 
 Diagnostic& Diagnostics::add(Severity sev, Loc loc, std::string code, std::string message) {
+  // A message quotes tokens; a hostile megabyte token must not become a megabyte message.
+  constexpr std::size_t kMaxMessage = 300;
+  if (message.size() > kMaxMessage) {
+    message.resize(kMaxMessage);
+    message += "...";
+  }
   if (sev == Severity::Error) ++errors_;
   if (sev == Severity::Warning) ++warnings_;
   if (list_.size() >= kMaxRecorded) {
@@ -45,9 +51,15 @@ void Diagnostics::sortByLocation() {
   });
 }
 
-uint32_t SourceSet::add(const SourceFile* file) {
+uint32_t SourceSet::add(const SourceFile* file, std::string path) {
   files_.push_back(file);
+  paths_.push_back(file && path.empty() ? file->path() : std::move(path));
   return static_cast<uint32_t>(files_.size() - 1);
+}
+
+const std::string& SourceSet::path(uint32_t index) const {
+  static const std::string unknown = "<input>";
+  return index < paths_.size() && !paths_[index].empty() ? paths_[index] : unknown;
 }
 
 std::string printableLine(std::string_view line) {
@@ -92,17 +104,16 @@ const char* severityName(Severity s) {
   return "error";
 }
 
-std::string pathOf(const SourceSet& sources, const Loc& loc) {
-  const SourceFile* f = sources.file(loc.file);
-  return f ? f->path() : std::string("<input>");
-}
+std::string pathOf(const SourceSet& sources, const Loc& loc) { return sources.path(loc.file); }
 
 void printOneText(std::ostream& out, const SourceSet& sources, Severity sev, const Loc& loc,
                   const std::string& message, const std::string& code, bool color) {
   const char* bold = color ? "\033[1m" : "";
   const char* reset = color ? "\033[0m" : "";
   const char* hue = !color ? "" : sev == Severity::Error ? "\033[1;31m" : sev == Severity::Warning ? "\033[1;35m" : "\033[1;36m";
-  out << bold << pathOf(sources, loc) << ':' << loc.line << ':' << loc.col << ": " << reset << hue
+  out << bold << pathOf(sources, loc);
+  if (loc.line) out << ':' << loc.line << ':' << loc.col;  // line 0: about the whole file
+  out << ": " << reset << hue
       << severityName(sev) << ": " << reset << bold << printableLine(message) << reset;
   if (!code.empty()) out << " [" << code << ']';
   out << '\n';

@@ -48,13 +48,16 @@ class Diagnostics {
 // All files of one run; Loc::file indexes into it.
 class SourceSet {
  public:
-  uint32_t add(const SourceFile* file);
+  // `file` may be null for a file that could not be read; its path still names it.
+  uint32_t add(const SourceFile* file, std::string path = {});
   const SourceFile* file(uint32_t index) const { return index < files_.size() ? files_[index] : nullptr; }
+  const std::string& path(uint32_t index) const;
   std::size_t size() const { return files_.size(); }
-  void clear() { files_.clear(); }
+  void clear() { files_.clear(); paths_.clear(); }
 
  private:
   std::vector<const SourceFile*> files_;
+  std::vector<std::string> paths_;
 };
 
 enum class DiagnosticFormat { Text, Json, Sarif };

@@ -39,6 +39,7 @@ class Lexer {
   int nesting_ = 0;
   bool lastWasNewline_ = true;
   bool invalidPending_ = false;
+  uint32_t nestingReportedLine_ = 0;
   Diagnostics& diags_;
 };
 

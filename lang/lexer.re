@@ -20,7 +20,9 @@ Loc Lexer::here(const char* tokenStart) const {
 
 int Lexer::open(int kind, const Loc& loc) {
   if (++nesting_ > kMaxNesting) {
-    diags_.error(loc, "E-nesting", "nesting deeper than " + std::to_string(kMaxNesting) + " levels");
+    if (nestingReportedLine_ != line_)  // once a line: the rest of the line is the same problem
+      diags_.error(loc, "E-nesting", "nesting deeper than " + std::to_string(kMaxNesting) + " levels");
+    nestingReportedLine_ = line_;
     invalidPending_ = true;
     return Tok::INVALID;
   }

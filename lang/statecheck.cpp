@@ -171,7 +171,7 @@ Summary summarize(const vm::Program& program, uint32_t function) {
     Summary c = summarize(program, in.b);
     bool conditional = in.op == vm::Op::CALLIF;
     for (auto [a, v] : c.requires_)
-      if (post[a] < 0 && !conditional && std::none_of(s.requires_.begin(), s.requires_.end(), [&](auto& p) { return p.first == a; }))
+      if (post[a] < 0 && !conditional && std::none_of(s.requires_.begin(), s.requires_.end(), [&, a = a](auto& p) { return p.first == a; }))
         s.requires_.push_back({a, v});
     for (auto [a, set] : c.changes) {
       if (conditional) {

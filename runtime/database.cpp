@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <dirent.h>
+#include <set>
 #include <sys/stat.h>
 
 #include "lang/compiler.hpp"
@@ -44,8 +45,10 @@ bool sameStat(const struct stat& a, const struct stat& b) {
          a.st_mtim.tv_nsec == b.st_mtim.tv_nsec && a.st_ctim.tv_nsec == b.st_ctim.tv_nsec;
 }
 
-void walk(const std::string& dir, std::vector<std::string>& out, int depth) {
-  if (depth > 16) return;
+// Visits each directory once (by device and inode), so a symbolic link loop is entered once.
+void walk(const std::string& dir, std::vector<std::string>& out, std::set<std::pair<dev_t, ino_t>>& seen, int depth) {
+  struct stat self {};
+  if (depth > 16 || ::stat(dir.c_str(), &self) != 0 || !seen.insert({self.st_dev, self.st_ino}).second) return;
   DIR* d = ::opendir(dir.c_str());
   if (!d) return;
   while (dirent* e = ::readdir(d)) {
@@ -58,7 +61,7 @@ void walk(const std::string& dir, std::vector<std::string>& out, int depth) {
       if (::stat(path.c_str(), &st) != 0) continue;
       type = S_ISDIR(st.st_mode) ? DT_DIR : S_ISREG(st.st_mode) ? DT_REG : DT_UNKNOWN;
     }
-    if (type == DT_DIR) walk(path, out, depth + 1);
+    if (type == DT_DIR) walk(path, out, seen, depth + 1);
     else if (type == DT_REG && name.size() > 4 && name.substr(name.size() - 4) == ".seq") out.push_back(std::move(path));
   }
   ::closedir(d);
@@ -75,7 +78,8 @@ void Database::scan(std::vector<std::string>& paths) const {
     if (::stat(root.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
       std::string r = root;
       while (r.size() > 1 && r.back() == '/') r.pop_back();
-      walk(r, paths, 0);
+      std::set<std::pair<dev_t, ino_t>> seen;
+      walk(r, paths, seen, 0);
     } else {
       paths.push_back(root);  // a file given by name; reading it reports if it is missing
     }
@@ -95,7 +99,7 @@ bool Database::reload(Unit& u, const std::string& path) {
     u.oldTree = std::move(u.tree);
     u.tree = std::make_unique<lang::ast::File>();
     u.parseDiags.clear();
-    u.parseDiags.error(lang::Loc{0, 0, 0, 0}, "E-io", "cannot read '" + path + "': " + why);
+    u.parseDiags.error(lang::Loc{0, 0, 0, 0}, "E-io", "cannot read the file: " + why);
     u.hash = 0;
     u.st = {};
     return true;
@@ -157,7 +161,7 @@ bool Database::refresh() {
   sources_.clear();
   std::vector<lang::ParsedFile> files;
   for (uint32_t i = 0; i < units_.size(); ++i) {
-    sources_.add(units_[i]->present ? units_[i]->source.get() : nullptr);
+    sources_.add(units_[i]->present ? units_[i]->source.get() : nullptr, units_[i]->path);
     if (units_[i]->present && units_[i]->tree && units_[i]->source) files.push_back({units_[i]->source.get(), i, units_[i]->tree.get()});
   }
   if (full) {

@@ -48,8 +48,7 @@ uint32_t Vm::currentLine() const {
   return pc < f.fn->lines.size() ? f.fn->lines[pc] : f.fn->line;
 }
 
-void Vm::emit(EventKind kind, uint16_t builtin) {
-  if (!observer_) return;
+void Vm::emitEvent(EventKind kind, uint16_t builtin) {
   Event e{kind, currentFunction(), currentLine(), builtin, static_cast<uint16_t>(depth_), {}};
   if (kind == EventKind::Failed || kind == EventKind::Aborted) e.message = error_.view();
   observer_(observerUser_, e);

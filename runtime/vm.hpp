@@ -112,7 +112,11 @@ class Vm {
 
  private:
   RunState fail();
-  void emit(EventKind kind, uint16_t builtin = 0);
+  // Events cost one predictable branch when no one observes.
+  void emit(EventKind kind, uint16_t builtin = 0) {
+    if (__builtin_expect(observer_ != nullptr, 0)) emitEvent(kind, builtin);
+  }
+  void emitEvent(EventKind kind, uint16_t builtin);
   bool pushFrame(uint32_t function, const Operand* args, uint8_t argc, const Frame* caller);
   Value argValue(const Operand& op, const Frame& caller, const Function& fn) const;
   uint32_t absoluteTrsf(const Operand& op, const Frame& f) const;

@@ -26,10 +26,8 @@ TEST_CASE("10000 levels of inv(") {
   CHECK(hasCode(r, "E-nesting"));
 }
 
-// BUG (lead): E-nesting is reported for every bracket beyond the limit (lang/lexer.re Lexer::open():
-// nesting_ keeps growing), so one line of 10000 inv( gives 9968 identical errors; they fill the
-// 1000 recorded diagnostics and the real error on the next line is never shown.
-TEST_CASE("too deep nesting is reported once per line and later errors still show" * doctest::may_fail()) {
+// E-nesting is reported once a line, so the real error on the next line still shows.
+TEST_CASE("too deep nesting is reported once per line and later errors still show") {
   std::string s = "  move ";
   for (int i = 0; i < 10000; ++i) s += "inv(";
   s += "lidgrip";
@@ -77,10 +75,8 @@ TEST_CASE("a 1 MB name, a 1 MB number and a 1 MB string") {
   CHECK(hasCode(r, "E-unknown-command"));
 }
 
-// BUG (lead, minor): the source line is cut to 200 bytes around the caret, but messages quote
-// names and numbers whole: a 1 MB name gives a 1 MB message (lang/compiler.cpp "unknown command
-// '...'", lang/lexer.re "'...' is not a valid number"), several MB of output for three lines.
-TEST_CASE("messages quote at most a bounded part of a huge token" * doctest::may_fail()) {
+// Messages quote at most a bounded part of a huge token.
+TEST_CASE("messages quote at most a bounded part of a huge token") {
   std::string name(1u << 20, 'a');
   std::string num(1u << 20, '1');
   auto r = lintBody("  " + name + "\n  mobile forward " + num + "mm\n  move " + name + "\n");
@@ -165,17 +161,15 @@ TEST_CASE("a directory named x.seq is walked, not read") {
   CHECK(db.declarations().functions().size() == 1);  // found twice, entered once
 }
 
-// BUG (lead): a file that cannot be read is reported as "<input>:0:0: error: cannot read ..."
-// because Database::refresh() adds a null SourceFile for it to the SourceSet, so the printers
-// fall back to "<input>" (also the SARIF artifact uri). The diagnostic should name the file.
-TEST_CASE("a missing root is reported under its own path" * doctest::may_fail()) {
+// A file that cannot be read is reported under its own path, with no line: it is about the whole file.
+TEST_CASE("a missing root is reported under its own path") {
   TempDir dir;
   labseq::Database db({dir.file("missing.seq")}, standardTable());
   REQUIRE_NOTHROW(db.refresh());
   auto lines = headerLines(stripDir(formatDiags(db), dir.path()));
   REQUIRE(lines.size() == 1);
   CHECK(lines[0].rfind("missing.seq:", 0) == 0);
-  CHECK(lines[0].find("cannot read 'missing.seq': No such file or directory [E-io]") != std::string::npos);
+  CHECK(lines[0] == "missing.seq: error: cannot read the file: No such file or directory [E-io]");
 }
 
 TEST_CASE("a directory given as a single file root") {
@@ -218,11 +212,8 @@ TEST_CASE("a symbolic link loop in the tree ends") {
   CHECK(db.declarations().find("A") != nullptr);
 }
 
-// BUG (lead, minor): the walk follows a directory symlink loop up to its depth limit (16) and
-// enters the same file under 17 paths (a.seq, loop/a.seq, loop/loop/a.seq, ...), so every name in
-// it is "already defined" (runtime/database.cpp walk(): no check of visited directories by
-// device/inode, and scan() de-duplicates by path string only).
-TEST_CASE("a file reached through a symbolic link loop is entered once" * doctest::may_fail()) {
+// The walk visits each directory once, so a symbolic link loop is entered once.
+TEST_CASE("a file reached through a symbolic link loop is entered once") {
   TempDir dir;
   dir.write("a.seq", "function A\nend\n");
   std::filesystem::create_directory_symlink(".", dir.file("loop"));

@@ -51,9 +51,8 @@ TEST_CASE("a name defined twice names both places") {
                "a.seq:2:10: note: first defined here"});
 }
 
-// BUG (lead): "already defined as a attribute": lang/declarations.cpp define() writes "a " before
-// every kind name; withArticle() gives "an attribute".
-TEST_CASE("a device named like an attribute" * doctest::may_fail()) {
+// "already defined as an attribute": the article fits the kind.
+TEST_CASE("a device named like an attribute") {
   CHECK_DIAGS(lintFiles({{"a.seq", "attribute lid in {open, closed} = open\ndevice lid\nend\n"}}),
               {"a.seq:2:8: error: 'lid' is already defined as an attribute [E-duplicate]",
                "a.seq:1:11: note: first defined here"});
