@@ -8,6 +8,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
+# -O2 for releases: what the benchmarks were measured with, and GCC 12 at -O3 reports false
+# -Wrestrict/-Warray-bounds warnings inside libstdc++ (GCC bug 105329).
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
 option(LABSEQ_WERROR "Treat warnings as errors (CI)" OFF)
 option(LABSEQ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
