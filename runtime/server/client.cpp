@@ -113,7 +113,7 @@ bool Client::readSome(double timeout, std::string& why) {
       return false;
     }
     if (rc < 0) {
-      why = std::strerror(errno);
+      why = errno == EINTR ? "timeout" : std::strerror(errno);  // a signal (Ctrl-C): the caller looks at its flag
       return false;
     }
   }

@@ -103,6 +103,10 @@ bool Engine::open(std::string& why) {
   rt_->vm().setObserver(&Engine::observe, this);
   publishProgram();
   recover();
+  Event st;  // the first snapshot is there before the first client
+  st.kind = EvKind::Status;
+  st.body = statusJson();
+  emit(std::move(st));
   statusDirty_ = true;
   return true;
 }
@@ -492,6 +496,13 @@ void Engine::beginInvocation(uint64_t ticket, const std::string& function, const
   statusDirty_ = true;
   afterStep(rt_->run());
   reply(ticket, {{"execution", id}, {"status", exec_ ? exec_->status : std::string("ended")}});
+  if (exec_) {  // the first step is reported even if it ends within this tick
+    Event p;
+    p.kind = EvKind::Progress;
+    p.body = statusJson();
+    emit(std::move(p));
+    lastProgress_ = Clock::now();
+  }
 }
 
 void Engine::afterStep(vm::RunState st) {

@@ -1,0 +1,123 @@
+// labseq serve: the robot as a server for the process-control system (paper, section V).
+// JSON-RPC 2.0 over TLS (or plain TCP when asked for), token authentication, one control lock;
+// see docs/server.md. The robot is the simulated lab until a real Robot is linked in.
+#include <csignal>
+#include <filesystem>
+#include <iostream>
+#include <pthread.h>
+
+#include "builtins/standard.hpp"
+#include "cli/commands.hpp"
+#include "lab/sim_robot.hpp"
+#include "runtime/server/auth.hpp"
+#include "runtime/server/local.hpp"
+#include "runtime/server/server.hpp"
+
+namespace labseq::server {
+
+std::unique_ptr<LocalLab> openLocalLab(const LocalOptions& o, std::string& why) {
+  auto lab = std::make_unique<LocalLab>();
+  lab::LabOptions lo;
+  lo.seed = o.seed;
+  lo.faultSeed = o.faultSeed;
+  if (!o.fault.empty() && !lab::parseFault(o.fault, lo.fault)) {
+    why = "unknown fault '" + o.fault + "'";
+    return nullptr;
+  }
+  // One robot poll per tick advances the simulated lab by tick x speed seconds (unpaced: 2 s).
+  lo.chunk = o.tick > 0 ? o.tick * o.speed : 2.0;
+  auto robot = std::make_shared<lab::SimRobot>(lo);
+  lab->robotOwner = robot;
+  builtins::registerStandard(lab->table, robot.get());
+  EngineOptions eo;
+  eo.runtime.roots = o.roots;
+  eo.runtime.journal = o.journal;
+  eo.runtime.keepLastGood = o.keepLastGood;
+  eo.tick = o.tick;
+  eo.scratchDir = o.scratchDir;
+  eo.realtimePriority = o.realtimePriority;
+  lab::SimRobot* r = robot.get();
+  eo.setup = [r](const vm::Program& p, std::string& w) { return r->setup(p, w); };
+  lab->engine = std::make_unique<Engine>(std::move(eo), lab->table, robot.get(), *robot);
+  if (!lab->engine->open(why)) return nullptr;
+  lab->description = "simulated lab (seed " + std::to_string(o.seed) + ", " +
+                     (o.tick > 0 ? std::to_string(o.speed).substr(0, std::to_string(o.speed).find('.') + 2) + "x real time" : std::string("unpaced")) + ")";
+  return lab;
+}
+
+}  // namespace labseq::server
+
+namespace labseq::cli {
+
+void addServe(CLI::App& app, int& exitCode) {
+  struct Options {
+    server::LocalOptions local;
+    server::ServerOptions net;
+    std::string tokenFile;
+  };
+  auto o = std::make_shared<Options>();
+  o->local.journal = defaultJournal();
+  CLI::App* sub = app.add_subcommand("serve", "Serve the robot's functions over the network (JSON-RPC 2.0; docs/server.md)");
+  sub->add_option("--db", o->local.roots, "Script database roots (default: scripts stdlib)");
+  sub->add_option("--journal", o->local.journal, "The state journal (default: $LABSEQ_JOURNAL or ./labseq.journal)");
+  sub->add_option("--address", o->net.address, "Address to listen on (default 127.0.0.1, loopback)");
+  sub->add_option("--port", o->net.port, "TCP port (default 7878; 0 = any free port, printed)");
+  sub->add_option("--token-file", o->tokenFile, "Access token file, created 0600 at the first start (default: <journal>.token)");
+  sub->add_option("--tls-cert", o->net.certFile, "TLS certificate chain (PEM) provided by the operator");
+  sub->add_option("--tls-key", o->net.keyFile, "TLS private key (PEM)");
+  sub->add_flag("--plain", o->net.plain, "Plain TCP without TLS (logged as a warning)");
+  sub->add_option("--lock-timeout", o->net.lockTimeout, "Default control-lock timeout in s without a call (default 60)");
+  sub->add_option("--max-frame", o->net.maxFrame, "Largest accepted message in bytes (default 1 MiB)");
+  sub->add_option("--max-clients", o->net.maxClients, "Most connections at a time (default 128)");
+  sub->add_option("--tick", o->local.tick, "Loop period in s: one robot poll per tick (default 0.01; 0 = unpaced)");
+  sub->add_option("--speed", o->local.speed, "Simulated lab: simulated seconds per wall-clock second (default 1)");
+  sub->add_option("--seed", o->local.seed, "Simulated lab: sensor noise seed");
+  sub->add_option("--fault", o->local.fault, "Simulated lab: inject a fault (see labseq dryrun --help)");
+  sub->add_option("--fault-seed", o->local.faultSeed, "Simulated lab: fault seed");
+  sub->add_option("--rt-priority", o->local.realtimePriority, "SCHED_FIFO priority of the loop thread (default 0: normal)");
+  sub->add_flag("--keep-last-good", o->local.keepLastGood, "Run the last good version when an edit breaks the check");
+  sub->callback([o, &exitCode] {
+    // The signals are taken by sigwait below; every thread started from here inherits the mask.
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &set, nullptr);
+    if (o->local.roots.empty()) o->local.roots = defaultRoots();
+    if (o->tokenFile.empty()) o->tokenFile = o->local.journal + ".token";
+    std::string why;
+    bool created = false;
+    if (!server::loadOrCreateToken(o->tokenFile, o->net.token, why, &created)) {
+      std::cerr << "labseq serve: " << why << "\n";
+      exitCode = 2;
+      return;
+    }
+    if (created) std::cerr << "labseq serve: generated a new access token in " << o->tokenFile << " (mode 0600)\n";
+    auto lab = server::openLocalLab(o->local, why);
+    if (!lab) {
+      std::cerr << "labseq serve: " << why << "\n";
+      exitCode = 2;
+      return;
+    }
+    o->net.roots = o->local.roots;
+    server::Server srv(o->net, *lab->engine, lab->table);
+    if (!srv.start(why)) {
+      std::cerr << "labseq serve: " << why << "\n";
+      exitCode = 2;
+      return;
+    }
+    lab->engine->start();
+    std::cout << "labseq serve: listening on " << o->net.address << ":" << srv.port() << " (" << (o->net.plain ? "plain TCP" : "TLS")
+              << "), " << lab->description << ", journal " << o->local.journal << ", token file " << o->tokenFile << std::endl;
+    if (o->local.realtimePriority > 0 && !lab->engine->realtime())
+      std::cerr << "labseq serve: the loop thread could not get SCHED_FIFO priority " << o->local.realtimePriority << "; running at normal priority\n";
+    int sig = 0;
+    sigwait(&set, &sig);
+    std::cout << "labseq serve: stopping (signal " << sig << ")" << std::endl;
+    srv.stop();
+    lab->engine->stop();
+    exitCode = 0;
+  });
+}
+
+}  // namespace labseq::cli

@@ -1,0 +1,36 @@
+#pragma once
+// A robot, its builtin table and the runtime loop over it, as one object: what `labseq serve`
+// and the REPL's local mode run. openLocalLab() is defined by the program that links a robot
+// (cli/cmd_serve.cpp binds the simulated lab of devices/lab).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "runtime/server/engine.hpp"
+
+namespace labseq::server {
+
+struct LocalOptions {
+  std::vector<std::string> roots;   // script database
+  std::string journal;
+  double tick = 0.01;               // s per loop tick; 0 = unpaced (as fast as possible)
+  double speed = 1;                 // simulated seconds per wall second (the simulated lab)
+  std::string scratchDir;           // REPL lines; empty = none
+  uint64_t seed = 1;
+  std::string fault;                // a fault to inject into the simulated lab (see labseq dryrun)
+  uint64_t faultSeed = 1;
+  int realtimePriority = 0;
+  bool keepLastGood = false;
+};
+
+struct LocalLab {
+  std::shared_ptr<void> robotOwner;  // the robot (and host) object
+  vm::BuiltinTable table;
+  std::unique_ptr<Engine> engine;
+  std::string description;           // "simulated lab (seed 1, 20x real time)"
+};
+
+// Builds the robot, registers the commands, opens the engine (not started). Null with why.
+std::unique_ptr<LocalLab> openLocalLab(const LocalOptions& options, std::string& why);
+
+}  // namespace labseq::server
