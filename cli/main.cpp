@@ -9,8 +9,8 @@ int main(int argc, char** argv) {
   labseq::cli::addState(app, exitCode);
   labseq::cli::addJournal(app, exitCode);
   labseq::cli::addDryrun(app, exitCode);
-  labseq::cli::addServe(app, exitCode);
-  labseq::cli::addRepl(app, exitCode);
+  labseq::cli::addTeach(app, exitCode);
+  labseq::cli::addVision(app, exitCode);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
