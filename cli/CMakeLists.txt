@@ -3,3 +3,6 @@ add_executable(labseq main.cpp cmd_lint.cpp cmd_disasm.cpp cmd_state.cpp cmd_dry
 target_link_libraries(labseq PRIVATE labseq_runtime labseq_builtins labseq_lab labseq_vision CLI11::CLI11)
 labseq_target_defaults(labseq)
 set_target_properties(labseq PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# labseq serve / labseq repl (runtime/server, the simulated lab, libedit).
+target_sources(labseq PRIVATE cmd_serve.cpp cmd_repl.cpp)
+target_link_libraries(labseq PRIVATE labseq_server labseq_lab edit)

@@ -11,6 +11,8 @@ int main(int argc, char** argv) {
   labseq::cli::addDryrun(app, exitCode);
   labseq::cli::addTeach(app, exitCode);
   labseq::cli::addVision(app, exitCode);
+  labseq::cli::addServe(app, exitCode);
+  labseq::cli::addRepl(app, exitCode);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
