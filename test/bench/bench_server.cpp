@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   eo.runtime.roots = {"scripts", "stdlib"};
   eo.runtime.journal = dir + "/journal";
   eo.tick = tick;
+  eo.realtimePriority = 20;  // SCHED_FIFO if permitted (printed)
   eo.setup = [&](const vm::Program& p, std::string& why) { return robot.setup(p, why); };
   server::Engine engine(eo, table, &robot, robot);
   std::string why;
@@ -51,9 +52,12 @@ int main(int argc, char** argv) {
               clients, hz, seconds, tick * 1e3, speed);
   std::printf("  requests %zu, answered %zu, errors %zu\n", r.sent, r.answered, r.errors);
   std::printf("  status latency p50 %.3f ms, p99 %.3f ms, max %.3f ms\n", r.p50 * 1e3, r.p99 * 1e3, r.max * 1e3);
-  std::printf("  loop: %llu running ticks, %llu deadline misses, max tick work %llu us (budget %.0f us)\n",
-              static_cast<unsigned long long>(r.runningTicks), static_cast<unsigned long long>(r.misses),
+  std::printf("  loop (SCHED_FIFO %s): %llu motion ticks, %llu deadline misses, max motion-tick work %llu us (budget %.0f us)\n",
+              engine.realtime() ? "yes" : "no", static_cast<unsigned long long>(r.motionTicks), static_cast<unsigned long long>(r.misses),
               static_cast<unsigned long long>(r.maxWorkUs), tick * 1e6);
+  std::printf("  %llu statement-boundary ticks (a command ended and the next began: its planning or vision look, journal commits), %llu over the period, max %llu us\n",
+              static_cast<unsigned long long>(r.boundaryTicks), static_cast<unsigned long long>(r.boundaryOverruns),
+              static_cast<unsigned long long>(r.maxBoundaryWorkUs));
   srv.stop();
   engine.stop();
   return r.answered == r.sent && r.errors == 0 ? 0 : 1;
