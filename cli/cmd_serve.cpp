@@ -85,6 +85,8 @@ void addServe(CLI::App& app, int& exitCode) {
     pthread_sigmask(SIG_BLOCK, &set, nullptr);
     if (o->local.roots.empty()) o->local.roots = defaultRoots();
     if (o->tokenFile.empty()) o->tokenFile = o->local.journal + ".token";
+    // Typed lines (the `exec` method, labseq repl --connect) are compiled from a scratch file here.
+    if (o->local.scratchDir.empty()) o->local.scratchDir = o->local.journal + ".lines";
     std::string why;
     bool created = false;
     if (!server::loadOrCreateToken(o->tokenFile, o->net.token, why, &created)) {

@@ -186,7 +186,7 @@ TEST_CASE("the REPL under tmux: checked lines, completion, :state, Ctrl-C stops 
   }
   std::string dir = tmpDir("repl");
   std::string session = "labseq_repl_test_" + std::to_string(::getpid());
-  std::string cmd = std::string(LABSEQ_BIN) + " repl --db scripts --db stdlib --journal " + dir + "/lab.journal --history " + dir + "/history --speed 1";
+  std::string cmd = std::string(LABSEQ_BIN) + " repl --db scripts --db stdlib --journal " + dir + "/lab.journal --history " + dir + "/history --speed 0.5";
   tmux("new-session -d -s " + session + " -x 160 -y 50 -c " + std::filesystem::current_path().string() + " 'HOME=" + dir + " " + cmd + "; sleep 30'");
   REQUIRE_MESSAGE(waitFor(session, "labseq> ", 60), capture(session));
 
@@ -204,7 +204,7 @@ TEST_CASE("the REPL under tmux: checked lines, completion, :state, Ctrl-C stops 
   tmux("send-keys -t " + session + " ':state' Enter");
   CHECK_MESSAGE(waitFor(session, "holding=charger", 20), capture(session));
 
-  tmux("send-keys -t " + session + " 'call UnparkCharger' Enter");  // seconds of platform and arm motion at 1x
+  tmux("send-keys -t " + session + " 'call UnparkCharger' Enter");  // about 3.6 s of platform and arm motion at 0.5x
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   tmux("send-keys -t " + session + " C-c");
   CHECK_MESSAGE(waitFor(session, "^C: stopping the motion", 20), capture(session));
