@@ -22,3 +22,14 @@ if(OMPL_FOUND)
     target_include_directories(bench_platform_ompl SYSTEM PRIVATE ${OMPL_INCLUDE_DIR})
   endif()
 endif()
+
+# Optional anchor for the EKF figure against MRPT's CRangeBearingKFSLAM2D (Debian
+# libmrpt-slam-dev, ~90 packages; not in .ci/deps); never required. MRPT 2.x exports imported
+# targets (mrpt::slam, ...), whose include directories are SYSTEM for us.
+if(LABSEQ_BENCH)
+  find_package(MRPT QUIET COMPONENTS slam)
+  if(MRPT_FOUND AND TARGET mrpt::slam)
+    labseq_add_bench(bench_platform_mrpt SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_platform_mrpt.cpp
+                     LIBS labseq_platform mrpt::slam benchmark::benchmark)
+  endif()
+endif()
