@@ -269,7 +269,7 @@ void FunctionCompiler::conditions(const ast::Statement& s, vm::Rule& rule, bool 
     list.push_back(pair);
   }
   if (!restriction && (!sawRequires || !sawChanges))
-    error(s.command.loc, "E-checkstate", std::string("checkstate needs both REQUIRES and CHANGES (missing ") + (sawRequires ? "CHANGES" : "REQUIRES") + ")");
+    error(s.command.loc, "E-checkstate", std::string("checkstate needs both REQUIRES and CHANGES (missing ") + (sawRequires ? "CHANGES" : sawChanges ? "REQUIRES" : "REQUIRES and CHANGES") + ")");
   if (restriction && !sawRequires && !sawChanges) error(s.command.loc, "E-checkstate", std::string(what) + " needs REQUIRES and/or CHANGES");
 }
 
@@ -437,7 +437,7 @@ void FunctionCompiler::builtin(const ast::Statement& s) {
                                           (required == b.signature.params.size() ? "" : " to " + std::to_string(b.signature.params.size())));
     return;
   }
-  emit(vm::Op::BUILTIN, static_cast<uint8_t>(fn_->operands.size() - opStart), static_cast<uint16_t>(index), opStart, s.loc.line);
+  emit(vm::Op::BUILTIN, static_cast<uint8_t>(fn_->operands.size() - opStart), static_cast<uint16_t>(index), opStart, s.loc.line, s.loc.col);
 }
 
 bool FunctionCompiler::lower(std::span<const ast::Arg> args, std::size_t& pos, const vm::ParamSpec& spec, Loc stmt,

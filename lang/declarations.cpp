@@ -357,7 +357,10 @@ void Declarations::build(const std::vector<ParsedFile>& files, const vm::Builtin
                             "parameter '" + str(p.name.text) + "' hides the " + symbolKindName(s->kind) + " of that name");
         d.notes.push_back({s->loc, "defined here"});
       }
-  for (const auto& b : builtins.all()) program_.builtinNames.push_back(b.signature.name);
+  for (const auto& b : builtins.all()) {
+    program_.builtinNames.push_back(b.signature.name);
+    program_.builtinFlags.push_back(b.signature.flags);
+  }
 }
 
 }  // namespace labseq::lang

@@ -97,6 +97,14 @@ void StateChecker::analyze(uint32_t function, State& st, uint32_t& step, bool to
   const vm::Function& fn = *program_.functions[function];
   for (uint32_t pc = 0; pc < fn.code.size(); ++pc) {
     const vm::Instr& in = fn.code[pc];
+    // Nothing moves unless a checkstate guards it: a motion reached from a root without one.
+    if (in.op == vm::Op::BUILTIN && diags && !guarded_ && in.b < program_.builtinFlags.size() &&
+        (program_.builtinFlags[in.b] & vm::kMoves)) {
+      diags->add(Severity::Warning, locOf(function, fn.lines[pc], fn.cols[pc]), "W-unguarded",
+                 "'" + program_.builtinNames[in.b] + "' moves the robot outside any checkstate: the state machine cannot "
+                 "refuse it; call it from a function with a checkstate");
+      guarded_ = true;  // once per root: the first place says enough
+    }
     if (in.op != vm::Op::CALL && in.op != vm::Op::CALLIF) continue;
     if (top) ++step;
     Site site{function, pc, step};
@@ -123,10 +131,12 @@ void StateChecker::checkFunction(uint32_t i, Diagnostics& diags) {
   st.setBy.assign(program_.attributes.size(), Setter{});
   if (fn.hasRule) {
     // An action's body runs where its REQUIRES hold; nothing is known of the rest.
+    guarded_ = true;
     st.values.assign(program_.attributes.size(), kUnknownBit);
     for (auto [a, v] : fn.rule.requires_) st.values[a] = 1ull << v;
   } else if (!called_[i]) {
     st.values = initialState();
+    guarded_ = false;
   } else {
     return;  // a sub-script: checked inline where it is called
   }

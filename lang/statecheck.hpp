@@ -69,6 +69,7 @@ class StateChecker {
   const vm::Program& program_;
   const Declarations* decls_;
   std::vector<bool> called_;  // by some function: not a root
+  bool guarded_ = true;       // the function being checked runs under a checkstate
   uint32_t firstFailure_ = 0;
 };
 

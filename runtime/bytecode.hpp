@@ -150,6 +150,7 @@ struct Program {
   std::vector<Eigen::Isometry3d> globalTrsfInit;
   std::vector<std::shared_ptr<const Function>> functions;
   std::vector<std::string> builtinNames;  // index = builtin id the code refers to
+  std::vector<uint8_t> builtinFlags;      // their signatures' CommandFlags
   uint32_t maxParams = 0, maxLocalTrsfs = 0;
 
   int findFunction(std::string_view name) const;

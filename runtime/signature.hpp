@@ -42,7 +42,7 @@ struct ParamSpec {
 
 // What the checker needs to know about a command beyond its arguments.
 enum CommandFlags : uint8_t {
-  kMoves = 1,        // moves the robot or a device: only after checkstate, refused while aborted
+  kMoves = 1,        // moves the robot or a device: the checker warns (W-unguarded) when no checkstate guards it
   kPushSpeed = 2,    // pushspeed: counted for balance
   kPopSpeed = 4,     // popspeed
 };

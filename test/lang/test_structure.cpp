@@ -42,9 +42,9 @@ TEST_CASE("checkstate placement and duplicates") {
 }
 
 TEST_CASE("checkstate clause errors") {
-  CHECK_DIAGS(lintBody("  checkstate holding=false\n"), {"t.seq:2:3: error: checkstate needs both REQUIRES and CHANGES (missing REQUIRES) [E-checkstate]",
+  CHECK_DIAGS(lintBody("  checkstate holding=false\n"), {"t.seq:2:3: error: checkstate needs both REQUIRES and CHANGES (missing REQUIRES and CHANGES) [E-checkstate]",
                "t.seq:2:14: error: write REQUIRES or CHANGES before the attribute list [E-checkstate]"});
-  CHECK_DIAGS(lintBody("  checkstate\n"), {"t.seq:2:3: error: checkstate needs both REQUIRES and CHANGES (missing REQUIRES) [E-checkstate]"});
+  CHECK_DIAGS(lintBody("  checkstate\n"), {"t.seq:2:3: error: checkstate needs both REQUIRES and CHANGES (missing REQUIRES and CHANGES) [E-checkstate]"});
   CHECK_DIAGS(lintBody("  checkstate CHANGES holding=false REQUIRES gripper=empty\n"), {"t.seq:2:36: error: REQUIRES comes before CHANGES [E-checkstate]"});
   CHECK_DIAGS(lintBody("  checkstate REQUIRES holding=false REQUIRES gripper=empty\n"), {"t.seq:2:3: error: checkstate needs both REQUIRES and CHANGES (missing CHANGES) [E-checkstate]",
                "t.seq:2:37: error: REQUIRES appears twice [E-checkstate]"});
