@@ -13,6 +13,13 @@ function(labseq_target_defaults target)
   target_link_libraries(${target} PRIVATE $<BUILD_INTERFACE:labseq_flags>)
 endfunction()
 
+# Tests that replace the global operator new/delete to count allocations: GCC's
+# -Wmismatched-new-delete then sees its own operator new paired with our delete and warns falsely.
+function(labseq_counts_allocations)
+  set_source_files_properties(${ARGN} DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                              PROPERTIES COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-Wno-mismatched-new-delete>")
+endfunction()
+
 # A doctest executable registered with CTest. Usage: labseq_add_test(name SOURCES ... LIBS ...)
 function(labseq_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})

@@ -6,3 +6,4 @@ labseq_add_test(labseq_test_vm SOURCES
   LIBS labseq_runtime labseq_builtins)
 
 labseq_add_bench(bench_vm SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_vm.cpp LIBS labseq_runtime)
+labseq_counts_allocations(test_alloc.cpp)

@@ -12,3 +12,4 @@ labseq_add_test(labseq_test_vision
     test_cameras.cpp
   LIBS labseq_vision)
 labseq_add_bench(bench_vision SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_vision.cpp LIBS labseq_vision benchmark::benchmark)
+labseq_counts_allocations(${CMAKE_SOURCE_DIR}/test/bench/bench_vision.cpp)
