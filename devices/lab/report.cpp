@@ -8,6 +8,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <filesystem>
+
 #include "platform/dry_run.hpp"
 #include "platform/svg.hpp"
 
@@ -15,9 +17,12 @@ namespace labseq::lab {
 
 namespace {
 
+// Creates the directory and any missing parents (`--report out/report` on a fresh clone).
 bool makeDir(const std::string& d, std::string& why) {
-  if (::mkdir(d.c_str(), 0777) == 0 || errno == EEXIST) return true;
-  why = "cannot create " + d + ": " + std::strerror(errno);
+  std::error_code ec;
+  std::filesystem::create_directories(d, ec);
+  if (!ec && std::filesystem::is_directory(d, ec)) return true;
+  why = "cannot create " + d + ": " + (ec ? ec.message() : std::string("not a directory"));
   return false;
 }
 
