@@ -1,46 +1,12 @@
-// Value-or-error returns for the platform engine (no exceptions on the realtime path).
+// The engines' shared value-or-error types (devices/common/result.hpp), in this engine's namespace.
 #pragma once
 
-#include <string>
-#include <utility>
-#include <variant>
+#include "common/result.hpp"
 
 namespace labseq::platform {
 
-struct Error {
-  std::string message;
-};
-
-template <class T>
-class Result {
- public:
-  Result(T value) : v_(std::move(value)) {}
-  Result(Error error) : v_(std::move(error)) {}
-  bool ok() const { return v_.index() == 0; }
-  explicit operator bool() const { return ok(); }
-  T& value() { return std::get<0>(v_); }
-  const T& value() const { return std::get<0>(v_); }
-  T* operator->() { return &value(); }
-  const T* operator->() const { return &value(); }
-  T& operator*() { return value(); }
-  const T& operator*() const { return value(); }
-  const Error& error() const { return std::get<1>(v_); }
-
- private:
-  std::variant<T, Error> v_;
-};
-
-// Result<void>: success or an error.
-struct Status {
-  Status() = default;
-  Status(Error e) : error_(std::move(e.message)), failed_(true) {}
-  bool ok() const { return !failed_; }
-  explicit operator bool() const { return ok(); }
-  const std::string& message() const { return error_; }
-
- private:
-  std::string error_;
-  bool failed_ = false;
-};
+using devices::Error;
+using devices::Result;
+using devices::Status;
 
 }  // namespace labseq::platform
