@@ -20,3 +20,6 @@ target_include_directories(labseq_lang PUBLIC
   $<INSTALL_INTERFACE:include/labseq>)
 target_link_libraries(labseq_lang PUBLIC labseq_vm nlohmann_json::nlohmann_json Eigen3::Eigen)
 labseq_target_defaults(labseq_lang)
+# The generated parser's driver calls small stack helpers once a token; at -O2 GCC leaves them
+# out of line. -O3 inlines them (bench_lint: about 10% fewer instructions a line).
+set_source_files_properties(${GEN}/parser.cpp PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release,RelWithDebInfo>:-O3>")

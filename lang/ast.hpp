@@ -51,25 +51,34 @@ enum class ArgType : uint8_t {
   String,    // "text"
 };
 
-// Arguments, factors and clause items of a whole file live in three flat arrays of ast::File;
-// the spans below view into them (set when the file is complete), so parsing a statement
-// allocates nothing of its own.
+// One argument, 64 bytes: a file holds a few for every line, so its size is the parser's memory
+// traffic. What a type does not use stays zero. Factors (Product) and assignments (Assign: one;
+// Clause: its items) live in the flat arrays of ast::File; the accessors view into them once the
+// file is complete.
 struct Arg {
   ArgType type = ArgType::Quantity;
+  CmpOp cmp = CmpOp::Less;             // Compare
+  Dimension dim = Dimension::None;     // Quantity
+  bool plainZero = false;              // Quantity: a bare `0`
+  uint32_t count = 0;                  // factors / assignments
   Loc loc;
-  Quantity qty;                      // Quantity
-  std::span<const Factor> factors;   // Product
-  Assign assign;                     // Assign
-  Name clauseHead;                   // Clause: CTRL / ABORT
-  std::span<const Assign> clauseItems;
-  CmpOp cmp = CmpOp::Less;           // Compare
-  std::string_view text;             // String (without quotes, escapes kept as written)
-  uint32_t first = 0, count = 0;     // where factors / clauseItems are in the file's arrays
+  double number = 0;                   // Quantity, in SI units
+  uint32_t first = 0;                  // where the factors / assignments start in the file's arrays
+  std::string_view text;               // String (without quotes, escapes as written); Clause: its head
+  union {
+    const Factor* factorData = nullptr;  // Product
+    const Assign* assignData;            // Assign, Clause
+  };
 
+  Quantity quantity() const { return Quantity{number, dim, plainZero, loc}; }
+  std::span<const Factor> factors() const { return type == ArgType::Product ? std::span<const Factor>(factorData, count) : std::span<const Factor>(); }
+  std::span<const Assign> clauseItems() const { return type == ArgType::Clause ? std::span<const Assign>(assignData, count) : std::span<const Assign>(); }
+  const Assign& assign() const { return assignData[0]; }  // type == Assign
   // A product of exactly one plain factor is how a bare name arrives.
-  bool isPlainName() const { return type == ArgType::Product && factors.size() == 1 && !factors[0].inverse && factors[0].member.text.empty(); }
-  const Name& plainName() const { return factors[0].name; }
+  bool isPlainName() const { return type == ArgType::Product && count == 1 && !factorData[0].inverse && factorData[0].member.text.empty(); }
+  const Name& plainName() const { return factorData[0].name; }
 };
+static_assert(sizeof(Arg) == 64, "Arg is sized for the parser's memory traffic; see above");
 
 struct Statement {
   Name command;
@@ -124,7 +133,7 @@ struct File {
 
   std::vector<Arg> args;
   std::vector<Factor> factors;
-  std::vector<Assign> clauseItems;
+  std::vector<Assign> assigns;  // of Assign arguments (one each) and of clauses (their items)
   std::vector<AttributeDecl> attributes;
   std::vector<ColorDecl> colors;
   std::vector<TrsfDecl> trsfs;

@@ -16,146 +16,127 @@ void AstBuilder::trsf(const ast::Name& name, Loc loc) { out_.trsfs.push_back({na
 
 void AstBuilder::beginDevice(const ast::Name& name) {
   device_ = ast::DeviceDecl{name, {}, {}};
-  block_ = target_ = Target::Device;
+  block_ = Block::Device;
 }
 
 void AstBuilder::endDevice(Loc endLoc) {
   device_.endLoc = endLoc;
   out_.devices.push_back(std::move(device_));
   device_ = {};
-  block_ = target_ = Target::None;
+  block_ = Block::None;
 }
 
 void AstBuilder::beginFunction(const ast::Name& name) {
   function_ = ast::FunctionDecl{name, params_, {}, {}};
-  block_ = target_ = Target::Function;
+  block_ = Block::Function;
 }
 
 void AstBuilder::endFunction(Loc endLoc) {
   function_.endLoc = endLoc;
   out_.functions.push_back(std::move(function_));
   function_ = {};
-  block_ = target_ = Target::None;
+  block_ = Block::None;
 }
 
-std::vector<ast::Statement>* AstBuilder::container() {
-  switch (target_) {
-    case Target::Device: return &device_.lines;
-    case Target::Function: return &function_.body;
-    case Target::Restrict: return &out_.restrictions;
-    case Target::None: return nullptr;
-  }
-  return nullptr;
+ast::Statement AstBuilder::take(const ast::Name& command) {
+  ast::Statement s{command, {}, command.loc, static_cast<uint32_t>(argStart_), static_cast<uint32_t>(out_.args.size() - argStart_)};
+  argStart_ = out_.args.size();
+  return s;
 }
 
-void AstBuilder::beginStatement(const ast::Name& command, Loc loc) {
-  current_ = ast::Statement{command, {}, loc, static_cast<uint32_t>(out_.args.size()), 0};
-  inStatement_ = true;
+void AstBuilder::statement(const ast::Name& command) {
+  ast::Statement s = take(command);
+  if (block_ == Block::Device) device_.lines.push_back(s);
+  if (block_ == Block::Function) function_.body.push_back(s);
 }
 
-void AstBuilder::endStatement() {
-  current_.argCount = static_cast<uint32_t>(out_.args.size()) - current_.firstArg;
-  if (auto* c = container()) c->push_back(current_);
-  inStatement_ = false;
-  if (target_ == Target::Restrict) target_ = block_;
-}
+void AstBuilder::restriction(const ast::Name& target) { out_.restrictions.push_back(take(target)); }
 
 void AstBuilder::abandonStatement() {
-  // Arguments already appended stay in the arrays unreferenced: harmless, and cheaper than erasing.
-  pending_.clear();
+  // What the broken line appended stays in the arrays unreferenced: harmless, and cheaper than erasing.
   invStarts_.clear();
-  inStatement_ = false;
-  if (target_ == Target::Restrict) target_ = block_;
+  argStart_ = out_.args.size();
+  factorStart_ = out_.factors.size();
+  assignStart_ = out_.assigns.size();
 }
 
-void AstBuilder::argQuantity(const ast::Quantity& q, Loc loc) {
-  ast::Arg a;
-  a.type = ast::ArgType::Quantity;
+ast::Arg& AstBuilder::newArg(ast::ArgType type, Loc loc) {
+  ast::Arg& a = out_.args.emplace_back();
+  a.type = type;
   a.loc = loc;
-  a.qty = q;
-  out_.args.push_back(a);
+  return a;
+}
+
+void AstBuilder::argQuantity(const ast::Quantity& q) {
+  ast::Arg& a = newArg(ast::ArgType::Quantity, q.loc);
+  a.number = q.value;
+  a.dim = q.dim;
+  a.plainZero = q.plainZero;
 }
 
 void AstBuilder::argProduct(Loc loc) {
-  ast::Arg a;
-  a.type = ast::ArgType::Product;
-  a.loc = loc;
-  a.first = static_cast<uint32_t>(out_.factors.size());
-  a.count = static_cast<uint32_t>(pending_.size());
-  out_.factors.insert(out_.factors.end(), pending_.begin(), pending_.end());
-  pending_.clear();
+  ast::Arg& a = newArg(ast::ArgType::Product, loc);
+  a.first = static_cast<uint32_t>(factorStart_);
+  a.count = static_cast<uint32_t>(out_.factors.size() - factorStart_);
+  factorStart_ = out_.factors.size();
   invStarts_.clear();
-  out_.args.push_back(a);
 }
 
 void AstBuilder::argAssign(const ast::Name& key, const ast::Name& value, Loc loc) {
-  ast::Arg a;
-  a.type = ast::ArgType::Assign;
-  a.loc = loc;
-  a.assign.key = key;
-  a.assign.valueName = value;
-  out_.args.push_back(a);
+  ast::Arg& a = newArg(ast::ArgType::Assign, loc);
+  a.first = static_cast<uint32_t>(out_.assigns.size());
+  a.count = 1;
+  ast::Assign& item = out_.assigns.emplace_back();
+  item.key = key;
+  item.valueName = value;
+  assignStart_ = out_.assigns.size();
 }
 
 void AstBuilder::argAssignQuantity(const ast::Name& key, const ast::Quantity& value, Loc loc) {
-  ast::Arg a;
-  a.type = ast::ArgType::Assign;
-  a.loc = loc;
-  a.assign.key = key;
-  a.assign.valueQty = value;
-  a.assign.isQuantity = true;
-  out_.args.push_back(a);
-}
-
-void AstBuilder::argCompare(ast::CmpOp op, Loc loc) {
-  ast::Arg a;
-  a.type = ast::ArgType::Compare;
-  a.loc = loc;
-  a.cmp = op;
-  out_.args.push_back(a);
-}
-
-void AstBuilder::argString(std::string_view text, Loc loc) {
-  ast::Arg a;
-  a.type = ast::ArgType::String;
-  a.loc = loc;
-  a.text = text;
-  out_.args.push_back(a);
-}
-
-void AstBuilder::clauseItem(const ast::Name& key, const ast::Quantity& value) {
-  ast::Assign item;
+  ast::Arg& a = newArg(ast::ArgType::Assign, loc);
+  a.first = static_cast<uint32_t>(out_.assigns.size());
+  a.count = 1;
+  ast::Assign& item = out_.assigns.emplace_back();
   item.key = key;
   item.valueQty = value;
   item.isQuantity = true;
-  out_.clauseItems.push_back(item);
+  assignStart_ = out_.assigns.size();
 }
 
-void AstBuilder::argClause(Loc loc) {
-  ast::Arg a;
-  a.type = ast::ArgType::Clause;
-  a.loc = loc;
-  a.clauseHead = clauseHead_;
-  a.first = static_cast<uint32_t>(clauseStart_);
-  a.count = static_cast<uint32_t>(out_.clauseItems.size() - clauseStart_);
-  out_.args.push_back(a);
+void AstBuilder::argCompare(ast::CmpOp op, Loc loc) { newArg(ast::ArgType::Compare, loc).cmp = op; }
+
+void AstBuilder::argString(std::string_view text, Loc loc) { newArg(ast::ArgType::String, loc).text = text; }
+
+void AstBuilder::clauseItem(const ast::Name& key, const ast::Quantity& value) {
+  ast::Assign& item = out_.assigns.emplace_back();
+  item.key = key;
+  item.valueQty = value;
+  item.isQuantity = true;
 }
 
-void AstBuilder::factor(const ast::Name& name, const ast::Name& member) { pending_.push_back(ast::Factor{name, member, false}); }
+void AstBuilder::argClause(std::string_view head, Loc loc) {
+  ast::Arg& a = newArg(ast::ArgType::Clause, loc);
+  a.text = head;
+  a.first = static_cast<uint32_t>(assignStart_);
+  a.count = static_cast<uint32_t>(out_.assigns.size() - assignStart_);
+  assignStart_ = out_.assigns.size();
+}
+
+void AstBuilder::factor(const ast::Name& name, const ast::Name& member) { out_.factors.push_back(ast::Factor{name, member, false}); }
 
 void AstBuilder::endInv() {
   if (invStarts_.empty()) return;
-  std::size_t start = invStarts_.back();
+  auto start = out_.factors.begin() + static_cast<long>(invStarts_.back());
   invStarts_.pop_back();
   // inv(a * b) = inv(b) * inv(a)
-  std::reverse(pending_.begin() + static_cast<long>(start), pending_.end());
-  for (std::size_t i = start; i < pending_.size(); ++i) pending_[i].inverse = !pending_[i].inverse;
+  std::reverse(start, out_.factors.end());
+  for (auto it = start; it != out_.factors.end(); ++it) it->inverse = !it->inverse;
 }
 
 void AstBuilder::finish() {
   for (auto& a : out_.args) {
-    if (a.type == ast::ArgType::Product) a.factors = {out_.factors.data() + a.first, a.count};
-    if (a.type == ast::ArgType::Clause) a.clauseItems = {out_.clauseItems.data() + a.first, a.count};
+    if (a.type == ast::ArgType::Product) a.factorData = out_.factors.data() + a.first;
+    if (a.type == ast::ArgType::Assign || a.type == ast::ArgType::Clause) a.assignData = out_.assigns.data() + a.first;
   }
   auto fix = [&](std::vector<ast::Statement>& list) {
     for (auto& s : list) s.args = {out_.args.data() + s.firstArg, s.argCount};

@@ -1,6 +1,10 @@
 #pragma once
 // What the parser's actions call: builds an ast::File into flat arrays as tokens arrive, so the
 // parser's semantic values stay small (names and quantities) and nothing is moved twice.
+//
+// A line's arguments, a product's factors and a clause's items are appended to the file's arrays
+// as they are parsed; where each one starts is remembered when the previous one ends, so the
+// grammar needs no "begin" actions (each would be one more parser reduction a line).
 #include "lang/ast.hpp"
 
 namespace labseq::lang {
@@ -21,47 +25,43 @@ class AstBuilder {
   void endDevice(Loc endLoc);
   void beginFunction(const ast::Name& name);
   void endFunction(Loc endLoc);
-  void beginRestrict() { target_ = Target::Restrict; }
 
-  // Statements
-  void beginStatement(const ast::Name& command, Loc loc);
-  void endStatement();
+  // Statements: the arguments parsed since the last one ended belong to this one.
+  void statement(const ast::Name& command);    // a line of the open device or function block
+  void restriction(const ast::Name& target);   // `restrict F REQUIRES ... CHANGES ...`
   void abandonStatement();  // error recovery: drop what the broken line had started
 
   // Arguments
-  void argQuantity(const ast::Quantity& q, Loc loc);
+  void argQuantity(const ast::Quantity& q);
   void argProduct(Loc loc);
   void argAssign(const ast::Name& key, const ast::Name& value, Loc loc);
   void argAssignQuantity(const ast::Name& key, const ast::Quantity& value, Loc loc);
   void argCompare(ast::CmpOp op, Loc loc);
   void argString(std::string_view text, Loc loc);
-  void beginClause(const ast::Name& head) { clauseHead_ = head; clauseStart_ = out_.clauseItems.size(); }
   void clauseItem(const ast::Name& key, const ast::Quantity& value);
-  void argClause(Loc loc);
+  void argClause(std::string_view head, Loc loc);
 
   // Position equations: factors gather until argProduct; inv(...) reverses and inverts its range.
   void factor(const ast::Name& name, const ast::Name& member = {});
-  void beginInv() { invStarts_.push_back(pending_.size()); }
+  void beginInv() { invStarts_.push_back(out_.factors.size()); }
   void endInv();
 
-  // Called once after parsing: points every span into the finished arrays.
+  // Called once after parsing: points every argument and statement into the finished arrays.
   void finish();
 
  private:
-  enum class Target { None, Device, Function, Restrict };
-  std::vector<ast::Statement>* container();
+  enum class Block { None, Device, Function };
+  ast::Statement take(const ast::Name& command);
+  ast::Arg& newArg(ast::ArgType type, Loc loc);
 
   ast::File& out_;
   std::vector<ast::Name> names_;
   std::vector<ast::Quantity> quantities_;
   std::vector<ast::Param> params_;
-  std::vector<ast::Factor> pending_;
   std::vector<std::size_t> invStarts_;
-  ast::Name clauseHead_;
-  std::size_t clauseStart_ = 0;
-  ast::Statement current_;
-  bool inStatement_ = false;
-  Target target_ = Target::None, block_ = Target::None;
+  // Where the current statement's arguments, product's factors and clause's items start.
+  std::size_t argStart_ = 0, factorStart_ = 0, assignStart_ = 0;
+  Block block_ = Block::None;
   ast::DeviceDecl device_;
   ast::FunctionDecl function_;
 };

@@ -82,7 +82,16 @@ class FunctionCompiler {
   Resolved resolve(const ast::Name& n) const;
   std::string describe(const Resolved& r) const;
   // Lowers args[pos..] to one operand of `spec`; advances pos. False (with a diagnostic) if it doesn't fit.
-  bool lower(std::span<const ast::Arg> args, std::size_t& pos, const vm::ParamSpec& spec, Loc stmtEnd,
+  // What lower() expects next: a view of a builtin's ParamSpec or of a callee's parameter.
+  struct Expect {
+    ArgKind kind;
+    std::string_view label;
+    bool optional = false;
+    std::span<const std::string> keywords = {};
+    explicit Expect(const vm::ParamSpec& p) : kind(p.kind), label(p.label), optional(p.optional), keywords(p.keywords) {}
+    Expect(ArgKind k, std::string_view l) : kind(k), label(l) {}
+  };
+  bool lower(std::span<const ast::Arg> args, std::size_t& pos, const Expect& spec, Loc stmtEnd,
              std::string_view command);
   bool lowerScalar(const ast::Arg& a, ArgKind kind, std::string_view what);
   bool lowerName(const ast::Arg& a, ArgKind kind, std::string_view what);
@@ -224,34 +233,35 @@ void FunctionCompiler::conditions(const ast::Statement& s, vm::Rule& rule, bool 
       section = req ? 0 : 1;
       continue;
     }
-    if (a.type != ast::ArgType::Assign || a.assign.isQuantity) {
+    if (a.type != ast::ArgType::Assign || a.assign().isQuantity) {
       error(a.loc, "E-checkstate", "expected attribute=value after REQUIRES or CHANGES");
       continue;
     }
+    const ast::Assign& assign = a.assign();
     if (section < 0) {
       error(a.loc, "E-checkstate", "write REQUIRES or CHANGES before the attribute list");
       continue;
     }
-    const Symbol* sym = decls_.find(a.assign.key.text);
+    const Symbol* sym = decls_.find(assign.key.text);
     if (sym && sym->kind != SymbolKind::Attribute) {
-      error(a.assign.key.loc, "E-kind", "'" + str(a.assign.key.text) + "' is a " + symbolKindName(sym->kind) + ", not an attribute");
+      error(assign.key.loc, "E-kind", "'" + str(assign.key.text) + "' is a " + symbolKindName(sym->kind) + ", not an attribute");
       continue;
     }
     if (!sym) {
       std::vector<std::string> names;
       for (auto& at : program_.attributes) names.push_back(at.name);
-      error(a.assign.key.loc, "E-unknown-attribute",
-            "unknown attribute '" + str(a.assign.key.text) + "'" + suggest(a.assign.key.text, names));
+      error(assign.key.loc, "E-unknown-attribute",
+            "unknown attribute '" + str(assign.key.text) + "'" + suggest(assign.key.text, names));
       continue;
     }
     const vm::Attribute& attr = program_.attributes[sym->index];
-    auto v = std::find(attr.values.begin(), attr.values.end(), a.assign.valueName.text);
+    auto v = std::find(attr.values.begin(), attr.values.end(), assign.valueName.text);
     if (v == attr.values.end()) {
       std::string domain;
       for (auto& x : attr.values) domain += (domain.empty() ? "" : ", ") + x;
-      error(a.assign.valueName.loc, "E-unknown-value",
-            "'" + str(a.assign.valueName.text) + "' is not a value of attribute '" + attr.name + "' {" + domain + "}" +
-                suggest(a.assign.valueName.text, attr.values));
+      error(assign.valueName.loc, "E-unknown-value",
+            "'" + str(assign.valueName.text) + "' is not a value of attribute '" + attr.name + "' {" + domain + "}" +
+                suggest(assign.valueName.text, attr.values));
       continue;
     }
     auto& list = section == 0 ? rule.requires_ : rule.changes;
@@ -260,7 +270,7 @@ void FunctionCompiler::conditions(const ast::Statement& s, vm::Rule& rule, bool 
     if (same != list.end()) {
       // A restriction may repeat what the checkstate says, but not contradict it.
       if (!restriction || same->second != pair.second)
-        error(a.assign.key.loc, "E-checkstate",
+        error(assign.key.loc, "E-checkstate",
               restriction ? "restrict " + fn_->name + ": " + attr.name + "=" + attr.values[pair.second] + " contradicts " + attr.name + "=" +
                                 attr.values[same->second] + " already in its " + (section == 0 ? "REQUIRES" : "CHANGES")
                           : "attribute '" + attr.name + "' is listed twice in " + (section == 0 ? "REQUIRES" : "CHANGES"));
@@ -326,8 +336,7 @@ void FunctionCompiler::call(const ast::Statement& s, bool conditional) {
     return;
   }
   for (const auto& p : callee.params) {
-    vm::ParamSpec spec{p.kind, p.name, false, {}};
-    if (!lower(args, pos, spec, s.loc, target.text)) return;
+    if (!lower(args, pos, Expect(p.kind, p.name), s.loc, target.text)) return;
   }
   uint32_t argc = static_cast<uint32_t>(fn_->operands.size() - opStart) - (conditional ? 2u : 0u);
   fn_->callees.push_back(sym->index);
@@ -368,8 +377,7 @@ void FunctionCompiler::trsfCommand(const ast::Statement& s) {
   }
   if (!lowerName(args[0], ArgKind::Trsf, "the transform to set")) return;
   if (cmd == "settrsf") {
-    vm::ParamSpec spec{ArgKind::TrsfValue, "coordspec or transform", false, {}};
-    if (!lower(args, pos, spec, s.loc, cmd)) return;
+    if (!lower(args, pos, Expect(ArgKind::TrsfValue, "coordspec or transform"), s.loc, cmd)) return;
   } else {
     if (pos >= args.size()) {
       error(s.command.loc, "E-arity", "multtrsf takes two transforms: multtrsf a b sets a to a * b");
@@ -387,31 +395,33 @@ void FunctionCompiler::trsfCommand(const ast::Statement& s) {
 
 void FunctionCompiler::builtin(const ast::Statement& s) {
   sawCommand_ = true;
-  std::string name = str(s.command.text);
+  std::string_view word = s.command.text;
   std::size_t pos = 0;
-  if (builtins_.hasSubcommands(name)) {
-    std::vector<std::string> subs;
-    for (const auto& b : builtins_.all())
-      if (b.signature.name.rfind(name + " ", 0) == 0) subs.push_back(b.signature.name.substr(name.size() + 1));
-    std::string list;
-    for (auto& x : subs) list += (list.empty() ? "" : ", ") + x;
-    if (s.args.empty() || !s.args[0].isPlainName()) {
-      error(s.command.loc, "E-arity", name + " needs a sub-command: " + list);
+  int index;
+  if (builtins_.hasSubcommands(word)) {
+    std::string_view sub = !s.args.empty() && s.args[0].isPlainName() ? s.args[0].plainName().text : std::string_view();
+    index = sub.empty() ? -1 : builtins_.indexOf(word, sub);
+    if (index < 0) {
+      std::vector<std::string> subs;
+      for (const auto& b : builtins_.all())
+        if (b.signature.name.size() > word.size() && b.signature.name.starts_with(word) && b.signature.name[word.size()] == ' ')
+          subs.push_back(b.signature.name.substr(word.size() + 1));
+      std::string list;
+      for (auto& x : subs) list += (list.empty() ? "" : ", ") + x;
+      if (sub.empty())
+        error(s.command.loc, "E-arity", str(word) + " needs a sub-command: " + list);
+      else
+        error(s.args[0].loc, "E-unknown-command", "unknown sub-command '" + str(word) + " " + str(sub) + "' (known: " + list + ")" + suggest(sub, subs));
       return;
     }
-    std::string sub = str(s.args[0].plainName().text);
-    if (std::find(subs.begin(), subs.end(), sub) == subs.end()) {
-      error(s.args[0].loc, "E-unknown-command", "unknown sub-command '" + name + " " + sub + "' (known: " + list + ")" + suggest(sub, subs));
-      return;
-    }
-    name += " " + sub;
     pos = 1;
+  } else {
+    index = builtins_.indexOf(word);
   }
-  int index = builtins_.indexOf(name);
   if (index < 0) {
     std::vector<std::string> names{"checkstate", "call", "callif", "settrsf", "newtrsf", "multtrsf"};
     for (const auto& b : builtins_.all()) names.push_back(b.signature.name.substr(0, b.signature.name.find(' ')));
-    error(s.command.loc, "E-unknown-command", "unknown command '" + name + "'" + suggest(name, names));
+    error(s.command.loc, "E-unknown-command", "unknown command '" + str(word) + "'" + suggest(word, names));
     return;
   }
   const vm::Builtin& b = builtins_.at(static_cast<uint16_t>(index));
@@ -429,23 +439,24 @@ void FunctionCompiler::builtin(const ast::Statement& s) {
     --speedDepth_;
     pushes_.pop_back();
   }
+  std::string_view name = b.signature.name;
   for (const auto& spec : b.signature.params)
-    if (!lower(s.args, pos, spec, s.loc, name)) return;
+    if (!lower(s.args, pos, Expect(spec), s.loc, name)) return;
   if (pos < s.args.size()) {
     std::size_t required = static_cast<std::size_t>(std::count_if(b.signature.params.begin(), b.signature.params.end(), [](auto& p) { return !p.optional; }));
-    error(s.args[pos].loc, "E-arity", "too many arguments: " + name + " takes " + std::to_string(required) +
+    error(s.args[pos].loc, "E-arity", "too many arguments: " + str(name) + " takes " + std::to_string(required) +
                                           (required == b.signature.params.size() ? "" : " to " + std::to_string(b.signature.params.size())));
     return;
   }
   emit(vm::Op::BUILTIN, static_cast<uint8_t>(fn_->operands.size() - opStart), static_cast<uint16_t>(index), opStart, s.loc.line, s.loc.col);
 }
 
-bool FunctionCompiler::lower(std::span<const ast::Arg> args, std::size_t& pos, const vm::ParamSpec& spec, Loc stmt,
+bool FunctionCompiler::lower(std::span<const ast::Arg> args, std::size_t& pos, const Expect& spec, Loc stmt,
                              std::string_view command) {
   auto missing = [&] {
     Loc at = args.empty() ? stmt : args.back().loc;
     if (!args.empty()) at.col += at.len, at.len = 1;
-    error(at, "E-arity", str(command) + " is missing its " + spec.label + " (" + argKindName(spec.kind) + ")");
+    error(at, "E-arity", str(command) + " is missing its " + str(spec.label) + " (" + argKindName(spec.kind) + ")");
     return false;
   };
   if (pos >= args.size()) {
@@ -463,7 +474,7 @@ bool FunctionCompiler::lower(std::span<const ast::Arg> args, std::size_t& pos, c
     case ArgKind::ForceCtrl:
     case ArgKind::ForceAbort: {
       std::string_view head = spec.kind == ArgKind::ForceCtrl ? "CTRL" : "ABORT";
-      if (a.type != ast::ArgType::Clause || a.clauseHead.text != head) {
+      if (a.type != ast::ArgType::Clause || a.text != head) {
         if (spec.optional) return true;
         error(a.loc, "E-arity", str(command) + " expects [" + str(head) + ", ...] here");
         return false;
@@ -481,7 +492,7 @@ bool FunctionCompiler::lower(std::span<const ast::Arg> args, std::size_t& pos, c
       if (it == spec.keywords.end()) {
         std::string list;
         for (auto& k : spec.keywords) list += (list.empty() ? "" : "|") + k;
-        error(a.loc, "E-kind", "expected " + list + " for the " + spec.label + ", found '" + str(a.plainName().text) + "'");
+        error(a.loc, "E-kind", "expected " + list + " for the " + str(spec.label) + ", found '" + str(a.plainName().text) + "'");
         return false;
       }
       op(Source::Const, ArgKind::Keyword, static_cast<uint32_t>(it - spec.keywords.begin()));
@@ -491,7 +502,7 @@ bool FunctionCompiler::lower(std::span<const ast::Arg> args, std::size_t& pos, c
     case ArgKind::String:
       if (a.type != ast::ArgType::String) {
         if (spec.optional) return true;
-        error(a.loc, "E-kind", str(command) + " expects a \"text\" for its " + spec.label);
+        error(a.loc, "E-kind", str(command) + " expects a \"text\" for its " + str(spec.label));
         return false;
       }
       op(Source::Const, ArgKind::String, constString(a.text));
@@ -499,7 +510,7 @@ bool FunctionCompiler::lower(std::span<const ast::Arg> args, std::size_t& pos, c
       return true;
     case ArgKind::Symbol:
       if (!a.isPlainName()) {
-        error(a.loc, "E-kind", str(command) + " expects a name for its " + spec.label);
+        error(a.loc, "E-kind", str(command) + " expects a name for its " + str(spec.label));
         return false;
       }
       op(Source::Const, ArgKind::Symbol, constString(a.plainName().text));
@@ -523,11 +534,11 @@ bool FunctionCompiler::lower(std::span<const ast::Arg> args, std::size_t& pos, c
 bool FunctionCompiler::lowerScalar(const ast::Arg& a, ArgKind kind, std::string_view what) {
   Dimension want = dimensionOf(kind);
   if (a.type == ast::ArgType::Quantity) {
-    if (!quantityFits(a.qty, want)) {
-      error(a.loc, "E-unit", quantityMismatch(a.qty, want, what));
+    if (!quantityFits(a.quantity(), want)) {
+      error(a.loc, "E-unit", quantityMismatch(a.quantity(), want, what));
       return false;
     }
-    op(Source::Const, kind, constNumber(a.qty.value));
+    op(Source::Const, kind, constNumber(a.quantity().value));
     return true;
   }
   if (a.isPlainName()) {
@@ -579,7 +590,7 @@ bool FunctionCompiler::lowerPoseq(const ast::Arg& a) {
     return false;
   }
   vm::Poseq pq{static_cast<uint32_t>(fn_->poseFactors.size()), 0};
-  for (const auto& f : a.factors) {
+  for (const auto& f : a.factors()) {
     Resolved r = resolve(f.name);
     vm::PoseFactor pf{};
     pf.inverse = f.inverse;
@@ -627,11 +638,11 @@ bool FunctionCompiler::lowerForce(const ast::Arg& a, ArgKind kind) {
   static const char* axes[6] = {"fx", "fy", "fz", "tx", "ty", "tz"};
   vm::ForceSpec spec;
   bool ctrl = kind == ArgKind::ForceCtrl;
-  if (a.clauseItems.empty()) {
+  if (a.clauseItems().empty()) {
     error(a.loc, "E-force", std::string(ctrl ? "[CTRL, ...] needs at least one axis, e.g. [CTRL,fz=-5N]" : "[ABORT, ...] needs at least one limit, e.g. [ABORT,fz=15N]"));
     return false;
   }
-  for (const auto& item : a.clauseItems) {
+  for (const auto& item : a.clauseItems()) {
     std::string_view key = item.key.text;
     int axis = -1;
     for (int i = 0; i < 6; ++i)
@@ -672,11 +683,11 @@ bool FunctionCompiler::lowerForce(const ast::Arg& a, ArgKind kind) {
 }
 
 bool FunctionCompiler::lowerCoordspec(std::span<const ast::Arg> args, std::size_t& pos, Loc where) {
-  std::vector<ast::Quantity> q;
-  std::size_t start = pos;
-  while (pos < args.size() && args[pos].type == ast::ArgType::Quantity && q.size() < 6) q.push_back(args[pos++].qty);
+  ast::Quantity q[6];
+  std::size_t n = 0, start = pos;
+  while (pos < args.size() && args[pos].type == ast::ArgType::Quantity && n < 6) q[n++] = args[pos++].quantity();
   Eigen::Isometry3d pose;
-  if (!coordspecToIsometry(q, start < args.size() ? args[start].loc : where, pose, diags_)) {
+  if (!coordspecToIsometry({q, n}, start < args.size() ? args[start].loc : where, pose, diags_)) {
     ok_ = false;
     return false;
   }

@@ -50,7 +50,7 @@ std::string quantityMismatch(const ast::Quantity& q, Dimension want, std::string
   return withArticle(dimensionName(q.dim)) + " where " + str(what) + " (" + withArticle(dimensionName(want)) + ") is expected";
 }
 
-bool coordspecToIsometry(const std::vector<ast::Quantity>& q, Loc where, Eigen::Isometry3d& out, Diagnostics& diags) {
+bool coordspecToIsometry(std::span<const ast::Quantity> q, Loc where, Eigen::Isometry3d& out, Diagnostics& diags) {
   if (q.size() != 6) {
     diags.error(q.empty() ? where : q.front().loc, "E-coordspec",
                 "a coordspec has six values x y z rx ry rz, found " + std::to_string(q.size()));
@@ -88,17 +88,14 @@ bool paramKindFromName(std::string_view n, vm::ArgKind& kind) {
   return false;
 }
 
-const Symbol* Declarations::find(std::string_view name) const {
-  auto it = symbols_.find(name);
-  return it == symbols_.end() ? nullptr : &it->second;
-}
+const Symbol* Declarations::find(std::string_view name) const { return symbols_.find(name); }
 
 bool Declarations::define(std::string_view name, SymbolKind kind, uint32_t index, Loc loc, Diagnostics& diags) {
-  auto [it, inserted] = symbols_.emplace(name, Symbol{kind, index, loc});
+  auto [first, inserted] = symbols_.insert(name, Symbol{kind, index, loc});
   if (!inserted) {
     auto& d = diags.add(Severity::Error, loc, "E-duplicate",
-                        "'" + str(name) + "' is already defined as " + withArticle(symbolKindName(it->second.kind)));
-    d.notes.push_back({it->second.loc, "first defined here"});
+                        "'" + str(name) + "' is already defined as " + withArticle(symbolKindName(first->kind)));
+    d.notes.push_back({first->loc, "first defined here"});
     return false;
   }
   return true;
@@ -162,7 +159,7 @@ void Declarations::addDevice(const ast::DeviceDecl& d, const SourceFile& src, co
         diags.error(s.args[i].loc, "E-device", "expected a number with a unit");
         return false;
       }
-      out.push_back(s.args[i].qty);
+      out.push_back(s.args[i].quantity());
     }
     return true;
   };
@@ -284,11 +281,10 @@ void Declarations::rebind(const std::vector<ParsedFile>& files, uint32_t fileInd
   // This file's symbol keys view its old text (still alive while we are called): re-key them to
   // the new text, and take the new places.
   auto rekey = [&](const ast::Name& n) {
-    auto node = symbols_.extract(n.text);
-    if (node.empty()) return;
-    Symbol sym = node.mapped();
-    sym.loc = n.loc;
-    symbols_.emplace(n.text, sym);
+    Symbol* sym = symbols_.find(n.text);
+    if (!sym || sym->loc.file != fileIndex) return;  // a duplicate: the symbol is another file's
+    symbols_.rekey(n.text);
+    sym->loc = n.loc;
   };
   for (const auto& d : tree.attributes) rekey(d.name);
   for (const auto& d : tree.colors) rekey(d.name);
@@ -309,9 +305,10 @@ uint64_t declarationFingerprint(const ast::File& f) {
     name(st.command);
     for (const auto& a : st.args) {
       h = mixNumber(h, static_cast<double>(a.type));
-      if (a.type == ast::ArgType::Quantity) qty(a.qty);
-      for (const auto& fa : a.factors) name(fa.name), name(fa.member);
-      name(a.assign.key), name(a.assign.valueName), qty(a.assign.valueQty);
+      if (a.type == ast::ArgType::Quantity) qty(a.quantity());
+      for (const auto& fa : a.factors()) name(fa.name), name(fa.member);
+      if (a.type == ast::ArgType::Assign) name(a.assign().key), name(a.assign().valueName), qty(a.assign().valueQty);
+      for (const auto& item : a.clauseItems()) name(item.key), qty(item.valueQty);
       h = mix(h, a.text);
     }
   };

@@ -2,7 +2,6 @@
 // The database-wide namespace: every top-level declaration of every file, resolved into the
 // Program's tables (attributes, colors, transforms, devices) and the functions' signatures.
 #include <string_view>
-#include <unordered_map>
 #include <vector>
 
 #include "lang/ast.hpp"
@@ -64,7 +63,7 @@ class Declarations {
   void addFunction(const ast::FunctionDecl& d, uint32_t fileIndex, const std::string& file, Diagnostics& diags);
   void collectRestrictions(const std::vector<ParsedFile>& files, Diagnostics* diags);
 
-  std::unordered_map<std::string_view, Symbol> symbols_;
+  vm::NameMap<std::string_view, Symbol> symbols_;  // keys view the declaring file's text
   std::vector<FunctionSignature> functions_;
   std::vector<std::vector<const ast::Statement*>> restrictions_;
   vm::Program program_;
@@ -74,7 +73,7 @@ class Declarations {
 bool quantityFits(const ast::Quantity& q, Dimension want);
 std::string quantityMismatch(const ast::Quantity& q, Dimension want, std::string_view what);
 // Six quantities x y z rx ry rz (fixed axes: R = Rz * Ry * Rx); false with a diagnostic if they don't fit.
-bool coordspecToIsometry(const std::vector<ast::Quantity>& q, Loc where, Eigen::Isometry3d& out, Diagnostics& diags);
+bool coordspecToIsometry(std::span<const ast::Quantity> q, Loc where, Eigen::Isometry3d& out, Diagnostics& diags);
 std::string withArticle(std::string_view noun);
 // A hash of everything a file declares (names, kinds, values, device data, signatures,
 // restrictions) and nothing of its function bodies.

@@ -34,26 +34,63 @@ int Lexer::close(int kind) {
   return kind;
 }
 
+namespace {
+
+// Exact powers of ten as doubles (10^22 is the largest one a double holds exactly).
+constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                             1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+// The common number, `[-+]digits[.digits]` with at most 15 digits, without std::from_chars:
+// the digits are an exact integer m and 10^k is exact, so m / 10^k is one correctly rounded
+// division, the same double from_chars gives (Clinger's fast path). False for anything else.
+bool fastDecimal(const char* p, const char* end, double& out) {
+  bool negative = *p == '-';
+  if (*p == '-' || *p == '+') ++p;
+  uint64_t mantissa = 0;
+  int digits = 0, fraction = 0;
+  bool dot = false;
+  for (; p < end; ++p) {
+    if (*p >= '0' && *p <= '9') {
+      mantissa = mantissa * 10 + static_cast<uint64_t>(*p - '0');
+      ++digits;
+      fraction += dot;
+    } else if (*p == '.' && !dot) {
+      dot = true;
+    } else {
+      return false;
+    }
+  }
+  if (digits == 0 || digits > 15) return false;
+  double v = static_cast<double>(mantissa) / kPow10[fraction];
+  out = negative ? -v : v;
+  return true;
+}
+
+}  // namespace
+
 int Lexer::number(const char* start, SemValue& q) {
-  Loc loc = here(start);
   const char* unitStart = start;
   while (unitStart < cursor_ && !((*unitStart >= 'A' && *unitStart <= 'Z') || (*unitStart >= 'a' && *unitStart <= 'z'))) ++unitStart;
   // An exponent's 'e' belongs to the number, not to the unit.
+  bool exponent = false;
   if (unitStart < cursor_ && (*unitStart == 'e' || *unitStart == 'E') && unitStart + 1 < cursor_ &&
       (unitStart[1] == '-' || unitStart[1] == '+' || (unitStart[1] >= '0' && unitStart[1] <= '9'))) {
+    exponent = true;
     unitStart += 2;
     while (unitStart < cursor_ && *unitStart >= '0' && *unitStart <= '9') ++unitStart;
   }
-  const char* numStart = (*start == '+') ? start + 1 : start;
   double value = 0;
-  auto [end, ec] = std::from_chars(numStart, unitStart, value);
   q.number = 0;
   q.dim = Dimension::None;
   q.plainZero = false;
-  if (ec != std::errc() || end != unitStart || !std::isfinite(value)) {
-    diags_.error(loc, "E-number", "'" + printableLine(std::string_view(start, static_cast<std::size_t>(cursor_ - start))) + "' is not a valid number");
-    q.plainZero = true;  // reported: accepted wherever it stands, so it is not reported again
-    return Tok::QUANTITY;
+  if (exponent || !fastDecimal(start, unitStart, value)) {
+    const char* numStart = (*start == '+') ? start + 1 : start;
+    auto [end, ec] = std::from_chars(numStart, unitStart, value);
+    if (ec != std::errc() || end != unitStart || !std::isfinite(value)) {
+      diags_.error(here(start), "E-number", "'" + printableLine(std::string_view(start, static_cast<std::size_t>(cursor_ - start))) + "' is not a valid number");
+      q.plainZero = true;  // reported: accepted wherever it stands, so it is not reported again
+      return Tok::QUANTITY;
+    }
   }
   std::string_view suffix(unitStart, static_cast<std::size_t>(cursor_ - unitStart));
   if (suffix.empty()) {
@@ -63,7 +100,7 @@ int Lexer::number(const char* start, SemValue& q) {
     q.number = value * unit->toSI;
     q.dim = unit->dim;
   } else {
-    diags_.error(loc, "E-unit", "unknown unit '" + printableLine(suffix) + "' (known: m cm mm deg rad s ms N Nm)");
+    diags_.error(here(start), "E-unit", "unknown unit '" + printableLine(suffix) + "' (known: m cm mm deg rad s ms N Nm)");
     q.plainZero = true;  // reported: not reported again as a unit mismatch
   }
   return Tok::QUANTITY;
@@ -111,8 +148,9 @@ int Lexer::next(SemValue& value, Loc& loc) {
       "\"" ([^"\\\n\x00] | "\\" [^\n\x00])* "\"" {
         lastWasNewline_ = false;
         loc = here(start);
-        value.text = std::string_view(start + 1, static_cast<std::size_t>(cursor_ - start - 2));
-        if (printableLine(value.text) != value.text && value.text.find('\t') == std::string_view::npos)
+        std::string_view text(start + 1, static_cast<std::size_t>(cursor_ - start - 2));
+        value.setText(text);
+        if (printableLine(text) != text && text.find('\t') == std::string_view::npos)
           diags_.error(loc, "E-utf8", "string is not valid UTF-8 text");
         return Tok::STRING;
       }
@@ -121,7 +159,7 @@ int Lexer::next(SemValue& value, Loc& loc) {
         while (cursor_ < limit_ && *cursor_ != '\n') ++cursor_;
         loc = here(start);
         diags_.error(loc, "E-string", "unterminated string: a string ends on its own line with \"");
-        value.text = std::string_view(start + 1, static_cast<std::size_t>(cursor_ - start - 1));
+        value.setText(std::string_view(start + 1, static_cast<std::size_t>(cursor_ - start - 1)));
         return Tok::STRING;
       }
       number [A-Za-z]* { lastWasNewline_ = false; loc = here(start); return number(start, value); }
@@ -137,7 +175,8 @@ int Lexer::next(SemValue& value, Loc& loc) {
       ident {
         lastWasNewline_ = false;
         loc = here(start);
-        value.text = std::string_view(start, static_cast<std::size_t>(cursor_ - start));
+        value.textStart = start;
+        value.textLength = static_cast<uint32_t>(cursor_ - start);
         return Tok::NAME;
       }
       "{" { lastWasNewline_ = false; loc = here(start); return Tok::LBRACE; }

@@ -8,6 +8,7 @@
 %define api.value.type {labseq::lang::SemValue}
 %define api.location.type {labseq::lang::Loc}
 %define parse.error detailed
+%define api.token.raw
 %locations
 
 %code requires {
@@ -16,14 +17,19 @@ namespace labseq::lang {
 class Lexer;
 class Diagnostics;
 class AstBuilder;
-// Semantic values are plain, trivially copied data: the parser's stack moves them by memcpy.
-// A name's or a quantity's location comes from the symbol's location.
+// Semantic values are plain, trivially copied 16-byte data: the parser's stack moves one for
+// every token and reduction. A name's or a quantity's location comes from the symbol's location.
 struct SemValue {
-  std::string_view text;  // NAME, STRING
-  double number;          // QUANTITY, in SI units
+  union {
+    const char* textStart;  // NAME, STRING
+    double number;          // QUANTITY, in SI units
+  };
+  uint32_t textLength;
   Dimension dim;
   bool plainZero;
-  bool flag;              // opt_reasonability
+  bool flag;                // opt_reasonability
+  std::string_view text() const { return {textStart, textLength}; }
+  void setText(std::string_view t) { textStart = t.data(); textLength = static_cast<uint32_t>(t.size()); }
 };
 }
 }
@@ -55,7 +61,13 @@ int yylex(SemValue* value, Loc* loc, Lexer& lexer) { return lexer.next(*value, *
 }
 using namespace labseq::lang;
 namespace {
-ast::Name N(const SemValue& v, const Loc& loc) { return ast::Name{v.text, loc}; }
+ast::Name N(const SemValue& v, const Loc& loc) { return ast::Name{v.text(), loc}; }
+// The span from `first` to `last`, as YYLLOC_DEFAULT makes it for a whole rule.
+Loc through(const Loc& first, const Loc& last) {
+  Loc l = first;
+  if (last.line == first.line && last.col >= first.col) l.len = last.col + last.len - first.col;
+  return l;
+}
 ast::Quantity Q(const SemValue& v, const Loc& loc) { return ast::Quantity{v.number, v.dim, v.plainZero, loc}; }
 }
 }
@@ -82,7 +94,7 @@ item: NEWLINE
     | trsf_decl
     | device_decl
     | function_decl
-    | KW_RESTRICT { b.beginRestrict(); } statement
+    | KW_RESTRICT NAME args NEWLINE { b.restriction(N($2, @2)); }
     | error NEWLINE { b.abandonStatement(); yyerrok; }
     ;
 
@@ -113,42 +125,44 @@ params: param | params COMMA param ;
 param: NAME COLON kind { b.param(N($1, @1), N($3, @3)); } ;
 
 kind: NAME { $$ = $1; }
-    | KW_TRSF { $$.text = "trsf"; }
-    | KW_DEVICE { $$.text = "device"; }
-    | KW_COLOR { $$.text = "color"; } ;
+    | KW_TRSF { $$.setText("trsf"); }
+    | KW_DEVICE { $$.setText("device"); }
+    | KW_COLOR { $$.setText("color"); } ;
 
+// A statement is a command word and its arguments, one a line. The grammar is kept flat (every
+// argument reduces straight into `args`, every factor straight into `product`): each reduction
+// is work for every line of every script.
 statements: %empty
           | statements NEWLINE
-          | statements statement
+          | statements NAME args NEWLINE { b.statement(N($2, @2)); }
           | statements error NEWLINE { b.abandonStatement(); yyerrok; } ;
 
-statement: NAME { b.beginStatement(N($1, @1), @1); } args NEWLINE { b.endStatement(); } ;
+args: %empty
+    | args COMMA
+    | args QUANTITY { b.argQuantity(Q($2, @2)); }
+    | args product { b.argProduct(@2); }
+    | args NAME EQUALS NAME { b.argAssign(N($2, @2), N($4, @4), through(@2, @4)); }
+    | args NAME EQUALS QUANTITY { b.argAssignQuantity(N($2, @2), Q($4, @4), through(@2, @4)); }
+    | args LBRACKET NAME clause_items RBRACKET { b.argClause($3.text(), through(@2, @5)); }
+    | args LT { b.argCompare(ast::CmpOp::Less, @2); }
+    | args LE { b.argCompare(ast::CmpOp::LessEq, @2); }
+    | args GT { b.argCompare(ast::CmpOp::Greater, @2); }
+    | args GE { b.argCompare(ast::CmpOp::GreaterEq, @2); }
+    | args STRING { b.argString($2.text(), @2); } ;
 
-args: %empty | args arg | args COMMA ;
-
-arg: QUANTITY { b.argQuantity(Q($1, @1), @1); }
-   | product { b.argProduct(@1); }
-   | NAME EQUALS NAME { b.argAssign(N($1, @1), N($3, @3), @$); }
-   | NAME EQUALS QUANTITY { b.argAssignQuantity(N($1, @1), Q($3, @3), @$); }
-   | clause
-   | LT { b.argCompare(ast::CmpOp::Less, @1); }
-   | LE { b.argCompare(ast::CmpOp::LessEq, @1); }
-   | GT { b.argCompare(ast::CmpOp::Greater, @1); }
-   | GE { b.argCompare(ast::CmpOp::GreaterEq, @1); }
-   | STRING { b.argString($1.text, @1); } ;
-
-product: factor | product STAR factor ;
+product: NAME { b.factor(N($1, @1)); }
+       | NAME DOT NAME { b.factor(N($1, @1), N($3, @3)); }
+       | inverse
+       | product STAR NAME { b.factor(N($3, @3)); }
+       | product STAR NAME DOT NAME { b.factor(N($3, @3), N($5, @5)); }
+       | product STAR inverse ;
 
 // inv(a * b) is flattened to inv(b) * inv(a), so later stages only see single factors.
-factor: NAME { b.factor(N($1, @1)); }
-      | NAME DOT NAME { b.factor(N($1, @1), N($3, @3)); }
-      | NAME LPAREN { b.beginInv(); } product RPAREN {
-          if ($1.text != "inv")
-            diags.error(@1, "E-syntax", "unknown function '" + std::string($1.text) + "' in a position equation; only inv(...) exists");
-          b.endInv();
-        } ;
-
-clause: LBRACKET NAME { b.beginClause(N($2, @2)); } clause_items RBRACKET { b.argClause(@$); } ;
+inverse: NAME LPAREN { b.beginInv(); } product RPAREN {
+           if ($1.text() != "inv")
+             diags.error(@1, "E-syntax", "unknown function '" + std::string($1.text()) + "' in a position equation; only inv(...) exists");
+           b.endInv();
+         } ;
 
 clause_items: %empty
             | clause_items COMMA NAME EQUALS QUANTITY { b.clauseItem(N($3, @3), Q($5, @5)); } ;

@@ -1,5 +1,6 @@
 #include "runtime/builtin.hpp"
 
+#include <algorithm>
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
@@ -122,7 +123,7 @@ ErrorText& CallContext::error() const { return vm_.errorText(); }
 
 uint16_t BuiltinTable::add(Builtin builtin) {
   const std::string& name = builtin.signature.name;
-  if (byName_.count(name)) throw std::logic_error("builtin registered twice: " + name);
+  if (byName_.find(name)) throw std::logic_error("builtin registered twice: " + name);
   if (!builtin.start) throw std::logic_error("builtin without start: " + name);
   if (entries_.size() >= 65535) throw std::logic_error("too many builtins");
   if (auto space = name.find(' '); space != std::string::npos) {
@@ -130,7 +131,7 @@ uint16_t BuiltinTable::add(Builtin builtin) {
     if (!hasSubcommands(word)) subcommandWords_.push_back(word);
   }
   auto index = static_cast<uint16_t>(entries_.size());
-  byName_.emplace(name, index);
+  byName_.insert(name, index);
   entries_.push_back(std::move(builtin));
   return index;
 }
@@ -141,8 +142,17 @@ const Builtin* BuiltinTable::find(std::string_view name) const {
 }
 
 int BuiltinTable::indexOf(std::string_view name) const {
-  auto it = byName_.find(std::string(name));
-  return it == byName_.end() ? -1 : it->second;
+  const uint16_t* i = byName_.find(name);
+  return i ? *i : -1;
+}
+
+int BuiltinTable::indexOf(std::string_view word, std::string_view sub) const {
+  char key[64];  // longer than any registered name: then it is not one
+  if (word.size() + 1 + sub.size() > sizeof key) return -1;
+  std::copy(word.begin(), word.end(), key);
+  key[word.size()] = ' ';
+  std::copy(sub.begin(), sub.end(), key + word.size() + 1);
+  return indexOf(std::string_view(key, word.size() + 1 + sub.size()));
 }
 
 bool BuiltinTable::hasSubcommands(std::string_view word) const {

@@ -10,10 +10,10 @@
 #include <span>
 #include <string>
 #include <string_view>
-#include <unordered_map>
 #include <vector>
 
 #include "runtime/bytecode.hpp"
+#include "runtime/name_map.hpp"
 #include "runtime/signature.hpp"
 
 namespace labseq::vm {
@@ -107,6 +107,8 @@ class BuiltinTable {
   uint16_t add(Builtin builtin);
   const Builtin* find(std::string_view name) const;
   int indexOf(std::string_view name) const;
+  // `word sub`, without building the string: -1 if there is no such command.
+  int indexOf(std::string_view word, std::string_view sub) const;
   const Builtin& at(uint16_t index) const { return entries_[index]; }
   std::size_t size() const { return entries_.size(); }
   const std::vector<Builtin>& all() const { return entries_; }
@@ -120,7 +122,7 @@ class BuiltinTable {
 
  private:
   std::vector<Builtin> entries_;
-  std::unordered_map<std::string, uint16_t> byName_;
+  NameMap<std::string, uint16_t> byName_;
   std::vector<std::string> subcommandWords_;
   std::vector<std::string> deviceKeys_;
 };

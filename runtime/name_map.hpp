@@ -1,0 +1,101 @@
+#pragma once
+// A small open-addressing hash map from names to values, for the lookups the compiler makes a few
+// times on every statement (symbols, builtins). std::unordered_map costs a node allocation per
+// entry, a murmur hash and a modulo by a prime per lookup; this costs a word-at-a-time hash of
+// the name and, nearly always, one probe in a power-of-two table.
+//
+// Key is std::string (the map owns its names) or std::string_view (the caller keeps the text
+// alive and may re-point a key at an equal text elsewhere with rekey()). No erase: tables are
+// rebuilt, never shrunk, which keeps probing simple (no tombstones).
+#include <cstdint>
+#include <cstring>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace labseq::vm {
+
+// Eight bytes at a time (names are short: one or two steps), each folded in by a multiply.
+inline uint64_t hashName(std::string_view s) {
+  constexpr uint64_t k = 0x9E3779B97F4A7C15ull;
+  uint64_t h = s.size() * k;
+  const char* p = s.data();
+  std::size_t n = s.size();
+  for (; n >= 8; p += 8, n -= 8) {
+    uint64_t w;
+    std::memcpy(&w, p, 8);
+    h = (h ^ w) * k;
+  }
+  if (n) {
+    uint64_t w = 0;
+    std::memcpy(&w, p, n);
+    h = (h ^ w) * k;
+  }
+  h ^= h >> 33;  // the finalizer of MurmurHash3: every input bit reaches the low bits the table uses
+  h *= 0xFF51AFD7ED558CCDull;
+  return h ^ (h >> 33);
+}
+
+template <class Key, class Value>
+class NameMap {
+ public:
+  // Inserts key -> value; if the key is there already, leaves it and returns its value with false.
+  std::pair<Value*, bool> insert(std::string_view key, Value value) {
+    if ((count_ + 1) * 4 > slots_.size() * 3) grow();
+    uint64_t h = hashName(key);
+    Slot& s = probe(key, h);
+    if (s.used) return {&s.value, false};
+    s = Slot{Key(key), h, std::move(value), true};
+    ++count_;
+    return {&s.value, true};
+  }
+
+  const Value* find(std::string_view key) const {
+    if (count_ == 0) return nullptr;
+    const Slot& s = const_cast<NameMap*>(this)->probe(key, hashName(key));
+    return s.used ? &s.value : nullptr;
+  }
+  Value* find(std::string_view key) { return const_cast<Value*>(std::as_const(*this).find(key)); }
+
+  // Points an existing key at `key`, an equal text elsewhere (a string_view map's re-read file).
+  void rekey(std::string_view key) {
+    if (count_ == 0) return;
+    Slot& s = probe(key, hashName(key));
+    if (s.used) s.key = Key(key);
+  }
+
+  void clear() {
+    slots_.clear();
+    count_ = 0;
+  }
+  std::size_t size() const { return count_; }
+
+ private:
+  struct Slot {
+    Key key{};
+    uint64_t hash = 0;
+    Value value{};
+    bool used = false;
+  };
+
+  // The slot holding `key`, or the empty slot where it would go. The table is never full.
+  Slot& probe(std::string_view key, uint64_t h) {
+    std::size_t mask = slots_.size() - 1;
+    for (std::size_t i = static_cast<std::size_t>(h) & mask;; i = (i + 1) & mask) {
+      Slot& s = slots_[i];
+      if (!s.used || (s.hash == h && std::string_view(s.key) == key)) return s;
+    }
+  }
+
+  void grow() {
+    std::vector<Slot> old = std::move(slots_);
+    slots_.assign(old.empty() ? 16 : old.size() * 2, Slot{});
+    for (Slot& s : old)
+      if (s.used) probe(s.key, s.hash) = std::move(s);
+  }
+
+  std::vector<Slot> slots_;
+  std::size_t count_ = 0;
+};
+
+}  // namespace labseq::vm
