@@ -8,7 +8,7 @@ add_custom_command(
   COMMENT "Bison: lang/parser.yy")
 add_custom_command(
   OUTPUT ${GEN}/lexer.cpp
-  COMMAND ${RE2C_EXECUTABLE} -W -Werror --no-generation-date -o ${GEN}/lexer.cpp ${CMAKE_CURRENT_SOURCE_DIR}/lexer.re
+  COMMAND ${RE2C_EXECUTABLE} -W -Werror --bit-vectors --no-generation-date -o ${GEN}/lexer.cpp ${CMAKE_CURRENT_SOURCE_DIR}/lexer.re
   DEPENDS lexer.re ${GEN}/parser.hpp
   COMMENT "re2c: lang/lexer.re")
 

@@ -111,17 +111,20 @@ struct TrsfDecl {
   Loc loc;
 };
 
+// A block's statements are a range of File::statements (viewed once the file is complete).
 struct DeviceDecl {
   Name name;
-  std::vector<Statement> lines;  // station, frame, ... checked by the resolver
+  std::span<const Statement> lines;  // station, frame, ... checked by the resolver
   Loc endLoc;
+  uint32_t firstLine = 0, lineCount = 0;
 };
 
 struct FunctionDecl {
   Name name;
   std::vector<Param> params;
-  std::vector<Statement> body;
+  std::span<const Statement> body;
   Loc endLoc;
+  uint32_t firstStatement = 0, statementCount = 0;
 };
 
 struct File {
@@ -134,6 +137,7 @@ struct File {
   std::vector<Arg> args;
   std::vector<Factor> factors;
   std::vector<Assign> assigns;  // of Assign arguments (one each) and of clauses (their items)
+  std::vector<Statement> statements;  // of every device and function block, in order
   std::vector<AttributeDecl> attributes;
   std::vector<ColorDecl> colors;
   std::vector<TrsfDecl> trsfs;

@@ -15,24 +15,26 @@ void AstBuilder::color(const ast::Name& name, const ast::Name& keyword, const as
 void AstBuilder::trsf(const ast::Name& name, Loc loc) { out_.trsfs.push_back({name, quantities_, loc}); }
 
 void AstBuilder::beginDevice(const ast::Name& name) {
-  device_ = ast::DeviceDecl{name, {}, {}};
+  device_ = ast::DeviceDecl{name, {}, {}, static_cast<uint32_t>(out_.statements.size()), 0};
   block_ = Block::Device;
 }
 
 void AstBuilder::endDevice(Loc endLoc) {
   device_.endLoc = endLoc;
+  device_.lineCount = static_cast<uint32_t>(out_.statements.size()) - device_.firstLine;
   out_.devices.push_back(std::move(device_));
   device_ = {};
   block_ = Block::None;
 }
 
 void AstBuilder::beginFunction(const ast::Name& name) {
-  function_ = ast::FunctionDecl{name, params_, {}, {}};
+  function_ = ast::FunctionDecl{name, params_, {}, {}, static_cast<uint32_t>(out_.statements.size()), 0};
   block_ = Block::Function;
 }
 
 void AstBuilder::endFunction(Loc endLoc) {
   function_.endLoc = endLoc;
+  function_.statementCount = static_cast<uint32_t>(out_.statements.size()) - function_.firstStatement;
   out_.functions.push_back(std::move(function_));
   function_ = {};
   block_ = Block::None;
@@ -46,8 +48,7 @@ ast::Statement AstBuilder::take(const ast::Name& command) {
 
 void AstBuilder::statement(const ast::Name& command) {
   ast::Statement s = take(command);
-  if (block_ == Block::Device) device_.lines.push_back(s);
-  if (block_ == Block::Function) function_.body.push_back(s);
+  if (block_ != Block::None) out_.statements.push_back(s);
 }
 
 void AstBuilder::restriction(const ast::Name& target) { out_.restrictions.push_back(take(target)); }
@@ -80,6 +81,11 @@ void AstBuilder::argProduct(Loc loc) {
   a.count = static_cast<uint32_t>(out_.factors.size() - factorStart_);
   factorStart_ = out_.factors.size();
   invStarts_.clear();
+}
+
+void AstBuilder::argName(const ast::Name& name) {
+  factor(name);
+  argProduct(name.loc);
 }
 
 void AstBuilder::argAssign(const ast::Name& key, const ast::Name& value, Loc loc) {
@@ -141,9 +147,10 @@ void AstBuilder::finish() {
   auto fix = [&](std::vector<ast::Statement>& list) {
     for (auto& s : list) s.args = {out_.args.data() + s.firstArg, s.argCount};
   };
-  for (auto& d : out_.devices) fix(d.lines);
-  for (auto& f : out_.functions) fix(f.body);
+  fix(out_.statements);
   fix(out_.restrictions);
+  for (auto& d : out_.devices) d.lines = {out_.statements.data() + d.firstLine, d.lineCount};
+  for (auto& f : out_.functions) f.body = {out_.statements.data() + f.firstStatement, f.statementCount};
 }
 
 }  // namespace labseq::lang

@@ -113,7 +113,7 @@ class FunctionCompiler {
   const vm::Program& program_;
   const vm::BuiltinTable& builtins_;
   Diagnostics& diags_;
-  std::shared_ptr<vm::Function> fn_;
+  vm::Function* fn_ = nullptr;  // the thread's scratch function, copied out when done
   std::vector<Local> locals_;
   int speedDepth_ = 0;
   std::vector<Loc> pushes_;
@@ -121,15 +121,41 @@ class FunctionCompiler {
   bool sawCommand_ = false;
 };
 
+// Functions are compiled into one reused Function per thread and then copied out: the copy's
+// pools are allocated once at their exact sizes, where growing them in place would reallocate
+// each of them a few times for every function.
+vm::Function& scratchFunction() {
+  static thread_local vm::Function f;
+  static_assert(sizeof(vm::Function) == 440, "a member was added to vm::Function: empty it here too");
+  f.name.clear();
+  f.file.clear();
+  f.line = 0;
+  f.params.clear();
+  f.code.clear();
+  f.lines.clear();
+  f.cols.clear();
+  f.operands.clear();
+  f.numbers.clear();
+  f.trsfConsts.clear();
+  f.strings.clear();
+  f.poseFactors.clear();
+  f.poseqs.clear();
+  f.forceSpecs.clear();
+  f.localTrsfNames.clear();
+  f.callees.clear();
+  f.hasRule = false;
+  f.rule.requires_.clear();
+  f.rule.changes.clear();
+  return f;
+}
+
 std::shared_ptr<vm::Function> FunctionCompiler::run() {
-  fn_ = std::make_shared<vm::Function>();
+  fn_ = &scratchFunction();
   fn_->name = str(decl_.name.text);
   fn_->file = sig_.file;
   fn_->line = decl_.name.loc.line;
   fn_->params = sig_.params;
   ok_ = sig_.paramsOk;
-  fn_->code.reserve(decl_.body.size() + 1);
-  fn_->lines.reserve(decl_.body.size() + 1);
   bool ownCheckstate = !decl_.body.empty() && decl_.body[0].command.text == "checkstate";
   if (!ownCheckstate && !decls_.restrictionsOf(sig_.index).empty()) {
     // Restrictions on a function without checkstate give it one, tested before its first statement.
@@ -149,7 +175,7 @@ std::shared_ptr<vm::Function> FunctionCompiler::run() {
   }
   emit(vm::Op::RET, 0, 0, 0, decl_.endLoc.line);
   if (!ok_) return nullptr;
-  return fn_;
+  return std::make_shared<vm::Function>(*fn_);
 }
 
 FunctionCompiler::Resolved FunctionCompiler::resolve(const ast::Name& n) const {

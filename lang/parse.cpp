@@ -7,9 +7,12 @@ namespace labseq::lang {
 
 ast::File parseFile(const SourceFile& file, uint32_t fileIndex, Diagnostics& diags) {
   ast::File out;
-  // Reserving for a typical density (a few arguments a line) avoids most regrowth.
-  out.args.reserve(file.size() / 12);
-  out.factors.reserve(file.size() / 24);
+  // Reserved above a typical density (a line of ~35 bytes has a few arguments), so that they
+  // rarely regrow; pages reserved but never written cost nothing.
+  out.args.reserve(file.size() / 8);
+  out.factors.reserve(file.size() / 12);
+  out.statements.reserve(file.size() / 16);
+  out.assigns.reserve(file.size() / 64);
   AstBuilder builder(out);
   Lexer lexer(file, fileIndex, diags);
   Parser parser(lexer, builder, diags);

@@ -140,6 +140,7 @@ statements: %empty
 args: %empty
     | args COMMA
     | args QUANTITY { b.argQuantity(Q($2, @2)); }
+    | args NAME { b.argName(N($2, @2)); }
     | args product { b.argProduct(@2); }
     | args NAME EQUALS NAME { b.argAssign(N($2, @2), N($4, @4), through(@2, @4)); }
     | args NAME EQUALS QUANTITY { b.argAssignQuantity(N($2, @2), Q($4, @4), through(@2, @4)); }
@@ -150,19 +151,27 @@ args: %empty
     | args GE { b.argCompare(ast::CmpOp::GreaterEq, @2); }
     | args STRING { b.argString($2.text(), @2); } ;
 
-product: NAME { b.factor(N($1, @1)); }
-       | NAME DOT NAME { b.factor(N($1, @1), N($3, @3)); }
+// A bare name is an argument of its own (above); a product is anything longer: it starts with a
+// dotted or inverted factor, or with a plain one that a `*` follows.
+product: NAME DOT NAME { b.factor(N($1, @1), N($3, @3)); }
        | inverse
+       | first_factor STAR NAME { b.factor(N($3, @3)); }
+       | first_factor STAR NAME DOT NAME { b.factor(N($3, @3), N($5, @5)); }
+       | first_factor STAR inverse
        | product STAR NAME { b.factor(N($3, @3)); }
        | product STAR NAME DOT NAME { b.factor(N($3, @3), N($5, @5)); }
        | product STAR inverse ;
 
+first_factor: NAME { b.factor(N($1, @1)); } ;
+
 // inv(a * b) is flattened to inv(b) * inv(a), so later stages only see single factors.
-inverse: NAME LPAREN { b.beginInv(); } product RPAREN {
+inverse: NAME LPAREN { b.beginInv(); } inverted RPAREN {
            if ($1.text() != "inv")
              diags.error(@1, "E-syntax", "unknown function '" + std::string($1.text()) + "' in a position equation; only inv(...) exists");
            b.endInv();
          } ;
+
+inverted: first_factor | product ;
 
 clause_items: %empty
             | clause_items COMMA NAME EQUALS QUANTITY { b.clauseItem(N($3, @3), Q($5, @5)); } ;

@@ -15,22 +15,29 @@
 
 namespace labseq::vm {
 
-// Eight bytes at a time (names are short: one or two steps), each folded in by a multiply.
+// Eight bytes at a time, each folded in by a multiply; the last (or only) word is read with
+// overlapping fixed-size loads rather than a variable-length copy, so a short name costs one or
+// two steps and no call.
 inline uint64_t hashName(std::string_view s) {
   constexpr uint64_t k = 0x9E3779B97F4A7C15ull;
-  uint64_t h = s.size() * k;
+  auto load64 = [](const char* p) { uint64_t w; std::memcpy(&w, p, 8); return w; };
+  auto load32 = [](const char* p) { uint32_t w; std::memcpy(&w, p, 4); return static_cast<uint64_t>(w); };
   const char* p = s.data();
   std::size_t n = s.size();
-  for (; n >= 8; p += 8, n -= 8) {
-    uint64_t w;
-    std::memcpy(&w, p, 8);
-    h = (h ^ w) * k;
+  uint64_t h = n * k;
+  for (; n > 8; p += 8, n -= 8) h = (h ^ load64(p)) * k;
+  uint64_t last;
+  if (s.size() >= 8) {
+    last = load64(s.data() + s.size() - 8);
+  } else if (n >= 4) {
+    last = load32(p) | load32(p + n - 4) << 32;
+  } else if (n > 0) {
+    last = static_cast<uint64_t>(static_cast<unsigned char>(p[0])) | static_cast<uint64_t>(static_cast<unsigned char>(p[n / 2])) << 8 |
+           static_cast<uint64_t>(static_cast<unsigned char>(p[n - 1])) << 16;
+  } else {
+    last = 0;
   }
-  if (n) {
-    uint64_t w = 0;
-    std::memcpy(&w, p, n);
-    h = (h ^ w) * k;
-  }
+  h = (h ^ last) * k;
   h ^= h >> 33;  // the finalizer of MurmurHash3: every input bit reaches the low bits the table uses
   h *= 0xFF51AFD7ED558CCDull;
   return h ^ (h >> 33);
