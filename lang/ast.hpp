@@ -44,7 +44,8 @@ enum class CmpOp : uint8_t { Less, LessEq, Greater, GreaterEq };
 
 enum class ArgType : uint8_t {
   Quantity,  // 120mm, 0.5
-  Product,   // a poseq or a single name (a one-factor product)
+  Name,      // a bare name: text and loc (also a position equation of one plain factor)
+  Product,   // a position equation: a * b, dev.frame, inv(a)
   Assign,    // a=v
   Clause,    // [CTRL, fz=-5N, ...]
   Compare,   // < <= > >=
@@ -64,7 +65,7 @@ struct Arg {
   Loc loc;
   double number = 0;                   // Quantity, in SI units
   uint32_t first = 0;                  // where the factors / assignments start in the file's arrays
-  std::string_view text;               // String (without quotes, escapes as written); Clause: its head
+  std::string_view text;               // Name; String (without quotes, escapes as written); Clause: its head
   union {
     const Factor* factorData = nullptr;  // Product
     const Assign* assignData;            // Assign, Clause
@@ -74,16 +75,14 @@ struct Arg {
   std::span<const Factor> factors() const { return type == ArgType::Product ? std::span<const Factor>(factorData, count) : std::span<const Factor>(); }
   std::span<const Assign> clauseItems() const { return type == ArgType::Clause ? std::span<const Assign>(assignData, count) : std::span<const Assign>(); }
   const Assign& assign() const { return assignData[0]; }  // type == Assign
-  // A product of exactly one plain factor is how a bare name arrives.
-  bool isPlainName() const { return type == ArgType::Product && count == 1 && !factorData[0].inverse && factorData[0].member.text.empty(); }
-  const Name& plainName() const { return factorData[0].name; }
+  bool isPlainName() const { return type == ArgType::Name; }
+  Name plainName() const { return Name{text, loc}; }
 };
 static_assert(sizeof(Arg) == 64, "Arg is sized for the parser's memory traffic; see above");
 
 struct Statement {
-  Name command;
+  Name command;  // its location is the statement's
   std::span<const Arg> args;
-  Loc loc;  // the whole statement's line
   uint32_t firstArg = 0, argCount = 0;
 };
 

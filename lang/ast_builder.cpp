@@ -41,7 +41,7 @@ void AstBuilder::endFunction(Loc endLoc) {
 }
 
 ast::Statement AstBuilder::take(const ast::Name& command) {
-  ast::Statement s{command, {}, command.loc, static_cast<uint32_t>(argStart_), static_cast<uint32_t>(out_.args.size() - argStart_)};
+  ast::Statement s{command, {}, static_cast<uint32_t>(argStart_), static_cast<uint32_t>(out_.args.size() - argStart_)};
   argStart_ = out_.args.size();
   return s;
 }
@@ -83,10 +83,7 @@ void AstBuilder::argProduct(Loc loc) {
   invStarts_.clear();
 }
 
-void AstBuilder::argName(const ast::Name& name) {
-  factor(name);
-  argProduct(name.loc);
-}
+void AstBuilder::argName(const ast::Name& name) { newArg(ast::ArgType::Name, name.loc).text = name.text; }
 
 void AstBuilder::argAssign(const ast::Name& key, const ast::Name& value, Loc loc) {
   ast::Arg& a = newArg(ast::ArgType::Assign, loc);

@@ -34,7 +34,7 @@ class AstBuilder {
   // Arguments
   void argQuantity(const ast::Quantity& q);
   void argProduct(Loc loc);
-  void argName(const ast::Name& name);  // a bare name: a product of one plain factor
+  void argName(const ast::Name& name);  // a bare name
   void argAssign(const ast::Name& key, const ast::Name& value, Loc loc);
   void argAssignQuantity(const ast::Name& key, const ast::Quantity& value, Loc loc);
   void argCompare(ast::CmpOp op, Loc loc);

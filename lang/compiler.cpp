@@ -243,7 +243,7 @@ void FunctionCompiler::checkstate(const ast::Statement& s, std::size_t index) {
   for (const ast::Statement* r : decls_.restrictionsOf(sig_.index)) conditions(*r, rule, true);
   fn_->hasRule = true;
   fn_->rule = std::move(rule);
-  emit(vm::Op::CHECKSTATE, 0, 0, 0, s.loc.line, s.loc.col);
+  emit(vm::Op::CHECKSTATE, 0, 0, 0, s.command.loc.line, s.command.loc.col);
 }
 
 void FunctionCompiler::conditions(const ast::Statement& s, vm::Rule& rule, bool restriction) {
@@ -362,11 +362,11 @@ void FunctionCompiler::call(const ast::Statement& s, bool conditional) {
     return;
   }
   for (const auto& p : callee.params) {
-    if (!lower(args, pos, Expect(p.kind, p.name), s.loc, target.text)) return;
+    if (!lower(args, pos, Expect(p.kind, p.name), s.command.loc, target.text)) return;
   }
   uint32_t argc = static_cast<uint32_t>(fn_->operands.size() - opStart) - (conditional ? 2u : 0u);
   fn_->callees.push_back(sym->index);
-  emit(conditional ? vm::Op::CALLIF : vm::Op::CALL, static_cast<uint8_t>(argc), static_cast<uint16_t>(sym->index), opStart, s.loc.line, s.loc.col);
+  emit(conditional ? vm::Op::CALLIF : vm::Op::CALL, static_cast<uint8_t>(argc), static_cast<uint16_t>(sym->index), opStart, s.command.loc.line, s.command.loc.col);
 }
 
 void FunctionCompiler::trsfCommand(const ast::Statement& s) {
@@ -385,7 +385,7 @@ void FunctionCompiler::trsfCommand(const ast::Statement& s) {
       error(name.loc, "E-shadow", "newtrsf '" + str(name.text) + "' would hide " + describe(r) + " of that name");
       return;
     }
-    if (!lowerCoordspec(args, pos, s.loc)) return;
+    if (!lowerCoordspec(args, pos, s.command.loc)) return;
     if (pos != args.size()) {
       error(args[pos].loc, "E-arity", "newtrsf takes a name and six values x y z rx ry rz");
       return;
@@ -398,12 +398,12 @@ void FunctionCompiler::trsfCommand(const ast::Statement& s) {
     fn_->localTrsfNames.emplace_back(name.text);
     locals_.push_back({name.text, slot, name.loc});
     fn_->operands.insert(fn_->operands.begin() + opStart, Operand{Source::LocalTrsf, ArgKind::Trsf, 0, 0, slot});
-    emit(vm::Op::SETTRSF, 0, 0, opStart, s.loc.line);
+    emit(vm::Op::SETTRSF, 0, 0, opStart, s.command.loc.line);
     return;
   }
   if (!lowerName(args[0], ArgKind::Trsf, "the transform to set")) return;
   if (cmd == "settrsf") {
-    if (!lower(args, pos, Expect(ArgKind::TrsfValue, "coordspec or transform"), s.loc, cmd)) return;
+    if (!lower(args, pos, Expect(ArgKind::TrsfValue, "coordspec or transform"), s.command.loc, cmd)) return;
   } else {
     if (pos >= args.size()) {
       error(s.command.loc, "E-arity", "multtrsf takes two transforms: multtrsf a b sets a to a * b");
@@ -416,7 +416,7 @@ void FunctionCompiler::trsfCommand(const ast::Statement& s) {
     error(args[pos].loc, "E-arity", "too many arguments for " + str(cmd));
     return;
   }
-  emit(cmd == "settrsf" ? vm::Op::SETTRSF : vm::Op::MULTTRSF, 0, 0, opStart, s.loc.line);
+  emit(cmd == "settrsf" ? vm::Op::SETTRSF : vm::Op::MULTTRSF, 0, 0, opStart, s.command.loc.line);
 }
 
 void FunctionCompiler::builtin(const ast::Statement& s) {
@@ -467,14 +467,14 @@ void FunctionCompiler::builtin(const ast::Statement& s) {
   }
   std::string_view name = b.signature.name;
   for (const auto& spec : b.signature.params)
-    if (!lower(s.args, pos, Expect(spec), s.loc, name)) return;
+    if (!lower(s.args, pos, Expect(spec), s.command.loc, name)) return;
   if (pos < s.args.size()) {
     std::size_t required = static_cast<std::size_t>(std::count_if(b.signature.params.begin(), b.signature.params.end(), [](auto& p) { return !p.optional; }));
     error(s.args[pos].loc, "E-arity", "too many arguments: " + str(name) + " takes " + std::to_string(required) +
                                           (required == b.signature.params.size() ? "" : " to " + std::to_string(b.signature.params.size())));
     return;
   }
-  emit(vm::Op::BUILTIN, static_cast<uint8_t>(fn_->operands.size() - opStart), static_cast<uint16_t>(index), opStart, s.loc.line, s.loc.col);
+  emit(vm::Op::BUILTIN, static_cast<uint8_t>(fn_->operands.size() - opStart), static_cast<uint16_t>(index), opStart, s.command.loc.line, s.command.loc.col);
 }
 
 bool FunctionCompiler::lower(std::span<const ast::Arg> args, std::size_t& pos, const Expect& spec, Loc stmt,
@@ -611,12 +611,15 @@ bool FunctionCompiler::lowerName(const ast::Arg& a, ArgKind kind, std::string_vi
 }
 
 bool FunctionCompiler::lowerPoseq(const ast::Arg& a) {
-  if (a.type != ast::ArgType::Product) {
+  // A bare name is a position equation of one plain factor.
+  const ast::Factor single{a.plainName(), {}, false};
+  std::span<const ast::Factor> factors = a.type == ast::ArgType::Name ? std::span<const ast::Factor>(&single, 1) : a.factors();
+  if (a.type != ast::ArgType::Product && a.type != ast::ArgType::Name) {
     error(a.loc, "E-kind", "expected a position equation such as centrifuge * disp * lidgrip");
     return false;
   }
   vm::Poseq pq{static_cast<uint32_t>(fn_->poseFactors.size()), 0};
-  for (const auto& f : a.factors()) {
+  for (const auto& f : factors) {
     Resolved r = resolve(f.name);
     vm::PoseFactor pf{};
     pf.inverse = f.inverse;

@@ -306,6 +306,7 @@ uint64_t declarationFingerprint(const ast::File& f) {
     for (const auto& a : st.args) {
       h = mixNumber(h, static_cast<double>(a.type));
       if (a.type == ast::ArgType::Quantity) qty(a.quantity());
+      if (a.type == ast::ArgType::Name) name(a.plainName());
       for (const auto& fa : a.factors()) name(fa.name), name(fa.member);
       if (a.type == ast::ArgType::Assign) name(a.assign().key), name(a.assign().valueName), qty(a.assign().valueQty);
       for (const auto& item : a.clauseItems()) name(item.key), qty(item.valueQty);

@@ -1,7 +1,7 @@
 // Lint-and-compile throughput of the script database, with `luac5.4 -p` on the equivalent Lua as
 // an anchor, and the cost of re-checking one edited file before an invocation.
 //   1. 200,000 lines in 2,000 functions (100 files), Database refresh from scratch on one core:
-//      figure to meet >= 2.4 million lines/s.
+//      figure to meet >= 2.4 million lines/s (median of 10 runs after a first, reported apart).
 //   2. The same program written in Lua, parsed by `luac5.4 -p` (skipped with a note if absent).
 //   3. A database of 500 files: one body edit, then refresh(): figure < 2 ms.
 #include <sys/resource.h>
@@ -214,8 +214,13 @@ int main(int argc, char** argv) {
   std::string lua;
   std::size_t lines = generate(big, files, 20, 100, &lua);
   std::size_t counted = countLines(big);
+  // The first refresh in this process also pays the kernel for the pages malloc maps for the
+  // trees (page faults; glibc keeps them for later runs): it is reported on its own, and the
+  // figure is the median of the runs after it.
+  constexpr int kRuns = 10;
   std::vector<double> times, cpu;
-  for (int rep = 0; rep < 5; ++rep) {
+  double coldWall = 0, coldCpu = 0;
+  for (int rep = 0; rep <= kRuns; ++rep) {
     auto t0 = Clock::now();
     double c0 = cpuMs();
     Database db({big}, table);
@@ -223,21 +228,27 @@ int main(int argc, char** argv) {
     bool ok = db.refresh();
     if (part == 1) CALLGRIND_TOGGLE_COLLECT;
     auto t1 = Clock::now();
-    cpu.push_back(cpuMs() - c0);
+    double c = cpuMs() - c0;
     if (!ok || db.declarations().functions().size() != static_cast<std::size_t>(files) * 20 + 3) {
       std::cerr << "generated database is not clean: " << db.diagnostics().errorCount() << " errors\n";
       lang::printDiagnostics(std::cerr, db.sources(), db.diagnostics(), lang::DiagnosticFormat::Text);
       return 1;
     }
+    if (rep == 0) {
+      coldWall = ms(t1 - t0), coldCpu = c;
+      continue;
+    }
+    cpu.push_back(c);
     times.push_back(ms(t1 - t0));
   }
   double best = *std::min_element(times.begin(), times.end()), med = median(times);
   double cpuMed = median(cpu);
-  std::printf("bench_lint: %zu lines (%zu counted), %d functions in %d files; Database refresh from scratch, one core, 5 runs\n",
+  std::printf("bench_lint: %zu lines (%zu counted), %d functions in %d files; Database refresh from scratch, one core\n",
               lines, counted, files * 20 + 3, files + 1);
-  std::printf("  lint+compile: wall best %.1f ms (%.2f M lines/s)  median %.1f ms (%.2f M lines/s); cpu median %.1f ms (%.2f M lines/s)"
+  std::printf("  first run in this process: wall %.1f ms, cpu %.1f ms (%.2f M lines/s)\n", coldWall, coldCpu, counted / coldCpu / 1e3);
+  std::printf("  lint+compile, %d runs after it: wall best %.1f ms (%.2f M lines/s)  median %.1f ms (%.2f M lines/s); cpu median %.1f ms (%.2f M lines/s)"
               "  (figure: >= 2.4 M lines/s) %s\n",
-              best, counted / best / 1e3, med, counted / med / 1e3, cpuMed, counted / cpuMed / 1e3,
+              kRuns, best, counted / best / 1e3, med, counted / med / 1e3, cpuMed, counted / cpuMed / 1e3,
               counted / cpuMed / 1e3 >= 2.4 ? "MET" : "MISSED");
 
   // 2. The Lua anchor.
