@@ -423,8 +423,8 @@ void FunctionCompiler::builtin(const ast::Statement& s) {
   sawCommand_ = true;
   std::string_view word = s.command.text;
   std::size_t pos = 0;
-  int index;
-  if (builtins_.hasSubcommands(word)) {
+  int index = builtins_.indexOf(word);
+  if (index < 0 && builtins_.hasSubcommands(word)) {
     std::string_view sub = !s.args.empty() && s.args[0].isPlainName() ? s.args[0].plainName().text : std::string_view();
     index = sub.empty() ? -1 : builtins_.indexOf(word, sub);
     if (index < 0) {
@@ -441,8 +441,6 @@ void FunctionCompiler::builtin(const ast::Statement& s) {
       return;
     }
     pos = 1;
-  } else {
-    index = builtins_.indexOf(word);
   }
   if (index < 0) {
     std::vector<std::string> names{"checkstate", "call", "callif", "settrsf", "newtrsf", "multtrsf"};

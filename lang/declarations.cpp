@@ -66,12 +66,12 @@ bool coordspecToIsometry(std::span<const ast::Quantity> q, Loc where, Eigen::Iso
     }
   }
   if (!ok) return false;
-  Eigen::Matrix3d r = (Eigen::AngleAxisd(q[5].value, Eigen::Vector3d::UnitZ()) *
-                       Eigen::AngleAxisd(q[4].value, Eigen::Vector3d::UnitY()) *
-                       Eigen::AngleAxisd(q[3].value, Eigen::Vector3d::UnitX())).toRotationMatrix();
   out = Eigen::Isometry3d::Identity();
-  out.linear() = r;
   out.translation() = Eigen::Vector3d(q[0].value, q[1].value, q[2].value);
+  if (q[3].value == 0 && q[4].value == 0 && q[5].value == 0) return true;  // most coordspecs: no trigonometry
+  out.linear() = (Eigen::AngleAxisd(q[5].value, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(q[4].value, Eigen::Vector3d::UnitY()) *
+                  Eigen::AngleAxisd(q[3].value, Eigen::Vector3d::UnitX()))
+                     .toRotationMatrix();
   return true;
 }
 

@@ -42,10 +42,14 @@ std::unique_ptr<SourceFile> readSourceFile(const std::string& path, std::string&
     ::close(fd);
     return nullptr;
   }
+  // Read straight into the text, sized from fstat (plus the lexer's NUL sentinel); a file that
+  // grows meanwhile is read on in steps.
   std::string text;
-  char buf[65536];
+  std::size_t used = 0;
+  text.resize(static_cast<std::size_t>(std::max<off_t>(st.st_size, 0)) + 1);
   for (;;) {
-    ssize_t n = ::read(fd, buf, sizeof buf);
+    if (used == text.size()) text.resize(text.size() + 65536);
+    ssize_t n = ::read(fd, text.data() + used, text.size() - used);
     if (n < 0) {
       if (errno == EINTR) continue;
       error = std::strerror(errno);
@@ -53,13 +57,14 @@ std::unique_ptr<SourceFile> readSourceFile(const std::string& path, std::string&
       return nullptr;
     }
     if (n == 0) break;
-    text.append(buf, static_cast<std::size_t>(n));
-    if (text.size() > kMaxScriptBytes) {
+    used += static_cast<std::size_t>(n);
+    if (used > kMaxScriptBytes) {
       error = "larger than 64 MiB";
       ::close(fd);
       return nullptr;
     }
   }
+  text.resize(used);  // keeps the capacity: the sentinel appended by SourceFile needs no copy
   ::close(fd);
   return std::make_unique<SourceFile>(path, std::move(text));
 }

@@ -123,15 +123,16 @@ ErrorText& CallContext::error() const { return vm_.errorText(); }
 
 uint16_t BuiltinTable::add(Builtin builtin) {
   const std::string& name = builtin.signature.name;
-  if (byName_.find(name)) throw std::logic_error("builtin registered twice: " + name);
   if (!builtin.start) throw std::logic_error("builtin without start: " + name);
-  if (entries_.size() >= 65535) throw std::logic_error("too many builtins");
-  if (auto space = name.find(' '); space != std::string::npos) {
-    std::string word = name.substr(0, space);
-    if (!hasSubcommands(word)) subcommandWords_.push_back(word);
-  }
+  if (entries_.size() >= kSubcommandWord) throw std::logic_error("too many builtins");
   auto index = static_cast<uint16_t>(entries_.size());
-  byName_.insert(name, index);
+  if (auto space = name.find(' '); space != std::string::npos) {
+    std::string_view word = std::string_view(name).substr(0, space);
+    auto [value, added] = byName_.insert(word, kSubcommandWord);
+    if (!added && *value != kSubcommandWord) throw std::logic_error("builtin word is both a command and takes sub-commands: " + std::string(word));
+  }
+  auto [value, added] = byName_.insert(name, index);
+  if (!added) throw std::logic_error(*value == kSubcommandWord ? "builtin word is both a command and takes sub-commands: " + name : "builtin registered twice: " + name);
   entries_.push_back(std::move(builtin));
   return index;
 }
@@ -143,7 +144,7 @@ const Builtin* BuiltinTable::find(std::string_view name) const {
 
 int BuiltinTable::indexOf(std::string_view name) const {
   const uint16_t* i = byName_.find(name);
-  return i ? *i : -1;
+  return i && *i != kSubcommandWord ? *i : -1;
 }
 
 int BuiltinTable::indexOf(std::string_view word, std::string_view sub) const {
@@ -156,9 +157,8 @@ int BuiltinTable::indexOf(std::string_view word, std::string_view sub) const {
 }
 
 bool BuiltinTable::hasSubcommands(std::string_view word) const {
-  for (const auto& w : subcommandWords_)
-    if (w == word) return true;
-  return false;
+  const uint16_t* i = byName_.find(word);
+  return i && *i == kSubcommandWord;
 }
 
 void BuiltinTable::setSelf(std::string_view name, void* self) {

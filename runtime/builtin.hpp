@@ -113,6 +113,7 @@ class BuiltinTable {
   std::size_t size() const { return entries_.size(); }
   const std::vector<Builtin>& all() const { return entries_; }
   // Command words that take a sub-command (`mobile move`): the first word is looked up here.
+  // A word is either a command or takes sub-commands, never both.
   bool hasSubcommands(std::string_view word) const;
   // Device-block keys the lab's engines understand, besides station/base/frame.
   void addDeviceKey(std::string key) { deviceKeys_.push_back(std::move(key)); }
@@ -122,8 +123,10 @@ class BuiltinTable {
 
  private:
   std::vector<Builtin> entries_;
+  // Every name ("move", "mobile move") to its index, and every word that takes a sub-command
+  // ("mobile") to kSubcommandWord.
+  static constexpr uint16_t kSubcommandWord = 0xFFFF;
   NameMap<std::string, uint16_t> byName_;
-  std::vector<std::string> subcommandWords_;
   std::vector<std::string> deviceKeys_;
 };
 

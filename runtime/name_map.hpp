@@ -43,6 +43,18 @@ inline uint64_t hashName(std::string_view s) {
   return h ^ (h >> 33);
 }
 
+// Equality of two texts of the same length, inline for short names (overlapping loads, no call).
+inline bool sameName(const char* a, const char* b, std::size_t n) {
+  auto load64 = [](const char* p) { uint64_t w; std::memcpy(&w, p, 8); return w; };
+  auto load32 = [](const char* p) { uint32_t w; std::memcpy(&w, p, 4); return w; };
+  if (n > 16) return std::memcmp(a, b, n) == 0;
+  if (n >= 8) return load64(a) == load64(b) && load64(a + n - 8) == load64(b + n - 8);
+  if (n >= 4) return load32(a) == load32(b) && load32(a + n - 4) == load32(b + n - 4);
+  for (std::size_t i = 0; i < n; ++i)
+    if (a[i] != b[i]) return false;
+  return true;
+}
+
 template <class Key, class Value>
 class NameMap {
  public:
@@ -90,7 +102,7 @@ class NameMap {
     std::size_t mask = slots_.size() - 1;
     for (std::size_t i = static_cast<std::size_t>(h) & mask;; i = (i + 1) & mask) {
       Slot& s = slots_[i];
-      if (!s.used || (s.hash == h && std::string_view(s.key) == key)) return s;
+      if (!s.used || (s.hash == h && s.key.size() == key.size() && sameName(s.key.data(), key.data(), key.size()))) return s;
     }
   }
 
