@@ -11,7 +11,7 @@ foreach(dir lang runtime builtins)
   install(DIRECTORY ${CMAKE_SOURCE_DIR}/${dir} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/labseq
           FILES_MATCHING PATTERN "*.hpp" PATTERN "server" EXCLUDE)
 endforeach()
-install(FILES ${CMAKE_BINARY_DIR}/lang/gen/lang/parser.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/labseq/lang)
+install(FILES ${CMAKE_BINARY_DIR}/lang/gen/lang/parser.hpp ${CMAKE_BINARY_DIR}/lang/gen/lang/lexer_next.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/labseq/lang)
 install(EXPORT labseqTargets NAMESPACE labseq:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/labseq)
 configure_package_config_file(${CMAKE_SOURCE_DIR}/cmake/labseqConfig.cmake.in ${CMAKE_BINARY_DIR}/labseqConfig.cmake
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/labseq)

@@ -1,5 +1,7 @@
 #pragma once
-// The re2c lexer (lexer.re). It never fails: bad bytes become diagnostics and an INVALID token.
+// The re2c lexer. It never fails: bad bytes become diagnostics and an INVALID token.
+// next() is the automaton of lexer.re, generated into lexer_next.hpp (included at the end) so
+// that the parser inlines it; the rest is in lexer.cpp.
 #include <cstdint>
 
 #include "lang/parser.hpp"
@@ -26,10 +28,21 @@ class Lexer {
 
  private:
   using Tok = Parser::token;
-  Loc here(const char* tokenStart) const;
+  Loc here(const char* tokenStart) const {
+    return Loc{fileIndex_, line_, static_cast<uint32_t>(tokenStart - lineStart_ + 1), static_cast<uint32_t>(cursor_ - tokenStart)};
+  }
   int number(const char* start, SemValue& value);
-  int open(int kind, const Loc& loc);
-  int close(int kind);
+  int open(int kind, const Loc& loc) { return ++nesting_ > kMaxNesting ? tooDeep(loc) : kind; }
+  int close(int kind) {
+    if (nesting_ > 0) --nesting_;
+    return kind;
+  }
+  // Cold paths, out of line: each reports a diagnostic.
+  int tooDeep(const Loc& loc);
+  void reportNul(const char* at);
+  void checkString(const Loc& loc, std::string_view text);
+  void reportUnterminated(const Loc& loc);
+  void reportUnexpected(const char* at);
 
   const char* cursor_;
   const char* limit_;
@@ -44,3 +57,5 @@ class Lexer {
 };
 
 }  // namespace labseq::lang
+
+#include "lang/lexer_next.hpp"  // generated from lang/lexer.re

@@ -1,113 +1,16 @@
-// re2c lexer for .seq files. The buffer ends with a NUL sentinel (SourceFile guarantees it);
-// a NUL before the end is an error, not the end of input.
-#include "lang/lexer.hpp"
-
-#include <charconv>
-#include <cmath>
-#include <string>
-
-#include "lang/diagnostics.hpp"
+// re2c lexer for .seq files: the automaton of Lexer::next, generated into a header that
+// lexer.hpp includes, so that the parser's loop inlines it (one call a token saved). Its cold
+// paths, numbers and diagnostics, are out of line in lexer.cpp.
+// The buffer ends with a NUL sentinel (SourceFile guarantees it); a NUL before the end is an
+// error, not the end of input.
+#pragma once
 
 namespace labseq::lang {
 
-Lexer::Lexer(const SourceFile& file, uint32_t fileIndex, Diagnostics& diags)
-    : cursor_(file.begin()), limit_(file.end()), lineStart_(file.begin()), fileIndex_(fileIndex), diags_(diags) {}
-
-Loc Lexer::here(const char* tokenStart) const {
-  return Loc{fileIndex_, line_, static_cast<uint32_t>(tokenStart - lineStart_ + 1),
-             static_cast<uint32_t>(cursor_ - tokenStart)};
-}
-
-int Lexer::open(int kind, const Loc& loc) {
-  if (++nesting_ > kMaxNesting) {
-    if (nestingReportedLine_ != line_)  // once a line: the rest of the line is the same problem
-      diags_.error(loc, "E-nesting", "nesting deeper than " + std::to_string(kMaxNesting) + " levels");
-    nestingReportedLine_ = line_;
-    invalidPending_ = true;
-    return Tok::INVALID;
-  }
-  return kind;
-}
-
-int Lexer::close(int kind) {
-  if (nesting_ > 0) --nesting_;
-  return kind;
-}
-
-namespace {
-
-// Exact powers of ten as doubles (10^22 is the largest one a double holds exactly).
-constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
-                             1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
-
-// The common number, `[-+]digits[.digits]` with at most 15 digits, without std::from_chars:
-// the digits are an exact integer m and 10^k is exact, so m / 10^k is one correctly rounded
-// division, the same double from_chars gives (Clinger's fast path). False for anything else.
-bool fastDecimal(const char* p, const char* end, double& out) {
-  bool negative = *p == '-';
-  if (*p == '-' || *p == '+') ++p;
-  uint64_t mantissa = 0;
-  int digits = 0, fraction = 0;
-  bool dot = false;
-  for (; p < end; ++p) {
-    if (*p >= '0' && *p <= '9') {
-      mantissa = mantissa * 10 + static_cast<uint64_t>(*p - '0');
-      ++digits;
-      fraction += dot;
-    } else if (*p == '.' && !dot) {
-      dot = true;
-    } else {
-      return false;
-    }
-  }
-  if (digits == 0 || digits > 15) return false;
-  double v = static_cast<double>(mantissa) / kPow10[fraction];
-  out = negative ? -v : v;
-  return true;
-}
-
-}  // namespace
-
-int Lexer::number(const char* start, SemValue& q) {
-  const char* unitStart = start;
-  while (unitStart < cursor_ && !((*unitStart >= 'A' && *unitStart <= 'Z') || (*unitStart >= 'a' && *unitStart <= 'z'))) ++unitStart;
-  // An exponent's 'e' belongs to the number, not to the unit.
-  bool exponent = false;
-  if (unitStart < cursor_ && (*unitStart == 'e' || *unitStart == 'E') && unitStart + 1 < cursor_ &&
-      (unitStart[1] == '-' || unitStart[1] == '+' || (unitStart[1] >= '0' && unitStart[1] <= '9'))) {
-    exponent = true;
-    unitStart += 2;
-    while (unitStart < cursor_ && *unitStart >= '0' && *unitStart <= '9') ++unitStart;
-  }
-  double value = 0;
-  q.number = 0;
-  q.dim = Dimension::None;
-  q.plainZero = false;
-  if (exponent || !fastDecimal(start, unitStart, value)) {
-    const char* numStart = (*start == '+') ? start + 1 : start;
-    auto [end, ec] = std::from_chars(numStart, unitStart, value);
-    if (ec != std::errc() || end != unitStart || !std::isfinite(value)) {
-      diags_.error(here(start), "E-number", "'" + printableLine(std::string_view(start, static_cast<std::size_t>(cursor_ - start))) + "' is not a valid number");
-      q.plainZero = true;  // reported: accepted wherever it stands, so it is not reported again
-      return Tok::QUANTITY;
-    }
-  }
-  std::string_view suffix(unitStart, static_cast<std::size_t>(cursor_ - unitStart));
-  if (suffix.empty()) {
-    q.number = value;
-    q.plainZero = value == 0.0;
-  } else if (auto unit = unitFromSuffix(suffix)) {
-    q.number = value * unit->toSI;
-    q.dim = unit->dim;
-  } else {
-    diags_.error(here(start), "E-unit", "unknown unit '" + printableLine(suffix) + "' (known: m cm mm deg rad s ms N Nm)");
-    q.plainZero = true;  // reported: not reported again as a unit mismatch
-  }
-  return Tok::QUANTITY;
-}
-
-int Lexer::next(SemValue& value, Loc& loc) {
+// Always inlined: the parser calls it once a token, from one place.
+[[gnu::always_inline]] inline int Lexer::next(SemValue& value, Loc& loc) {
   for (;;) {
+    while (*cursor_ == ' ' || *cursor_ == '\t') ++cursor_;  // the usual separators, without restarting the automaton
     const char* start = cursor_;
     const char* YYMARKER = nullptr;
     /*!re2c
@@ -130,7 +33,7 @@ int Lexer::next(SemValue& value, Loc& loc) {
           if (!lastWasNewline_) { lastWasNewline_ = true; return Tok::NEWLINE; }
           return Tok::END_OF_FILE;
         }
-        diags_.error(here(start), "E-char", "NUL byte in the script");
+        reportNul(start);
         continue;
       }
       [ \t\r\f\v]+ { continue; }
@@ -150,15 +53,18 @@ int Lexer::next(SemValue& value, Loc& loc) {
         loc = here(start);
         std::string_view text(start + 1, static_cast<std::size_t>(cursor_ - start - 2));
         value.setText(text);
-        if (printableLine(text) != text && text.find('\t') == std::string_view::npos)
-          diags_.error(loc, "E-utf8", "string is not valid UTF-8 text");
+        for (char c : text)
+          if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) {
+            checkString(loc, text);  // control or non-ASCII bytes: is it valid UTF-8?
+            break;
+          }
         return Tok::STRING;
       }
       "\"" {
         lastWasNewline_ = false;
         while (cursor_ < limit_ && *cursor_ != '\n') ++cursor_;
         loc = here(start);
-        diags_.error(loc, "E-string", "unterminated string: a string ends on its own line with \"");
+        reportUnterminated(loc);
         value.setText(std::string_view(start + 1, static_cast<std::size_t>(cursor_ - start - 1)));
         return Tok::STRING;
       }
@@ -196,10 +102,7 @@ int Lexer::next(SemValue& value, Loc& loc) {
       ">" { lastWasNewline_ = false; loc = here(start); return Tok::GT; }
       * {
         lastWasNewline_ = false;
-        auto c = static_cast<unsigned char>(*start);
-        std::string shown = c >= 0x20 && c < 0x7f ? std::string("'") + static_cast<char>(c) + "'" : printableLine(std::string_view(start, 1));
-        diags_.error(here(start), c >= 0x80 ? "E-utf8" : "E-char",
-                     c >= 0x80 ? "non-ASCII byte " + shown + " outside a string or comment" : "unexpected character " + shown);
+        reportUnexpected(start);
         continue;  // reported; the rest of the line still gets checked
       }
     */

@@ -2,6 +2,7 @@
 # the three output formats and the incremental script database.
 labseq_add_test(labseq_test_lang SOURCES
   test_syntax.cpp
+  test_numbers.cpp
   test_names.cpp
   test_arguments.cpp
   test_structure.cpp
