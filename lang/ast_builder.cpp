@@ -4,6 +4,18 @@
 
 namespace labseq::lang {
 
+namespace {
+
+// Appends to one of the file's arrays, noting when it had to move (then finish() re-points what
+// views into it; the reserve in parseFile makes that rare).
+template <class T>
+T& append(std::vector<T>& v, bool& moved) {
+  if (v.size() == v.capacity()) moved = true;
+  return v.emplace_back();
+}
+
+}  // namespace
+
 void AstBuilder::attribute(const ast::Name& name, const ast::Name& initial, bool reasonability) {
   out_.attributes.push_back({name, names_, initial, reasonability});
 }
@@ -41,14 +53,15 @@ void AstBuilder::endFunction(Loc endLoc) {
 }
 
 ast::Statement AstBuilder::take(const ast::Name& command) {
-  ast::Statement s{command, {}, static_cast<uint32_t>(argStart_), static_cast<uint32_t>(out_.args.size() - argStart_)};
+  auto count = static_cast<uint32_t>(out_.args.size() - argStart_);
+  ast::Statement s{command, {out_.args.data() + argStart_, count}, static_cast<uint32_t>(argStart_), count};
   argStart_ = out_.args.size();
   return s;
 }
 
 void AstBuilder::statement(const ast::Name& command) {
   ast::Statement s = take(command);
-  if (block_ != Block::None) out_.statements.push_back(s);
+  if (block_ != Block::None) out_.statements.push_back(s);  // blocks view them in finish()
 }
 
 void AstBuilder::restriction(const ast::Name& target) { out_.restrictions.push_back(take(target)); }
@@ -62,7 +75,7 @@ void AstBuilder::abandonStatement() {
 }
 
 ast::Arg& AstBuilder::newArg(ast::ArgType type, Loc loc) {
-  ast::Arg& a = out_.args.emplace_back();
+  ast::Arg& a = append(out_.args, moved_.args);
   a.type = type;
   a.loc = loc;
   return a;
@@ -79,6 +92,7 @@ void AstBuilder::argProduct(Loc loc) {
   ast::Arg& a = newArg(ast::ArgType::Product, loc);
   a.first = static_cast<uint32_t>(factorStart_);
   a.count = static_cast<uint32_t>(out_.factors.size() - factorStart_);
+  a.factorData = out_.factors.data() + factorStart_;
   factorStart_ = out_.factors.size();
   invStarts_.clear();
 }
@@ -89,7 +103,8 @@ void AstBuilder::argAssign(const ast::Name& key, const ast::Name& value, Loc loc
   ast::Arg& a = newArg(ast::ArgType::Assign, loc);
   a.first = static_cast<uint32_t>(out_.assigns.size());
   a.count = 1;
-  ast::Assign& item = out_.assigns.emplace_back();
+  ast::Assign& item = append(out_.assigns, moved_.assigns);
+  a.assignData = &item;
   item.key = key;
   item.valueName = value;
   assignStart_ = out_.assigns.size();
@@ -99,7 +114,8 @@ void AstBuilder::argAssignQuantity(const ast::Name& key, const ast::Quantity& va
   ast::Arg& a = newArg(ast::ArgType::Assign, loc);
   a.first = static_cast<uint32_t>(out_.assigns.size());
   a.count = 1;
-  ast::Assign& item = out_.assigns.emplace_back();
+  ast::Assign& item = append(out_.assigns, moved_.assigns);
+  a.assignData = &item;
   item.key = key;
   item.valueQty = value;
   item.isQuantity = true;
@@ -111,7 +127,7 @@ void AstBuilder::argCompare(ast::CmpOp op, Loc loc) { newArg(ast::ArgType::Compa
 void AstBuilder::argString(std::string_view text, Loc loc) { newArg(ast::ArgType::String, loc).text = text; }
 
 void AstBuilder::clauseItem(const ast::Name& key, const ast::Quantity& value) {
-  ast::Assign& item = out_.assigns.emplace_back();
+  ast::Assign& item = append(out_.assigns, moved_.assigns);
   item.key = key;
   item.valueQty = value;
   item.isQuantity = true;
@@ -122,10 +138,11 @@ void AstBuilder::argClause(std::string_view head, Loc loc) {
   a.text = head;
   a.first = static_cast<uint32_t>(assignStart_);
   a.count = static_cast<uint32_t>(out_.assigns.size() - assignStart_);
+  a.assignData = out_.assigns.data() + assignStart_;
   assignStart_ = out_.assigns.size();
 }
 
-void AstBuilder::factor(const ast::Name& name, const ast::Name& member) { out_.factors.push_back(ast::Factor{name, member, false}); }
+void AstBuilder::factor(const ast::Name& name, const ast::Name& member) { append(out_.factors, moved_.factors) = ast::Factor{name, member, false}; }
 
 void AstBuilder::endInv() {
   if (invStarts_.empty()) return;
@@ -137,15 +154,15 @@ void AstBuilder::endInv() {
 }
 
 void AstBuilder::finish() {
-  for (auto& a : out_.args) {
-    if (a.type == ast::ArgType::Product) a.factorData = out_.factors.data() + a.first;
-    if (a.type == ast::ArgType::Assign || a.type == ast::ArgType::Clause) a.assignData = out_.assigns.data() + a.first;
+  if (moved_.factors || moved_.assigns)
+    for (auto& a : out_.args) {
+      if (a.type == ast::ArgType::Product) a.factorData = out_.factors.data() + a.first;
+      if (a.type == ast::ArgType::Assign || a.type == ast::ArgType::Clause) a.assignData = out_.assigns.data() + a.first;
+    }
+  if (moved_.args) {
+    for (auto& s : out_.statements) s.args = {out_.args.data() + s.firstArg, s.argCount};
+    for (auto& s : out_.restrictions) s.args = {out_.args.data() + s.firstArg, s.argCount};
   }
-  auto fix = [&](std::vector<ast::Statement>& list) {
-    for (auto& s : list) s.args = {out_.args.data() + s.firstArg, s.argCount};
-  };
-  fix(out_.statements);
-  fix(out_.restrictions);
   for (auto& d : out_.devices) d.lines = {out_.statements.data() + d.firstLine, d.lineCount};
   for (auto& f : out_.functions) f.body = {out_.statements.data() + f.firstStatement, f.statementCount};
 }

@@ -47,7 +47,8 @@ class AstBuilder {
   void beginInv() { invStarts_.push_back(out_.factors.size()); }
   void endInv();
 
-  // Called once after parsing: points every argument and statement into the finished arrays.
+  // Called once after parsing: points every view into the finished arrays (re-points what an
+  // array's reallocation left behind).
   void finish();
 
  private:
@@ -62,6 +63,9 @@ class AstBuilder {
   std::vector<std::size_t> invStarts_;
   // Where the current statement's arguments, product's factors and clause's items start.
   std::size_t argStart_ = 0, factorStart_ = 0, assignStart_ = 0;
+  struct Moved {
+    bool args = false, factors = false, assigns = false;
+  } moved_;  // which of the file's arrays reallocated since parsing began
   Block block_ = Block::None;
   ast::DeviceDecl device_;
   ast::FunctionDecl function_;

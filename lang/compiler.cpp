@@ -497,7 +497,7 @@ bool FunctionCompiler::lower(std::span<const ast::Arg> args, std::size_t& pos, c
       return lowerName(a, ArgKind::Trsf, spec.label);
     case ArgKind::ForceCtrl:
     case ArgKind::ForceAbort: {
-      std::string_view head = spec.kind == ArgKind::ForceCtrl ? "CTRL" : "ABORT";
+      std::string_view head = spec.kind == ArgKind::ForceCtrl ? std::string_view("CTRL") : std::string_view("ABORT");
       if (a.type != ast::ArgType::Clause || a.text != head) {
         if (spec.optional) return true;
         error(a.loc, "E-arity", str(command) + " expects [" + str(head) + ", ...] here");
