@@ -57,7 +57,7 @@ struct SemValue {
   } while (0)
 
 namespace labseq::lang {
-int yylex(SemValue* value, Loc* loc, Lexer& lexer) { return lexer.next(*value, *loc); }
+[[gnu::always_inline]] inline int yylex(SemValue* value, Loc* loc, Lexer& lexer) { return lexer.next(*value, *loc); }
 }
 using namespace labseq::lang;
 namespace {
