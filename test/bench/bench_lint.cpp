@@ -27,6 +27,7 @@
 #endif
 
 #include "builtins/standard.hpp"
+#include "lang/statecheck.hpp"
 #include "runtime/database.hpp"
 
 using namespace labseq;
@@ -250,6 +251,24 @@ int main(int argc, char** argv) {
               "  (figure: >= 2.4 M lines/s) %s\n",
               kRuns, best, counted / best / 1e3, med, counted / med / 1e3, cpuMed, counted / cpuMed / 1e3,
               counted / cpuMed / 1e3 >= 2.4 ? "MET" : "MISSED");
+
+  // 1b. The same with the state-machine checker after compiling, as `labseq lint` runs it.
+  {
+    std::vector<double> withChecker;
+    for (int rep = 0; rep < kRuns; ++rep) {
+      double c0 = cpuMs();
+      Database db({big}, table);
+      db.setAnalysis(lang::checkStateMachine);
+      if (!db.refresh()) {
+        std::cerr << "generated database is not clean under the state-machine checker\n";
+        lang::printDiagnostics(std::cerr, db.sources(), db.diagnostics(), lang::DiagnosticFormat::Text);
+        return 1;
+      }
+      withChecker.push_back(cpuMs() - c0);
+    }
+    double m = median(withChecker);
+    std::printf("  with the state-machine checker too (labseq lint): cpu median %.1f ms (%.2f M lines/s)\n", m, counted / m / 1e3);
+  }
 
   // 2. The Lua anchor.
   std::string luaFile = root + "/big.lua";
