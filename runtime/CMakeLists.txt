@@ -9,7 +9,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/state/CMakeLists.txt)
   add_subdirectory(state)
 endif()
 
-add_library(labseq_runtime STATIC database.cpp journaled_gate.cpp arguments.cpp labseq.cpp)
+add_library(labseq_runtime STATIC database.cpp tree_watch.cpp journaled_gate.cpp arguments.cpp labseq.cpp)
 target_link_libraries(labseq_runtime PUBLIC labseq_vm labseq_lang labseq_state)
 labseq_target_defaults(labseq_runtime)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/server/CMakeLists.txt)

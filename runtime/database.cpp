@@ -16,12 +16,18 @@ struct Database::Unit {
   uint64_t hash = 0;
   uint64_t declPrint = 0, oldDeclPrint = 0;
   bool present = false, changed = false;
+  bool watched = false;  // edits arrive as events; otherwise it is stat-ed at every refresh
   std::unique_ptr<lang::SourceFile> source;
   std::unique_ptr<lang::ast::File> tree;
   // The previous version stays alive through one refresh: the declarations view into it until rebound.
   std::unique_ptr<lang::SourceFile> oldSource;
   std::unique_ptr<lang::ast::File> oldTree;
   lang::Diagnostics parseDiags;
+};
+
+struct Database::Found {
+  std::string path;
+  bool watched;  // the directory watch reports its edits
 };
 
 namespace {
@@ -45,10 +51,15 @@ bool sameStat(const struct stat& a, const struct stat& b) {
          a.st_mtim.tv_nsec == b.st_mtim.tv_nsec && a.st_ctim.tv_nsec == b.st_ctim.tv_nsec;
 }
 
-// Visits each directory once (by device and inode), so a symbolic link loop is entered once.
-void walk(const std::string& dir, std::vector<std::string>& out, std::set<std::pair<dev_t, ino_t>>& seen, int depth) {
+}  // namespace
+
+// Visits each directory once (by device and inode), so a symbolic link loop is entered once. Each
+// directory is watched before it is listed; a file reached through a symbolic link is not covered
+// by its directory's watch (its target lives elsewhere), nor is one in a directory the watch refused.
+void Database::walk(const std::string& dir, std::vector<Found>& out, std::set<std::pair<dev_t, ino_t>>& seen, TreeWatch& watch, int depth) {
   struct stat self {};
   if (depth > 16 || ::stat(dir.c_str(), &self) != 0 || !seen.insert({self.st_dev, self.st_ino}).second) return;
+  bool watched = watch.watch(dir);
   DIR* d = ::opendir(dir.c_str());
   if (!d) return;
   while (dirent* e = ::readdir(d)) {
@@ -56,42 +67,45 @@ void walk(const std::string& dir, std::vector<std::string>& out, std::set<std::p
     if (name.empty() || name[0] == '.') continue;
     std::string path = dir + "/" + std::string(name);
     unsigned char type = e->d_type;
+    bool link = type == DT_LNK;
     if (type == DT_UNKNOWN || type == DT_LNK) {
       struct stat st {};
       if (::stat(path.c_str(), &st) != 0) continue;
       type = S_ISDIR(st.st_mode) ? DT_DIR : S_ISREG(st.st_mode) ? DT_REG : DT_UNKNOWN;
     }
-    if (type == DT_DIR) walk(path, out, seen, depth + 1);
-    else if (type == DT_REG && name.size() > 4 && name.substr(name.size() - 4) == ".seq") out.push_back(std::move(path));
+    if (type == DT_DIR) walk(path, out, seen, watch, depth + 1);
+    else if (type == DT_REG && name.size() > 4 && name.substr(name.size() - 4) == ".seq") out.push_back({std::move(path), watched && !link});
   }
   ::closedir(d);
 }
 
-}  // namespace
-
-Database::Database(std::vector<std::string> roots, const vm::BuiltinTable& builtins) : roots_(std::move(roots)), builtins_(builtins) {}
+Database::Database(std::vector<std::string> roots, const vm::BuiltinTable& builtins, ChangeDetection detection)
+    : roots_(std::move(roots)), builtins_(builtins), detection_(detection) {}
 Database::~Database() = default;
 
-void Database::scan(std::vector<std::string>& paths) const {
+void Database::scan(std::vector<Found>& found) {
+  // Without a watch (not asked for, or inotify unavailable) every refresh rescans.
+  if (detection_ == ChangeDetection::Watch) watch_.restart();
   for (const auto& root : roots_) {
     struct stat st {};
     if (::stat(root.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
       std::string r = root;
       while (r.size() > 1 && r.back() == '/') r.pop_back();
       std::set<std::pair<dev_t, ino_t>> seen;
-      walk(r, paths, seen, 0);
+      walk(r, found, seen, watch_, 0);
     } else {
-      paths.push_back(root);  // a file given by name; reading it reports if it is missing
+      found.push_back({root, false});  // a file given by name; reading it reports if it is missing
     }
   }
-  std::sort(paths.begin(), paths.end());
-  paths.erase(std::unique(paths.begin(), paths.end()), paths.end());
+  std::sort(found.begin(), found.end(), [](const Found& a, const Found& b) { return a.path < b.path; });
+  found.erase(std::unique(found.begin(), found.end(), [](const Found& a, const Found& b) { return a.path == b.path; }), found.end());
 }
 
-bool Database::reload(Unit& u, const std::string& path) {
+bool Database::reload(Unit& u, bool trustStat) {
+  const std::string& path = u.path;
   struct stat st {};
   bool statOk = ::stat(path.c_str(), &st) == 0;
-  if (u.source && statOk && sameStat(st, u.st)) return false;
+  if (trustStat && u.source && statOk && sameStat(st, u.st)) return false;
   std::string why;
   auto source = lang::readSourceFile(path, why);
   if (!source) {
@@ -113,37 +127,46 @@ bool Database::reload(Unit& u, const std::string& path) {
   return true;
 }
 
-bool Database::refresh() {
-  stats_ = {};
-  std::vector<std::string> paths;
-  scan(paths);
-  stats_.filesSeen = paths.size();
-  bool full = first_;
-  for (auto& u : units_) u->present = false, u->changed = false;
-  for (const auto& path : paths) {
-    auto [it, added] = unitByPath_.emplace(path, static_cast<uint32_t>(units_.size()));
+// Re-reads one file if its stat or content changed; true when that needs a full recheck (a
+// declaration changed, or the file cannot be read). A file the watch named is hashed whatever its
+// stat says: an edit within one timestamp tick of the last read keeps size and times.
+bool Database::update(uint32_t fileIndex, bool named) {
+  Unit& u = *units_[fileIndex];
+  ++stats_.filesStatted;
+  if (!reload(u, !named)) return false;
+  u.changed = true;
+  ++stats_.filesReparsed;
+  if (u.source) {
+    u.parseDiags.clear();
+    u.oldTree = std::move(u.tree);
+    u.tree = std::make_unique<lang::ast::File>(lang::parseFile(*u.source, fileIndex, u.parseDiags));
+  } else {
+    for (auto& d : const_cast<std::vector<lang::Diagnostic>&>(u.parseDiags.all())) d.loc.file = fileIndex;
+  }
+  u.oldDeclPrint = u.declPrint;
+  u.declPrint = lang::declarationFingerprint(*u.tree);
+  return u.declPrint != u.oldDeclPrint || !u.source;
+}
+
+// Lists the directories again and stats every file; true when the set of files changed.
+bool Database::rescan() {
+  std::vector<Found> found;
+  scan(found);
+  stats_.filesSeen = found.size();
+  bool full = false;
+  for (auto& u : units_) u->present = false;
+  for (auto& f : found) {
+    auto [it, added] = unitByPath_.emplace(f.path, static_cast<uint32_t>(units_.size()));
     if (added) {
       units_.push_back(std::make_unique<Unit>());
-      units_.back()->path = path;
+      units_.back()->path = f.path;
       full = true;
     }
-    uint32_t fileIndex = it->second;
-    Unit& u = *units_[fileIndex];
+    Unit& u = *units_[it->second];
     if (!u.present && !u.tree && !added) full = true;  // a file that comes back
     u.present = true;
-    if (!reload(u, path)) continue;
-    u.changed = true;
-    ++stats_.filesReparsed;
-    if (u.source) {
-      u.parseDiags.clear();
-      u.oldTree = std::move(u.tree);
-      u.tree = std::make_unique<lang::ast::File>(lang::parseFile(*u.source, fileIndex, u.parseDiags));
-    } else {
-      for (auto& d : const_cast<std::vector<lang::Diagnostic>&>(u.parseDiags.all())) d.loc.file = fileIndex;
-    }
-    u.oldDeclPrint = u.declPrint;
-    u.declPrint = lang::declarationFingerprint(*u.tree);
-    if (u.declPrint != u.oldDeclPrint || !u.source) full = true;
+    u.watched = f.watched;
+    if (update(it->second, false)) full = true;
   }
   for (auto& u : units_)
     if (!u->present && u->tree) {
@@ -152,6 +175,41 @@ bool Database::refresh() {
       u->parseDiags.clear();
       full = true;
     }
+  return full;
+}
+
+// Between rescans: the files the watch named, and those it cannot vouch for; true as update().
+bool Database::updateEdited() {
+  bool full = false;
+  std::vector<uint32_t> named;
+  for (const auto& path : changes_.edited) {
+    auto it = unitByPath_.find(path);
+    if (it == unitByPath_.end() || !units_[it->second]->present) return rescan();  // not a file we listed
+    named.push_back(it->second);
+  }
+  stats_.fromEvents = true;
+  std::sort(named.begin(), named.end());
+  named.erase(std::unique(named.begin(), named.end()), named.end());
+  for (uint32_t i : named)
+    if (update(i, true)) full = true;
+  for (uint32_t i = 0; i < units_.size(); ++i) {
+    if (!units_[i]->present) continue;
+    ++stats_.filesSeen;
+    if (!units_[i]->watched && update(i, false)) full = true;
+  }
+  return full;
+}
+
+bool Database::refresh() {
+  stats_ = {};
+  for (auto& u : units_) u->changed = false;
+  watch_.poll(changes_);
+  bool full = first_;
+  if (first_ || changes_.rescan) {
+    if (rescan()) full = true;
+  } else if (updateEdited()) {
+    full = true;
+  }
   bool anyChange = full || std::any_of(units_.begin(), units_.end(), [](auto& u) { return u->changed; });
   stats_.changed = anyChange;
   if (!anyChange) return ok_;

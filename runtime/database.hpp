@@ -2,10 +2,13 @@
 // The script database: a set of directory trees (and single files) of .seq files sharing one
 // namespace. refresh() looks at what changed on disk since the last call (stat first, then the
 // content hash), re-parses only those files, and re-checks: only the edited files' functions when
-// no declaration changed, everything otherwise.
+// no declaration changed, everything otherwise. Which files to stat comes from a TreeWatch: the
+// ones its events name, the ones it cannot vouch for, or all of them after a structural change.
 #include <cstdint>
 #include <memory>
+#include <set>
 #include <string>
+#include <sys/types.h>
 #include <unordered_map>
 #include <vector>
 
@@ -14,11 +17,13 @@
 #include "lang/diagnostics.hpp"
 #include "runtime/builtin.hpp"
 #include "runtime/bytecode.hpp"
+#include "runtime/tree_watch.hpp"
 
 namespace labseq {
 
 struct RefreshStats {
-  std::size_t filesSeen = 0, filesReparsed = 0, functionsCompiled = 0;
+  std::size_t filesSeen = 0, filesStatted = 0, filesReparsed = 0, functionsCompiled = 0;
+  bool fromEvents = false;  // the watch's events chose what to stat (no directory listing)
   bool fullRecheck = false;
   bool changed = false;
 };
@@ -26,9 +31,13 @@ struct RefreshStats {
 // Makes the analysis run after compiling (the state-machine checker: lang::checkStateMachine).
 using AnalysisFactory = std::unique_ptr<lang::Analysis> (*)();
 
+// How refresh() finds edits: a watch on the directories that names what changed (a refresh with
+// nothing edited lists and stats nothing), or a listing and a stat of every file each time.
+enum class ChangeDetection { Watch, StatEveryFile };
+
 class Database {
  public:
-  Database(std::vector<std::string> roots, const vm::BuiltinTable& builtins);
+  Database(std::vector<std::string> roots, const vm::BuiltinTable& builtins, ChangeDetection detection = ChangeDetection::Watch);
   ~Database();
 
   // Re-reads what changed. Returns true when the program has no errors. When it has errors, the
@@ -47,15 +56,23 @@ class Database {
 
  private:
   struct Unit;
-  void scan(std::vector<std::string>& paths) const;
-  bool reload(Unit& unit, const std::string& path);
+  struct Found;
+  void scan(std::vector<Found>& found);
+  static void walk(const std::string& dir, std::vector<Found>& out, std::set<std::pair<dev_t, ino_t>>& seen, TreeWatch& watch, int depth);
+  bool rescan();
+  bool updateEdited();
+  bool update(uint32_t fileIndex, bool named);
+  bool reload(Unit& unit, bool trustStat);
   // Which functions an edit can affect, given which were recompiled and how their rules and calls changed.
   std::vector<bool> toReanalyze(const std::vector<bool>& recompiled, bool callsOrRulesChanged) const;
 
   std::vector<std::string> roots_;
   const vm::BuiltinTable& builtins_;
+  ChangeDetection detection_;
   std::vector<std::unique_ptr<Unit>> units_;  // index = Loc::file
   std::unordered_map<std::string, uint32_t> unitByPath_;
+  TreeWatch watch_;
+  TreeWatch::Changes changes_;
   lang::SourceSet sources_;
   lang::Declarations decls_;
   lang::Diagnostics diags_;

@@ -20,7 +20,7 @@ bool sameAttributes(const vm::Program& program, const state::Schema& schema) {
 }  // namespace
 
 Runtime::Runtime(RuntimeOptions options, const vm::BuiltinTable& builtins, vm::Host& host)
-    : options_(std::move(options)), db_(options_.roots, builtins), vm_(builtins, host, nullptr, options_.limits) {
+    : options_(std::move(options)), db_(options_.roots, builtins, options_.changes), vm_(builtins, host, nullptr, options_.limits) {
   db_.setAnalysis(lang::checkStateMachine);
 }
 

@@ -23,6 +23,7 @@ struct RuntimeOptions {
   std::filesystem::path journal;         // the durable state journal (SQLite)
   vm::Limits limits{};
   bool keepLastGood = false;             // run the last good version when an edit breaks the check
+  ChangeDetection changes = ChangeDetection::Watch;  // how edits are found before an invocation
 };
 
 class Runtime {

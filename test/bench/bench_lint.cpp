@@ -3,7 +3,8 @@
 //   1. 200,000 lines in 2,000 functions (100 files), Database refresh from scratch on one core:
 //      figure to meet >= 2.4 million lines/s (median of 10 runs after a first, reported apart).
 //   2. The same program written in Lua, parsed by `luac5.4 -p` (skipped with a note if absent).
-//   3. A database of 500 files: one body edit, then refresh(): figure < 2 ms.
+//   3. A database of 500 files: one body edit, then refresh(): figure < 2 ms; with the directory
+//      watch, and with the stat-every-file fallback.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -192,6 +193,62 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// Refreshes after a body edit of one file, 40 times; prints the medians. False if an edit was missed.
+bool editRecheck(const vm::BuiltinTable& table, const std::string& dir, int files, std::size_t lines, ChangeDetection detection,
+                 bool profile) {
+  Database db({dir}, table, detection);
+  if (!db.refresh()) {
+    std::cerr << "500-file database is not clean\n";
+    return false;
+  }
+  std::string edited = dir + "/actions" + std::to_string(files / 2) + ".seq";
+  std::string original;
+  {
+    std::ifstream in(edited);
+    original.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  std::vector<double> edits, editsCpu, noEdit;
+  std::size_t compiled = 0, statted = 0, idleStatted = 0;
+  bool full = false;
+  for (int rep = 0; rep < 40; ++rep) {
+    // A body-only edit: the size changes too, so the edit is seen whatever the clock granularity.
+    std::string text = original;
+    std::size_t at = text.find("  open\n");
+    if (rep % 2 == 0 && at != std::string::npos) text.replace(at, 7, "  close\n");
+    {
+      std::ofstream out(edited, std::ios::trunc);
+      out << text;
+    }
+    auto t0 = Clock::now();
+    double c0 = cpuMs();
+    if (profile) CALLGRIND_TOGGLE_COLLECT;
+    bool ok = db.refresh();
+    if (profile) CALLGRIND_TOGGLE_COLLECT;
+    editsCpu.push_back(cpuMs() - c0);
+    auto t1 = Clock::now();
+    if (!ok || db.stats().filesReparsed != 1) {
+      std::cerr << "edit not seen or not clean (reparsed " << db.stats().filesReparsed << ")\n";
+      return false;
+    }
+    compiled = db.stats().functionsCompiled;
+    statted = db.stats().filesStatted;
+    full = full || db.stats().fullRecheck;
+    edits.push_back(ms(t1 - t0));
+    auto t2 = Clock::now();
+    db.refresh();
+    auto t3 = Clock::now();
+    idleStatted = db.stats().filesStatted;
+    noEdit.push_back(ms(t3 - t2));
+  }
+  const char* how = detection == ChangeDetection::Watch ? "with the directory watch" : "stat-ing every file (ChangeDetection::StatEveryFile)";
+  std::printf("  re-check after a body edit of one file in a database of %d files (%zu lines), %s: wall median %.3f ms  best %.3f ms; "
+              "cpu median %.3f ms (%zu files stat-ed, %zu functions recompiled, full recheck: %s)  (figure: < 2 ms) %s\n",
+              files, lines, how, median(edits), *std::min_element(edits.begin(), edits.end()), median(editsCpu), statted, compiled,
+              full ? "yes" : "no", median(editsCpu) < 2.0 ? "MET" : "MISSED");
+  std::printf("    refresh with nothing changed: wall median %.3f ms (%zu files stat-ed)\n", median(noEdit), idleStatted);
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -307,56 +364,12 @@ int main(int argc, char** argv) {
     return 0;
   }
 
-  // 3. One edited file in a database of 500 files, re-checked before an invocation.
+  // 3. One edited file in a database of 500 files, re-checked before an invocation: with the
+  // directory watch (the default) and with a stat of every file (the fallback).
   std::string five = root + "/five";
   std::size_t fiveLines = generate(five, fiveFiles, 4, 100, nullptr);
-  Database db({five}, table);
-  if (!db.refresh()) {
-    std::cerr << "500-file database is not clean\n";
-    return 1;
-  }
-  std::string edited = five + "/actions" + std::to_string(fiveFiles / 2) + ".seq";
-  std::string original;
-  {
-    std::ifstream in(edited);
-    original.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
-  std::vector<double> edits, editsCpu, noEdit;
-  std::size_t compiled = 0;
-  bool full = false;
-  for (int rep = 0; rep < 40; ++rep) {
-    // A body-only edit: the size changes too, so the edit is seen whatever the clock granularity.
-    std::string text = original;
-    std::size_t at = text.find("  open\n");
-    if (rep % 2 == 0 && at != std::string::npos) text.replace(at, 7, "  close\n");
-    {
-      std::ofstream out(edited, std::ios::trunc);
-      out << text;
-    }
-    auto t0 = Clock::now();
-    double c0 = cpuMs();
-    if (part == 3) CALLGRIND_TOGGLE_COLLECT;
-    bool ok = db.refresh();
-    if (part == 3) CALLGRIND_TOGGLE_COLLECT;
-    editsCpu.push_back(cpuMs() - c0);
-    auto t1 = Clock::now();
-    if (!ok || db.stats().filesReparsed != 1) {
-      std::cerr << "edit not seen or not clean (reparsed " << db.stats().filesReparsed << ")\n";
-      return 1;
-    }
-    compiled = db.stats().functionsCompiled;
-    full = full || db.stats().fullRecheck;
-    edits.push_back(ms(t1 - t0));
-    auto t2 = Clock::now();
-    db.refresh();
-    auto t3 = Clock::now();
-    noEdit.push_back(ms(t3 - t2));
-  }
-  std::printf("  re-check after a body edit of one file in a database of %d files (%zu lines): wall median %.3f ms  best %.3f ms; "
-              "cpu median %.3f ms (%zu functions recompiled, full recheck: %s)  (figure: < 2 ms) %s\n",
-              fiveFiles, fiveLines, median(edits), *std::min_element(edits.begin(), edits.end()), median(editsCpu), compiled,
-              full ? "yes" : "no", median(editsCpu) < 2.0 ? "MET" : "MISSED");
-  std::printf("  refresh with nothing changed (%d stats): wall median %.3f ms\n", fiveFiles, median(noEdit));
+  for (auto detection : {ChangeDetection::Watch, ChangeDetection::StatEveryFile})
+    if (!editRecheck(table, five, fiveFiles, fiveLines, detection, part == 3)) return 1;
   std::filesystem::remove_all(root);
   return 0;
 }
