@@ -17,6 +17,10 @@ option(LABSEQ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(LABSEQ_FUZZ "Build the libFuzzer harnesses (needs clang)" OFF)
 option(LABSEQ_BENCH "Build the benchmarks under test/bench" ON)
 
+# Record a shared library as needed only if something links against it: the `labseq` program uses
+# no OpenCV video I/O (only the V4L2 camera does), and every library it loads costs startup time.
+add_link_options(LINKER:--as-needed)
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(LabseqWarnings)
 include(LabseqDeps)

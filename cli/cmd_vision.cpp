@@ -45,7 +45,7 @@ void addTeach(CLI::App& app, int& exitCode) {
   auto capColor = std::make_shared<std::string>();
   CLI::App* sub = app.add_subcommand("teach", "Teach DEVICE's vision model from one training image (writes MODELS/DEVICE.model)");
   sub->add_option("device", *device, "The device")->required();
-  sub->add_option("image", *image, "The training image (PNG or JPEG)")->required();
+  sub->add_option("image", *image, "The training image (PNG)")->required();
   sub->add_option("--labels", o->labels, "The lab's colors and label layouts");
   sub->add_option("--models", o->models, "Where the models are written");
   sub->add_option("--slot-color", *slotColor, "A rack's slot marker color (slots, not model points)");
@@ -78,7 +78,7 @@ void addVision(CLI::App& app, int& exitCode) {
   auto simulate = std::make_shared<std::string>();
   auto light = std::make_shared<std::string>("normal");
   CLI::App* sub = app.add_subcommand("vision", "Show what the vision engine sees in IMAGE: similarity, regions and the matched model as PNGs");
-  sub->add_option("image", *image, "The image (PNG or JPEG); with --simulate, where the simulated image is written");
+  sub->add_option("image", *image, "The image (PNG); with --simulate, where the simulated image is written");
   sub->add_option("--out", *out, "Directory for the pictures (default out/vision)");
   sub->add_option("--labels", o->labels, "The lab's colors and label layouts");
   sub->add_option("--models", o->models, "The taught models");

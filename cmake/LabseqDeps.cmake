@@ -5,15 +5,18 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(PNG REQUIRED)
 find_package(benchmark QUIET)
 if(NOT benchmark_FOUND)
   set(LABSEQ_BENCH OFF)
 endif()
 
-# Debian splits OpenCV into per-module -dev packages without a CMake config; import the four we use.
+# Debian splits OpenCV into per-module -dev packages without a CMake config; import the three we
+# use. Image files go through libpng instead of imgcodecs (see devices/camera/png_file.hpp); videoio
+# serves only the V4L2 camera, and --as-needed keeps it out of programs that do not use that.
 add_library(labseq_opencv INTERFACE)
 find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
-foreach(mod core imgproc imgcodecs videoio)
+foreach(mod core imgproc videoio)
   find_library(OPENCV_${mod}_LIB opencv_${mod} REQUIRED)
   target_link_libraries(labseq_opencv INTERFACE ${OPENCV_${mod}_LIB})
 endforeach()

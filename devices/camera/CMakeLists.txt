@@ -12,9 +12,10 @@ add_library(labseq_vision STATIC
   center_model.cpp
   debug_pictures.cpp
   image_io.cpp
+  png_file.cpp
   default_lab.cpp
   evaluation.cpp
 )
 target_include_directories(labseq_vision PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(labseq_vision PUBLIC Eigen3::Eigen labseq_opencv)
+target_link_libraries(labseq_vision PUBLIC Eigen3::Eigen labseq_opencv PNG::PNG)
 labseq_target_defaults(labseq_vision)

@@ -1,10 +1,10 @@
 #include "camera/debug_pictures.hpp"
+#include "camera/png_file.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace labseq::vision {
@@ -21,8 +21,8 @@ cv::Scalar hueColor(double angle) {
 }
 
 Status write(const std::string& path, const cv::Mat& img, std::vector<std::string>& written) {
-  if (!cv::imwrite(path, img)) {
-    return Error{"cannot write debug picture " + path};
+  if (Status s = writePng(path, img); !s) {
+    return Error{"debug picture: " + s.message()};
   }
   written.push_back(path);
   return {};

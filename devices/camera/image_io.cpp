@@ -1,16 +1,16 @@
 #include "camera/image_io.hpp"
 
-#include <opencv2/imgcodecs.hpp>
+#include "camera/png_file.hpp"
 
 namespace labseq::vision {
 
 Result<YuvFrame> loadImage(const std::string& path) {
-  const cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
-  if (bgr.empty()) {
-    return Error{"cannot read image " + path + " (missing, empty or not an image)"};
+  Result<cv::Mat> bgr = readPngBgr(path);
+  if (!bgr) {
+    return bgr.error();
   }
   YuvFrame f;
-  if (Status s = fromBgr(bgr, f); !s) {
+  if (Status s = fromBgr(*bgr, f); !s) {
     return Error{path + ": " + s.message()};
   }
   return f;
@@ -22,10 +22,7 @@ Status saveImage(const YuvFrame& frame, const std::string& path) {
   }
   cv::Mat bgr;
   toBgr(frame, bgr);
-  if (!cv::imwrite(path, bgr)) {
-    return Error{"cannot write image " + path};
-  }
-  return {};
+  return writePng(path, bgr);
 }
 
 }  // namespace labseq::vision

@@ -7,7 +7,7 @@
 
 namespace labseq::vision {
 
-// Reads any image OpenCV decodes (PNG, JPEG, ...) and converts it to planar YUV 4:2:0.
+// Reads a PNG (the format the robot's snapshots are written in) as planar YUV 4:2:0.
 Result<YuvFrame> loadImage(const std::string& path);
 // Writes a frame as a (BGR) PNG; re-reading it gives the frame back up to color-conversion rounding.
 Status saveImage(const YuvFrame& frame, const std::string& path);

@@ -5,6 +5,7 @@
 
 #include "camera/engine.hpp"
 #include "camera/image_io.hpp"
+#include "camera/png_file.hpp"
 #include "camera/sim_camera.hpp"
 #include "support.hpp"
 
@@ -38,4 +39,30 @@ TEST_CASE("missing or corrupt image files are refused") {
   REQUIRE_FALSE(r);
   CHECK(r.error().message.find(path) != std::string::npos);
   CHECK_FALSE(saveImage(YuvFrame{}, path));
+}
+
+TEST_CASE("PNG files: gray and BGR round trips, and what is refused") {
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  cv::Mat gray(3, 5, CV_8UC1);
+  for (int i = 0; i < gray.rows * gray.cols; ++i) gray.data[i] = static_cast<uchar>(i * 17);
+  REQUIRE(writePng(dir + "/labseq_png_gray.png", gray));
+  Result<cv::Mat> back = readPngBgr(dir + "/labseq_png_gray.png");
+  REQUIRE_MESSAGE(back, back.error().message);
+  REQUIRE(back->type() == CV_8UC3);
+  REQUIRE(back->size() == gray.size());
+  for (int r = 0; r < gray.rows; ++r)
+    for (int c = 0; c < gray.cols; ++c) CHECK(back->at<cv::Vec3b>(r, c) == cv::Vec3b(gray.at<uchar>(r, c), gray.at<uchar>(r, c), gray.at<uchar>(r, c)));
+
+  cv::Mat bgr(2, 2, CV_8UC3, cv::Scalar(10, 20, 30));  // blue 10, green 20, red 30
+  REQUIRE(writePng(dir + "/labseq_png_bgr.png", bgr));
+  Result<cv::Mat> again = readPngBgr(dir + "/labseq_png_bgr.png");
+  REQUIRE(again);
+  CHECK(again->at<cv::Vec3b>(1, 1) == cv::Vec3b(10, 20, 30));
+
+  const Status floats = writePng(dir + "/labseq_png_float.png", cv::Mat(2, 2, CV_32FC1));
+  REQUIRE_FALSE(floats);
+  CHECK(floats.message().find("only 8-bit gray or BGR") != std::string::npos);
+  const Status nowhere = writePng("/nonexistent/dir/x.png", gray);
+  REQUIRE_FALSE(nowhere);
+  CHECK(nowhere.message().find("/nonexistent/dir/x.png") != std::string::npos);
 }
