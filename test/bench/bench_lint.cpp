@@ -2,9 +2,11 @@
 // an anchor, and the cost of re-checking one edited file before an invocation.
 //   1. 200,000 lines in 2,000 functions (100 files), Database refresh from scratch on one core:
 //      figure to meet >= 2.4 million lines/s (median of 10 runs after a first, reported apart).
-//   2. The same program written in Lua, parsed by `luac5.4 -p` (skipped with a note if absent).
+//   2. `labseq lint` of it as a process, and the same program written in Lua parsed by
+//      `luac5.4 -p` (skipped with a note if absent), both timed as processes.
 //   3. A database of 500 files: one body edit, then refresh(): figure < 2 ms; with the directory
 //      watch, and with the stat-every-file fallback.
+#include <fcntl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -171,12 +173,23 @@ bool hasProgram(const char* name) {
   return std::system(cmd.c_str()) == 0;
 }
 
-// Wall time of `luac5.4 -p file`; `cpu` gets the child's user+system CPU time.
-double runLuac(const std::string& file, double& cpu) {
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Wall time of running a program to its end (-1 if it fails); `cpu` gets the child's user+system
+// CPU time, so the process's start-up and page faults are counted.
+double runProcess(const std::vector<std::string>& argv, double& cpu) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
   auto t0 = Clock::now();
   pid_t pid = ::fork();
   if (pid == 0) {
-    ::execlp("luac5.4", "luac5.4", "-p", file.c_str(), static_cast<char*>(nullptr));
+    int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::execvp(args[0], args.data());
     ::_exit(127);
   }
   int status = 0;
@@ -188,9 +201,20 @@ double runLuac(const std::string& file, double& cpu) {
   return ms(t1 - t0);
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
+// Runs a program 5 times; prints its median wall and CPU time as lines a second. False if it failed.
+bool timeProcess(const char* what, const std::vector<std::string>& argv, std::size_t lines) {
+  std::vector<double> wall, cpu;
+  for (int rep = 0; rep < 5; ++rep) {
+    double c = 0;
+    double t = runProcess(argv, c);
+    if (t < 0) return false;
+    wall.push_back(t);
+    cpu.push_back(c);
+  }
+  double best = *std::min_element(wall.begin(), wall.end()), m = median(wall), mc = median(cpu);
+  std::printf("  %s: wall best %.1f ms (%.2f M lines/s)  median %.1f ms (%.2f M lines/s); cpu median %.1f ms (%.2f M lines/s)\n", what, best,
+              lines / best / 1e3, m, lines / m / 1e3, mc, lines / mc / 1e3);
+  return true;
 }
 
 // Refreshes after a body edit of one file, 40 times; prints the medians. False if an edit was missed.
@@ -333,27 +357,16 @@ int main(int argc, char** argv) {
     std::ofstream out(luaFile);
     out << lua;
   }
+  // `labseq lint` as a process, as a technician or an editor runs it: start-up, reading, the
+  // first touch of every page of the trees (page faults) and the state-machine checker included.
+  if (!timeProcess("labseq lint as a process (start-up and first-touch page faults included)", {LABSEQ_BINARY, "lint", big}, counted))
+    std::printf("  labseq lint as a process: failed\n");
   if (hasProgram("luac5.4")) {
-    std::vector<double> lt, lcpu;
-    for (int rep = 0; rep < 5; ++rep) {
-      double c = 0;
-      double t = runLuac(luaFile, c);
-      lcpu.push_back(c);
-      if (t < 0) {
-        std::printf("  luac5.4 -p: the generated Lua did not parse (anchor skipped)\n");
-        lt.clear();
-        break;
-      }
-      lt.push_back(t);
-    }
-    if (!lt.empty()) {
-      std::size_t luaLines = static_cast<std::size_t>(std::count(lua.begin(), lua.end(), '\n'));
-      double lb = *std::min_element(lt.begin(), lt.end()), lm = median(lt);
-      double lc = median(lcpu);
-      std::printf("  anchor luac5.4 -p on the same program in Lua (%zu lines, %zu bytes, one file, process included): wall best %.1f ms "
-                  "(%.2f M lines/s)  median %.1f ms (%.2f M lines/s); cpu median %.1f ms (%.2f M lines/s)\n",
-                  luaLines, lua.size(), lb, luaLines / lb / 1e3, lm, luaLines / lm / 1e3, lc, luaLines / lc / 1e3);
-    }
+    std::size_t luaLines = static_cast<std::size_t>(std::count(lua.begin(), lua.end(), '\n'));
+    std::string what = "anchor luac5.4 -p on the same program in Lua (" + std::to_string(luaLines) + " lines, " + std::to_string(lua.size()) +
+                       " bytes, one file, process included)";
+    if (!timeProcess(what.c_str(), {"luac5.4", "-p", luaFile}, luaLines))
+      std::printf("  luac5.4 -p: the generated Lua did not parse (anchor skipped)\n");
   } else {
     std::printf("  anchor skipped: luac5.4 is not installed (apt-get install lua5.4)\n");
   }

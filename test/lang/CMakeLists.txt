@@ -15,3 +15,7 @@ target_compile_definitions(labseq_test_lang PRIVATE LABSEQ_SOURCE_DIR="${CMAKE_S
 
 labseq_add_bench(bench_lint SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_lint.cpp
                  LIBS labseq_runtime labseq_builtins)
+if(TARGET bench_lint)
+  target_compile_definitions(bench_lint PRIVATE LABSEQ_BINARY="$<TARGET_FILE:labseq>")
+  add_dependencies(bench_lint labseq)
+endif()
