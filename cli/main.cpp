@@ -1,6 +1,13 @@
 #include "cli/commands.hpp"
+#include "cli/huge_heap.hpp"
+
+#include <string_view>
 
 int main(int argc, char** argv) {
+  // Short-lived commands read a whole database at once: they gain most from huge pages. serve and
+  // repl live long, and a realtime host may mlockall() its memory, which would commit the reserve.
+  const std::string_view command = argc > 1 ? argv[1] : "";
+  if (command != "serve" && command != "repl") labseq::cli::useHugePageHeap();
   CLI::App app{"labseq: sequence scripts for a mobile lab robot"};
   app.require_subcommand(1);
   int exitCode = 0;

@@ -30,6 +30,7 @@
 #endif
 
 #include "builtins/standard.hpp"
+#include "cli/huge_heap.hpp"
 #include "lang/statecheck.hpp"
 #include "runtime/database.hpp"
 
@@ -189,6 +190,7 @@ double runProcess(const std::vector<std::string>& argv, double& cpu) {
   if (pid == 0) {
     int null = ::open("/dev/null", O_WRONLY);
     ::dup2(null, 1);
+    ::dup2(null, 2);
     ::execvp(args[0], args.data());
     ::_exit(127);
   }
@@ -285,6 +287,8 @@ int main(int argc, char** argv) {
   //   valgrind --tool=callgrind --collect-atstart=no bench_lint 100 3
   const int part = argc > 2 ? std::atoi(argv[2]) : 0;
   const bool onlyEdit = part == 3;
+  // The heap the labseq program runs with (cli/huge_heap.hpp); LABSEQ_DEFAULT_HEAP=1 measures glibc's default.
+  const bool hugeHeap = !std::getenv("LABSEQ_DEFAULT_HEAP") && cli::useHugePageHeap();
   vm::BuiltinTable table;
   builtins::registerStandard(table, nullptr);
   char tmpl[] = "/tmp/labseq_bench_lint_XXXXXX";
@@ -325,8 +329,9 @@ int main(int argc, char** argv) {
   }
   double best = *std::min_element(times.begin(), times.end()), med = median(times);
   double cpuMed = median(cpu);
-  std::printf("bench_lint: %zu lines (%zu counted), %d functions in %d files; Database refresh from scratch, one core\n",
-              lines, counted, files * 20 + 3, files + 1);
+  std::printf("bench_lint: %zu lines (%zu counted), %d functions in %d files; Database refresh from scratch, one core; heap: %s\n",
+              lines, counted, files * 20 + 3, files + 1,
+              hugeHeap ? "huge pages, as the labseq program runs (LABSEQ_DEFAULT_HEAP=1 for glibc's default)" : "glibc's default");
   std::printf("  first run in this process: wall %.1f ms, cpu %.1f ms (%.2f M lines/s)\n", coldWall, coldCpu, counted / coldCpu / 1e3);
   std::printf("  lint+compile, %d runs after it: wall best %.1f ms (%.2f M lines/s)  median %.1f ms (%.2f M lines/s); cpu median %.1f ms (%.2f M lines/s)"
               "  (figure: >= 2.4 M lines/s) %s\n",

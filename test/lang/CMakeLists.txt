@@ -13,7 +13,7 @@ labseq_add_test(labseq_test_lang SOURCES
   LIBS labseq_runtime labseq_builtins nlohmann_json::nlohmann_json)
 target_compile_definitions(labseq_test_lang PRIVATE LABSEQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
-labseq_add_bench(bench_lint SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_lint.cpp
+labseq_add_bench(bench_lint SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_lint.cpp ${CMAKE_SOURCE_DIR}/cli/huge_heap.cpp
                  LIBS labseq_runtime labseq_builtins)
 if(TARGET bench_lint)
   target_compile_definitions(bench_lint PRIVATE LABSEQ_BINARY="$<TARGET_FILE:labseq>")
