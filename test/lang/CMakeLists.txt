@@ -10,6 +10,7 @@ labseq_add_test(labseq_test_lang SOURCES
   test_hostile.cpp
   test_database.cpp
   test_database_watch.cpp
+  test_doc_examples.cpp
   LIBS labseq_runtime labseq_builtins nlohmann_json::nlohmann_json)
 target_compile_definitions(labseq_test_lang PRIVATE LABSEQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 

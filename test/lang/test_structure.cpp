@@ -10,6 +10,11 @@ TEST_CASE("pushspeed without popspeed") {
 
 TEST_CASE("popspeed without pushspeed") { CHECK_DIAGS(lintBody("  popspeed\n  pushspeed 0.5\n  popspeed\n"), {"t.seq:2:3: error: popspeed without a pushspeed before it in this function [E-speed]"}); }
 
+TEST_CASE("a pushspeed with a wrong argument still counts for the balance: no follow-on E-speed") {
+  CHECK_DIAGS(lintBody("  pushspeed 50mm\n  popspeed\n"), {"t.seq:2:13: error: a length where scale (a plain number) is expected [E-unit]"});
+  CHECK_DIAGS(lintBody("  pushspeed 0.5 0.2\n  popspeed\n"), {"t.seq:2:17: error: too many arguments: pushspeed takes 1 [E-arity]"});
+}
+
 TEST_CASE("balanced speed changes are accepted") {
   CHECK(lintBody("  pushspeed 0.5\n  pushspeed 0.2\n  popspeed\n  popspeed\n  pushspeed 1\n  popspeed\n").ok);
 }
