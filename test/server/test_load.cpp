@@ -11,6 +11,16 @@
 
 using namespace labseq::test;
 
+namespace {
+// Under AddressSanitizer the code runs several times slower and the 10 ms period is no longer the
+// product's deadline: a rare tick over it is tolerated there (the deadline figure is bench_server's).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kInstrumented = true;
+#else
+constexpr bool kInstrumented = false;
+#endif
+}  // namespace
+
 TEST_CASE("load: 50 clients polling status at 20 Hz while a function runs") {
   Rig rig("load", 0.01);
   INFO("loop thread SCHED_FIFO: ", rig.engine->realtime());
@@ -25,6 +35,9 @@ TEST_CASE("load: 50 clients polling status at 20 Hz while a function runs") {
   CHECK(res.answered == res.sent);
   CHECK(res.errors == 0);
   CHECK(res.motionTicks > 50);
-  CHECK(res.misses == 0);
+  if (kInstrumented)
+    CHECK(res.misses * 20 <= res.motionTicks);  // at most 5 %
+  else
+    CHECK(res.misses == 0);
   CHECK(res.p99 < 0.05);
 }
