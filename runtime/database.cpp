@@ -25,12 +25,12 @@ struct Database::Unit {
   lang::Diagnostics parseDiags;
 };
 
-struct Database::Found {
+namespace {
+
+struct Found {
   std::string path;
   bool watched;  // the directory watch reports its edits
 };
-
-namespace {
 
 uint64_t contentHash(std::string_view s) {
   // FNV-1a over 8-byte words: a change detector, not a cryptographic hash.
@@ -51,12 +51,10 @@ bool sameStat(const struct stat& a, const struct stat& b) {
          a.st_mtim.tv_nsec == b.st_mtim.tv_nsec && a.st_ctim.tv_nsec == b.st_ctim.tv_nsec;
 }
 
-}  // namespace
-
 // Visits each directory once (by device and inode), so a symbolic link loop is entered once. Each
 // directory is watched before it is listed; a file reached through a symbolic link is not covered
 // by its directory's watch (its target lives elsewhere), nor is one in a directory the watch refused.
-void Database::walk(const std::string& dir, std::vector<Found>& out, std::set<std::pair<dev_t, ino_t>>& seen, TreeWatch& watch, int depth) {
+void walk(const std::string& dir, std::vector<Found>& out, std::set<std::pair<dev_t, ino_t>>& seen, TreeWatch& watch, int depth) {
   struct stat self {};
   if (depth > 16 || ::stat(dir.c_str(), &self) != 0 || !seen.insert({self.st_dev, self.st_ino}).second) return;
   bool watched = watch.watch(dir);
@@ -79,20 +77,15 @@ void Database::walk(const std::string& dir, std::vector<Found>& out, std::set<st
   ::closedir(d);
 }
 
-Database::Database(std::vector<std::string> roots, const vm::BuiltinTable& builtins, ChangeDetection detection)
-    : roots_(std::move(roots)), builtins_(builtins), detection_(detection) {}
-Database::~Database() = default;
-
-void Database::scan(std::vector<Found>& found) {
-  // Without a watch (not asked for, or inotify unavailable) every refresh rescans.
-  if (detection_ == ChangeDetection::Watch) watch_.restart();
-  for (const auto& root : roots_) {
+// Every .seq file under the roots, in path order; the watch (restarted by the caller) covers what it can.
+void scan(const std::vector<std::string>& roots, TreeWatch& watch, std::vector<Found>& found) {
+  for (const auto& root : roots) {
     struct stat st {};
     if (::stat(root.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
       std::string r = root;
       while (r.size() > 1 && r.back() == '/') r.pop_back();
       std::set<std::pair<dev_t, ino_t>> seen;
-      walk(r, found, seen, watch_, 0);
+      walk(r, found, seen, watch, 0);
     } else {
       found.push_back({root, false});  // a file given by name; reading it reports if it is missing
     }
@@ -100,6 +93,12 @@ void Database::scan(std::vector<Found>& found) {
   std::sort(found.begin(), found.end(), [](const Found& a, const Found& b) { return a.path < b.path; });
   found.erase(std::unique(found.begin(), found.end(), [](const Found& a, const Found& b) { return a.path == b.path; }), found.end());
 }
+
+}  // namespace
+
+Database::Database(std::vector<std::string> roots, const vm::BuiltinTable& builtins, ChangeDetection detection)
+    : roots_(std::move(roots)), builtins_(builtins), detection_(detection) {}
+Database::~Database() = default;
 
 bool Database::reload(Unit& u, bool trustStat) {
   const std::string& path = u.path;
@@ -151,7 +150,9 @@ bool Database::update(uint32_t fileIndex, bool named) {
 // Lists the directories again and stats every file; true when the set of files changed.
 bool Database::rescan() {
   std::vector<Found> found;
-  scan(found);
+  // Without a watch (not asked for, or inotify unavailable) every refresh rescans.
+  if (detection_ == ChangeDetection::Watch) watch_.restart();
+  scan(roots_, watch_, found);
   stats_.filesSeen = found.size();
   bool full = false;
   for (auto& u : units_) u->present = false;

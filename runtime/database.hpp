@@ -6,9 +6,7 @@
 // ones its events name, the ones it cannot vouch for, or all of them after a structural change.
 #include <cstdint>
 #include <memory>
-#include <set>
 #include <string>
-#include <sys/types.h>
 #include <unordered_map>
 #include <vector>
 
@@ -56,9 +54,6 @@ class Database {
 
  private:
   struct Unit;
-  struct Found;
-  void scan(std::vector<Found>& found);
-  static void walk(const std::string& dir, std::vector<Found>& out, std::set<std::pair<dev_t, ino_t>>& seen, TreeWatch& watch, int depth);
   bool rescan();
   bool updateEdited();
   bool update(uint32_t fileIndex, bool named);

@@ -24,8 +24,8 @@ Status writePng(const std::string& path, const cv::Mat& image) {
   png.image.width = static_cast<png_uint_32>(image.cols);
   png.image.height = static_cast<png_uint_32>(image.rows);
   png.image.format = image.channels() == 1 ? PNG_FORMAT_GRAY : PNG_FORMAT_BGR;
-  const cv::Mat rows = image.isContinuous() ? image : image.clone();
-  if (!png_image_write_to_file(&png.image, path.c_str(), 0, rows.data, static_cast<png_int_32>(rows.step[0]), nullptr)) {
+  // The row stride is the Mat's own, so a region of a larger image is written without a copy.
+  if (!png_image_write_to_file(&png.image, path.c_str(), 0, image.data, static_cast<png_int_32>(image.step[0]), nullptr)) {
     return Error{"cannot write image " + path + ": " + png.why()};
   }
   return {};
