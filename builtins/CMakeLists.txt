@@ -1,4 +1,3 @@
 # The script commands of Table I: thin bindings from the VM to a Robot (builtins/robot.hpp).
-add_library(labseq_builtins STATIC standard.cpp)
+labseq_add_library(labseq_builtins STATIC standard.cpp)
 target_link_libraries(labseq_builtins PUBLIC labseq_vm)
-labseq_target_defaults(labseq_builtins)

@@ -6,7 +6,7 @@
 #include <Eigen/Geometry>
 #include <string_view>
 
-#include "runtime/builtin.hpp"
+#include "runtime/vm/builtin.hpp"
 
 namespace labseq::builtins {
 

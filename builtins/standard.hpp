@@ -1,7 +1,7 @@
 #pragma once
 // The commands of Table I (plus wait, message, fail, readbarcode) as builtins over a Robot.
 #include "builtins/robot.hpp"
-#include "runtime/builtin.hpp"
+#include "runtime/vm/builtin.hpp"
 
 namespace labseq::builtins {
 

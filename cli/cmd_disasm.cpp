@@ -5,7 +5,7 @@
 #include "cli/lint_support.hpp"
 #include "lang/diagnostics.hpp"
 #include "runtime/database.hpp"
-#include "runtime/disasm.hpp"
+#include "runtime/vm/disasm.hpp"
 
 namespace labseq::cli {
 

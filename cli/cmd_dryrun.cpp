@@ -7,8 +7,8 @@
 
 #include "cli/commands.hpp"
 #include "cli/lint_support.hpp"
-#include "lab/report.hpp"
-#include "lab/world.hpp"
+#include "devices/lab/report.hpp"
+#include "devices/lab/world.hpp"
 
 namespace labseq::cli {
 

@@ -8,7 +8,7 @@
 
 #include "builtins/standard.hpp"
 #include "cli/commands.hpp"
-#include "lab/sim_robot.hpp"
+#include "devices/lab/sim_robot.hpp"
 #include "runtime/server/auth.hpp"
 #include "runtime/server/local.hpp"
 #include "runtime/server/server.hpp"

@@ -8,7 +8,7 @@
 #include "cli/commands.hpp"
 #include "runtime/database.hpp"
 #include "runtime/journaled_gate.hpp"
-#include "state/state_machine.hpp"
+#include "runtime/state/state_machine.hpp"
 
 namespace labseq::cli {
 
@@ -45,7 +45,7 @@ std::optional<state::Schema> scriptSchema(const StateOptions& o, std::string& er
 std::unique_ptr<state::Journal> openJournalReadOnly(const StateOptions& o, std::string& error) {
   auto schema = scriptSchema(o, error);
   if (!schema) return nullptr;
-  auto j = state::Journal::open(o.journal, *schema, state::Access::read_only);
+  auto j = state::Journal::open(o.journal, *schema, state::Access::readOnly);
   if (!j) {
     error = j.error().message;
     return nullptr;
@@ -69,7 +69,7 @@ void printState(const state::StateMachine& sm) {
   for (state::AttrIndex a = 0; a < schema.size(); ++a) {
     const auto& attr = schema.attribute(a);
     state::Value v = sm.value(a);
-    std::cout << attr.name << '=' << (v == state::kUnknown ? "unknown" : std::string(schema.value_name(a, v)))
+    std::cout << attr.name << '=' << (v == state::kUnknown ? "unknown" : std::string(schema.valueName(a, v)))
               << (attr.reasonability ? "  (reasonability)" : "") << '\n';
   }
 }
@@ -106,7 +106,7 @@ void addState(CLI::App& app, int& exitCode) {
       return;
     }
     printState(*sm);
-    for (const auto& r : sm->interrupted_at_open())
+    for (const auto& r : sm->interruptedAtOpen())
       std::cout << "note: '" << r.function << "' was interrupted (the process stopped while it ran); its changes are unknown\n";
     exitCode = 0;
   });
@@ -125,7 +125,7 @@ void addState(CLI::App& app, int& exitCode) {
       return;
     }
     std::string attr = s->assignment.substr(0, eq), value = s->assignment.substr(eq + 1);
-    auto a = sm->schema().find_attribute(attr);
+    auto a = sm->schema().findAttribute(attr);
     if (!a) {
       std::cerr << "labseq state set: " << a.error().message << '\n';
       exitCode = 1;
@@ -133,7 +133,7 @@ void addState(CLI::App& app, int& exitCode) {
     }
     state::Value v = state::kUnknown;
     if (value != "unknown") {
-      auto found = sm->schema().find_value(*a, value);
+      auto found = sm->schema().findValue(*a, value);
       if (!found) {
         std::cerr << "labseq state set: " << found.error().message << '\n';
         exitCode = 1;
@@ -141,7 +141,7 @@ void addState(CLI::App& app, int& exitCode) {
       }
       v = *found;
     }
-    auto r = sm->override_value(*a, v, s->reason, s->who);
+    auto r = sm->overrideValue(*a, v, s->reason, s->who);
     if (!r) {
       std::cerr << "labseq state set: " << r.error().message << '\n';
       exitCode = 1;
@@ -172,7 +172,7 @@ void addJournal(CLI::App& app, int& exitCode) {
     state::HistoryFilter filter;
     filter.limit = *limit;
     if (!kind->empty()) {
-      filter.kind = state::parse_kind(*kind);
+      filter.kind = state::parseKind(*kind);
       if (!filter.kind) {
         std::cerr << "labseq journal: unknown kind '" << *kind << "'\n";
         exitCode = 1;
@@ -185,7 +185,7 @@ void addJournal(CLI::App& app, int& exitCode) {
       exitCode = 1;
       return;
     }
-    for (const auto& r : *rows) std::cout << state::format_record(r) << '\n';
+    for (const auto& r : *rows) std::cout << state::formatRecord(r) << '\n';
     exitCode = 0;
   });
 }

@@ -3,12 +3,12 @@
 #include <filesystem>
 #include <iostream>
 
-#include "camera/debug_pictures.hpp"
-#include "camera/engine.hpp"
-#include "camera/image_io.hpp"
-#include "camera/lab_data.hpp"
-#include "camera/model.hpp"
-#include "camera/sim_camera.hpp"
+#include "devices/vision/debug_pictures.hpp"
+#include "devices/vision/engine.hpp"
+#include "devices/vision/image_io.hpp"
+#include "devices/vision/lab_data.hpp"
+#include "devices/vision/model.hpp"
+#include "devices/vision/sim_camera.hpp"
 #include "cli/commands.hpp"
 
 namespace labseq::cli {

@@ -12,7 +12,7 @@ if(NOT benchmark_FOUND)
 endif()
 
 # Debian splits OpenCV into per-module -dev packages without a CMake config; import the three we
-# use. Image files go through libpng instead of imgcodecs (see devices/camera/png_file.hpp); videoio
+# use. Image files go through libpng instead of imgcodecs (see devices/vision/png_file.hpp); videoio
 # serves only the V4L2 camera, and --as-needed keeps it out of programs that do not use that.
 add_library(labseq_opencv INTERFACE)
 find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)

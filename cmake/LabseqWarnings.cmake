@@ -1,4 +1,5 @@
-# One place for warning and sanitizer flags; every labseq target calls labseq_target_defaults().
+# One place for warning and sanitizer flags and the one include root; every labseq target calls
+# labseq_target_defaults(), every library is made with labseq_add_library().
 add_library(labseq_flags INTERFACE)
 target_compile_options(labseq_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 if(LABSEQ_WERROR)
@@ -9,8 +10,22 @@ if(LABSEQ_SANITIZE)
   target_link_options(labseq_flags INTERFACE -fsanitize=address,undefined)
 endif()
 
+# Every project header is included by its path from the repository root ("devices/arm/ik.hpp");
+# generated headers by their path under the build tree's gen/ folder ("lang/parser.hpp").
 function(labseq_target_defaults target)
   target_link_libraries(${target} PRIVATE $<BUILD_INTERFACE:labseq_flags>)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
+endfunction()
+
+# A library of the project. Usage: labseq_add_library(name STATIC|INTERFACE sources...)
+function(labseq_add_library name type)
+  add_library(${name} ${type} ${ARGN})
+  if(type STREQUAL "INTERFACE")
+    target_include_directories(${name} INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/labseq>)
+  else()
+    target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/labseq>)
+    labseq_target_defaults(${name})
+  endif()
 endfunction()
 
 # Tests that replace the global operator new/delete to count allocations: GCC's

@@ -1,7 +1,6 @@
-# Each device engine lives in its own folder with its own CMakeLists.txt.
-# LABSEQ_SKIP_ENGINES (a list) leaves some out of a developer's build while they are being written.
-foreach(engine arm platform camera lab)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${engine}/CMakeLists.txt AND NOT engine IN_LIST LABSEQ_SKIP_ENGINES)
-    add_subdirectory(${engine})
-  endif()
-endforeach()
+# The device layer: common vocabulary, the engines, and the simulated lab that composes them.
+add_subdirectory(common)
+add_subdirectory(arm)
+add_subdirectory(platform)
+add_subdirectory(vision)
+add_subdirectory(lab)

@@ -200,8 +200,8 @@ vm::RunState runToEnd(Runtime& rt, int maxTicks = 1000) {
 
 std::string valueOf(Runtime& rt, const char* attribute) {
   auto& sm = rt.stateMachine();
-  auto a = sm.schema().find_attribute(attribute);
-  return a ? std::string(sm.schema().value_name(*a, sm.value(*a))) : "?";
+  auto a = sm.schema().findAttribute(attribute);
+  return a ? std::string(sm.schema().valueName(*a, sm.value(*a))) : "?";
 }
 
 }  // namespace
@@ -267,9 +267,9 @@ int main() {
   // 3. The operator puts the plate back (journaled with a reason), then aborts a long shake halfway.
   {
     auto& sm = rt->stateMachine();
-    auto a = sm.schema().find_attribute("plate");
-    auto v = sm.schema().find_value(*a, "onshaker");
-    EXPECT(sm.override_value(*a, *v, "plate put back by hand", "example").ok());
+    auto a = sm.schema().findAttribute("plate");
+    auto v = sm.schema().findValue(*a, "onshaker");
+    EXPECT(sm.overrideValue(*a, *v, "plate put back by hand", "example").ok());
   }
   EXPECT(rt->start("ShakePlate", {"shaker", "10s"}));
   vm::RunState s = rt->run();
@@ -290,7 +290,7 @@ int main() {
   if (history) {
     std::printf("journal\n");
     for (const auto& r : *history) {
-      std::printf("  %s\n", state::format_record(r).c_str());
+      std::printf("  %s\n", state::formatRecord(r).c_str());
       ends += r.kind == state::RecordKind::end;
     }
   }

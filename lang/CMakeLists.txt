@@ -12,14 +12,16 @@ add_custom_command(
   DEPENDS lexer.re ${GEN}/parser.hpp
   COMMENT "re2c: lang/lexer.re")
 
-add_library(labseq_lang STATIC
+labseq_add_library(labseq_lang STATIC
   source.cpp diagnostics.cpp units.cpp lexer.cpp parse.cpp ast_builder.cpp declarations.cpp compiler.cpp statecheck.cpp
   ${GEN}/parser.cpp ${GEN}/lexer_next.hpp)
-target_include_directories(labseq_lang PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/gen>
-  $<INSTALL_INTERFACE:include/labseq>)
-target_link_libraries(labseq_lang PUBLIC labseq_vm nlohmann_json::nlohmann_json Eigen3::Eigen)
-labseq_target_defaults(labseq_lang)
+# The generated parser and lexer are internals: only the front end's own tests and fuzz harnesses
+# include them (through labseq_lang_internals).
+target_include_directories(labseq_lang PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen)
+target_link_libraries(labseq_lang PUBLIC labseq_vm labseq_common Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+add_library(labseq_lang_internals INTERFACE)
+target_include_directories(labseq_lang_internals INTERFACE ${CMAKE_CURRENT_BINARY_DIR}/gen)
+target_link_libraries(labseq_lang_internals INTERFACE labseq_lang)
 # The generated parser's driver calls small stack helpers once a token; at -O2 GCC leaves them
 # out of line. -O3 inlines them (bench_lint: about 4% fewer instructions in all).
 set_source_files_properties(${GEN}/parser.cpp PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release,RelWithDebInfo>:-O3>")

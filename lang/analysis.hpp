@@ -5,7 +5,7 @@
 
 #include "lang/declarations.hpp"
 #include "lang/diagnostics.hpp"
-#include "runtime/bytecode.hpp"
+#include "runtime/vm/bytecode.hpp"
 
 namespace labseq::lang {
 

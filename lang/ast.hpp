@@ -2,7 +2,7 @@
 // The syntax tree of one .seq file. Names are views into the SourceFile, which outlives the tree.
 //
 // Statements are generic: a command word and a list of typed argument nodes. Which commands exist
-// and what they take is not in the grammar but in the signature table (runtime/signature.hpp), so
+// and what they take is not in the grammar but in the signature table (runtime/vm/signature.hpp), so
 // adding a builtin never touches the parser.
 #include <cstdint>
 #include <span>

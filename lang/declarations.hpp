@@ -6,8 +6,8 @@
 
 #include "lang/ast.hpp"
 #include "lang/diagnostics.hpp"
-#include "runtime/builtin.hpp"
-#include "runtime/bytecode.hpp"
+#include "runtime/vm/builtin.hpp"
+#include "runtime/vm/bytecode.hpp"
 
 namespace labseq::lang {
 

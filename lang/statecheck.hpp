@@ -11,7 +11,7 @@
 #include "lang/analysis.hpp"
 #include "lang/declarations.hpp"
 #include "lang/diagnostics.hpp"
-#include "runtime/bytecode.hpp"
+#include "runtime/vm/bytecode.hpp"
 
 namespace labseq::lang {
 

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "runtime/vm.hpp"
+#include "runtime/vm/vm.hpp"
 
 namespace labseq {
 

@@ -13,8 +13,8 @@
 #include "lang/analysis.hpp"
 #include "lang/declarations.hpp"
 #include "lang/diagnostics.hpp"
-#include "runtime/builtin.hpp"
-#include "runtime/bytecode.hpp"
+#include "runtime/vm/builtin.hpp"
+#include "runtime/vm/bytecode.hpp"
 #include "runtime/tree_watch.hpp"
 
 namespace labseq {

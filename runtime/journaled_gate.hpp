@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "runtime/vm.hpp"
-#include "state/state_machine.hpp"
+#include "runtime/vm/vm.hpp"
+#include "runtime/state/state_machine.hpp"
 
 namespace labseq {
 

@@ -13,8 +13,8 @@
 
 #include "runtime/database.hpp"
 #include "runtime/journaled_gate.hpp"
-#include "runtime/vm.hpp"
-#include "state/state_machine.hpp"
+#include "runtime/vm/vm.hpp"
+#include "runtime/state/state_machine.hpp"
 
 namespace labseq {
 

@@ -1,18 +1,10 @@
-# Shared doctest main; every area has its own folder test/<area>/ with its own CMakeLists.txt.
+# Shared doctest main. Test folders mirror the source folders (test/lang tests lang/, test/devices/arm
+# tests devices/arm, ...); test/bench, test/fuzz, test/install, test/docs and test/cmake hold the
+# benchmarks, fuzz harnesses, the find_package consumer, the documentation's example host and the
+# build's own checks.
 add_library(labseq_doctest_main STATIC doctest_main.cpp)
 target_link_libraries(labseq_doctest_main PUBLIC doctest::doctest)
 
-set(engine_tests arm platform vision lab)
-file(GLOB area_lists RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt)
-list(SORT area_lists)
-foreach(list_file ${area_lists})
-  get_filename_component(area ${list_file} DIRECTORY)
-  set(engine ${area})
-  if(area STREQUAL "vision")
-    set(engine camera)
-  endif()
-  if((area IN_LIST engine_tests AND engine IN_LIST LABSEQ_SKIP_ENGINES) OR area IN_LIST LABSEQ_SKIP_TESTS)
-    continue()
-  endif()
+foreach(area lang runtime devices docs fuzz install cmake)
   add_subdirectory(${area})
 endforeach()

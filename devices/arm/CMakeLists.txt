@@ -1,7 +1,7 @@
 # The arm engine: PA-10 kinematics, motion planning with up-front validation, force control,
 # the control step (shared by the 1 kHz realtime thread and the simulated-time dry run) and a
 # simulated arm / force sensor / gripper backend.
-add_library(labseq_arm STATIC
+labseq_add_library(labseq_arm STATIC
   transform.cpp
   pa10_model.cpp
   kinematics.cpp
@@ -13,6 +13,4 @@ add_library(labseq_arm STATIC
   controller.cpp
   realtime_loop.cpp
 )
-target_include_directories(labseq_arm PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>)
-target_link_libraries(labseq_arm PUBLIC Eigen3::Eigen Threads::Threads)
-labseq_target_defaults(labseq_arm)
+target_link_libraries(labseq_arm PUBLIC labseq_common Eigen3::Eigen Threads::Threads)

@@ -2,7 +2,7 @@
 // What the controller needs from an arm: joints, brakes, the wrist force/torque sensor and the
 // gripper. Implementations: SimArm (sim_backend.hpp); the real PA-10 over ARCNET is out of scope.
 // Every call is made from the control step and must not block or allocate.
-#include "arm/types.hpp"
+#include "devices/arm/types.hpp"
 
 namespace labseq::arm {
 
@@ -15,17 +15,17 @@ struct GripperState {
 class ArmBackend {
  public:
   virtual ~ArmBackend() = default;
-  virtual void read_joints(Joints& q) = 0;
+  virtual void readJoints(Joints& q) = 0;
   // Position command with velocity feed-forward (rad, rad/s), for the next control period.
-  virtual void command_joints(const Joints& q, const Joints& qd) = 0;
-  virtual void set_brakes(bool engaged) = 0;
-  virtual bool brakes_engaged() const = 0;
+  virtual void commandJoints(const Joints& q, const Joints& qd) = 0;
+  virtual void setBrakes(bool engaged) = 0;
+  virtual bool brakesEngaged() const = 0;
   // Raw (not tared) wrench the environment exerts on the tool, at the TCP, in the TOOL frame.
-  virtual void read_wrench(Vector6& w) = 0;
-  virtual void command_gripper(bool close) = 0;
-  virtual GripperState read_gripper() const = 0;
+  virtual void readWrench(Vector6& w) = 0;
+  virtual void commandGripper(bool close) = 0;
+  virtual GripperState readGripper() const = 0;
   // End of one control period of length dt: the simulation integrates, hardware flushes the bus.
-  virtual void end_period(double dt) = 0;
+  virtual void endPeriod(double dt) = 0;
 };
 
 }  // namespace labseq::arm

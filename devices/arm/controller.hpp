@@ -7,9 +7,9 @@
 // Threading: the controller itself is single-threaded. halt() and estop() are the exceptions:
 // they only set atomic flags and may be called from any thread; they take effect at the start of
 // the next step(), i.e. within one control period.
-#include "arm/backend.hpp"
-#include "arm/planner.hpp"
-#include "arm/speed_stack.hpp"
+#include "devices/arm/backend.hpp"
+#include "devices/arm/planner.hpp"
+#include "devices/arm/speed_stack.hpp"
 
 #include <array>
 #include <atomic>
@@ -18,20 +18,20 @@ namespace labseq::arm {
 
 struct ControllerConfig {
   double dt = 0.001;               // s, control period
-  double track_gain = 50.0;        // 1/s, Cartesian error feedback of the differential IK
-  double settle_pos = 2e-5;        // m: a Cartesian motion has arrived when the measured TCP ...
-  double settle_rot = 2e-4;        // rad: ... is this close to the goal
-  double settle_joint = 2e-5;      // rad: same for joint motions
-  double settle_timeout = 1.0;     // s after the profile ends
-  double adm_force_gain = 0.002;   // m/s per N of force error (admittance)
-  double adm_torque_gain = 0.02;   // rad/s per Nm
-  double adm_max_lin = 0.02;       // m/s
-  double adm_max_ang = 0.2;        // rad/s
-  double force_tolerance = 0.5;    // N / Nm: setpoint reached
-  double force_hold = 0.1;         // s the setpoint must hold for fmove to succeed
-  double force_timeout = 3.0;      // s after the line ends to reach the setpoint
-  double force_filter = 0.2;       // first-order low-pass coefficient per step on the wrench
-  int tare_samples = 20;           // FTS samples averaged for the tare before an fmove
+  double trackGain = 50.0;        // 1/s, Cartesian error feedback of the differential IK
+  double settlePos = 2e-5;        // m: a Cartesian motion has arrived when the measured TCP ...
+  double settleRot = 2e-4;        // rad: ... is this close to the goal
+  double settleJoint = 2e-5;      // rad: same for joint motions
+  double settleTimeout = 1.0;     // s after the profile ends
+  double admForceGain = 0.002;   // m/s per N of force error (admittance)
+  double admTorqueGain = 0.02;   // rad/s per Nm
+  double admMaxLin = 0.02;       // m/s
+  double admMaxAng = 0.2;        // rad/s
+  double forceTolerance = 0.5;    // N / Nm: setpoint reached
+  double forceHold = 0.1;         // s the setpoint must hold for fmove to succeed
+  double forceTimeout = 3.0;      // s after the line ends to reach the setpoint
+  double forceFilter = 0.2;       // first-order low-pass coefficient per step on the wrench
+  int tareSamples = 20;           // FTS samples averaged for the tare before an fmove
 };
 
 class ArmController {
@@ -42,27 +42,27 @@ class ArmController {
   // ---- Starting actions (not realtime: they plan). Each validates the whole motion first and
   // refuses with the reason; nothing moves on error. They plan from the commanded configuration
   // with the current speed scale.
-  Status start_move(const Eigen::Isometry3d& target);
-  Status start_movej(const Eigen::Isometry3d& target);
-  Status start_movej(const Joints& goal);
-  Status start_circle(const Eigen::Isometry3d& via, const Eigen::Isometry3d& end);
-  Status start_fmove(const ForceSpec& force, const Eigen::Isometry3d& target);
-  Status start_approach(const Eigen::Isometry3d& target);
-  Status start_retreat(const Eigen::Isometry3d& target);
-  Status start_gripper(bool close);
+  Status startMove(const Eigen::Isometry3d& target);
+  Status startMovej(const Eigen::Isometry3d& target);
+  Status startMovej(const Joints& goal);
+  Status startCircle(const Eigen::Isometry3d& via, const Eigen::Isometry3d& end);
+  Status startFmove(const ForceSpec& force, const Eigen::Isometry3d& target);
+  Status startApproach(const Eigen::Isometry3d& target);
+  Status startRetreat(const Eigen::Isometry3d& target);
+  Status startGripper(bool close);
   // An already planned motion (RealtimeLoop hands these over). Realtime-safe variant: load().
   Status start(const Motion& m);
   bool load(const Motion& m);  // false + message() if it cannot start now
-  bool load_gripper(bool close);
-  Status arm_start();  // `arm start`: release the brakes
-  Status arm_stop();   // `arm stop`: engage the brakes (only when idle)
+  bool loadGripper(bool close);
+  Status armStart();  // `arm start`: release the brakes
+  Status armStop();   // `arm stop`: engage the brakes (only when idle)
   SpeedStack& speed() { return speed_; }
 
   // ---- Realtime side.
   ActionState step();
-  void halt() { halt_req_.store(true, std::memory_order_release); }    // controlled stop
-  void estop() { estop_req_.store(true, std::memory_order_release); }  // brakes, now
-  void reset_estop();  // after an emergency stop: hold where the arm is, brakes stay engaged
+  void halt() { haltReq_.store(true, std::memory_order_release); }    // controlled stop
+  void estop() { estopReq_.store(true, std::memory_order_release); }  // brakes, now
+  void resetEstop();  // after an emergency stop: hold where the arm is, brakes stay engaged
 
   // ---- Queries.
   ActionState state() const { return result_; }
@@ -71,8 +71,8 @@ class ArmController {
   bool estopped() const { return mode_ == Mode::EStopped; }
   const Motion& motion() const { return motion_; }
   const PlanMargin& margin() const { return motion_.margin; }
-  const Joints& joints() const { return q_meas_; }
-  const Joints& commanded() const { return q_cmd_; }
+  const Joints& joints() const { return qMeas_; }
+  const Joints& commanded() const { return qCmd_; }
   Eigen::Isometry3d tcp() const;       // measured
   const Vector6& wrench() const { return wrench_; }  // tared, filtered, tool frame
   bool grasped() const { return grasped_; }
@@ -83,10 +83,10 @@ class ArmController {
  private:
   enum class Mode : uint8_t { Idle, Tare, Run, Stopping, Settle, Gripper, EStopped };
   Status planned(const Status& st);
-  void begin_segment();
+  void beginSegment();
   void track(double s, double sdot, bool admit);
-  bool check_force_limits();
-  void begin_stop(ActionState result);
+  bool checkForceLimits();
+  void beginStop(ActionState result);
   void finish(ActionState result);
   template <typename... A>
   void say(const char* fmt, A... a);
@@ -95,21 +95,21 @@ class ArmController {
   Planner planner_;
   ControllerConfig cfg_;
   SpeedStack speed_;
-  std::atomic<bool> halt_req_{false}, estop_req_{false};
+  std::atomic<bool> haltReq_{false}, estopReq_{false};
 
   Mode mode_ = Mode::Idle;
   ActionState result_ = ActionState::Idle;
-  ActionState stop_result_ = ActionState::Failed;
+  ActionState stopResult_ = ActionState::Failed;
   std::array<char, kMessageSize> msg_{};
   Motion motion_{}, scratch_{};
   int seg_ = 0;
-  double t_ = 0, s_ = 0, sdot_ = 0, settle_t_ = 0, time_ = 0, hold_t_ = 0;
-  Joints q_meas_, q_cmd_, qd_cmd_, anchor_;
+  double t_ = 0, s_ = 0, sdot_ = 0, settleT_ = 0, time_ = 0, holdT_ = 0;
+  Joints qMeas_, qCmd_, qdCmd_, anchor_;
   Vector6 raw_ = Vector6::Zero(), tare_ = Vector6::Zero(), wrench_ = Vector6::Zero();
   Vector6 delta_ = Vector6::Zero();  // admittance offset in the tool frame
-  Vector6 tare_sum_ = Vector6::Zero();
-  int tare_n_ = 0;
-  int limit_hit_ = 0;  // 1-based joint that hit its limit during force control, 0 = none
+  Vector6 tareSum_ = Vector6::Zero();
+  int tareN_ = 0;
+  int limitHit_ = 0;  // 1-based joint that hit its limit during force control, 0 = none
   bool grasped_ = false;
 };
 

@@ -1,6 +1,6 @@
-#include "arm/ik.hpp"
+#include "devices/arm/ik.hpp"
 
-#include "arm/transform.hpp"
+#include "devices/arm/transform.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -37,23 +37,23 @@ inline void zyz(const Eigen::Matrix3d& r, bool flip, double& a, double& b, doubl
 IkSolver::IkSolver(const ArmModel& m, IkOptions o) : model_(m), opt_(o) {}
 
 bool IkSolver::dls(const Eigen::Isometry3d& target, Joints& q, IkResult& r) const {
-  const Joints mid = 0.5 * (model_.q_max + model_.q_min);
-  const Joints half = 0.5 * (model_.q_max - model_.q_min);
+  const Joints mid = 0.5 * (model_.qMax + model_.qMin);
+  const Joints half = 0.5 * (model_.qMax - model_.qMin);
   Eigen::Isometry3d pose;
   Jacobian j;
-  double prev_err = 1e300;
+  double prevErr = 1e300;
   int slow = 0;
-  for (int it = 0; it < opt_.max_iterations; ++it) {
-    forward_jacobian(model_, q, pose, j);
-    const Vector6 e = pose_error(pose, target);
-    r.pos_err = e.head<3>().norm();
-    r.rot_err = e.tail<3>().norm();
-    if (r.pos_err < opt_.pos_tol && r.rot_err < opt_.rot_tol) return true;
+  for (int it = 0; it < opt_.maxIterations; ++it) {
+    forwardJacobian(model_, q, pose, j);
+    const Vector6 e = poseError(pose, target);
+    r.posErr = e.head<3>().norm();
+    r.rotErr = e.tail<3>().norm();
+    if (r.posErr < opt_.posTol && r.rotErr < opt_.rotTol) return true;
     const double err = e.squaredNorm();
     // Stall detection: a clamped joint or a local minimum shows as a stagnating error.
-    slow = err > 0.8 * prev_err ? slow + 1 : 0;
+    slow = err > 0.8 * prevErr ? slow + 1 : 0;
     if (slow >= 4) return false;
-    prev_err = err;
+    prevErr = err;
     ++r.iterations;
     // Sugihara's LM: damping = squared error + small bias; globally robust, quadratic near 0.
     const Eigen::Matrix<double, kDof, kDof> a =
@@ -64,8 +64,8 @@ bool IkSolver::dls(const Eigen::Isometry3d& target, Joints& q, IkResult& r) cons
     bool any = false;
     for (int i = 0; i < kDof; ++i) {
       const double u = (q[i] - mid[i]) / half[i];
-      if (std::abs(u) > opt_.limit_zone) {
-        g[i] = -opt_.null_gain * (u - std::copysign(opt_.limit_zone, u)) * half[i];
+      if (std::abs(u) > opt_.limitZone) {
+        g[i] = -opt_.nullGain * (u - std::copysign(opt_.limitZone, u)) * half[i];
         any = true;
       }
     }
@@ -76,19 +76,19 @@ bool IkSolver::dls(const Eigen::Isometry3d& target, Joints& q, IkResult& r) cons
     }
     const double big = dq.cwiseAbs().maxCoeff();
     if (big > 0.5) dq *= 0.5 / big;  // trust region: linearisation is poor for big steps
-    q = (q + dq).cwiseMax(model_.q_min).cwiseMin(model_.q_max);
+    q = (q + dq).cwiseMax(model_.qMin).cwiseMin(model_.qMax);
   }
-  forward_jacobian(model_, q, pose, j);
-  const Vector6 e = pose_error(pose, target);
-  r.pos_err = e.head<3>().norm();
-  r.rot_err = e.tail<3>().norm();
-  return r.pos_err < opt_.pos_tol && r.rot_err < opt_.rot_tol;
+  forwardJacobian(model_, q, pose, j);
+  const Vector6 e = poseError(pose, target);
+  r.posErr = e.head<3>().norm();
+  r.rotErr = e.tail<3>().norm();
+  return r.posErr < opt_.posTol && r.rotErr < opt_.rotTol;
 }
 
 // Closed form for the S-R-S structure of this DH table (a_i = 0, alpha = -+90 deg alternating):
 //   R_03' = Rz(q1) Ry(q2) Rz(q3) (shoulder), elbow Ry(q4), R_47 = Rz(q5) Ry(q6) Rz(q7) (wrist),
 //   wrist centre W = S + L1 * R_03' z + L2 * R_03' Ry(q4) z.
-bool IkSolver::closed_form(const Eigen::Isometry3d& target, const Joints& seed, bool best_scope,
+bool IkSolver::closedForm(const Eigen::Isometry3d& target, const Joints& seed, bool bestScope,
                            Joints& q) const {
   const double l1 = model_.dh[2].d, l2 = model_.dh[4].d, l3 = model_.dh[6].d;
   const Eigen::Matrix3d rf = target.linear() * model_.tool.linear().transpose();
@@ -100,17 +100,17 @@ bool IkSolver::closed_form(const Eigen::Isometry3d& target, const Joints& seed, 
   if (std::abs(c4) > 1.0 || dist < 1e-6) return false;
   const Eigen::Vector3d axis = xsw / dist;
   // Swivel angle of the seed: elbow position projected on the plane normal to S-W.
-  const Eigen::Matrix3d r_seed = (Eigen::AngleAxisd(seed[0], Eigen::Vector3d::UnitZ()) *
+  const Eigen::Matrix3d rSeed = (Eigen::AngleAxisd(seed[0], Eigen::Vector3d::UnitZ()) *
                                   Eigen::AngleAxisd(seed[1], Eigen::Vector3d::UnitY()))
                                      .toRotationMatrix();
-  const Eigen::Vector3d elbow_seed = r_seed.col(2);
+  const Eigen::Vector3d elbowSeed = rSeed.col(2);
   // Joint scope: relative distance to the nearest limit; singular candidates score lowest.
   const auto scope = [this](const Joints& c) {
     Eigen::Isometry3d pose;
     Jacobian j;
-    forward_jacobian(model_, c, pose, j);
-    if (manipulability(j) < 2 * model_.min_manipulability) return -1.0;
-    const Joints rel = (c - model_.q_min).cwiseMin(model_.q_max - c).cwiseQuotient(model_.q_max - model_.q_min);
+    forwardJacobian(model_, c, pose, j);
+    if (manipulability(j) < 2 * model_.minManipulability) return -1.0;
+    const Joints rel = (c - model_.qMin).cwiseMin(model_.qMax - c).cwiseQuotient(model_.qMax - model_.qMin);
     // The nearest limit decides; the mean breaks ties (e.g. when the elbow, fixed by the
     // wrist distance, is the nearest for every swivel angle).
     return rel.minCoeff() + 0.1 * rel.mean();
@@ -119,38 +119,38 @@ bool IkSolver::closed_form(const Eigen::Isometry3d& target, const Joints& seed, 
   Joints cand;
   for (int e4 = 0; e4 < 2; ++e4) {
     const double q4 = e4 == 0 ? std::acos(c4) : -std::acos(c4);
-    if (q4 < model_.q_min[3] || q4 > model_.q_max[3]) continue;
+    if (q4 < model_.qMin[3] || q4 > model_.qMax[3]) continue;
     // Reference shoulder rotation with q3 = 0: rotates v = (L2 s4, 0, L1 + L2 c4) onto xsw.
     const Eigen::Vector3d v(l2 * std::sin(q4), 0, l1 + l2 * std::cos(q4));
-    const Eigen::Matrix3d r_ref =
+    const Eigen::Matrix3d rRef =
         Eigen::Quaterniond::FromTwoVectors(v, xsw).toRotationMatrix();
     // Swivel of the seed relative to this reference, measured about the S-W axis.
-    const Eigen::Vector3d e_ref = r_ref.col(2) - axis * axis.dot(r_ref.col(2));
-    const Eigen::Vector3d e_sd = elbow_seed - axis * axis.dot(elbow_seed);
-    const double psi0 = std::atan2(axis.dot(e_ref.cross(e_sd)), e_ref.dot(e_sd));
-    for (int k = 0; k <= opt_.swivel_steps; ++k) {
+    const Eigen::Vector3d eRef = rRef.col(2) - axis * axis.dot(rRef.col(2));
+    const Eigen::Vector3d eSd = elbowSeed - axis * axis.dot(elbowSeed);
+    const double psi0 = std::atan2(axis.dot(eRef.cross(eSd)), eRef.dot(eSd));
+    for (int k = 0; k <= opt_.swivelSteps; ++k) {
       // 0, +d, -d, +2d, -2d, ...: the solution nearest the seed's arm plane comes first.
       const int step = (k + 1) / 2 * (k % 2 == 1 ? 1 : -1);
-      const double psi = psi0 + step * 2 * kPi / opt_.swivel_steps;
-      const Eigen::Matrix3d r_s = Eigen::AngleAxisd(psi, axis).toRotationMatrix() * r_ref;
-      const Eigen::Matrix3d r_wrist =
-          (r_s * Eigen::AngleAxisd(q4, Eigen::Vector3d::UnitY())).transpose() * rf;
+      const double psi = psi0 + step * 2 * kPi / opt_.swivelSteps;
+      const Eigen::Matrix3d rS = Eigen::AngleAxisd(psi, axis).toRotationMatrix() * rRef;
+      const Eigen::Matrix3d rWrist =
+          (rS * Eigen::AngleAxisd(q4, Eigen::Vector3d::UnitY())).transpose() * rf;
       for (int sb = 0; sb < 2; ++sb) {
         double q1, q2, q3;
-        zyz(r_s, sb == 1, q1, q2, q3);
-        if (!fit(q1, model_.q_min[0], model_.q_max[0], seed[0]) ||
-            !fit(q2, model_.q_min[1], model_.q_max[1], seed[1]) ||
-            !fit(q3, model_.q_min[2], model_.q_max[2], seed[2]))
+        zyz(rS, sb == 1, q1, q2, q3);
+        if (!fit(q1, model_.qMin[0], model_.qMax[0], seed[0]) ||
+            !fit(q2, model_.qMin[1], model_.qMax[1], seed[1]) ||
+            !fit(q3, model_.qMin[2], model_.qMax[2], seed[2]))
           continue;
         for (int wb = 0; wb < 2; ++wb) {
           double q5, q6, q7;
-          zyz(r_wrist, wb == 1, q5, q6, q7);
-          if (!fit(q5, model_.q_min[4], model_.q_max[4], seed[4]) ||
-              !fit(q6, model_.q_min[5], model_.q_max[5], seed[5]) ||
-              !fit(q7, model_.q_min[6], model_.q_max[6], seed[6]))
+          zyz(rWrist, wb == 1, q5, q6, q7);
+          if (!fit(q5, model_.qMin[4], model_.qMax[4], seed[4]) ||
+              !fit(q6, model_.qMin[5], model_.qMax[5], seed[5]) ||
+              !fit(q7, model_.qMin[6], model_.qMax[6], seed[6]))
             continue;
           cand << q1, q2, q3, q4, q5, q6, q7;
-          const double d = best_scope ? -scope(cand) : (cand - seed).squaredNorm();
+          const double d = bestScope ? -scope(cand) : (cand - seed).squaredNorm();
           if (d < best) {
             best = d;
             q = cand;
@@ -159,38 +159,38 @@ bool IkSolver::closed_form(const Eigen::Isometry3d& target, const Joints& seed, 
       }
       // The grid walks away from the seed's swivel; once a solution exists, farther swivel
       // angles only make sense if this step gave nothing, so stop after the first hit.
-      if (!best_scope && best < 1e300 && k % 2 == 0) break;
+      if (!bestScope && best < 1e300 && k % 2 == 0) break;
     }
   }
   return best < 1e300;
 }
 
-IkResult IkSolver::solve(const Eigen::Isometry3d& target, const Joints& seed, Joints& q_out) const {
+IkResult IkSolver::solve(const Eigen::Isometry3d& target, const Joints& seed, Joints& qOut) const {
   IkResult r;
-  q_out = seed.cwiseMax(model_.q_min).cwiseMin(model_.q_max);
-  if (dls(target, q_out, r)) {
+  qOut = seed.cwiseMax(model_.qMin).cwiseMin(model_.qMax);
+  if (dls(target, qOut, r)) {
     r.ok = true;
     return r;
   }
-  r.used_fallback = true;
+  r.usedFallback = true;
   Joints q;
-  if (closed_form(target, seed, false, q)) {
+  if (closedForm(target, seed, false, q)) {
     // The closed form is exact up to rounding; the DLS pass polishes and re-checks it.
     if (dls(target, q, r)) {
-      q_out = q;
+      qOut = q;
       r.ok = true;
     }
   }
   return r;
 }
 
-bool IkSolver::solve_best_scope(const Eigen::Isometry3d& target, const Joints& seed,
-                                Joints& q_out) const {
+bool IkSolver::solveBestScope(const Eigen::Isometry3d& target, const Joints& seed,
+                                Joints& qOut) const {
   Joints q;
-  if (!closed_form(target, seed, true, q)) return false;
+  if (!closedForm(target, seed, true, q)) return false;
   IkResult r;
   if (!dls(target, q, r)) return false;
-  q_out = q;
+  qOut = q;
   return true;
 }
 

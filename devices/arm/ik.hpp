@@ -9,41 +9,41 @@
 //    branch and for swivel (arm) angles stepping outwards from the seed's, it builds the exact
 //    solution and keeps the in-limit one closest to the seed, polished by the same DLS.
 // No heap allocation; all matrices are fixed size.
-#include "arm/kinematics.hpp"
+#include "devices/arm/kinematics.hpp"
 
 namespace labseq::arm {
 
 struct IkOptions {
-  double pos_tol = 1e-6;          // m
-  double rot_tol = 1e-6;          // rad
-  int max_iterations = 40;        // per DLS attempt
-  double null_gain = 0.1;         // null-space joint-limit avoidance gain
-  double limit_zone = 0.85;       // avoidance acts beyond this fraction of the half range
-  int swivel_steps = 36;          // fallback grid over the swivel angle (360 deg / steps)
+  double posTol = 1e-6;          // m
+  double rotTol = 1e-6;          // rad
+  int maxIterations = 40;        // per DLS attempt
+  double nullGain = 0.1;         // null-space joint-limit avoidance gain
+  double limitZone = 0.85;       // avoidance acts beyond this fraction of the half range
+  int swivelSteps = 36;          // fallback grid over the swivel angle (360 deg / steps)
 };
 
 struct IkResult {
   bool ok = false;
   int iterations = 0;      // DLS iterations in total
-  bool used_fallback = false;
-  double pos_err = 0;      // m
-  double rot_err = 0;      // rad
+  bool usedFallback = false;
+  double posErr = 0;      // m
+  double rotErr = 0;      // rad
 };
 
 class IkSolver {
  public:
   explicit IkSolver(const ArmModel& m, IkOptions o = {});
   // q_out is always inside the joint limits; ok says whether the pose was reached within tolerance.
-  IkResult solve(const Eigen::Isometry3d& target, const Joints& seed, Joints& q_out) const;
+  IkResult solve(const Eigen::Isometry3d& target, const Joints& seed, Joints& qOut) const;
   // The configuration for `target` with the best joint scope: largest distance to the nearest
   // joint limit (relative to each joint's range) over all branches and swivel angles, among the
   // non-singular ones. Used to unfold the arm for `approach`. False if none exists.
-  bool solve_best_scope(const Eigen::Isometry3d& target, const Joints& seed, Joints& q_out) const;
+  bool solveBestScope(const Eigen::Isometry3d& target, const Joints& seed, Joints& qOut) const;
   const ArmModel& model() const { return model_; }
 
  private:
   bool dls(const Eigen::Isometry3d& target, Joints& q, IkResult& r) const;
-  bool closed_form(const Eigen::Isometry3d& target, const Joints& seed, bool best_scope,
+  bool closedForm(const Eigen::Isometry3d& target, const Joints& seed, bool bestScope,
                    Joints& q) const;
   ArmModel model_;
   IkOptions opt_;

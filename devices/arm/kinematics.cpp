@@ -1,4 +1,4 @@
-#include "arm/kinematics.hpp"
+#include "devices/arm/kinematics.hpp"
 
 #include <cmath>
 
@@ -6,7 +6,7 @@ namespace labseq::arm {
 
 namespace {
 // Multiplies the running transform (r, p) by one DH row at angle theta.
-inline void apply_dh(const DhRow& row, double theta, Eigen::Matrix3d& r, Eigen::Vector3d& p) {
+inline void applyDh(const DhRow& row, double theta, Eigen::Matrix3d& r, Eigen::Vector3d& p) {
   const double ct = std::cos(theta), st = std::sin(theta);
   const double ca = std::cos(row.alpha), sa = std::sin(row.alpha);
   Eigen::Matrix3d l;
@@ -21,21 +21,21 @@ inline void apply_dh(const DhRow& row, double theta, Eigen::Matrix3d& r, Eigen::
 Eigen::Isometry3d forward(const ArmModel& m, const Joints& q) {
   Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  for (int i = 0; i < kDof; ++i) apply_dh(m.dh[i], q[i] + m.dh[i].offset, r, p);
+  for (int i = 0; i < kDof; ++i) applyDh(m.dh[i], q[i] + m.dh[i].offset, r, p);
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.linear() = r * m.tool.linear();
   t.translation() = p + r * m.tool.translation();
   return t;
 }
 
-void forward_jacobian(const ArmModel& m, const Joints& q, Eigen::Isometry3d& pose, Jacobian& j) {
+void forwardJacobian(const ArmModel& m, const Joints& q, Eigen::Isometry3d& pose, Jacobian& j) {
   Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
   Eigen::Matrix<double, 3, kDof> z, o;  // joint axes and origins (frame i-1 for joint i)
   for (int i = 0; i < kDof; ++i) {
     z.col(i) = r.col(2);
     o.col(i) = p;
-    apply_dh(m.dh[i], q[i] + m.dh[i].offset, r, p);
+    applyDh(m.dh[i], q[i] + m.dh[i].offset, r, p);
   }
   const Eigen::Vector3d tcp = p + r * m.tool.translation();
   pose = Eigen::Isometry3d::Identity();
@@ -52,10 +52,10 @@ double manipulability(const Jacobian& j) {
   return d > 0 ? std::sqrt(d) : 0.0;
 }
 
-LimitCheck joint_limit_margin(const ArmModel& m, const Joints& q) {
+LimitCheck jointLimitMargin(const ArmModel& m, const Joints& q) {
   LimitCheck c{1e300, 0};
   for (int i = 0; i < kDof; ++i) {
-    const double d = std::min(q[i] - m.q_min[i], m.q_max[i] - q[i]);
+    const double d = std::min(q[i] - m.qMin[i], m.qMax[i] - q[i]);
     if (d < c.margin) c = {d, i};
   }
   return c;

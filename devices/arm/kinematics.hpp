@@ -1,7 +1,7 @@
 #pragma once
 // Forward kinematics, geometric Jacobian and manipulability of a serial DH chain (analytic,
 // fixed-size, no allocation).
-#include "arm/pa10_model.hpp"
+#include "devices/arm/pa10_model.hpp"
 
 namespace labseq::arm {
 
@@ -9,7 +9,7 @@ namespace labseq::arm {
 Eigen::Isometry3d forward(const ArmModel& m, const Joints& q);
 
 // Pose and geometric Jacobian at the TCP, in the base frame: rows vx vy vz wx wy wz.
-void forward_jacobian(const ArmModel& m, const Joints& q, Eigen::Isometry3d& pose, Jacobian& j);
+void forwardJacobian(const ArmModel& m, const Joints& q, Eigen::Isometry3d& pose, Jacobian& j);
 
 // Yoshikawa's measure sqrt(det(J J^T)); 0 at a singularity.
 double manipulability(const Jacobian& j);
@@ -19,6 +19,6 @@ struct LimitCheck {
   double margin;  // distance to the nearest limit (rad); negative if outside
   int joint;      // index of that joint
 };
-LimitCheck joint_limit_margin(const ArmModel& m, const Joints& q);
+LimitCheck jointLimitMargin(const ArmModel& m, const Joints& q);
 
 }  // namespace labseq::arm

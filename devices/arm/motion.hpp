@@ -1,8 +1,8 @@
 #pragma once
 // A validated motion: what the planner produces and the controller executes. Plain data of fixed
 // size, so it can be copied through the lock-free command queue into the realtime thread.
-#include "arm/force_spec.hpp"
-#include "arm/path.hpp"
+#include "devices/arm/force_spec.hpp"
+#include "devices/arm/path.hpp"
 
 #include <array>
 
@@ -14,11 +14,11 @@ const char* to_string(MotionKind k);
 
 // Closest approach to a limit over the whole path (the paper's Fig. 13 safety margin).
 struct PlanMargin {
-  double joint_margin = 0;        // rad, smallest distance of any joint to its limit
+  double jointMargin = 0;        // rad, smallest distance of any joint to its limit
   int joint = 0;                  // 1-based joint number where that happens
-  double joint_at = 0;            // fraction of the whole motion (0..1) where that happens
-  double min_manipulability = 0;  // smallest sqrt(det(J J^T)) along the Cartesian parts
-  double speed_ratio = 0;         // largest |qd_i| / qd_max_i along the motion (<= 1)
+  double jointAt = 0;            // fraction of the whole motion (0..1) where that happens
+  double minManipulability = 0;  // smallest sqrt(det(J J^T)) along the Cartesian parts
+  double speedRatio = 0;         // largest |qd_i| / qd_max_i along the motion (<= 1)
 };
 
 struct Motion {
@@ -26,12 +26,12 @@ struct Motion {
   MotionKind kind = MotionKind::Move;
   std::array<Segment, kMaxSegments> seg{};
   int count = 0;
-  bool has_force = false;
+  bool hasForce = false;
   ForceSpec force{};
   PlanMargin margin{};
-  Joints q_start = Joints::Zero();  // the configuration the plan starts from
-  Joints q_goal = Joints::Zero();   // as validated
-  Eigen::Isometry3d x_goal = Eigen::Isometry3d::Identity();
+  Joints qStart = Joints::Zero();  // the configuration the plan starts from
+  Joints qGoal = Joints::Zero();   // as validated
+  Eigen::Isometry3d xGoal = Eigen::Isometry3d::Identity();
   double duration() const;          // s, sum of the segment profiles
 };
 

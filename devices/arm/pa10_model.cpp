@@ -1,4 +1,4 @@
-#include "arm/pa10_model.hpp"
+#include "devices/arm/pa10_model.hpp"
 
 #include <numbers>
 
@@ -24,7 +24,7 @@ constexpr double deg(double d) { return d * std::numbers::pi / 180.0; }
 //    configuration has 0, a typical working pose about 0.05-0.1).
 //  These figures have not been checked against the original manual; verify before using them
 //  on the real arm.
-ArmModel pa10_model() {
+ArmModel pa10Model() {
   ArmModel m;
   const double h = std::numbers::pi / 2;
   m.dh = {{{0, -h, 0.317, 0},
@@ -34,20 +34,20 @@ ArmModel pa10_model() {
            {0, -h, 0.480, 0},
            {0, h, 0, 0},
            {0, 0, 0.070, 0}}};
-  m.q_max << deg(177), deg(91), deg(174), deg(137), deg(255), deg(165), deg(255);
-  m.q_min = -m.q_max;
-  m.qd_max << deg(57), deg(57), deg(114), deg(114), deg(360), deg(360), deg(360);
-  m.qdd_max = m.qd_max / 0.5;
+  m.qMax << deg(177), deg(91), deg(174), deg(137), deg(255), deg(165), deg(255);
+  m.qMin = -m.qMax;
+  m.qdMax << deg(57), deg(57), deg(114), deg(114), deg(360), deg(360), deg(360);
+  m.qddMax = m.qdMax / 0.5;
   // Lab tool: FTS plus parallel gripper, fingertip centre 150 mm beyond the flange (assumed).
   m.tool = Eigen::Isometry3d::Identity();
   m.tool.translation() = Eigen::Vector3d(0, 0, 0.150);
   // Folded, elbow up, tool pointing down, away from every joint limit and from singularities.
   m.park << 0, deg(-30), 0, deg(120), 0, deg(60), 0;
-  m.max_lin_speed = 0.25;
-  m.max_ang_speed = deg(45);
-  m.max_lin_accel = 0.5;
-  m.max_ang_accel = deg(90);
-  m.min_manipulability = 0.005;
+  m.maxLinSpeed = 0.25;
+  m.maxAngSpeed = deg(45);
+  m.maxLinAccel = 0.5;
+  m.maxAngAccel = deg(90);
+  m.minManipulability = 0.005;
   return m;
 }
 

@@ -1,7 +1,7 @@
 #pragma once
 // The kinematic and dynamic-limit model of the arm. One struct of data, filled in one place
 // (pa10_model.cpp) for the Mitsubishi PA-10 (PA10-7C).
-#include "arm/types.hpp"
+#include "devices/arm/types.hpp"
 
 #include <array>
 
@@ -14,19 +14,19 @@ struct DhRow {
 
 struct ArmModel {
   std::array<DhRow, kDof> dh;
-  Joints q_min, q_max;   // rad
-  Joints qd_max;         // rad/s
-  Joints qdd_max;        // rad/s^2
+  Joints qMin, qMax;   // rad
+  Joints qdMax;         // rad/s
+  Joints qddMax;        // rad/s^2
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();  // flange -> tool centre point (TCP)
   Joints park;           // folded transport configuration (arm start / stop)
-  double max_lin_speed;  // m/s, Cartesian TCP speed at speed scale 1
-  double max_ang_speed;  // rad/s
-  double max_lin_accel;  // m/s^2
-  double max_ang_accel;  // rad/s^2
-  double min_manipulability;  // sqrt(det(J J^T)) below which a pose counts as singular
+  double maxLinSpeed;  // m/s, Cartesian TCP speed at speed scale 1
+  double maxAngSpeed;  // rad/s
+  double maxLinAccel;  // m/s^2
+  double maxAngAccel;  // rad/s^2
+  double minManipulability;  // sqrt(det(J J^T)) below which a pose counts as singular
 };
 
 // The PA-10 with the lab tool (FTS + parallel gripper) mounted.
-ArmModel pa10_model();
+ArmModel pa10Model();
 
 }  // namespace labseq::arm

@@ -1,6 +1,6 @@
-#include "arm/path.hpp"
+#include "devices/arm/path.hpp"
 
-#include "arm/transform.hpp"
+#include "devices/arm/transform.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -20,7 +20,7 @@ Segment Segment::line(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   s.kind = SegmentKind::Line;
   s.x0 = a;
   s.x1 = b;
-  s.rotvec = rotation_vector(b.linear() * a.linear().transpose());
+  s.rotvec = rotationVector(b.linear() * a.linear().transpose());
   return s;
 }
 
@@ -62,7 +62,7 @@ double Segment::length() const {
   return 0;
 }
 
-void Segment::pose_at(double s, Eigen::Isometry3d& x, Vector6& dx_ds) const {
+void Segment::poseAt(double s, Eigen::Isometry3d& x, Vector6& dxDs) const {
   const double th = rotvec.norm();
   x = Eigen::Isometry3d::Identity();
   if (th > 1e-12) {
@@ -70,14 +70,14 @@ void Segment::pose_at(double s, Eigen::Isometry3d& x, Vector6& dx_ds) const {
   } else {
     x.linear() = x0.linear();
   }
-  dx_ds.tail<3>() = rotvec;
+  dxDs.tail<3>() = rotvec;
   if (kind == SegmentKind::Arc) {
     const double c = std::cos(angle * s), sn = std::sin(angle * s);
     x.translation() = centre + radius * (c * u + sn * v);
-    dx_ds.head<3>() = radius * angle * (-sn * u + c * v);
+    dxDs.head<3>() = radius * angle * (-sn * u + c * v);
   } else {
     x.translation() = x0.translation() + s * (x1.translation() - x0.translation());
-    dx_ds.head<3>() = x1.translation() - x0.translation();
+    dxDs.head<3>() = x1.translation() - x0.translation();
   }
 }
 

@@ -1,7 +1,7 @@
 #pragma once
 // One geometric segment of a motion, parameterised by s in [0, 1], with its time scaling.
-#include "arm/profile.hpp"
-#include "arm/types.hpp"
+#include "devices/arm/profile.hpp"
+#include "devices/arm/types.hpp"
 
 #include <cstdint>
 
@@ -29,9 +29,9 @@ struct Segment {
   bool cartesian() const { return kind != SegmentKind::Joint; }
   double length() const;        // m (Cartesian) or largest joint travel (rad)
   double turn() const { return rotvec.norm(); }  // rad of orientation change
-  Joints joints_at(double s) const { return q0 + s * (q1 - q0); }
+  Joints jointsAt(double s) const { return q0 + s * (q1 - q0); }
   // Pose at s and its derivative d(pose)/ds as a twist (base frame).
-  void pose_at(double s, Eigen::Isometry3d& x, Vector6& dx_ds) const;
+  void poseAt(double s, Eigen::Isometry3d& x, Vector6& dxDs) const;
 };
 
 }  // namespace labseq::arm

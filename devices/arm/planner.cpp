@@ -1,6 +1,6 @@
-#include "arm/planner.hpp"
+#include "devices/arm/planner.hpp"
 
-#include "arm/transform.hpp"
+#include "devices/arm/transform.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -19,8 +19,8 @@ Status fail(const char* f, A... a) {
   return Status::Fail(b);
 }
 
-double pct(double t_before, double s, double dur, double total) {
-  return total > 0 ? 100.0 * (t_before + s * dur) / total : 100.0 * s;
+double pct(double tBefore, double s, double dur, double total) {
+  return total > 0 ? 100.0 * (tBefore + s * dur) / total : 100.0 * s;
 }
 }  // namespace
 
@@ -44,74 +44,74 @@ double Motion::duration() const {
 
 Planner::Planner(const ArmModel& m, PlannerConfig c) : model_(m), ik_(m), cfg_(c) {}
 
-Status Planner::time_segment(Segment& s, double scale, double lin_speed) const {
+Status Planner::timeSegment(Segment& s, double scale, double linSpeed) const {
   if (!(scale > 0) || scale > 1) return fail("speed scale %g is not in (0, 1]", scale);
   double v = 1e9, a = 1e9;  // path-parameter speed and acceleration (1/s, 1/s^2)
   if (s.kind == SegmentKind::Joint) {
     for (int i = 0; i < kDof; ++i) {
       const double d = std::abs(s.q1[i] - s.q0[i]);
       if (d < 1e-12) continue;
-      v = std::min(v, scale * model_.qd_max[i] / d);
-      a = std::min(a, scale * model_.qdd_max[i] / d);
+      v = std::min(v, scale * model_.qdMax[i] / d);
+      a = std::min(a, scale * model_.qddMax[i] / d);
     }
   } else {
     const double l = s.length(), th = s.turn();
     if (l > 1e-12) {
-      v = std::min(v, scale * lin_speed / l);
-      a = std::min(a, scale * model_.max_lin_accel / l);
+      v = std::min(v, scale * linSpeed / l);
+      a = std::min(a, scale * model_.maxLinAccel / l);
     }
     if (th > 1e-12) {
-      v = std::min(v, scale * model_.max_ang_speed / th);
-      a = std::min(a, scale * model_.max_ang_accel / th);
+      v = std::min(v, scale * model_.maxAngSpeed / th);
+      a = std::min(a, scale * model_.maxAngAccel / th);
     }
   }
   s.profile = v >= 1e9 ? Trapezoid{} : Trapezoid::make(v, a);  // zero-length: nothing to do
   return Status::Ok();
 }
 
-Status Planner::check_joint(const Segment& s, double t_before, double t_total, PlanMargin& m) const {
+Status Planner::checkJoint(const Segment& s, double tBefore, double tTotal, PlanMargin& m) const {
   // The joint box is convex: a straight joint-space segment is inside iff its ends are.
   for (int end = 0; end < 2; ++end) {
     const Joints& q = end == 0 ? s.q0 : s.q1;
     for (int i = 0; i < kDof; ++i) {
-      const double lim = q[i] > model_.q_max[i] ? model_.q_max[i] : model_.q_min[i];
-      if (q[i] > model_.q_max[i] || q[i] < model_.q_min[i])
+      const double lim = q[i] > model_.qMax[i] ? model_.qMax[i] : model_.qMin[i];
+      if (q[i] > model_.qMax[i] || q[i] < model_.qMin[i])
         return fail("joint %d would reach %.3f rad (%.1f deg), limit %.3f rad, at %.0f%% of the path",
-                    i + 1, q[i], q[i] * kRadToDeg, lim, pct(t_before, end, s.profile.duration, t_total));
+                    i + 1, q[i], q[i] * kRadToDeg, lim, pct(tBefore, end, s.profile.duration, tTotal));
     }
-    const LimitCheck c = joint_limit_margin(model_, q);
-    if (c.margin < m.joint_margin)
-      m = {c.margin, c.joint + 1, pct(t_before, end, s.profile.duration, t_total) / 100,
-           m.min_manipulability, m.speed_ratio};
+    const LimitCheck c = jointLimitMargin(model_, q);
+    if (c.margin < m.jointMargin)
+      m = {c.margin, c.joint + 1, pct(tBefore, end, s.profile.duration, tTotal) / 100,
+           m.minManipulability, m.speedRatio};
   }
   for (int i = 0; i < kDof; ++i)
-    m.speed_ratio = std::max(m.speed_ratio, s.profile.v * std::abs(s.q1[i] - s.q0[i]) / model_.qd_max[i]);
+    m.speedRatio = std::max(m.speedRatio, s.profile.v * std::abs(s.q1[i] - s.q0[i]) / model_.qdMax[i]);
   return Status::Ok();
 }
 
-Status Planner::check_cartesian(Segment& s, Joints& q, double t_before, double t_total,
+Status Planner::checkCartesian(Segment& s, Joints& q, double tBefore, double tTotal,
                                 PlanMargin& m) const {
   const double dur = s.profile.duration;
-  const int n = std::clamp(static_cast<int>(std::ceil(std::max(s.length() / cfg_.sample_step_m,
-                                                               s.turn() / cfg_.sample_step_rad))),
-                           cfg_.min_samples, cfg_.max_samples);
+  const int n = std::clamp(static_cast<int>(std::ceil(std::max(s.length() / cfg_.sampleStepM,
+                                                               s.turn() / cfg_.sampleStepRad))),
+                           cfg_.minSamples, cfg_.maxSamples);
   s.q0 = q;
   Eigen::Isometry3d x, fk;
   Vector6 dx;
   Jacobian j;
-  Joints q_prev = q;
+  Joints qPrev = q;
   // The whole path is walked before judging, so that a refusal reports the worst point
   // (the largest excursion past a limit, the highest joint speed), not merely the first.
-  int over_joint = -1, fast_joint = -1;
-  double over_by = 0, over_q = 0, over_at = 0, fast_ratio = 1.0, fast_qd = 0, fast_at = 0;
+  int overJoint = -1, fastJoint = -1;
+  double overBy = 0, overQ = 0, overAt = 0, fastRatio = 1.0, fastQd = 0, fastAt = 0;
   for (int k = 0; k <= n; ++k) {
     const double sk = static_cast<double>(k) / n;
-    s.pose_at(sk, x, dx);
+    s.poseAt(sk, x, dx);
     bool converged = false;
     Vector6 e;
     for (int it = 0; it < 12; ++it) {
-      forward_jacobian(model_, q, fk, j);
-      e = pose_error(fk, x);
+      forwardJacobian(model_, q, fk, j);
+      e = poseError(fk, x);
       if (e.head<3>().norm() < 1e-9 && e.tail<3>().norm() < 1e-9) {
         converged = true;
         break;
@@ -120,126 +120,126 @@ Status Planner::check_cartesian(Segment& s, Joints& q, double t_before, double t
       q += j.transpose() * a.ldlt().solve(e);
     }
     const double w = manipulability(j);
-    const double at = pct(t_before, sk, dur, t_total);
+    const double at = pct(tBefore, sk, dur, tTotal);
     // Reach and singularities end the walk: beyond them the joint path is not defined.
-    if (w < model_.min_manipulability)
+    if (w < model_.minManipulability)
       return fail("the path passes through a singularity (manipulability %.4f, threshold %.4f) at %.0f%% of the path",
-                  w, model_.min_manipulability, at);
+                  w, model_.minManipulability, at);
     if (!converged)
       return fail("the pose at %.0f%% of the path is out of reach (%.1f mm, %.2f deg away)", at,
                   e.head<3>().norm() * 1e3, e.tail<3>().norm() * kRadToDeg);
     for (int i = 0; i < kDof; ++i) {
-      const double by = std::max(q[i] - model_.q_max[i], model_.q_min[i] - q[i]);
-      if (by > over_by) {
-        over_by = by;
-        over_joint = i;
-        over_q = q[i];
-        over_at = at;
+      const double by = std::max(q[i] - model_.qMax[i], model_.qMin[i] - q[i]);
+      if (by > overBy) {
+        overBy = by;
+        overJoint = i;
+        overQ = q[i];
+        overAt = at;
       }
     }
     if (k > 0) {
       // Joint speed at the top path speed of the profile (conservative: the peak everywhere).
       for (int i = 0; i < kDof; ++i) {
-        const double qd = std::abs(q[i] - q_prev[i]) * n * s.profile.v;
-        const double r = qd / model_.qd_max[i];
-        if (r > fast_ratio + 1e-9) {
-          fast_ratio = r;
-          fast_joint = i;
-          fast_qd = qd;
-          fast_at = at;
+        const double qd = std::abs(q[i] - qPrev[i]) * n * s.profile.v;
+        const double r = qd / model_.qdMax[i];
+        if (r > fastRatio + 1e-9) {
+          fastRatio = r;
+          fastJoint = i;
+          fastQd = qd;
+          fastAt = at;
         }
-        m.speed_ratio = std::max(m.speed_ratio, r);
+        m.speedRatio = std::max(m.speedRatio, r);
       }
     }
-    const LimitCheck c = joint_limit_margin(model_, q);
-    if (c.margin < m.joint_margin) {
-      m.joint_margin = c.margin;
+    const LimitCheck c = jointLimitMargin(model_, q);
+    if (c.margin < m.jointMargin) {
+      m.jointMargin = c.margin;
       m.joint = c.joint + 1;
-      m.joint_at = at / 100;
+      m.jointAt = at / 100;
     }
-    m.min_manipulability = std::min(m.min_manipulability, w);
-    q_prev = q;
+    m.minManipulability = std::min(m.minManipulability, w);
+    qPrev = q;
   }
-  if (over_joint >= 0) {
-    const double lim = over_q > 0 ? model_.q_max[over_joint] : model_.q_min[over_joint];
+  if (overJoint >= 0) {
+    const double lim = overQ > 0 ? model_.qMax[overJoint] : model_.qMin[overJoint];
     return fail("joint %d would reach %.3f rad (%.1f deg), limit %.3f rad, at %.0f%% of the path",
-                over_joint + 1, over_q, over_q * kRadToDeg, lim, over_at);
+                overJoint + 1, overQ, overQ * kRadToDeg, lim, overAt);
   }
-  if (fast_joint >= 0)
+  if (fastJoint >= 0)
     return fail("joint %d would need %.2f rad/s, limit %.2f rad/s, at %.0f%% of the path "
-                "(lower the speed with pushspeed)", fast_joint + 1, fast_qd, model_.qd_max[fast_joint], fast_at);
+                "(lower the speed with pushspeed)", fastJoint + 1, fastQd, model_.qdMax[fastJoint], fastAt);
   s.q1 = q;
   return Status::Ok();
 }
 
 Status Planner::finish(Motion& out, double scale) const {
-  const double lin = out.kind == MotionKind::FMove ? cfg_.fmove_lin_speed : model_.max_lin_speed;
-  Joints q = out.q_start;
+  const double lin = out.kind == MotionKind::FMove ? cfg_.fmoveLinSpeed : model_.maxLinSpeed;
+  Joints q = out.qStart;
   double total = 0;
   for (int i = 0; i < out.count; ++i) {
     Segment& s = out.seg[i];
     if (s.kind == SegmentKind::Joint) s.q0 = q;
-    if (Status st = time_segment(s, scale, lin); !st.ok()) return st;
+    if (Status st = timeSegment(s, scale, lin); !st.ok()) return st;
     total += s.profile.duration;
     q = s.q1;  // for a Cartesian segment the caller's estimate; the check below sets the real one
   }
   out.margin = PlanMargin{1e300, 0, 0, 1e300, 0};
-  q = out.q_start;
+  q = out.qStart;
   double t = 0;
   for (int i = 0; i < out.count; ++i) {
     Segment& s = out.seg[i];
     if (s.cartesian()) {
-      if (Status st = check_cartesian(s, q, t, total, out.margin); !st.ok()) return st;
+      if (Status st = checkCartesian(s, q, t, total, out.margin); !st.ok()) return st;
     } else {
       s.q0 = q;
-      if (Status st = check_joint(s, t, total, out.margin); !st.ok()) return st;
+      if (Status st = checkJoint(s, t, total, out.margin); !st.ok()) return st;
       q = s.q1;
     }
     t += s.profile.duration;
   }
-  if (out.margin.min_manipulability > 1e299) out.margin.min_manipulability = 0;  // joint-only
-  out.q_goal = q;
+  if (out.margin.minManipulability > 1e299) out.margin.minManipulability = 0;  // joint-only
+  out.qGoal = q;
   const Segment& last = out.seg[out.count - 1];
-  out.x_goal = last.cartesian() ? last.x1 : forward(model_, q);
+  out.xGoal = last.cartesian() ? last.x1 : forward(model_, q);
   return Status::Ok();
 }
 
-Status Planner::plan_move(const Joints& q, const Eigen::Isometry3d& target, double scale,
+Status Planner::planMove(const Joints& q, const Eigen::Isometry3d& target, double scale,
                           Motion& out) const {
   out = Motion{};
   out.kind = MotionKind::Move;
-  out.q_start = q;
+  out.qStart = q;
   out.seg[0] = Segment::line(forward(model_, q), target);
   out.count = 1;
   Status st = finish(out, scale);
   return st.ok() ? st : Status::Fail("move: " + st.error);
 }
 
-Status Planner::plan_movej(const Joints& q, const Joints& goal, double scale, Motion& out) const {
+Status Planner::planMovej(const Joints& q, const Joints& goal, double scale, Motion& out) const {
   out = Motion{};
   out.kind = MotionKind::MoveJ;
-  out.q_start = q;
+  out.qStart = q;
   out.seg[0] = Segment::joint(q, goal);
   out.count = 1;
   Status st = finish(out, scale);
   return st.ok() ? st : Status::Fail("movej: " + st.error);
 }
 
-Status Planner::plan_movej(const Joints& q, const Eigen::Isometry3d& target, double scale,
+Status Planner::planMovej(const Joints& q, const Eigen::Isometry3d& target, double scale,
                            Motion& out) const {
   Joints goal;
   const IkResult r = ik_.solve(target, q, goal);
   if (!r.ok)
     return fail("movej: the target is out of reach within the joint limits (closest %.1f mm, %.2f deg away)",
-                r.pos_err * 1e3, r.rot_err * kRadToDeg);
-  return plan_movej(q, goal, scale, out);
+                r.posErr * 1e3, r.rotErr * kRadToDeg);
+  return planMovej(q, goal, scale, out);
 }
 
-Status Planner::plan_circle(const Joints& q, const Eigen::Isometry3d& via,
+Status Planner::planCircle(const Joints& q, const Eigen::Isometry3d& via,
                             const Eigen::Isometry3d& end, double scale, Motion& out) const {
   out = Motion{};
   out.kind = MotionKind::Circle;
-  out.q_start = q;
+  out.qStart = q;
   if (!Segment::arc(forward(model_, q), via, end, out.seg[0]))
     return Status::Fail("circle: the current position, the via point and the end point are collinear");
   out.count = 1;
@@ -247,16 +247,16 @@ Status Planner::plan_circle(const Joints& q, const Eigen::Isometry3d& via,
   return st.ok() ? st : Status::Fail("circle: " + st.error);
 }
 
-Status Planner::plan_fmove(const Joints& q, const ForceSpec& f, const Eigen::Isometry3d& target,
+Status Planner::planFmove(const Joints& q, const ForceSpec& f, const Eigen::Isometry3d& target,
                            double scale, Motion& out) const {
-  if (f.ctrl_mask == 0 && f.abort_mask == 0 && f.force_norm_limit <= 0 && f.torque_norm_limit <= 0)
+  if (f.ctrlMask == 0 && f.abortMask == 0 && f.forceNormLimit <= 0 && f.torqueNormLimit <= 0)
     return Status::Fail("fmove: neither a CTRL nor an ABORT condition given");
   for (int i = 0; i < 6; ++i)
     if (f.aborts(i) && !(f.limit[i] > 0)) return fail("fmove: ABORT limit of axis %d must be > 0", i + 1);
   out = Motion{};
   out.kind = MotionKind::FMove;
-  out.q_start = q;
-  out.has_force = true;
+  out.qStart = q;
+  out.hasForce = true;
   out.force = f;
   out.seg[0] = Segment::line(forward(model_, q), target);
   out.count = 1;
@@ -266,29 +266,29 @@ Status Planner::plan_fmove(const Joints& q, const ForceSpec& f, const Eigen::Iso
     if (!f.controlled(i)) continue;
     Eigen::Isometry3d shifted = target;
     const double dir = f.setpoint[i] < 0 ? 1.0 : -1.0;  // towards the contact it seeks
-    shifted.translation() += target.linear().col(i) * dir * cfg_.fmove_max_yield;
+    shifted.translation() += target.linear().col(i) * dir * cfg_.fmoveMaxYield;
     Joints qs;
-    if (!ik_.solve(shifted, out.q_goal, qs).ok)
+    if (!ik_.solve(shifted, out.qGoal, qs).ok)
       return fail("fmove: the force-controlled axis %c may yield up to %.0f mm beyond the target, "
-                  "which is out of reach within the joint limits", "xyz"[i], cfg_.fmove_max_yield * 1e3);
+                  "which is out of reach within the joint limits", "xyz"[i], cfg_.fmoveMaxYield * 1e3);
   }
   return Status::Ok();
 }
 
-Status Planner::plan_approach(const Joints& q, const Eigen::Isometry3d& target, double scale,
+Status Planner::planApproach(const Joints& q, const Eigen::Isometry3d& target, double scale,
                               Motion& out) const {
   const Joints away = (q - model_.park).cwiseAbs();
   int worst = 0;
   away.maxCoeff(&worst);
-  if (away[worst] > cfg_.park_tolerance)
+  if (away[worst] > cfg_.parkTolerance)
     return fail("approach: the arm must start from its park configuration (joint %d is %.3f rad away)",
                 worst + 1, away[worst]);
   Joints best;
-  if (!ik_.solve_best_scope(target, q, best))
+  if (!ik_.solveBestScope(target, q, best))
     return Status::Fail("approach: the target is out of reach within the joint limits");
   out = Motion{};
   out.kind = MotionKind::Approach;
-  out.q_start = q;
+  out.qStart = q;
   Joints turned = q;
   turned[0] = best[0];  // unfold in order: turn the base towards the target first
   out.seg[0] = Segment::joint(q, turned);
@@ -298,19 +298,19 @@ Status Planner::plan_approach(const Joints& q, const Eigen::Isometry3d& target, 
   return st.ok() ? st : Status::Fail("approach: " + st.error);
 }
 
-Status Planner::plan_retreat(const Joints& q, const Eigen::Isometry3d& target, double scale,
+Status Planner::planRetreat(const Joints& q, const Eigen::Isometry3d& target, double scale,
                              Motion& out) const {
   // Validate the straight line first: the joint moves back to park start where it ends.
   Motion line;
-  if (Status st = plan_move(q, target, scale, line); !st.ok())
+  if (Status st = planMove(q, target, scale, line); !st.ok())
     return Status::Fail("retreat: " + st.error.substr(6));
   out = Motion{};
   out.kind = MotionKind::Retreat;
-  out.q_start = q;
+  out.qStart = q;
   out.seg[0] = line.seg[0];
   Joints turned = model_.park;
-  turned[0] = line.q_goal[0];
-  out.seg[1] = Segment::joint(line.q_goal, turned);
+  turned[0] = line.qGoal[0];
+  out.seg[1] = Segment::joint(line.qGoal, turned);
   out.seg[2] = Segment::joint(turned, model_.park);
   out.count = 3;
   Status st = finish(out, scale);

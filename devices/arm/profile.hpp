@@ -6,8 +6,8 @@ namespace labseq::arm {
 struct Trapezoid {
   double v = 0;         // top speed (1/s)
   double a = 0;         // acceleration = deceleration (1/s^2)
-  double t_acc = 0;     // duration of the acceleration phase
-  double t_flat = 0;    // duration of the constant-speed phase
+  double tAcc = 0;     // duration of the acceleration phase
+  double tFlat = 0;    // duration of the constant-speed phase
   double duration = 0;  // total
 
   // vmax, amax > 0 in path units (s per second, s per second^2).

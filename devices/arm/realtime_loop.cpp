@@ -1,4 +1,4 @@
-#include "arm/realtime_loop.hpp"
+#include "devices/arm/realtime_loop.hpp"
 
 #include <pthread.h>
 #include <sched.h>
@@ -13,20 +13,20 @@ namespace labseq::arm {
 
 namespace {
 constexpr long kNs = 1'000'000'000L;
-void add_ns(timespec& t, long ns) {
+void addNs(timespec& t, long ns) {
   t.tv_nsec += ns;
   while (t.tv_nsec >= kNs) {
     t.tv_nsec -= kNs;
     ++t.tv_sec;
   }
 }
-double diff_us(const timespec& a, const timespec& b) {  // a - b
+double diffUs(const timespec& a, const timespec& b) {  // a - b
   return static_cast<double>(a.tv_sec - b.tv_sec) * 1e6 + static_cast<double>(a.tv_nsec - b.tv_nsec) * 1e-3;
 }
 }  // namespace
 
-RealtimeLoop::RealtimeLoop(ArmController& c, double period_s, int priority)
-    : controller_(c), period_ns_(static_cast<long>(period_s * 1e9)), priority_(priority) {}
+RealtimeLoop::RealtimeLoop(ArmController& c, double periodS, int priority)
+    : controller_(c), periodNs_(static_cast<long>(periodS * 1e9)), priority_(priority) {}
 
 RealtimeLoop::~RealtimeLoop() { stop(); }
 
@@ -58,18 +58,18 @@ void RealtimeLoop::run() {
   ArmCommand cmd;
   ArmTelemetry tel;
   while (running_.load(std::memory_order_acquire)) {
-    add_ns(next, period_ns_);
+    addNs(next, periodNs_);
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
     timespec woke{};
     clock_gettime(CLOCK_MONOTONIC, &woke);
-    const double lat = diff_us(woke, next);
+    const double lat = diffUs(woke, next);
     ++hist_[static_cast<size_t>(std::min(lat < 0 ? 0.0 : lat, static_cast<double>(hist_.size() - 1)))];
-    if (lat > max_latency_us_) max_latency_us_ = lat;
+    if (lat > maxLatencyUs_) maxLatencyUs_ = lat;
 
     tel.rejected = false;
     if (commands_.pop(cmd)) {
       tel.rejected = cmd.type == ArmCommand::Type::Motion ? !controller_.load(cmd.motion)
-                                                          : !controller_.load_gripper(cmd.close);
+                                                          : !controller_.loadGripper(cmd.close);
     }
     tel.state = controller_.step();
     tel.cycle = ++cycles_;
@@ -81,11 +81,11 @@ void RealtimeLoop::run() {
 
     timespec done{};
     clock_gettime(CLOCK_MONOTONIC, &done);
-    const double step_us = diff_us(done, woke);
-    if (step_us > max_step_us_) max_step_us_ = step_us;
+    const double stepUs = diffUs(done, woke);
+    if (stepUs > maxStepUs_) maxStepUs_ = stepUs;
     timespec deadline = next;
-    add_ns(deadline, period_ns_);
-    if (diff_us(done, deadline) > 0) {
+    addNs(deadline, periodNs_);
+    if (diffUs(done, deadline) > 0) {
       ++overruns_;
       next = done;  // resynchronise instead of bursting to catch up
     }
@@ -96,8 +96,8 @@ LoopStats RealtimeLoop::stats() const {
   LoopStats s;
   s.cycles = cycles_;
   s.overruns = overruns_;
-  s.max_latency_us = max_latency_us_;
-  s.max_step_us = max_step_us_;
+  s.maxLatencyUs = maxLatencyUs_;
+  s.maxStepUs = maxStepUs_;
   uint64_t total = 0;
   for (uint32_t h : hist_) total += h;
   const auto pct = [&](double p) {
@@ -109,9 +109,9 @@ LoopStats RealtimeLoop::stats() const {
     return static_cast<double>(hist_.size());
   };
   if (total > 0) {
-    s.p50_latency_us = pct(0.5);
-    s.p99_latency_us = pct(0.99);
-    s.p999_latency_us = pct(0.999);
+    s.p50LatencyUs = pct(0.5);
+    s.p99LatencyUs = pct(0.99);
+    s.p999LatencyUs = pct(0.999);
   }
   return s;
 }

@@ -5,9 +5,9 @@
 // through lock-free SPSC rings: commands in, telemetry out. estop()/halt() bypass the ring so a
 // full queue can never delay them. While the loop runs, only the loop thread touches the
 // controller: read its state through poll(), plan with the controller's (immutable) planner().
-#include "arm/controller.hpp"
-#include "arm/spsc_ring.hpp"
-#include "arm/triple_buffer.hpp"
+#include "devices/arm/controller.hpp"
+#include "devices/arm/spsc_ring.hpp"
+#include "devices/arm/triple_buffer.hpp"
 
 #include <array>
 #include <atomic>
@@ -35,14 +35,14 @@ struct ArmTelemetry {
 struct LoopStats {
   uint64_t cycles = 0;
   uint64_t overruns = 0;       // periods where the step finished after the next deadline
-  double max_latency_us = 0;   // wake-up latency (actual wake - deadline)
-  double p50_latency_us = 0, p99_latency_us = 0, p999_latency_us = 0;
-  double max_step_us = 0;
+  double maxLatencyUs = 0;   // wake-up latency (actual wake - deadline)
+  double p50LatencyUs = 0, p99LatencyUs = 0, p999LatencyUs = 0;
+  double maxStepUs = 0;
 };
 
 class RealtimeLoop {
  public:
-  RealtimeLoop(ArmController& c, double period_s = 0.001, int priority = 80);
+  RealtimeLoop(ArmController& c, double periodS = 0.001, int priority = 80);
   ~RealtimeLoop();
   // Starts the thread; returns a warning ("" if SCHED_FIFO and mlockall both worked).
   std::string start();
@@ -60,7 +60,7 @@ class RealtimeLoop {
  private:
   void run();
   ArmController& controller_;
-  long period_ns_;
+  long periodNs_;
   int priority_;
   std::thread thread_;
   std::atomic<bool> running_{false};
@@ -71,7 +71,7 @@ class RealtimeLoop {
   // Wake-up latency histogram in 1 us bins, the last bin catches everything above.
   std::array<uint32_t, 5001> hist_{};
   uint64_t cycles_ = 0, overruns_ = 0;
-  double max_latency_us_ = 0, max_step_us_ = 0;
+  double maxLatencyUs_ = 0, maxStepUs_ = 0;
 };
 
 }  // namespace labseq::arm

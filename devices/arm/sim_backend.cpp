@@ -1,18 +1,18 @@
-#include "arm/sim_backend.hpp"
+#include "devices/arm/sim_backend.hpp"
 
-#include "arm/kinematics.hpp"
+#include "devices/arm/kinematics.hpp"
 
 #include <cmath>
 
 namespace labseq::arm {
 
 SimArm::SimArm(const ArmModel& m, const SimWorld& world, const Joints& q0, SimConfig c)
-    : model_(m), world_(world), cfg_(c), q_(q0), q_cmd_(q0), rng_(c.seed | 1) {
-  gripper_.width = cfg_.gripper_open_width;
-  bias_.head<3>().setConstant(cfg_.fts_bias);
+    : model_(m), world_(world), cfg_(c), q_(q0), qCmd_(q0), rng_(c.seed | 1) {
+  gripper_.width = cfg_.gripperOpenWidth;
+  bias_.head<3>().setConstant(cfg_.ftsBias);
 }
 
-void SimArm::command_joints(const Joints& q, const Joints& /*qd*/) { q_cmd_ = q; }
+void SimArm::commandJoints(const Joints& q, const Joints& /*qd*/) { qCmd_ = q; }
 
 double SimArm::gauss() {
   // xorshift64* and the sum of 4 uniforms (close enough to a normal, no allocation, no libm).
@@ -26,15 +26,15 @@ double SimArm::gauss() {
   return (sum - 2.0) * std::sqrt(3.0);  // variance of a U(0,1) sum of 4 is 1/3
 }
 
-void SimArm::read_wrench(Vector6& w) {
+void SimArm::readWrench(Vector6& w) {
   w = contact_ + bias_;
-  for (int i = 0; i < 6; ++i) w[i] += gauss() * (i < 3 ? cfg_.fts_noise : 0.1 * cfg_.fts_noise);
+  for (int i = 0; i < 6; ++i) w[i] += gauss() * (i < 3 ? cfg_.ftsNoise : 0.1 * cfg_.ftsNoise);
 }
 
-void SimArm::end_period(double dt) {
+void SimArm::endPeriod(double dt) {
   t_ += dt;
-  if (!brakes_) q_ += (q_cmd_ - q_) * (1.0 - std::exp(-dt / cfg_.joint_lag));
-  bias_.head<3>().array() += cfg_.fts_drift * dt;
+  if (!brakes_) q_ += (qCmd_ - q_) * (1.0 - std::exp(-dt / cfg_.jointLag));
+  bias_.head<3>().array() += cfg_.ftsDrift * dt;
   // Contact: penalty force at the TCP from every penetrated plane (point contact: no torque).
   const Eigen::Isometry3d tcp = forward(model_, q_);
   Eigen::Vector3d f = Eigen::Vector3d::Zero();
@@ -45,18 +45,18 @@ void SimArm::end_period(double dt) {
   contact_.head<3>() = tcp.linear().transpose() * f;
   contact_.tail<3>().setZero();
   // Gripper: moves at constant speed; closing stops on an object between the fingers.
-  const double target = gripper_close_ ? 0.0 : cfg_.gripper_open_width;
-  double stop_at = target;
-  if (gripper_close_) {
+  const double target = gripperClose_ ? 0.0 : cfg_.gripperOpenWidth;
+  double stopAt = target;
+  if (gripperClose_) {
     for (const auto& o : world_.objects)
       if ((o.position - tcp.translation()).norm() < o.capture && o.width < gripper_.width + 1e-9)
-        stop_at = std::max(stop_at, o.width);
+        stopAt = std::max(stopAt, o.width);
   }
-  const double step = cfg_.gripper_speed * dt;
-  const double d = stop_at - gripper_.width;
-  gripper_.width = std::abs(d) <= step ? stop_at : gripper_.width + std::copysign(step, d);
-  gripper_.moving = gripper_.width != stop_at;
-  gripper_.grasped = gripper_close_ && !gripper_.moving && stop_at > 0.0;
+  const double step = cfg_.gripperSpeed * dt;
+  const double d = stopAt - gripper_.width;
+  gripper_.width = std::abs(d) <= step ? stopAt : gripper_.width + std::copysign(step, d);
+  gripper_.moving = gripper_.width != stopAt;
+  gripper_.grasped = gripperClose_ && !gripper_.moving && stopAt > 0.0;
 }
 
 }  // namespace labseq::arm

@@ -2,8 +2,8 @@
 // Simulated arm for dry runs and tests: joints follow the command with a first-order lag, a
 // wrist FTS with noise, drift and contact with planar surfaces, and a parallel gripper that
 // closes on objects placed in the world.
-#include "arm/backend.hpp"
-#include "arm/pa10_model.hpp"
+#include "devices/arm/backend.hpp"
+#include "devices/arm/pa10_model.hpp"
 
 #include <cstdint>
 #include <vector>
@@ -24,38 +24,38 @@ struct SimWorld {
   };
   std::vector<Plane> planes;   // set up before the run; only read during steps
   std::vector<Object> objects;
-  void add_plane(const Eigen::Vector3d& point, const Eigen::Vector3d& normal, double stiffness = 5000.0) {
+  void addPlane(const Eigen::Vector3d& point, const Eigen::Vector3d& normal, double stiffness = 5000.0) {
     planes.push_back({point, normal.normalized(), stiffness});
   }
-  void add_object(const Eigen::Vector3d& position, double width, double capture = 0.01) {
+  void addObject(const Eigen::Vector3d& position, double width, double capture = 0.01) {
     objects.push_back({position, width, capture});
   }
 };
 
 struct SimConfig {
-  double joint_lag = 0.005;         // s, first-order time constant of the joint servos
-  double fts_noise = 0.05;          // N (and 0.005 Nm) standard deviation
-  double fts_drift = 0.01;          // N/s bias drift
-  double fts_bias = 0.3;            // N initial bias on every force axis
-  double gripper_open_width = 0.08; // m
-  double gripper_speed = 0.1;       // m/s
+  double jointLag = 0.005;         // s, first-order time constant of the joint servos
+  double ftsNoise = 0.05;          // N (and 0.005 Nm) standard deviation
+  double ftsDrift = 0.01;          // N/s bias drift
+  double ftsBias = 0.3;            // N initial bias on every force axis
+  double gripperOpenWidth = 0.08; // m
+  double gripperSpeed = 0.1;       // m/s
   uint64_t seed = 1;
 };
 
 class SimArm final : public ArmBackend {
  public:
   SimArm(const ArmModel& m, const SimWorld& world, const Joints& q0, SimConfig c = {});
-  void read_joints(Joints& q) override { q = q_; }
-  void command_joints(const Joints& q, const Joints& qd) override;
-  void set_brakes(bool engaged) override { brakes_ = engaged; }
-  bool brakes_engaged() const override { return brakes_; }
-  void read_wrench(Vector6& w) override;
-  void command_gripper(bool close) override { gripper_close_ = close; }
-  GripperState read_gripper() const override { return gripper_; }
-  void end_period(double dt) override;
+  void readJoints(Joints& q) override { q = q_; }
+  void commandJoints(const Joints& q, const Joints& qd) override;
+  void setBrakes(bool engaged) override { brakes_ = engaged; }
+  bool brakesEngaged() const override { return brakes_; }
+  void readWrench(Vector6& w) override;
+  void commandGripper(bool close) override { gripperClose_ = close; }
+  GripperState readGripper() const override { return gripper_; }
+  void endPeriod(double dt) override;
 
   // Contact wrench without sensor errors (for tests).
-  Vector6 true_wrench() const { return contact_; }
+  Vector6 trueWrench() const { return contact_; }
   double time() const { return t_; }
 
  private:
@@ -63,9 +63,9 @@ class SimArm final : public ArmBackend {
   ArmModel model_;
   const SimWorld& world_;
   SimConfig cfg_;
-  Joints q_, q_cmd_;
+  Joints q_, qCmd_;
   bool brakes_ = false;
-  bool gripper_close_ = false;
+  bool gripperClose_ = false;
   GripperState gripper_;
   Vector6 contact_ = Vector6::Zero();
   Vector6 bias_ = Vector6::Zero();

@@ -1,7 +1,7 @@
 #pragma once
 // pushspeed / popspeed: the current speed scale is the product of the pushed scales; bounded
 // depth, storage inside the object (no allocation).
-#include "arm/types.hpp"
+#include "devices/arm/types.hpp"
 
 #include <array>
 #include <cstdio>

@@ -1,10 +1,10 @@
-#include "arm/transform.hpp"
+#include "devices/arm/transform.hpp"
 
 #include <cmath>
 
 namespace labseq::arm {
 
-Eigen::Isometry3d from_coordspec(const Coordspec& c) {
+Eigen::Isometry3d fromCoordspec(const Coordspec& c) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.translation() = Eigen::Vector3d(c[0], c[1], c[2]);
   t.linear() = (Eigen::AngleAxisd(c[5], Eigen::Vector3d::UnitZ()) *
@@ -14,7 +14,7 @@ Eigen::Isometry3d from_coordspec(const Coordspec& c) {
   return t;
 }
 
-Coordspec to_coordspec(const Eigen::Isometry3d& t) {
+Coordspec toCoordspec(const Eigen::Isometry3d& t) {
   const Eigen::Matrix3d r = t.linear();
   // R = Rz*Ry*Rx: r(2,0) = -sin(ry), r(2,1) = cos(ry) sin(rx), r(2,2) = cos(ry) cos(rx).
   const double ry = std::atan2(-r(2, 0), std::hypot(r(0, 0), r(1, 0)));
@@ -39,7 +39,7 @@ Eigen::Isometry3d interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3
   return t;
 }
 
-Eigen::Vector3d rotation_vector(const Eigen::Matrix3d& r) {
+Eigen::Vector3d rotationVector(const Eigen::Matrix3d& r) {
   // Via the quaternion: stable at small angles and at pi (unlike acos of the trace).
   Eigen::Quaterniond q(r);
   if (q.w() < 0) q.coeffs() = -q.coeffs();
@@ -49,15 +49,15 @@ Eigen::Vector3d rotation_vector(const Eigen::Matrix3d& r) {
   return q.vec() * (angle / sn);
 }
 
-Vector6 pose_error(const Eigen::Isometry3d& from, const Eigen::Isometry3d& to) {
+Vector6 poseError(const Eigen::Isometry3d& from, const Eigen::Isometry3d& to) {
   Vector6 e;
   e.head<3>() = to.translation() - from.translation();
-  e.tail<3>() = rotation_vector(to.linear() * from.linear().transpose());
+  e.tail<3>() = rotationVector(to.linear() * from.linear().transpose());
   return e;
 }
 
-double rotation_angle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-  return rotation_vector(b * a.transpose()).norm();
+double rotationAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return rotationVector(b * a.transpose()).norm();
 }
 
 }  // namespace labseq::arm

@@ -1,11 +1,9 @@
 # The simulated lab: a builtins::Robot over the arm, platform and vision engines on simulated
 # time, the lab's devices with their physical checks, and the dry-run driver (docs/lab.md).
-add_library(labseq_lab STATIC
+labseq_add_library(labseq_lab STATIC
   quantity.cpp
   sim_robot.cpp
   world.cpp
   report.cpp
 )
-target_include_directories(labseq_lab PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>)
 target_link_libraries(labseq_lab PUBLIC labseq_builtins labseq_runtime labseq_arm labseq_platform labseq_vision)
-labseq_target_defaults(labseq_lab)

@@ -1,4 +1,4 @@
-#include "lab/quantity.hpp"
+#include "devices/lab/quantity.hpp"
 
 #include <cmath>
 #include <cstdlib>

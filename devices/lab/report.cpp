@@ -1,4 +1,4 @@
-#include "lab/report.hpp"
+#include "devices/lab/report.hpp"
 
 #include <sys/stat.h>
 
@@ -10,8 +10,8 @@
 
 #include <filesystem>
 
-#include "platform/dry_run.hpp"
-#include "platform/svg.hpp"
+#include "devices/platform/dry_run.hpp"
+#include "devices/platform/svg.hpp"
 
 namespace labseq::lab {
 
@@ -93,7 +93,7 @@ bool writeReport(const std::string& dir, World& world, const RunResult& run, std
   platform::SvgScene scene;
   scene.map = &robot.map();
   scene.planner = &robot.platformSim().platform.planner();
-  scene.tangent_graph = false;
+  scene.tangentGraph = false;
   for (const auto& d : robot.drives()) {
     platform::Path p;
     for (const auto& [x, y] : d.path) p.points.emplace_back(x, y);
@@ -101,7 +101,7 @@ bool writeReport(const std::string& dir, World& world, const RunResult& run, std
     for (const auto& [x, y] : d.truth) scene.truth.push_back({x, y, 0});
     for (const auto& [x, y] : d.estimate) scene.estimate.push_back({x, y, 0});
   }
-  if (auto st = platform::write_svg(dir + "/platform.svg", scene); !st) {
+  if (auto st = platform::writeSvg(dir + "/platform.svg", scene); !st) {
     why = st.message();
     return false;
   }

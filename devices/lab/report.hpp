@@ -3,7 +3,7 @@
 // platform's paths on the map, the arm's motions per action, the vision snapshots and a timeline.
 #include <string>
 
-#include "lab/world.hpp"
+#include "devices/lab/world.hpp"
 
 namespace labseq::lab {
 

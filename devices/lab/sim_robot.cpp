@@ -1,4 +1,4 @@
-#include "lab/sim_robot.hpp"
+#include "devices/lab/sim_robot.hpp"
 
 #include <algorithm>
 #include <cstdarg>
@@ -8,17 +8,17 @@
 #include <numbers>
 #include <sstream>
 
-#include "arm/controller.hpp"
-#include "arm/pa10_model.hpp"
-#include "arm/sim_backend.hpp"
-#include "camera/engine.hpp"
-#include "camera/image_io.hpp"
-#include "camera/lab_data.hpp"
-#include "camera/sim_camera.hpp"
-#include "lab/quantity.hpp"
-#include "platform/can_protocol.hpp"
-#include "platform/dry_run.hpp"
-#include "platform/map.hpp"
+#include "devices/arm/controller.hpp"
+#include "devices/arm/pa10_model.hpp"
+#include "devices/arm/sim_backend.hpp"
+#include "devices/vision/engine.hpp"
+#include "devices/vision/image_io.hpp"
+#include "devices/vision/lab_data.hpp"
+#include "devices/vision/sim_camera.hpp"
+#include "devices/lab/quantity.hpp"
+#include "devices/platform/can_protocol.hpp"
+#include "devices/platform/dry_run.hpp"
+#include "devices/platform/map.hpp"
 
 namespace labseq::lab {
 
@@ -186,7 +186,7 @@ bool SimRobot::setup(const vm::Program& program, std::string& why) {
                     s->pose.phi / kDeg);
           return false;
         }
-      } else if (auto st = map_->add_station(d.name, dv.station, "device " + d.name); !st) {
+      } else if (auto st = map_->addStation(d.name, dv.station, "device " + d.name); !st) {
         why = st.message();
         return false;
       }
@@ -350,12 +350,12 @@ bool SimRobot::setup(const vm::Program& program, std::string& why) {
     note(fmt("fault armed: %s (seed %llu, n = %d)", faultName(opt_.fault), static_cast<unsigned long long>(opt_.faultSeed), faultCountdown_));
 
   // --- arm
-  model_ = std::make_unique<arm::ArmModel>(arm::pa10_model());
+  model_ = std::make_unique<arm::ArmModel>(arm::pa10Model());
   world_ = std::make_unique<arm::SimWorld>();
   arm::SimConfig sc;
   sc.seed = opt_.seed;
   simArm_ = std::make_unique<arm::SimArm>(*model_, *world_, model_->park, sc);
-  simArm_->set_brakes(true);
+  simArm_->setBrakes(true);
   arm::ControllerConfig cc;
   cc.dt = opt_.armDt;
   ctrl_ = std::make_unique<arm::ArmController>(*simArm_, *model_, cc);
@@ -372,7 +372,7 @@ bool SimRobot::setup(const vm::Program& program, std::string& why) {
       stationDev_ = static_cast<int>(i);
     }
   plat_->place(start);
-  plat_->platform.on_obstacle([this](const platform::ObstacleEvent& e) {
+  plat_->platform.onObstacle([this](const platform::ObstacleEvent& e) {
     note(fmt("platform %s at %.2f m %.2f m", e.kind == platform::ObstacleEvent::Blocked ? "stopped for an obstacle" : "resumes: the obstacle is gone,",
              e.pose.x, e.pose.y));
   });
@@ -415,9 +415,9 @@ Eigen::Isometry3d SimRobot::toolPose() const { return ctrl_->tcp(); }
 
 bool SimRobot::parked() const { return (ctrl_->joints() - model_->park).cwiseAbs().maxCoeff() < 0.05; }
 
-bool SimRobot::brakesOn() const { return simArm_->brakes_engaged(); }
+bool SimRobot::brakesOn() const { return simArm_->brakesEngaged(); }
 bool SimRobot::platformMoving() const {
-  return std::abs(plat_->sim.wheel_speed_left()) > 1e-3 || std::abs(plat_->sim.wheel_speed_right()) > 1e-3;
+  return std::abs(plat_->sim.wheelSpeedLeft()) > 1e-3 || std::abs(plat_->sim.wheelSpeedRight()) > 1e-3;
 }
 
 double SimRobot::minJointMargin() const {
@@ -427,7 +427,7 @@ double SimRobot::minJointMargin() const {
 }
 
 Eigen::Vector3d SimRobot::lastTrueDeviation() const {
-  platform::Deviation d = plat_->true_deviation();
+  platform::Deviation d = plat_->trueDeviation();
   return {d.dx, d.dy, d.dphi};
 }
 
@@ -446,9 +446,9 @@ Status SimRobot::startArm(const char* what, const std::string& planError, ErrorT
   r.start = now_;
   r.kind = what;
   r.device = where(stationDev_);
-  r.jointMargin = ctrl_->margin().joint_margin;
+  r.jointMargin = ctrl_->margin().jointMargin;
   r.joint = ctrl_->margin().joint;
-  r.minManipulability = ctrl_->margin().min_manipulability;
+  r.minManipulability = ctrl_->margin().minManipulability;
   armLog_.push_back(std::move(r));
   lastTcpSample_ = -1;
   // the tube-dropped fault strikes in the n-th move with a tube in the gripper
@@ -457,7 +457,7 @@ Status SimRobot::startArm(const char* what, const std::string& planError, ErrorT
 }
 
 Status SimRobot::armStart(ErrorText& err) {
-  auto st = ctrl_->arm_start();
+  auto st = ctrl_->armStart();
   if (!st.ok()) {
     err.format("%s", st.error.c_str());
     return Status::Failed;
@@ -466,7 +466,7 @@ Status SimRobot::armStart(ErrorText& err) {
 }
 
 Status SimRobot::armStop(ErrorText& err) {
-  auto st = ctrl_->arm_stop();
+  auto st = ctrl_->armStop();
   if (!st.ok()) {
     err.format("%s", st.error.c_str());
     return Status::Failed;
@@ -475,11 +475,11 @@ Status SimRobot::armStop(ErrorText& err) {
 }
 
 Status SimRobot::beginApproach(const Eigen::Isometry3d& target, ErrorText& err) {
-  return startArm("approach", ctrl_->start_approach(target).error, err);
+  return startArm("approach", ctrl_->startApproach(target).error, err);
 }
 
 Status SimRobot::beginRetreat(const Eigen::Isometry3d& from, ErrorText& err) {
-  return startArm("retreat", ctrl_->start_retreat(from).error, err);
+  return startArm("retreat", ctrl_->startRetreat(from).error, err);
 }
 
 Status SimRobot::beginMove(const Eigen::Isometry3d& target, bool jointSpace, ErrorText& err) {
@@ -500,7 +500,7 @@ Status SimRobot::beginMove(const Eigen::Isometry3d& target, bool jointSpace, Err
       }
     }
   }
-  auto st = jointSpace ? ctrl_->start_movej(target) : ctrl_->start_move(target);
+  auto st = jointSpace ? ctrl_->startMovej(target) : ctrl_->startMove(target);
   return startArm(jointSpace ? "movej" : "move", st.error, err);
 }
 
@@ -531,20 +531,20 @@ Status SimRobot::beginCircle(const Eigen::Isometry3d& start, const Eigen::Isomet
       lidMotion_ = -1;
     }
   }
-  return startArm("circle", ctrl_->start_circle(via, end).error, err);
+  return startArm("circle", ctrl_->startCircle(via, end).error, err);
 }
 
 Status SimRobot::beginForceMove(const Eigen::Isometry3d& target, const vm::ForceSpec* ctrl, const vm::ForceSpec* abort, ErrorText& err) {
   arm::ForceSpec f;
   if (ctrl) {
-    f.ctrl_mask = ctrl->ctrlMask;
+    f.ctrlMask = ctrl->ctrlMask;
     for (int i = 0; i < 6; ++i) f.setpoint[i] = ctrl->setpoint[i];
   }
   if (abort) {
-    f.abort_mask = abort->abortMask;
+    f.abortMask = abort->abortMask;
     for (int i = 0; i < 6; ++i) f.limit[i] = abort->limit[i];
-    f.force_norm_limit = abort->forceNormLimit;
-    f.torque_norm_limit = abort->torqueNormLimit;
+    f.forceNormLimit = abort->forceNormLimit;
+    f.torqueNormLimit = abort->torqueNormLimit;
   }
   // What the tool meets: a seat under the held tube, a button, or nothing.
   world_->planes.clear();
@@ -556,12 +556,12 @@ Status SimRobot::beginForceMove(const Eigen::Isometry3d& target, const vm::Force
     if (heldTube_ >= 0)
       for (std::size_t p = 0; p < d.places.size(); ++p) {
         const Eigen::Isometry3d g = placePose(static_cast<int>(i), static_cast<int>(p));
-        if (lateral(g.inverse() * target) < 0.004) world_->add_plane(g.translation(), -g.linear().col(2));
+        if (lateral(g.inverse() * target) < 0.004) world_->addPlane(g.translation(), -g.linear().col(2));
       }
     if (d.hasFrame("button")) {
       const Eigen::Isometry3d b = trueFrame(static_cast<int>(i)) * d.frames["button"];
       if (lateral(b.inverse() * target) < 0.008) {
-        world_->add_plane(b.translation(), -b.linear().col(2));
+        world_->addPlane(b.translation(), -b.linear().col(2));
         pressing_ = true;
         pressDev_ = static_cast<int>(i);
       }
@@ -570,10 +570,10 @@ Status SimRobot::beginForceMove(const Eigen::Isometry3d& target, const vm::Force
   if (opt_.fault == FaultKind::ForceLimit && !ctrl && faultCountdown_ > 0 && --faultCountdown_ == 0) {
     // something in the way, 10 mm before the target
     const Eigen::Isometry3d early = target * translation(0, 0, -0.010);
-    world_->add_plane(early.translation(), -target.linear().col(2));
+    world_->addPlane(early.translation(), -target.linear().col(2));
     note("fault: an obstacle lies 10 mm before the target of the force-guarded move at " + where(stationDev_));
   }
-  return startArm("fmove", ctrl_->start_fmove(f, target).error, err);
+  return startArm("fmove", ctrl_->startFmove(f, target).error, err);
 }
 
 Status SimRobot::beginGripper(bool close, ErrorText& err) {
@@ -588,7 +588,7 @@ Status SimRobot::beginGripper(bool close, ErrorText& err) {
         const Eigen::Isometry3d e = placePose(static_cast<int>(i), static_cast<int>(p)).inverse() * tcp;
         const double lat = lateral(e), dz = std::abs(e.translation().z());
         if (lat <= kGraspTolerance && dz <= 0.004) {
-          world_->add_object(tcp.translation(), geometry(tubes_[t].cedex).diameter, 0.01);
+          world_->addObject(tcp.translation(), geometry(tubes_[t].cedex).diameter, 0.01);
         } else if (lat < 0.006 && dz < 0.02) {
           err.format("close: collision: the fingers closed %.1f mm off the axis and %.1f mm off the grip height of tube %s in %s %s "
                      "(they need <= %.1f mm)",
@@ -598,7 +598,7 @@ Status SimRobot::beginGripper(bool close, ErrorText& err) {
       }
     }
   }
-  auto st = ctrl_->start_gripper(close);
+  auto st = ctrl_->startGripper(close);
   return startArm(close ? "close" : "open", st.error, err);
 }
 
@@ -662,7 +662,7 @@ bool SimRobot::checkMotion(std::string& why) {
             return false;
           }
         }
-      } else if (d.places[p].tube >= 0 && simArm_->read_gripper().width > 0.03) {
+      } else if (d.places[p].tube >= 0 && simArm_->readGripper().width > 0.03) {
         if (z > -0.015 && lat < 0.006 && lat > kFingerClearance) {
           why = fmt("collision: the open fingers hit tube %s in %s %s (%.1f mm off its axis, they allow %.1f mm)",
                     tubes_[d.places[p].tube].id.c_str(), d.name.c_str(), d.places[p].name.c_str(), lat * 1e3, kFingerClearance * 1e3);
@@ -1048,7 +1048,7 @@ Status SimRobot::beginDriveTo(uint32_t device, ErrorText& err) {
       err.format("mobile move %s: the platform is docked at %s (back off with mobile forward first)", d.name.c_str(), c.name.c_str());
       return Status::Failed;
     }
-  auto st = plat_->platform.start_move(d.name);
+  auto st = plat_->platform.startMove(d.name);
   if (!st) {
     err.format("mobile move %s: %s", d.name.c_str(), st.message().c_str());
     return Status::Failed;
@@ -1071,7 +1071,7 @@ Status SimRobot::beginDriveTo(uint32_t device, ErrorText& err) {
       const Eigen::Vector2d a = pts[0], b = pts[1];
       const double len = (b - a).norm();
       const Eigen::Vector2d at = a + (b - a) * std::min(1.0, 1.2 / std::max(len, 1e-6));
-      obstacleId_ = plat_->sim.add_obstacle(at, 0.2);
+      obstacleId_ = plat_->sim.addObstacle(at, 0.2);
       const double hold = 5 + static_cast<double>(faultRng_() % 36);  // 5..40 s
       obstacleUntil_ = now_ + hold;
       note(fmt("fault: a person stands on the path to %s at %.2f m %.2f m for %.0f s", d.name.c_str(), at.x(), at.y(), hold));
@@ -1085,7 +1085,7 @@ Status SimRobot::beginDriveForward(double distance, ErrorText& err) {
     err.set("mobile forward: the arm is not in its park position (arm retreat first)");
     return Status::Failed;
   }
-  auto st = plat_->platform.start_forward(distance);
+  auto st = plat_->platform.startForward(distance);
   if (!st) {
     err.format("mobile forward %.3f m: %s", distance, st.message().c_str());
     return Status::Failed;
@@ -1114,7 +1114,7 @@ Status SimRobot::stepPlatform(double until, ErrorText& err) {
     platform::ActionStatus st = plat_->step(dt);
     now_ += dt;
     if (obstacleId_ >= 0 && now_ >= obstacleUntil_) {
-      plat_->sim.remove_obstacle(obstacleId_);
+      plat_->sim.removeObstacle(obstacleId_);
       obstacleId_ = -1;
       note("the person on the path stepped away");
     }
@@ -1141,7 +1141,7 @@ Status SimRobot::stepPlatform(double until, ErrorText& err) {
         now_ += dt;
       }
     if (obstacleId_ >= 0) {
-      plat_->sim.remove_obstacle(obstacleId_);
+      plat_->sim.removeObstacle(obstacleId_);
       obstacleId_ = -1;
     }
     truth_ = pose3(plat_->sim.truth());
@@ -1160,7 +1160,7 @@ Status SimRobot::stepPlatform(double until, ErrorText& err) {
       stationDev_ = static_cast<int>(actEnd_);
       Dev& d = devs_[stationDev_];
       if (d.kind == "charger") {
-        const platform::Deviation t = plat_->true_deviation();
+        const platform::Deviation t = plat_->trueDeviation();
         if (std::hypot(t.dx, t.dy) > 0.02 || std::abs(t.dphi) > 2 * kDeg) {
           err.format("mobile move %s: the charging contacts did not close (%.1f mm, %.2f deg off the dock)", d.name.c_str(),
                      std::hypot(t.dx, t.dy) * 1e3, t.dphi / kDeg);
@@ -1247,7 +1247,7 @@ Status SimRobot::stepBarcode(double until, ErrorText& err) {
   for (int k = 0; k < 12 && !st.ok(); ++k) {
     const int i = (barcodeTries_ + k) % 12;
     const double offset = (i % 2 ? 1 : -1) * 30 * kDeg * ((i + 1) / 2);
-    st = ctrl_->start_move(barcodeStart_ * planar(0, 0, offset));
+    st = ctrl_->startMove(barcodeStart_ * planar(0, 0, offset));
     if (!st.ok()) ++barcodeTries_;
   }
   if (!st.ok()) {
@@ -1293,7 +1293,7 @@ void SimRobot::halt() {
   }
   act_ = Act::None;
   halting_ = false;
-  if (!ctrl_->busy()) (void)ctrl_->arm_stop();
+  if (!ctrl_->busy()) (void)ctrl_->armStop();
 }
 
 std::string SimRobot::deviceSummary() const {
@@ -1314,7 +1314,7 @@ std::string SimRobot::deviceSummary() const {
     o << "\n";
   }
   o << "  gripper: " << (heldTube_ >= 0 ? "holds tube " + tubes_[heldTube_].id : std::string("empty")) << ", arm "
-    << (parked() ? "parked" : "unfolded") << (simArm_->brakes_engaged() ? ", brakes on" : ", brakes off") << "\n";
+    << (parked() ? "parked" : "unfolded") << (simArm_->brakesEngaged() ? ", brakes on" : ", brakes off") << "\n";
   int disposed = 0, dropped = 0;
   for (const auto& t : tubes_) {
     disposed += t.disposed;

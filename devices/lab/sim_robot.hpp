@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "builtins/robot.hpp"
-#include "runtime/bytecode.hpp"
-#include "runtime/vm.hpp"
+#include "runtime/vm/bytecode.hpp"
+#include "runtime/vm/vm.hpp"
 
 namespace labseq::arm {
 class ArmController;

@@ -1,4 +1,4 @@
-#include "lab/world.hpp"
+#include "devices/lab/world.hpp"
 
 #include <sstream>
 

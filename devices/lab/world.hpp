@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "lab/sim_robot.hpp"
-#include "runtime/builtin.hpp"
+#include "devices/lab/sim_robot.hpp"
+#include "runtime/vm/builtin.hpp"
 #include "runtime/database.hpp"
-#include "runtime/vm.hpp"
+#include "runtime/vm/vm.hpp"
 
 namespace labseq::lab {
 

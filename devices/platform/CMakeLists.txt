@@ -1,5 +1,5 @@
 # Mobile platform engine: lab map, planner, EKF localization, motion execution, CAN, simulation.
-add_library(labseq_platform STATIC
+labseq_add_library(labseq_platform STATIC
   geometry.cpp
   map.cpp
   expand.cpp
@@ -15,9 +15,7 @@ add_library(labseq_platform STATIC
   dry_run.cpp
   svg.cpp
 )
-target_include_directories(labseq_platform PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>)
-target_link_libraries(labseq_platform PUBLIC Eigen3::Eigen Threads::Threads)
-labseq_target_defaults(labseq_platform)
+target_link_libraries(labseq_platform PUBLIC labseq_common Eigen3::Eigen Threads::Threads)
 # The EKF's rank-2 covariance updates are the hot loop (budget: 40 us for 20 reflectors); -O2
 # with GCC's very-cheap vectorizer cost model leaves them scalar.
 set_source_files_properties(ekf.cpp PROPERTIES COMPILE_OPTIONS "-O3")

@@ -1,4 +1,4 @@
-#include "platform/can_protocol.hpp"
+#include "devices/platform/can_protocol.hpp"
 
 #include <cmath>
 #include <limits>
@@ -6,7 +6,7 @@
 namespace labseq::platform::can {
 namespace {
 
-int32_t to_fixed(double v, double scale) {
+int32_t toFixed(double v, double scale) {
   const double q = std::round(v / scale);
   constexpr double lo = std::numeric_limits<int32_t>::min(), hi = std::numeric_limits<int32_t>::max();
   return static_cast<int32_t>(std::isfinite(q) ? std::fmin(std::fmax(q, lo), hi) : 0);
@@ -27,17 +27,17 @@ CanFrame wheels(uint32_t id, double r, double l) {
   CanFrame f;
   f.id = id;
   f.dlc = 8;
-  put32(f.data, to_fixed(r, kWheelScale));
-  put32(f.data + 4, to_fixed(l, kWheelScale));
+  put32(f.data, toFixed(r, kWheelScale));
+  put32(f.data + 4, toFixed(l, kWheelScale));
   return f;
 }
 
 }  // namespace
 
-CanFrame drive_command(double r, double l) { return wheels(kDriveCommand, r, l); }
+CanFrame driveCommand(double r, double l) { return wheels(kDriveCommand, r, l); }
 CanFrame odometry(double r, double l) { return wheels(kOdometry, r, l); }
 
-CanFrame drive_stop(uint8_t reason) {
+CanFrame driveStop(uint8_t reason) {
   CanFrame f;
   f.id = kDriveStop;
   f.dlc = 1;
@@ -49,19 +49,19 @@ CanFrame gyro(double rate, uint8_t sequence) {
   CanFrame f;
   f.id = kGyro;
   f.dlc = 5;
-  put32(f.data, to_fixed(rate, kGyroScale));
+  put32(f.data, toFixed(rate, kGyroScale));
   f.data[4] = sequence;
   return f;
 }
 
-bool decode_wheels(const CanFrame& f, uint32_t id, double& r, double& l) {
+bool decodeWheels(const CanFrame& f, uint32_t id, double& r, double& l) {
   if (f.id != id || f.dlc != 8) return false;
   r = get32(f.data) * kWheelScale;
   l = get32(f.data + 4) * kWheelScale;
   return true;
 }
 
-bool decode_gyro(const CanFrame& f, double& rate) {
+bool decodeGyro(const CanFrame& f, double& rate) {
   if (f.id != kGyro || f.dlc != 5) return false;
   rate = get32(f.data) * kGyroScale;
   return true;

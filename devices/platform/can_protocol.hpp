@@ -1,7 +1,7 @@
 // Frame layout of the drive and gyro nodes (docs/platform.md, "CAN frames"). Little-endian.
 #pragma once
 
-#include "platform/can_bus.hpp"
+#include "devices/platform/can_bus.hpp"
 
 namespace labseq::platform::can {
 
@@ -12,12 +12,12 @@ inline constexpr uint32_t kGyro = 0x182;          // gyro -> controller, DLC 5: 
 inline constexpr double kWheelScale = 1e-5;       // rad/s per LSB of a wheel speed
 inline constexpr double kGyroScale = 1e-6;        // rad/s per LSB of the gyro rate
 
-CanFrame drive_command(double omega_right, double omega_left);
-CanFrame drive_stop(uint8_t reason);
-CanFrame odometry(double omega_right, double omega_left);
+CanFrame driveCommand(double omegaRight, double omegaLeft);
+CanFrame driveStop(uint8_t reason);
+CanFrame odometry(double omegaRight, double omegaLeft);
 CanFrame gyro(double rate, uint8_t sequence);
 // Decoders check identifier and DLC.
-bool decode_wheels(const CanFrame& f, uint32_t id, double& omega_right, double& omega_left);
-bool decode_gyro(const CanFrame& f, double& rate);
+bool decodeWheels(const CanFrame& f, uint32_t id, double& omegaRight, double& omegaLeft);
+bool decodeGyro(const CanFrame& f, double& rate);
 
 }  // namespace labseq::platform::can

@@ -2,9 +2,9 @@
 // controller over a virtual CAN bus, the simulated scanners feed its EKF.
 #pragma once
 
-#include "platform/mobile_platform.hpp"
-#include "platform/sim.hpp"
-#include "platform/virtual_can.hpp"
+#include "devices/platform/mobile_platform.hpp"
+#include "devices/platform/sim.hpp"
+#include "devices/platform/virtual_can.hpp"
 
 #include <vector>
 
@@ -15,18 +15,18 @@ class DryRun {
   explicit DryRun(const Map& map, SimConfig sim = {}, PlatformConfig config = {});
 
   // Puts the simulated platform at truth and initializes the estimate there with sigma_xy noise.
-  void place(const Pose2& truth, double sigma_xy = 0.01, double sigma_phi = 0.005);
+  void place(const Pose2& truth, double sigmaXy = 0.01, double sigmaPhi = 0.005);
   // One control period: world first, then the controller.
   ActionStatus step(double dt);
   // Steps until the action ends (or timeout s); optionally records the trajectories.
   ActionStatus run(double dt, double timeout, std::vector<Pose2>* truth = nullptr,
                    std::vector<Pose2>* estimate = nullptr);
   // The true pose relative to the last target, in the target's frame (what the arm will meet).
-  Deviation true_deviation() const;
+  Deviation trueDeviation() const;
 
   VirtualCanBus bus;
-  VirtualCanBus::Port& drive_port;
-  VirtualCanBus::Port& controller_port;
+  VirtualCanBus::Port& drivePort;
+  VirtualCanBus::Port& controllerPort;
   SimPlatform sim;
   MobilePlatform platform;
 };

@@ -1,4 +1,4 @@
-#include "platform/ekf.hpp"
+#include "devices/platform/ekf.hpp"
 
 #include <Eigen/LU>
 
@@ -12,7 +12,7 @@ enum : int { WR = 0, WL = 1, XD = 2, YD = 3, PD = 4, X = 5, Y = 6, PHI = 7 };
 
 // Lower triangle of P -= K A^T + C K^T for m = 1 or 2 columns (column-major, leading dimension
 // ld). Plain loops so that the AVX2 clone (picked at run time where the CPU has it) vectorizes.
-__attribute__((target_clones("avx2", "default"))) void joseph_lower(double* __restrict P, int ld, int n, int m,
+__attribute__((target_clones("avx2", "default"))) void josephLower(double* __restrict P, int ld, int n, int m,
                                                                     const double* __restrict K,
                                                                     const double* __restrict A,
                                                                     const double* __restrict C, int lds) {
@@ -41,12 +41,12 @@ void Ekf::mirror() {
 }
 
 // Column c of the symmetric P read from its lower triangle.
-void Ekf::sym_col(int c, double* out) const {
+void Ekf::symCol(int c, double* out) const {
   for (int i = 0; i < c; ++i) out[i] = P_(c, i);
   for (int i = c; i < n_; ++i) out[i] = P_(i, c);
 }
 
-void Ekf::reset(const Pose2& pose, double sigma_xy, double sigma_phi, const std::vector<Vec2>& landmarks) {
+void Ekf::reset(const Pose2& pose, double sigmaXy, double sigmaPhi, const std::vector<Vec2>& landmarks) {
   const int nl = std::min<int>(static_cast<int>(landmarks.size()), kMaxLandmarks);
   n_ = kRobotStates + 2 * nl;
   x_.setZero(n_);
@@ -58,31 +58,31 @@ void Ekf::reset(const Pose2& pose, double sigma_xy, double sigma_phi, const std:
   x_(Y) = pose.y;
   x_(PHI) = pose.phi;
   for (int i = 0; i < 5; ++i) P_(i, i) = 1e-4;
-  P_(X, X) = P_(Y, Y) = sigma_xy * sigma_xy;
-  P_(PHI, PHI) = sigma_phi * sigma_phi;
+  P_(X, X) = P_(Y, Y) = sigmaXy * sigmaXy;
+  P_(PHI, PHI) = sigmaPhi * sigmaPhi;
   for (int l = 0; l < nl; ++l) {
     x_(kRobotStates + 2 * l) = landmarks[static_cast<size_t>(l)].x();
     x_(kRobotStates + 2 * l + 1) = landmarks[static_cast<size_t>(l)].y();
-    P_(kRobotStates + 2 * l, kRobotStates + 2 * l) = cfg_.landmark_sigma * cfg_.landmark_sigma;
-    P_(kRobotStates + 2 * l + 1, kRobotStates + 2 * l + 1) = cfg_.landmark_sigma * cfg_.landmark_sigma;
+    P_(kRobotStates + 2 * l, kRobotStates + 2 * l) = cfg_.landmarkSigma * cfg_.landmarkSigma;
+    P_(kRobotStates + 2 * l + 1, kRobotStates + 2 * l + 1) = cfg_.landmarkSigma * cfg_.landmarkSigma;
   }
   rejected_ = 0;
 }
 
-double Ekf::speed() const { return cfg_.wheel_radius * (x_(WR) + x_(WL)) / 2; }
-double Ekf::turn_rate() const { return cfg_.wheel_radius * (x_(WR) - x_(WL)) / cfg_.track; }
+double Ekf::speed() const { return cfg_.wheelRadius * (x_(WR) + x_(WL)) / 2; }
+double Ekf::turnRate() const { return cfg_.wheelRadius * (x_(WR) - x_(WL)) / cfg_.track; }
 
-Pose2 Ekf::pose_ahead(double dt) const {
-  const double v = speed(), w = turn_rate();
+Pose2 Ekf::poseAhead(double dt) const {
+  const double v = speed(), w = turnRate();
   const double mid = x_(PHI) + 0.5 * w * dt;
-  return {x_(X) + v * dt * std::cos(mid), x_(Y) + v * dt * std::sin(mid), wrap_angle(x_(PHI) + w * dt)};
+  return {x_(X) + v * dt * std::cos(mid), x_(Y) + v * dt * std::sin(mid), wrapAngle(x_(PHI) + w * dt)};
 }
 
-Eigen::Matrix3d Ekf::pose_covariance() const { return P_.block<3, 3>(X, X); }
+Eigen::Matrix3d Ekf::poseCovariance() const { return P_.block<3, 3>(X, X); }
 
 void Ekf::predict(double dt) {
-  const double r = cfg_.wheel_radius, b = cfg_.track;
-  const double v = speed(), w = turn_rate();
+  const double r = cfg_.wheelRadius, b = cfg_.track;
+  const double v = speed(), w = turnRate();
   const double phi = x_(PHI);
   const double mid = phi + 0.5 * w * dt;
   const double phin = phi + w * dt;
@@ -112,7 +112,7 @@ void Ekf::predict(double dt) {
   x_(PD) = w;
   x_(X) += v * dt * cm;
   x_(Y) += v * dt * sm;
-  x_(PHI) = wrap_angle(phin);
+  x_(PHI) = wrapAngle(phin);
 
   const int nl = n_ - kRobotStates;
   const Eigen::Matrix<double, 8, 8> Prr = P_.topLeftCorner<8, 8>();
@@ -122,9 +122,9 @@ void Ekf::predict(double dt) {
     P_.topRightCorner(8, nl).noalias() = F.lazyProduct(Prl);  // 8 x 8 times 8 x nl: no GEMM blocking
     P_.bottomLeftCorner(nl, 8) = P_.topRightCorner(8, nl).transpose();
   }
-  const double qw = cfg_.wheel_accel_sigma * cfg_.wheel_accel_sigma * dt;
-  const double qv = std::pow(cfg_.slip_sigma * v, 2) * dt;
-  const double qa = std::pow(cfg_.slip_sigma * w, 2) * dt;
+  const double qw = cfg_.wheelAccelSigma * cfg_.wheelAccelSigma * dt;
+  const double qv = std::pow(cfg_.slipSigma * v, 2) * dt;
+  const double qa = std::pow(cfg_.slipSigma * w, 2) * dt;
   P_(WR, WR) += qw;
   P_(WL, WL) += qw;
   P_(X, X) += qv + 1e-10 * dt;
@@ -134,28 +134,28 @@ void Ekf::predict(double dt) {
 
 // Joseph form for any gain K: P <- P - K A^T - C K^T with A = P H^T, C = A - K S. It is
 // algebraically (I-KH)P(I-KH)^T + K R K^T, costs one rank-2m update and needs no n x n temporary.
-void Ekf::scalar_update(int i, double z, double r) {
+void Ekf::scalarUpdate(int i, double z, double r) {
   const double s = P_(i, i) + r;
   const double nu = z - x_(i);
-  sym_col(i, col_.data());
+  symCol(i, col_.data());
   A_.col(0) = col_.head(n_);
   K_.col(0) = A_.col(0) / s;
   C_.col(0) = A_.col(0) - K_.col(0) * s;
   x_.noalias() += K_.col(0) * nu;
-  joseph_lower(P_.data(), static_cast<int>(P_.outerStride()), n_, 1, K_.data(), A_.data(), C_.data(),
+  josephLower(P_.data(), static_cast<int>(P_.outerStride()), n_, 1, K_.data(), A_.data(), C_.data(),
                static_cast<int>(K_.outerStride()));
-  x_(PHI) = wrap_angle(x_(PHI));
+  x_(PHI) = wrapAngle(x_(PHI));
 }
 
-void Ekf::update_wheels(double omega_right, double omega_left) {
-  const double r = cfg_.odo_sigma * cfg_.odo_sigma;
-  scalar_update(WR, omega_right, r);
-  scalar_update(WL, omega_left, r);
+void Ekf::updateWheels(double omegaRight, double omegaLeft) {
+  const double r = cfg_.odoSigma * cfg_.odoSigma;
+  scalarUpdate(WR, omegaRight, r);
+  scalarUpdate(WL, omegaLeft, r);
   mirror();
 }
 
-void Ekf::update_gyro(double rate) {
-  scalar_update(PD, rate, cfg_.gyro_sigma * cfg_.gyro_sigma);
+void Ekf::updateGyro(double rate) {
+  scalarUpdate(PD, rate, cfg_.gyroSigma * cfg_.gyroSigma);
   mirror();
 }
 
@@ -166,7 +166,7 @@ void Ekf::observe(int l, const ScannerMount& m, double& range, double& bearing, 
   const double dx = x_(kRobotStates + 2 * l) - sx, dy = x_(kRobotStates + 2 * l + 1) - sy;
   const double q = dx * dx + dy * dy, rho = std::sqrt(q);
   range = rho;
-  bearing = wrap_angle(std::atan2(dy, dx) - phi - m.theta);
+  bearing = wrapAngle(std::atan2(dy, dx) - phi - m.theta);
   h[0][0] = -dx / rho;
   h[0][1] = -dy / rho;
   h[0][2] = -(dx * dsx + dy * dsy) / rho;
@@ -179,11 +179,11 @@ void Ekf::observe(int l, const ScannerMount& m, double& range, double& bearing, 
   h[1][4] = dx / q;
 }
 
-void Ekf::apply_update(const int* idx, const double (*h)[5], const double* nu, const Eigen::Matrix2d& R) {
+void Ekf::applyUpdate(const int* idx, const double (*h)[5], const double* nu, const Eigen::Matrix2d& R) {
   // A = P H^T touches only the five columns of idx.
   A_.setZero();
   for (int k = 0; k < 5; ++k) {
-    sym_col(idx[k], col_.data());
+    symCol(idx[k], col_.data());
     A_.col(0) += col_.head(n_) * h[0][k];
     A_.col(1) += col_.head(n_) * h[1][k];
   }
@@ -200,17 +200,17 @@ void Ekf::apply_update(const int* idx, const double (*h)[5], const double* nu, c
   C_ = A_;
   C_.noalias() -= K_ * S;
   x_.noalias() += K_ * Eigen::Vector2d(nu[0], nu[1]);
-  joseph_lower(P_.data(), static_cast<int>(P_.outerStride()), n_, 2, K_.data(), A_.data(), C_.data(),
+  josephLower(P_.data(), static_cast<int>(P_.outerStride()), n_, 2, K_.data(), A_.data(), C_.data(),
                static_cast<int>(K_.outerStride()));
-  x_(PHI) = wrap_angle(x_(PHI));
+  x_(PHI) = wrapAngle(x_(PHI));
 }
 
-int Ekf::update_reflectors(const Detection* det, int count) {
+int Ekf::updateReflectors(const Detection* det, int count) {
   const int nl = (n_ - kRobotStates) / 2;
   used_.head(nl).setZero();
   Eigen::Matrix2d R = Eigen::Matrix2d::Zero();
-  R(0, 0) = cfg_.range_sigma * cfg_.range_sigma;
-  R(1, 1) = cfg_.bearing_sigma * cfg_.bearing_sigma;
+  R(0, 0) = cfg_.rangeSigma * cfg_.rangeSigma;
+  R(1, 1) = cfg_.bearingSigma * cfg_.bearingSigma;
   int accepted = 0;
   for (int d = 0; d < count; ++d) {
     const ScannerMount& m = cfg_.scanners[det[d].scanner & 1];
@@ -220,8 +220,8 @@ int Ekf::update_reflectors(const Detection* det, int count) {
     const double wx = x_(X) + c * m.x - s * m.y + det[d].range * std::cos(a);
     const double wy = x_(Y) + s * m.x + c * m.y + det[d].range * std::sin(a);
     int best = -1;
-    double best_d2 = cfg_.gate;
-    double best_nu[2] = {0, 0}, best_h[2][5] = {};
+    double bestD2 = cfg_.gate;
+    double bestNu[2] = {0, 0}, bestH[2][5] = {};
     for (int l = 0; l < nl; ++l) {
       if (used_(l) != 0) continue;
       const double ex = x_(kRobotStates + 2 * l) - wx, ey = x_(kRobotStates + 2 * l + 1) - wy;
@@ -234,15 +234,15 @@ int Ekf::update_reflectors(const Detection* det, int count) {
         for (int j = 0; j < 2; ++j)
           for (int p = 0; p < 5; ++p)
             for (int q = 0; q < 5; ++q) S(i, j) += h[i][p] * P_(std::max(idx[p], idx[q]), std::min(idx[p], idx[q])) * h[j][q];
-      const Eigen::Vector2d nu(det[d].range - range, wrap_angle(det[d].bearing - bearing));
+      const Eigen::Vector2d nu(det[d].range - range, wrapAngle(det[d].bearing - bearing));
       const double d2 = nu.dot(S.inverse() * nu);
-      if (d2 < best_d2) {
-        best_d2 = d2;
+      if (d2 < bestD2) {
+        bestD2 = d2;
         best = l;
-        best_nu[0] = nu(0);
-        best_nu[1] = nu(1);
+        bestNu[0] = nu(0);
+        bestNu[1] = nu(1);
         for (int i = 0; i < 2; ++i)
-          for (int p = 0; p < 5; ++p) best_h[i][p] = h[i][p];
+          for (int p = 0; p < 5; ++p) bestH[i][p] = h[i][p];
       }
     }
     if (best < 0) {
@@ -251,7 +251,7 @@ int Ekf::update_reflectors(const Detection* det, int count) {
     }
     used_(best) = 1;
     const int idx[5] = {X, Y, PHI, kRobotStates + 2 * best, kRobotStates + 2 * best + 1};
-    apply_update(idx, best_h, best_nu, R);
+    applyUpdate(idx, bestH, bestNu, R);
     ++accepted;
   }
   mirror();  // P exactly symmetric again

@@ -5,7 +5,7 @@
 // O(n^2) rank-1/rank-2 Joseph-form correction on preallocated fixed-capacity matrices.
 #pragma once
 
-#include "platform/geometry.hpp"
+#include "devices/platform/geometry.hpp"
 
 #include <Eigen/Core>
 
@@ -29,15 +29,15 @@ struct Detection {
 };
 
 struct EkfConfig {
-  double wheel_radius = 0.10;  // m
+  double wheelRadius = 0.10;  // m
   double track = 0.50;         // m between the wheels
-  double wheel_accel_sigma = 4.0;  // rad/s^2 per sqrt(s): random walk of the wheel speeds
-  double slip_sigma = 0.02;        // relative ground speed uncertainty from wheel slip
-  double odo_sigma = 0.01;         // rad/s
-  double gyro_sigma = 0.003;       // rad/s
-  double range_sigma = 0.005;      // m
-  double bearing_sigma = 0.0025;   // rad
-  double landmark_sigma = 0.002;   // m, initial uncertainty of surveyed reflector positions
+  double wheelAccelSigma = 4.0;  // rad/s^2 per sqrt(s): random walk of the wheel speeds
+  double slipSigma = 0.02;        // relative ground speed uncertainty from wheel slip
+  double odoSigma = 0.01;         // rad/s
+  double gyroSigma = 0.003;       // rad/s
+  double rangeSigma = 0.005;      // m
+  double bearingSigma = 0.0025;   // rad
+  double landmarkSigma = 0.002;   // m, initial uncertainty of surveyed reflector positions
   double gate = 9.21;              // chi-square, 2 dof, 99 %: larger Mahalanobis distance is rejected
   ScannerMount scanners[2] = {{0.30, 0.0, 0.0}, {-0.30, 0.0, M_PI}};
 };
@@ -50,21 +50,21 @@ class Ekf {
 
   explicit Ekf(EkfConfig config = {}) : cfg_(config) {}
   // Starts at pose with the given 1-sigma uncertainties; landmarks are the map's reflectors.
-  void reset(const Pose2& pose, double sigma_xy, double sigma_phi, const std::vector<Vec2>& landmarks);
+  void reset(const Pose2& pose, double sigmaXy, double sigmaPhi, const std::vector<Vec2>& landmarks);
 
   void predict(double dt);
-  void update_wheels(double omega_right, double omega_left);
-  void update_gyro(double rate);
+  void updateWheels(double omegaRight, double omegaLeft);
+  void updateGyro(double rate);
   // Associates each detection with the nearest landmark by Mahalanobis distance (gated, each
   // landmark used at most once per call) and applies the accepted ones. Returns how many.
-  int update_reflectors(const Detection* detections, int count);
+  int updateReflectors(const Detection* detections, int count);
 
   Pose2 pose() const { return {x_(5), x_(6), x_(7)}; }
   // The pose extrapolated dt seconds ahead with the current velocities (no state change).
-  Pose2 pose_ahead(double dt) const;
+  Pose2 poseAhead(double dt) const;
   double speed() const;      // forward speed, m/s
-  double turn_rate() const;  // rad/s
-  Eigen::Matrix3d pose_covariance() const;
+  double turnRate() const;  // rad/s
+  Eigen::Matrix3d poseCovariance() const;
   int states() const { return n_; }
   int rejected() const { return rejected_; }  // detections rejected by the gate since reset()
   const Vec& state() const { return x_; }
@@ -74,10 +74,10 @@ class Ekf {
  private:
   // scalar_update and apply_update read P through its lower triangle and update only that;
   // the public update_* functions mirror() once at their end.
-  void scalar_update(int index, double z, double r);
+  void scalarUpdate(int index, double z, double r);
   void mirror();
-  void sym_col(int c, double* out) const;
-  void apply_update(const int* idx, const double (*h)[5], const double* nu, const Eigen::Matrix2d& R);
+  void symCol(int c, double* out) const;
+  void applyUpdate(const int* idx, const double (*h)[5], const double* nu, const Eigen::Matrix2d& R);
   // Predicted range/bearing of landmark l for a scanner and its Jacobian wrt (x, y, phi, xf, yf).
   void observe(int l, const ScannerMount& m, double& range, double& bearing, double (*h)[5]) const;
 

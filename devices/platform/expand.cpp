@@ -1,10 +1,10 @@
-#include "platform/expand.hpp"
+#include "devices/platform/expand.hpp"
 
 #include <cmath>
 
 namespace labseq::platform {
 
-Polygon expand_convex(const Polygon& p, double r, double max_step) {
+Polygon expandConvex(const Polygon& p, double r, double maxStep) {
   const size_t n = p.size();
   if (r <= 0) return p;
   Polygon out;
@@ -17,7 +17,7 @@ Polygon expand_convex(const Polygon& p, double r, double max_step) {
     const double a0 = std::atan2(-din.x(), din.y());
     double turn = std::atan2(cross(din, dout), din.dot(dout));  // exterior angle, > 0 for convex
     if (turn < 0) turn = 0;
-    const int k = std::max(1, static_cast<int>(std::ceil(turn / max_step - 1e-9)));
+    const int k = std::max(1, static_cast<int>(std::ceil(turn / maxStep - 1e-9)));
     const double step = turn / k;
     // Consecutive tangent lines of the arc at a0 + j*step meet at a0 + (j+0.5)*step, r/cos(step/2) out.
     const double reach = r / std::cos(0.5 * step);
@@ -29,13 +29,13 @@ Polygon expand_convex(const Polygon& p, double r, double max_step) {
   return out;
 }
 
-std::vector<Polygon> expand_obstacle(const Polygon& poly, double r, double max_step) {
+std::vector<Polygon> expandObstacle(const Polygon& poly, double r, double maxStep) {
   std::vector<Polygon> out;
-  if (is_convex(poly)) {
-    out.push_back(expand_convex(poly, r, max_step));
+  if (isConvex(poly)) {
+    out.push_back(expandConvex(poly, r, maxStep));
     return out;
   }
-  for (const Polygon& tri : triangulate(poly)) out.push_back(expand_convex(tri, r, max_step));
+  for (const Polygon& tri : triangulate(poly)) out.push_back(expandConvex(tri, r, maxStep));
   return out;
 }
 

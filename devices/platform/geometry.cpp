@@ -1,16 +1,16 @@
-#include "platform/geometry.hpp"
+#include "devices/platform/geometry.hpp"
 
 #include <algorithm>
 
 namespace labseq::platform {
 
-double signed_area(const Polygon& p) {
+double signedArea(const Polygon& p) {
   double a = 0;
   for (size_t i = 0, n = p.size(); i < n; ++i) a += cross(p[i], p[(i + 1) % n]);
   return 0.5 * a;
 }
 
-bool is_convex(const Polygon& p) {
+bool isConvex(const Polygon& p) {
   const size_t n = p.size();
   if (n < 3) return false;
   for (size_t i = 0; i < n; ++i) {
@@ -28,40 +28,40 @@ static int orient(const Vec2& a, const Vec2& b, const Vec2& c) {
   return v > eps ? 1 : (v < -eps ? -1 : 0);
 }
 
-static bool on_segment(const Vec2& a, const Vec2& b, const Vec2& q) {
+static bool onSegment(const Vec2& a, const Vec2& b, const Vec2& q) {
   return std::min(a.x(), b.x()) <= q.x() && q.x() <= std::max(a.x(), b.x()) &&
          std::min(a.y(), b.y()) <= q.y() && q.y() <= std::max(a.y(), b.y());
 }
 
-bool segments_intersect(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+bool segmentsIntersect(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
   const int o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
   if (o1 != o2 && o3 != o4) return true;
-  if (o1 == 0 && on_segment(a, b, c)) return true;
-  if (o2 == 0 && on_segment(a, b, d)) return true;
-  if (o3 == 0 && on_segment(c, d, a)) return true;
-  if (o4 == 0 && on_segment(c, d, b)) return true;
+  if (o1 == 0 && onSegment(a, b, c)) return true;
+  if (o2 == 0 && onSegment(a, b, d)) return true;
+  if (o3 == 0 && onSegment(c, d, a)) return true;
+  if (o4 == 0 && onSegment(c, d, b)) return true;
   return false;
 }
 
-bool is_simple(const Polygon& p) {
+bool isSimple(const Polygon& p) {
   const size_t n = p.size();
-  if (n < 3 || std::abs(signed_area(p)) < 1e-12) return false;
+  if (n < 3 || std::abs(signedArea(p)) < 1e-12) return false;
   for (size_t i = 0; i < n; ++i)
     for (size_t j = i + 1; j < n; ++j) {
       if ((p[i] - p[j]).squaredNorm() < 1e-18) return false;
       const bool adjacent = j == i + 1 || (i == 0 && j == n - 1);
       if (adjacent) continue;
-      if (segments_intersect(p[i], p[(i + 1) % n], p[j], p[(j + 1) % n])) return false;
+      if (segmentsIntersect(p[i], p[(i + 1) % n], p[j], p[(j + 1) % n])) return false;
     }
   return true;
 }
 
 Polygon ccw(Polygon p) {
-  if (signed_area(p) < 0) std::reverse(p.begin(), p.end());
+  if (signedArea(p) < 0) std::reverse(p.begin(), p.end());
   return p;
 }
 
-bool point_in_polygon(const Vec2& q, const Polygon& p) {
+bool pointInPolygon(const Vec2& q, const Polygon& p) {
   bool in = false;
   for (size_t i = 0, n = p.size(), j = n - 1; i < n; j = i++) {
     const Vec2& a = p[i];
@@ -101,13 +101,13 @@ std::vector<Polygon> triangulate(const Polygon& poly) {
   return out;
 }
 
-Box bounding_box(const Polygon& p) {
+Box boundingBox(const Polygon& p) {
   Box b;
   for (const Vec2& v : p) b.add(v);
   return b;
 }
 
-double point_segment_distance(const Vec2& q, const Vec2& a, const Vec2& b) {
+double pointSegmentDistance(const Vec2& q, const Vec2& a, const Vec2& b) {
   const Vec2 ab = b - a;
   const double l2 = ab.squaredNorm();
   const double t = l2 > 0 ? std::clamp((q - a).dot(ab) / l2, 0.0, 1.0) : 0.0;

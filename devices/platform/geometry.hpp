@@ -30,21 +30,21 @@ struct Box {
 using Polygon = std::vector<Vec2>;
 
 inline double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
-inline double wrap_angle(double a) { return std::remainder(a, 2.0 * M_PI); }
+inline double wrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }
 
-double signed_area(const Polygon& p);
-bool is_convex(const Polygon& p);  // counter-clockwise and convex (collinear vertices allowed)
+double signedArea(const Polygon& p);
+bool isConvex(const Polygon& p);  // counter-clockwise and convex (collinear vertices allowed)
 // True when the polygon has >= 3 vertices, no repeated vertex and no two non-adjacent edges touch.
-bool is_simple(const Polygon& p);
+bool isSimple(const Polygon& p);
 // Counter-clockwise copy.
 Polygon ccw(Polygon p);
 // Proper or touching intersection of closed segments ab and cd.
-bool segments_intersect(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d);
-bool point_in_polygon(const Vec2& q, const Polygon& p);  // even-odd rule, boundary unspecified
+bool segmentsIntersect(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d);
+bool pointInPolygon(const Vec2& q, const Polygon& p);  // even-odd rule, boundary unspecified
 // Splits a simple counter-clockwise polygon into triangles (ear clipping).
 std::vector<Polygon> triangulate(const Polygon& p);
-Box bounding_box(const Polygon& p);
+Box boundingBox(const Polygon& p);
 // Distance from q to segment ab.
-double point_segment_distance(const Vec2& q, const Vec2& a, const Vec2& b);
+double pointSegmentDistance(const Vec2& q, const Vec2& a, const Vec2& b);
 
 }  // namespace labseq::platform

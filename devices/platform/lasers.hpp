@@ -1,13 +1,13 @@
 // The two 180-degree laser scanners (front, back) as the controller sees them.
 #pragma once
 
-#include "platform/ekf.hpp"
+#include "devices/platform/ekf.hpp"
 
 namespace labseq::platform {
 
 // Rectangle in the platform frame: x_min <= x <= x_max, |y| <= half_width.
 struct Corridor {
-  double x_min = 0, x_max = 0, half_width = 0;
+  double xMin = 0, xMax = 0, halfWidth = 0;
 };
 
 class LaserScanners {
@@ -15,9 +15,9 @@ class LaserScanners {
   virtual ~LaserScanners() = default;
   // Copies the reflector detections of a scan completed since the last call into out (at most
   // max); returns their count, or -1 when no new scan is available. Never blocks.
-  virtual int take_scan(Detection* out, int max) = 0;
+  virtual int takeScan(Detection* out, int max) = 0;
   // True when the latest scan has points (not part of the static map) inside the corridor.
-  virtual bool obstacle_in(const Corridor& corridor) const = 0;
+  virtual bool obstacleIn(const Corridor& corridor) const = 0;
 };
 
 }  // namespace labseq::platform

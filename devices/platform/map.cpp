@@ -1,4 +1,4 @@
-#include "platform/map.hpp"
+#include "devices/platform/map.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -12,7 +12,7 @@ namespace {
 enum class Unit { Length, Angle };
 
 // A number with an optional unit suffix: lengths m (default), cm, mm; angles rad (default), deg.
-bool parse_quantity(std::string_view tok, Unit unit, double& out) {
+bool parseQuantity(std::string_view tok, Unit unit, double& out) {
   double v = 0;
   const char* end = tok.data() + tok.size();
   auto [p, ec] = std::from_chars(tok.data(), end, v);
@@ -56,7 +56,7 @@ Result<Map> Map::load(const std::string& path) {
 
 Result<Map> Map::parse(std::string_view text, const std::string& filename) {
   Map map;
-  bool have_radius = false;
+  bool haveRadius = false;
   int lineno = 0;
   size_t pos = 0;
   while (pos <= text.size()) {
@@ -70,18 +70,18 @@ Result<Map> Map::parse(std::string_view text, const std::string& filename) {
     if (tok.empty()) continue;
     const std::string where = filename + ":" + std::to_string(lineno);
     auto fail = [&](const std::string& why) { return Error{where + ": " + why}; };
-    auto number = [&](size_t i, Unit u, double& out) -> bool { return parse_quantity(tok[i], u, out); };
-    auto bad_number = [&](size_t i) { return fail("bad number '" + std::string(tok[i]) + "'"); };
+    auto number = [&](size_t i, Unit u, double& out) -> bool { return parseQuantity(tok[i], u, out); };
+    auto badNumber = [&](size_t i) { return fail("bad number '" + std::string(tok[i]) + "'"); };
 
     const std::string_view kw = tok[0];
     if (kw == "radius") {
       if (tok.size() != 2) return fail("expected 'radius <length>'");
       double r = 0;
-      if (!number(1, Unit::Length, r)) return bad_number(1);
+      if (!number(1, Unit::Length, r)) return badNumber(1);
       if (r <= 0) return fail("robot radius must be positive, got " + std::string(tok[1]));
-      if (have_radius) return fail("radius given twice");
-      map.robot_radius_ = r;
-      have_radius = true;
+      if (haveRadius) return fail("radius given twice");
+      map.robotRadius_ = r;
+      haveRadius = true;
     } else if (kw == "obstacle") {
       if (tok.size() < 2) return fail("expected 'obstacle <name> x1 y1 x2 y2 ...'");
       if ((tok.size() - 2) % 2 != 0) return fail("odd number of coordinates in obstacle '" + std::string(tok[1]) + "'");
@@ -90,55 +90,55 @@ Result<Map> Map::parse(std::string_view text, const std::string& filename) {
       Polygon poly;
       for (size_t i = 2; i < tok.size(); i += 2) {
         double x = 0, y = 0;
-        if (!number(i, Unit::Length, x)) return bad_number(i);
-        if (!number(i + 1, Unit::Length, y)) return bad_number(i + 1);
+        if (!number(i, Unit::Length, x)) return badNumber(i);
+        if (!number(i + 1, Unit::Length, y)) return badNumber(i + 1);
         poly.emplace_back(x, y);
       }
-      if (Status s = map.add_obstacle(std::string(tok[1]), std::move(poly), where); !s) return Error{s.message()};
+      if (Status s = map.addObstacle(std::string(tok[1]), std::move(poly), where); !s) return Error{s.message()};
     } else if (kw == "reflector") {
       if (tok.size() != 4) return fail("expected 'reflector <name> <x> <y>'");
       double x = 0, y = 0;
-      if (!number(2, Unit::Length, x)) return bad_number(2);
-      if (!number(3, Unit::Length, y)) return bad_number(3);
-      if (Status s = map.add_reflector(std::string(tok[1]), {x, y}, where); !s) return Error{s.message()};
+      if (!number(2, Unit::Length, x)) return badNumber(2);
+      if (!number(3, Unit::Length, y)) return badNumber(3);
+      if (Status s = map.addReflector(std::string(tok[1]), {x, y}, where); !s) return Error{s.message()};
     } else if (kw == "station") {
       if (tok.size() != 5) return fail("expected 'station <name> <x> <y> <phi>'");
       Pose2 p;
-      if (!number(2, Unit::Length, p.x)) return bad_number(2);
-      if (!number(3, Unit::Length, p.y)) return bad_number(3);
-      if (!number(4, Unit::Angle, p.phi)) return bad_number(4);
-      if (Status s = map.add_station(std::string(tok[1]), p, where, false); !s) return Error{s.message()};
+      if (!number(2, Unit::Length, p.x)) return badNumber(2);
+      if (!number(3, Unit::Length, p.y)) return badNumber(3);
+      if (!number(4, Unit::Angle, p.phi)) return badNumber(4);
+      if (Status s = map.addStation(std::string(tok[1]), p, where, false); !s) return Error{s.message()};
     } else {
       return fail("unknown keyword '" + std::string(kw) + "' (expected radius, obstacle, reflector or station)");
     }
   }
-  if (!have_radius) return Error{filename + ": missing 'radius <length>' line"};
+  if (!haveRadius) return Error{filename + ": missing 'radius <length>' line"};
   return map;
 }
 
-Status Map::add_obstacle(const std::string& name, Polygon polygon, const std::string& origin) {
+Status Map::addObstacle(const std::string& name, Polygon polygon, const std::string& origin) {
   for (const Obstacle& o : obstacles_)
     if (o.name == name) return Error{origin + ": duplicate obstacle name '" + name + "' (first at " + o.origin + ")"};
   if (polygon.size() < 3)
     return Error{origin + ": obstacle '" + name + "' has " + std::to_string(polygon.size()) + " vertices, needs at least 3"};
-  if (!is_simple(polygon))
+  if (!isSimple(polygon))
     return Error{origin + ": obstacle '" + name + "' is not a simple polygon (edges cross or touch, or vertices repeat)"};
   obstacles_.push_back({name, ccw(std::move(polygon)), origin});
   return {};
 }
 
-Status Map::add_reflector(const std::string& name, const Vec2& p, const std::string& origin) {
+Status Map::addReflector(const std::string& name, const Vec2& p, const std::string& origin) {
   for (const Reflector& r : reflectors_)
     if (r.name == name) return Error{origin + ": duplicate reflector name '" + name + "' (first at " + r.origin + ")"};
   reflectors_.push_back({name, p, origin});
   return {};
 }
 
-Status Map::add_station(const std::string& name, const Pose2& pose, const std::string& origin) {
-  return add_station(name, pose, origin, true);
+Status Map::addStation(const std::string& name, const Pose2& pose, const std::string& origin) {
+  return addStation(name, pose, origin, true);
 }
 
-Status Map::add_station(const std::string& name, const Pose2& pose, const std::string& origin, bool allow_same) {
+Status Map::addStation(const std::string& name, const Pose2& pose, const std::string& origin, bool allowSame) {
   auto describe = [](const Pose2& p) {
     char buf[96];
     std::snprintf(buf, sizeof buf, "(%.3f m, %.3f m, %.2f deg)", p.x, p.y, p.phi * 180.0 / M_PI);
@@ -147,14 +147,14 @@ Status Map::add_station(const std::string& name, const Pose2& pose, const std::s
   for (const Station& s : stations_) {
     if (s.name != name) continue;
     const bool same = (s.pose.position() - pose.position()).norm() <= 1e-3 &&
-                      std::abs(wrap_angle(s.pose.phi - pose.phi)) <= 1e-4;
-    if (!allow_same) return Error{origin + ": duplicate station name '" + name + "' (first at " + s.origin + ")"};
+                      std::abs(wrapAngle(s.pose.phi - pose.phi)) <= 1e-4;
+    if (!allowSame) return Error{origin + ": duplicate station name '" + name + "' (first at " + s.origin + ")"};
     if (same) return {};  // a script repeating the map's station: consistent
     return Error{origin + ": station '" + name + "' " + describe(pose) + " conflicts with the one at " + s.origin +
                  " " + describe(s.pose)};
   }
   for (const Obstacle& o : obstacles_)
-    if (point_in_polygon(pose.position(), o.polygon))
+    if (pointInPolygon(pose.position(), o.polygon))
       return Error{origin + ": station '" + name + "' at " + describe(pose) + " lies inside obstacle '" + o.name + "'"};
   stations_.push_back({name, pose, origin});
   return {};

@@ -2,8 +2,8 @@
 // File format: docs/platform.md ("Lab map format").
 #pragma once
 
-#include "platform/geometry.hpp"
-#include "platform/result.hpp"
+#include "devices/platform/geometry.hpp"
+#include "devices/platform/result.hpp"
 
 #include <string>
 #include <string_view>
@@ -37,23 +37,23 @@ class Map {
   // Adds a station (e.g. from a script's `station` line). The same name with the same pose (1 mm,
   // 0.006 deg) is accepted as a repetition; a different pose is a conflict naming both origins;
   // a pose inside an obstacle is refused.
-  Status add_station(const std::string& name, const Pose2& pose, const std::string& origin);
+  Status addStation(const std::string& name, const Pose2& pose, const std::string& origin);
   const Station* station(std::string_view name) const;
 
-  double robot_radius() const { return robot_radius_; }
-  void set_robot_radius(double r) { robot_radius_ = r; }
+  double robotRadius() const { return robotRadius_; }
+  void setRobotRadius(double r) { robotRadius_ = r; }
   const std::vector<Obstacle>& obstacles() const { return obstacles_; }
   const std::vector<Reflector>& reflectors() const { return reflectors_; }
   const std::vector<Station>& stations() const { return stations_; }
   std::vector<Polygon> polygons() const;
 
-  Status add_obstacle(const std::string& name, Polygon polygon, const std::string& origin);
-  Status add_reflector(const std::string& name, const Vec2& p, const std::string& origin);
+  Status addObstacle(const std::string& name, Polygon polygon, const std::string& origin);
+  Status addReflector(const std::string& name, const Vec2& p, const std::string& origin);
 
  private:
-  Status add_station(const std::string& name, const Pose2& pose, const std::string& origin, bool allow_same);
+  Status addStation(const std::string& name, const Pose2& pose, const std::string& origin, bool allowSame);
 
-  double robot_radius_ = 0.4;
+  double robotRadius_ = 0.4;
   std::vector<Obstacle> obstacles_;
   std::vector<Reflector> reflectors_;
   std::vector<Station> stations_;

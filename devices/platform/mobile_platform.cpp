@@ -1,6 +1,6 @@
-#include "platform/mobile_platform.hpp"
+#include "devices/platform/mobile_platform.hpp"
 
-#include "platform/can_protocol.hpp"
+#include "devices/platform/can_protocol.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -10,25 +10,25 @@ namespace labseq::platform {
 MobilePlatform::MobilePlatform(const Map& map, CanBus& bus, LaserScanners& lasers, PlatformConfig config)
     : map_(map), bus_(bus), lasers_(lasers), cfg_(config), planner_(Planner::build(map, config.planner)),
       ekf_(config.ekf), motion_(config.motion) {
-  set_pose({}, 1.0, 1.0);
+  setPose({}, 1.0, 1.0);
 }
 
-void MobilePlatform::set_pose(const Pose2& pose, double sigma_xy, double sigma_phi) {
+void MobilePlatform::setPose(const Pose2& pose, double sigmaXy, double sigmaPhi) {
   std::vector<Vec2> landmarks;
   for (const Reflector& r : map_.reflectors()) landmarks.push_back(r.position);
-  ekf_.reset(pose, sigma_xy, sigma_phi, landmarks);
+  ekf_.reset(pose, sigmaXy, sigmaPhi, landmarks);
 }
 
-Status MobilePlatform::check_sensors() const {
+Status MobilePlatform::checkSensors() const {
   char buf[160];
-  if (now_ - last_odo_ > cfg_.sensor_timeout) {
+  if (now_ - lastOdo_ > cfg_.sensorTimeout) {
     std::snprintf(buf, sizeof buf, "CAN fault: no odometry frame (id 0x%03X) for %.3f s (limit %.3f s)",
-                  can::kOdometry, now_ - last_odo_, cfg_.sensor_timeout);
+                  can::kOdometry, now_ - lastOdo_, cfg_.sensorTimeout);
     return Error{buf};
   }
-  if (now_ - last_gyro_ > cfg_.sensor_timeout) {
+  if (now_ - lastGyro_ > cfg_.sensorTimeout) {
     std::snprintf(buf, sizeof buf, "CAN fault: no gyro frame (id 0x%03X) for %.3f s (limit %.3f s)", can::kGyro,
-                  now_ - last_gyro_, cfg_.sensor_timeout);
+                  now_ - lastGyro_, cfg_.sensorTimeout);
     return Error{buf};
   }
   return {};
@@ -41,19 +41,19 @@ void MobilePlatform::begin(const Pose2& target) {
   failure_[0] = '\0';
 }
 
-Status MobilePlatform::start_move(std::string_view name) {
+Status MobilePlatform::startMove(std::string_view name) {
   const Station* s = map_.station(name);
   if (!s) {
     std::string known;
     for (const Station& st : map_.stations()) known += (known.empty() ? "" : ", ") + st.name;
     return Error{"unknown station '" + std::string(name) + "' (known: " + known + ")"};
   }
-  return start_move_to(s->pose);
+  return startMoveTo(s->pose);
 }
 
-Status MobilePlatform::start_move_to(const Pose2& goal) {
+Status MobilePlatform::startMoveTo(const Pose2& goal) {
   if (phase_ != Phase::Idle) return Error{"platform is busy with another motion"};
-  if (Status s = check_sensors(); !s) return s;
+  if (Status s = checkSensors(); !s) return s;
   const Pose2 p = ekf_.pose();
   auto path = planner_.plan(p.position(), goal.position());
   if (!path) return Error{path.error().message};
@@ -64,24 +64,24 @@ Status MobilePlatform::start_move_to(const Pose2& goal) {
     const Vec2 d = path_.points[i + 1] - path_.points[i];
     if (d.norm() < 1e-4) continue;  // already there: only the final turn remains
     const double heading = std::atan2(d.y(), d.x());
-    motion_.add_turn(heading);
-    motion_.add_drive(path_.points[i], path_.points[i + 1], heading, 1);
+    motion_.addTurn(heading);
+    motion_.addDrive(path_.points[i], path_.points[i + 1], heading, 1);
   }
-  motion_.add_turn(goal.phi);
+  motion_.addTurn(goal.phi);
   begin(goal);
   return {};
 }
 
-Status MobilePlatform::start_forward(double distance) {
+Status MobilePlatform::startForward(double distance) {
   if (phase_ != Phase::Idle) return Error{"platform is busy with another motion"};
-  if (!(std::abs(distance) <= cfg_.max_forward))
+  if (!(std::abs(distance) <= cfg_.maxForward))
     return Error{"forward distance " + std::to_string(distance) + " m exceeds the limit of " +
-                 std::to_string(cfg_.max_forward) + " m"};
-  if (Status s = check_sensors(); !s) return s;
+                 std::to_string(cfg_.maxForward) + " m"};
+  if (Status s = checkSensors(); !s) return s;
   const Pose2 p = ekf_.pose();
   const Vec2 h(std::cos(p.phi), std::sin(p.phi));
   const Vec2 goal = p.position() + distance * h;
-  if (!planner_.segment_free(p.position(), goal) || !planner_.point_free(goal)) {
+  if (!planner_.segmentFree(p.position(), goal) || !planner_.pointFree(goal)) {
     char buf[200];
     std::snprintf(buf, sizeof buf,
                   "forward %.3f m from (%.3f m, %.3f m) would bring the platform (radius %.3f m) into an obstacle",
@@ -90,48 +90,48 @@ Status MobilePlatform::start_forward(double distance) {
   }
   path_ = Path{{p.position(), goal}, std::abs(distance)};
   motion_.clear();
-  motion_.add_drive(p.position(), goal, p.phi, distance >= 0 ? 1 : -1);
-  motion_.add_turn(p.phi);
+  motion_.addDrive(p.position(), goal, p.phi, distance >= 0 ? 1 : -1);
+  motion_.addTurn(p.phi);
   begin({goal.x(), goal.y(), p.phi});
   return {};
 }
 
 void MobilePlatform::halt() {
   if (phase_ == Phase::Idle) return;
-  bus_.send(can::drive_stop(1));
+  bus_.send(can::driveStop(1));
   motion_.clear();
   phase_ = Phase::Idle;
   blocked_ = false;
 }
 
 void MobilePlatform::command(double v, double w) {
-  const double r = cfg_.ekf.wheel_radius, b = cfg_.ekf.track;
-  bus_.send(can::drive_command((v + 0.5 * b * w) / r, (v - 0.5 * b * w) / r));
+  const double r = cfg_.ekf.wheelRadius, b = cfg_.ekf.track;
+  bus_.send(can::driveCommand((v + 0.5 * b * w) / r, (v - 0.5 * b * w) / r));
 }
 
-void MobilePlatform::read_sensors(double dt) {
+void MobilePlatform::readSensors(double dt) {
   ekf_.predict(dt);
   CanFrame f;
   bool odo = false, gyro = false;
   double rate = 0;
   while (bus_.receive(f)) {
-    if (can::decode_wheels(f, can::kOdometry, wr_, wl_)) odo = true;
-    else if (can::decode_gyro(f, rate)) gyro = true;
+    if (can::decodeWheels(f, can::kOdometry, wr_, wl_)) odo = true;
+    else if (can::decodeGyro(f, rate)) gyro = true;
   }
   if (odo) {
-    last_odo_ = now_;
-    ekf_.update_wheels(wr_, wl_);
+    lastOdo_ = now_;
+    ekf_.updateWheels(wr_, wl_);
   }
   if (gyro) {
-    last_gyro_ = now_;
-    ekf_.update_gyro(rate);
+    lastGyro_ = now_;
+    ekf_.updateGyro(rate);
   }
-  const int n = lasers_.take_scan(scan_.data(), static_cast<int>(scan_.size()));
-  if (n > 0) ekf_.update_reflectors(scan_.data(), n);
+  const int n = lasers_.takeScan(scan_.data(), static_cast<int>(scan_.size()));
+  if (n > 0) ekf_.updateReflectors(scan_.data(), n);
 }
 
 ActionStatus MobilePlatform::fail() {
-  bus_.send(can::drive_stop(2));
+  bus_.send(can::driveStop(2));
   motion_.clear();
   phase_ = Phase::Idle;
   blocked_ = false;
@@ -140,39 +140,39 @@ ActionStatus MobilePlatform::fail() {
 
 ActionStatus MobilePlatform::step(double dt) {
   now_ += dt;
-  read_sensors(dt);
+  readSensors(dt);
   if (phase_ == Phase::Idle) {
     command(0, 0);  // keeps the drive's own watchdog fed while standing
     return ActionStatus::Idle;
   }
-  for (const auto& [id, last] : {std::pair{can::kOdometry, last_odo_}, std::pair{can::kGyro, last_gyro_}})
-    if (now_ - last > cfg_.sensor_timeout) {
+  for (const auto& [id, last] : {std::pair{can::kOdometry, lastOdo_}, std::pair{can::kGyro, lastGyro_}})
+    if (now_ - last > cfg_.sensorTimeout) {
       std::snprintf(failure_.data(), failure_.size(),
                     "CAN fault: no %s frame (id 0x%03X) for %.3f s (limit %.3f s); platform stopped",
-                    id == can::kGyro ? "gyro" : "odometry", id, now_ - last, cfg_.sensor_timeout);
+                    id == can::kGyro ? "gyro" : "odometry", id, now_ - last, cfg_.sensorTimeout);
       return fail();
     }
 
   const Pose2 p = ekf_.pose();
   if (phase_ == Phase::Moving) {
     const double radius = planner_.radius();
-    const bool seen = lasers_.obstacle_in(motion_.corridor(p, radius, cfg_.obstacle_lookahead));
-    if (seen) clear_since_ = now_;
+    const bool seen = lasers_.obstacleIn(motion_.corridor(p, radius, cfg_.obstacleLookahead));
+    if (seen) clearSince_ = now_;
     if (seen && !blocked_) {
       blocked_ = true;
-      blocked_since_ = now_;
+      blockedSince_ = now_;
       motion_.pause();
-      if (on_obstacle_) on_obstacle_({ObstacleEvent::Blocked, now_, p});
+      if (onObstacle_) onObstacle_({ObstacleEvent::Blocked, now_, p});
     }
     if (blocked_) {
-      if (now_ - blocked_since_ > cfg_.obstacle_timeout) {
+      if (now_ - blockedSince_ > cfg_.obstacleTimeout) {
         std::snprintf(failure_.data(), failure_.size(), "obstacle in the path for %.1f s at (%.3f m, %.3f m); motion aborted",
-                      now_ - blocked_since_, p.x, p.y);
+                      now_ - blockedSince_, p.x, p.y);
         return fail();
       }
-      if (!seen && now_ - clear_since_ >= cfg_.obstacle_clear_time) {
+      if (!seen && now_ - clearSince_ >= cfg_.obstacleClearTime) {
         blocked_ = false;
-        if (on_obstacle_) on_obstacle_({ObstacleEvent::Cleared, now_, p});
+        if (onObstacle_) onObstacle_({ObstacleEvent::Cleared, now_, p});
       } else {
         command(0, 0);
         return ActionStatus::Running;
@@ -184,20 +184,20 @@ ActionStatus MobilePlatform::step(double dt) {
       return ActionStatus::Running;
     }
     phase_ = Phase::Settling;
-    settle_since_ = now_;
+    settleSince_ = now_;
   }
   // Settling: stand still until the wheels stopped and the estimate had time to refine.
   command(0, 0);
-  if (std::abs(wr_) + std::abs(wl_) > 0.02) settle_since_ = now_;
-  if (now_ - settle_since_ < cfg_.settle_time) return ActionStatus::Running;
+  if (std::abs(wr_) + std::abs(wl_) > 0.02) settleSince_ = now_;
+  if (now_ - settleSince_ < cfg_.settleTime) return ActionStatus::Running;
   const double c = std::cos(target_.phi), s = std::sin(target_.phi);
   const Vec2 d = p.position() - target_.position();
   deviation_.dx = c * d.x() + s * d.y();
   deviation_.dy = -s * d.x() + c * d.y();
-  deviation_.dphi = wrap_angle(p.phi - target_.phi);
+  deviation_.dphi = wrapAngle(p.phi - target_.phi);
   deviation_.target = target_;
   deviation_.estimate = p;
-  deviation_.covariance = ekf_.pose_covariance();
+  deviation_.covariance = ekf_.poseCovariance();
   phase_ = Phase::Idle;
   return ActionStatus::Succeeded;
 }

@@ -1,4 +1,4 @@
-#include "platform/motion.hpp"
+#include "devices/platform/motion.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,18 +8,18 @@ namespace labseq::platform {
 void MotionExecutor::clear() {
   legs_.clear();
   leg_ = 0;
-  leg_started_ = false;
+  legStarted_ = false;
   speed_ = 0;
   integral_ = 0;
 }
 
-void MotionExecutor::next_leg() {
+void MotionExecutor::nextLeg() {
   ++leg_;
-  leg_started_ = false;
+  legStarted_ = false;
 }
 
 void MotionExecutor::pause() {
-  leg_started_ = false;
+  legStarted_ = false;
   speed_ = 0;
 }
 
@@ -35,27 +35,27 @@ bool MotionExecutor::step(const Pose2& p, double dt, double& v, double& w) {
   while (!done()) {
     const Leg& leg = legs_[leg_];
     if (leg.kind == Leg::Turn) {
-      const double err = wrap_angle(leg.heading - p.phi);
-      if (!leg_started_) {
-        leg_started_ = true;
-        turn_sign_ = err >= 0 ? 1 : -1;
-        if (std::abs(err) < cfg_.heading_tolerance) {
-          next_leg();
+      const double err = wrapAngle(leg.heading - p.phi);
+      if (!legStarted_) {
+        legStarted_ = true;
+        turnSign_ = err >= 0 ? 1 : -1;
+        if (std::abs(err) < cfg_.headingTolerance) {
+          nextLeg();
           continue;
         }
       }
-      if ((err >= 0 ? 1 : -1) != turn_sign_ || std::abs(err) < 1e-6) {  // crossed the target heading
+      if ((err >= 0 ? 1 : -1) != turnSign_ || std::abs(err) < 1e-6) {  // crossed the target heading
         speed_ = 0;
-        next_leg();
+        nextLeg();
         return !done();
       }
-      speed_ = profile(speed_, std::abs(err), cfg_.w_max, cfg_.alpha_max, cfg_.w_creep, dt);
-      w = turn_sign_ * speed_;
+      speed_ = profile(speed_, std::abs(err), cfg_.wMax, cfg_.alphaMax, cfg_.wCreep, dt);
+      w = turnSign_ * speed_;
       return true;
     }
     // Drive leg.
-    if (!leg_started_) {
-      leg_started_ = true;
+    if (!legStarted_) {
+      legStarted_ = true;
       integral_ = 0;
     }
     const Vec2 h(std::cos(leg.heading), std::sin(leg.heading));
@@ -65,18 +65,18 @@ bool MotionExecutor::step(const Pose2& p, double dt, double& v, double& w) {
     const double remaining = length - rel.dot(u);
     if (remaining <= 0) {  // crossed the perpendicular through the target
       speed_ = 0;
-      next_leg();
+      nextLeg();
       return !done();
     }
-    speed_ = profile(speed_, remaining, cfg_.v_max, cfg_.a_max, cfg_.v_creep, dt);
+    speed_ = profile(speed_, remaining, cfg_.vMax, cfg_.aMax, cfg_.vCreep, dt);
     v = leg.dir * speed_;
     // PI on the cross-track error (left of the heading positive) gives the heading setpoint.
-    const double cross_err = cross(h, rel);
-    integral_ = std::clamp(integral_ + cross_err * dt, -0.05, 0.05);
-    const double lateral = cfg_.k_cross * cross_err + cfg_.ki_cross * integral_;
-    const double heading_err = wrap_angle(p.phi - leg.heading);
+    const double crossErr = cross(h, rel);
+    integral_ = std::clamp(integral_ + crossErr * dt, -0.05, 0.05);
+    const double lateral = cfg_.kCross * crossErr + cfg_.kiCross * integral_;
+    const double headingErr = wrapAngle(p.phi - leg.heading);
     const double desired = -leg.dir * std::atan(lateral);
-    w = std::clamp(cfg_.k_heading * (desired - heading_err), -cfg_.w_max, cfg_.w_max);
+    w = std::clamp(cfg_.kHeading * (desired - headingErr), -cfg_.wMax, cfg_.wMax);
     return true;
   }
   return false;
@@ -89,7 +89,7 @@ Corridor MotionExecutor::corridor(const Pose2& p, double radius, double lookahea
   // while paused (no stop/go flicker) and ignores what stands beyond the stop line.
   const Vec2 u = leg->dir * Vec2(std::cos(leg->heading), std::sin(leg->heading));
   const double remaining = std::max(0.0, (leg->b - leg->a).norm() - (p.position() - leg->a).dot(u));
-  const double reach = radius + lookahead + std::min(cfg_.v_max * cfg_.v_max / (2 * cfg_.a_max), remaining);
+  const double reach = radius + lookahead + std::min(cfg_.vMax * cfg_.vMax / (2 * cfg_.aMax), remaining);
   return leg->dir > 0 ? Corridor{0, reach, radius} : Corridor{-reach, 0, radius};
 }
 

@@ -4,24 +4,24 @@
 // the segment through its target (or the target heading): no catch-radius hunting.
 #pragma once
 
-#include "platform/geometry.hpp"
-#include "platform/lasers.hpp"
+#include "devices/platform/geometry.hpp"
+#include "devices/platform/lasers.hpp"
 
 #include <vector>
 
 namespace labseq::platform {
 
 struct MotionConfig {
-  double v_max = 0.5;        // m/s
-  double a_max = 0.5;        // m/s^2, both accelerating and braking
-  double v_creep = 0.01;     // m/s, least speed until the stop line is crossed
-  double w_max = 1.0;        // rad/s
-  double alpha_max = 1.5;    // rad/s^2
-  double w_creep = 0.02;     // rad/s
-  double k_cross = 3.0;      // 1/m: cross-track error to heading correction (proportional)
-  double ki_cross = 1.0;     // 1/(m s): integral part
-  double k_heading = 6.0;    // 1/s: heading error to turn rate
-  double heading_tolerance = 2e-4;  // rad: a turn this small is already done
+  double vMax = 0.5;        // m/s
+  double aMax = 0.5;        // m/s^2, both accelerating and braking
+  double vCreep = 0.01;     // m/s, least speed until the stop line is crossed
+  double wMax = 1.0;        // rad/s
+  double alphaMax = 1.5;    // rad/s^2
+  double wCreep = 0.02;     // rad/s
+  double kCross = 3.0;      // 1/m: cross-track error to heading correction (proportional)
+  double kiCross = 1.0;     // 1/(m s): integral part
+  double kHeading = 6.0;    // 1/s: heading error to turn rate
+  double headingTolerance = 2e-4;  // rad: a turn this small is already done
 };
 
 class MotionExecutor {
@@ -36,8 +36,8 @@ class MotionExecutor {
   explicit MotionExecutor(MotionConfig config = {}) : cfg_(config) {}
   void clear();
   void reserve(size_t legs) { legs_.reserve(legs); }
-  void add_turn(double heading) { legs_.push_back({Leg::Turn, {}, {}, heading, 0}); }
-  void add_drive(const Vec2& a, const Vec2& b, double heading, int dir) { legs_.push_back({Leg::Drive, a, b, heading, dir}); }
+  void addTurn(double heading) { legs_.push_back({Leg::Turn, {}, {}, heading, 0}); }
+  void addDrive(const Vec2& a, const Vec2& b, double heading, int dir) { legs_.push_back({Leg::Drive, a, b, heading, dir}); }
 
   // One control period: the forward speed v and turn rate w to command. Returns false once the
   // last leg is done (then v = w = 0).
@@ -51,15 +51,15 @@ class MotionExecutor {
   const MotionConfig& config() const { return cfg_; }
 
  private:
-  void next_leg();
+  void nextLeg();
 
   MotionConfig cfg_;
   std::vector<Leg> legs_;
   size_t leg_ = 0;
-  bool leg_started_ = false;
+  bool legStarted_ = false;
   double speed_ = 0;      // commanded |v| or |w| of the profile
   double integral_ = 0;   // of the cross-track error
-  int turn_sign_ = 0;
+  int turnSign_ = 0;
 };
 
 }  // namespace labseq::platform

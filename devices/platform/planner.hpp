@@ -1,8 +1,8 @@
 // Shortest paths for a disc robot: obstacles expanded by the robot radius, tangent graph, A*.
 #pragma once
 
-#include "platform/geometry.hpp"
-#include "platform/result.hpp"
+#include "devices/platform/geometry.hpp"
+#include "devices/platform/result.hpp"
 
 #include <cstdint>
 #include <string>
@@ -18,7 +18,7 @@ struct Path {
 };
 
 struct PlannerOptions {
-  double max_arc_step = 30.0 * M_PI / 180.0;  // corner arcs approximated in steps of at most this
+  double maxArcStep = 30.0 * M_PI / 180.0;  // corner arcs approximated in steps of at most this
 };
 
 // Built once per map; plan() connects start and goal per query. Not thread-safe (query scratch).
@@ -32,10 +32,10 @@ class Planner {
   Result<Path> plan(const Vec2& start, const Vec2& goal) const;
 
   // Predicates on the expanded map (boundary contact counts as free).
-  bool point_free(const Vec2& p) const;
-  bool segment_free(const Vec2& a, const Vec2& b) const;
+  bool pointFree(const Vec2& p) const;
+  bool segmentFree(const Vec2& a, const Vec2& b) const;
   // Name of the obstacle whose expansion contains p strictly, or empty.
-  std::string obstacle_at(const Vec2& p) const;
+  std::string obstacleAt(const Vec2& p) const;
 
   const std::vector<Polygon>& expanded() const { return pieces_; }
   // Tangent-graph vertices (expanded-polygon vertices not inside another expansion) and edges.
@@ -48,31 +48,31 @@ class Planner {
     double nx, ny, c;  // inside: nx*x + ny*y < c
   };
   bool blocked(const Vec2& a, const Vec2& b, int skip1, int skip2) const;
-  bool piece_blocks(int piece, const Vec2& a, const Vec2& b) const;
-  bool strictly_inside(int piece, const Vec2& p) const;
+  bool pieceBlocks(int piece, const Vec2& a, const Vec2& b) const;
+  bool strictlyInside(int piece, const Vec2& p) const;
   bool tangent(int v, const Vec2& toward) const;
-  void build_grid();
+  void buildGrid();
 
   double radius_ = 0;
   std::vector<Polygon> pieces_;       // convex, counter-clockwise
-  std::vector<int> piece_obstacle_;   // index into names_
+  std::vector<int> pieceObstacle_;   // index into names_
   std::vector<std::string> names_;
-  std::vector<Box> piece_box_;
-  std::vector<int> plane_start_;      // half-planes of piece k: [plane_start_[k], plane_start_[k+1])
+  std::vector<Box> pieceBox_;
+  std::vector<int> planeStart_;      // half-planes of piece k: [plane_start_[k], plane_start_[k+1])
   std::vector<HalfPlane> planes_;
 
   std::vector<Vec2> pos_, prev_, next_;  // graph vertices and their polygon neighbours
   std::vector<int> vpiece_;
-  std::vector<int> adj_start_, adj_;     // CSR adjacency
-  std::vector<double> adj_len_;
+  std::vector<int> adjStart_, adj_;     // CSR adjacency
+  std::vector<double> adjLen_;
 
   // Uniform grid over the expanded pieces.
-  Vec2 grid_lo_{0, 0};
+  Vec2 gridLo_{0, 0};
   double cell_ = 1;
   int gx_ = 1, gy_ = 1;
-  std::vector<int> cell_start_, cell_items_;
+  std::vector<int> cellStart_, cellItems_;
   mutable std::vector<uint32_t> stamp_;
-  mutable uint32_t stamp_now_ = 0;
+  mutable uint32_t stampNow_ = 0;
 
   // A* scratch.
   mutable std::vector<double> g_;

@@ -1,7 +1,7 @@
 // Random obstacle fields for planner tests and benchmarks.
 #pragma once
 
-#include "platform/geometry.hpp"
+#include "devices/platform/geometry.hpp"
 
 #include <random>
 #include <vector>
@@ -10,6 +10,6 @@ namespace labseq::platform {
 
 // n convex polygons (4..7 vertices, circumradius in [rmin, rmax]) with centres uniform in
 // [0, size]^2; they may overlap.
-std::vector<Polygon> random_convex_polygons(std::mt19937& rng, int n, double size, double rmin, double rmax);
+std::vector<Polygon> randomConvexPolygons(std::mt19937& rng, int n, double size, double rmin, double rmax);
 
 }  // namespace labseq::platform

@@ -1,7 +1,7 @@
 // The engines' shared value-or-error types (devices/common/result.hpp), in this engine's namespace.
 #pragma once
 
-#include "common/result.hpp"
+#include "devices/common/result.hpp"
 
 namespace labseq::platform {
 

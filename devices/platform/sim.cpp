@@ -1,6 +1,6 @@
-#include "platform/sim.hpp"
+#include "devices/platform/sim.hpp"
 
-#include "platform/can_protocol.hpp"
+#include "devices/platform/can_protocol.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,13 +10,13 @@ namespace labseq::platform {
 SimPlatform::SimPlatform(const Map& map, CanBus& port, SimConfig config)
     : cfg_(config), bus_(port), occluders_(Planner::build(map.polygons(), std::vector<std::string>(map.obstacles().size(), "static"), 0.0)), rng_(config.seed) {
   for (const Reflector& r : map.reflectors()) reflectors_.push_back(r.position);
-  slip_r_ = cfg_.slip_bias_sigma * normal_(rng_);
-  slip_l_ = cfg_.slip_bias_sigma * normal_(rng_);
+  slipR_ = cfg_.slipBiasSigma * normal_(rng_);
+  slipL_ = cfg_.slipBiasSigma * normal_(rng_);
 }
 
-void SimPlatform::set_pose(const Pose2& truth) { truth_ = truth; }
+void SimPlatform::setPose(const Pose2& truth) { truth_ = truth; }
 
-int SimPlatform::add_obstacle(const Vec2& center, double radius) {
+int SimPlatform::addObstacle(const Vec2& center, double radius) {
   for (int i = 0; i < kMaxObstacles; ++i)
     if (!obstacles_[static_cast<size_t>(i)].used) {
       obstacles_[static_cast<size_t>(i)] = {center, radius, true};
@@ -25,64 +25,64 @@ int SimPlatform::add_obstacle(const Vec2& center, double radius) {
   return -1;
 }
 
-void SimPlatform::remove_obstacle(int id) {
+void SimPlatform::removeObstacle(int id) {
   if (id >= 0 && id < kMaxObstacles) obstacles_[static_cast<size_t>(id)].used = false;
 }
 
-void SimPlatform::add_spurious_reflector(const Vec2& p) {
-  if (extra_count_ < kMaxExtraReflectors) extra_[static_cast<size_t>(extra_count_++)] = p;
+void SimPlatform::addSpuriousReflector(const Vec2& p) {
+  if (extraCount_ < kMaxExtraReflectors) extra_[static_cast<size_t>(extraCount_++)] = p;
 }
 
-void SimPlatform::receive_commands() {
+void SimPlatform::receiveCommands() {
   CanFrame f;
   while (bus_.receive(f)) {
     double r = 0, l = 0;
-    if (can::decode_wheels(f, can::kDriveCommand, r, l)) {
-      target_r_ = r;
-      target_l_ = l;
-      last_command_ = time_;
-      watchdog_tripped_ = false;
+    if (can::decodeWheels(f, can::kDriveCommand, r, l)) {
+      targetR_ = r;
+      targetL_ = l;
+      lastCommand_ = time_;
+      watchdogTripped_ = false;
     } else if (f.id == can::kDriveStop) {
-      target_r_ = target_l_ = 0;
+      targetR_ = targetL_ = 0;
     }
   }
-  if (time_ - last_command_ > cfg_.drive_watchdog) {
-    target_r_ = target_l_ = 0;
-    watchdog_tripped_ = true;
+  if (time_ - lastCommand_ > cfg_.driveWatchdog) {
+    targetR_ = targetL_ = 0;
+    watchdogTripped_ = true;
   }
 }
 
 void SimPlatform::step(double dt) {
   time_ += dt;
-  receive_commands();
-  const double dw = cfg_.wheel_accel * dt;
-  wr_ += std::clamp(target_r_ - wr_, -dw, dw);
-  wl_ += std::clamp(target_l_ - wl_, -dw, dw);
+  receiveCommands();
+  const double dw = cfg_.wheelAccel * dt;
+  wr_ += std::clamp(targetR_ - wr_, -dw, dw);
+  wl_ += std::clamp(targetL_ - wl_, -dw, dw);
 
   // Ground speeds differ from the wheel speeds by slip.
-  const double sn = cfg_.slip_noise_sigma * std::sqrt(dt / 0.01);
-  const double vr = cfg_.wheel_radius * wr_ * (1 + slip_r_ + sn * normal_(rng_));
-  const double vl = cfg_.wheel_radius * wl_ * (1 + slip_l_ + sn * normal_(rng_));
+  const double sn = cfg_.slipNoiseSigma * std::sqrt(dt / 0.01);
+  const double vr = cfg_.wheelRadius * wr_ * (1 + slipR_ + sn * normal_(rng_));
+  const double vl = cfg_.wheelRadius * wl_ * (1 + slipL_ + sn * normal_(rng_));
   const double v = 0.5 * (vr + vl), w = (vr - vl) / cfg_.track;
   const double mid = truth_.phi + 0.5 * w * dt;
   truth_.x += v * dt * std::cos(mid);
   truth_.y += v * dt * std::sin(mid);
-  truth_.phi = wrap_angle(truth_.phi + w * dt);
-  turn_rate_ = w;
+  truth_.phi = wrapAngle(truth_.phi + w * dt);
+  turnRate_ = w;
 
-  if (time_ + 1e-9 >= next_sensor_) {
-    next_sensor_ += cfg_.sensor_period;
-    bus_.send(can::odometry(wr_ + cfg_.encoder_sigma * normal_(rng_), wl_ + cfg_.encoder_sigma * normal_(rng_)));
-    bus_.send(can::gyro(turn_rate_ + cfg_.gyro_bias + cfg_.gyro_sigma * normal_(rng_), gyro_seq_++));
+  if (time_ + 1e-9 >= nextSensor_) {
+    nextSensor_ += cfg_.sensorPeriod;
+    bus_.send(can::odometry(wr_ + cfg_.encoderSigma * normal_(rng_), wl_ + cfg_.encoderSigma * normal_(rng_)));
+    bus_.send(can::gyro(turnRate_ + cfg_.gyroBias + cfg_.gyroSigma * normal_(rng_), gyroSeq_++));
   }
-  if (time_ + 1e-9 >= next_scan_) {
-    next_scan_ += cfg_.scan_period;
+  if (time_ + 1e-9 >= nextScan_) {
+    nextScan_ += cfg_.scanPeriod;
     scan();
   }
 }
 
 void SimPlatform::scan() {
-  scan_count_ = 0;
+  scanCount_ = 0;
   const double c = std::cos(truth_.phi), s = std::sin(truth_.phi);
   auto see = [&](const Vec2& f) {
     for (int k = 0; k < 2; ++k) {
@@ -90,40 +90,40 @@ void SimPlatform::scan() {
       const Vec2 sp(truth_.x + c * m.x - s * m.y, truth_.y + s * m.x + c * m.y);
       const Vec2 d = f - sp;
       const double range = d.norm();
-      const double bearing = wrap_angle(std::atan2(d.y(), d.x()) - truth_.phi - m.theta);
-      if (range > cfg_.laser_range || range < 0.05 || std::abs(bearing) > M_PI / 2) continue;
-      if (!occluders_.segment_free(sp, f)) continue;
+      const double bearing = wrapAngle(std::atan2(d.y(), d.x()) - truth_.phi - m.theta);
+      if (range > cfg_.laserRange || range < 0.05 || std::abs(bearing) > M_PI / 2) continue;
+      if (!occluders_.segmentFree(sp, f)) continue;
       bool hidden = false;
       for (const Disc& o : obstacles_)
-        hidden = hidden || (o.used && point_segment_distance(o.c, sp, f) < o.r);
-      if (hidden || scan_count_ >= kMaxDetections) continue;
-      scan_[static_cast<size_t>(scan_count_++)] = {range + cfg_.range_sigma * normal_(rng_),
-                                                   wrap_angle(bearing + cfg_.bearing_sigma * normal_(rng_)),
+        hidden = hidden || (o.used && pointSegmentDistance(o.c, sp, f) < o.r);
+      if (hidden || scanCount_ >= kMaxDetections) continue;
+      scan_[static_cast<size_t>(scanCount_++)] = {range + cfg_.rangeSigma * normal_(rng_),
+                                                   wrapAngle(bearing + cfg_.bearingSigma * normal_(rng_)),
                                                    static_cast<uint8_t>(k)};
     }
   };
   for (const Vec2& f : reflectors_) see(f);
-  for (int i = 0; i < extra_count_; ++i) see(extra_[static_cast<size_t>(i)]);
-  scan_new_ = true;
+  for (int i = 0; i < extraCount_; ++i) see(extra_[static_cast<size_t>(i)]);
+  scanNew_ = true;
 }
 
-int SimPlatform::take_scan(Detection* out, int max) {
-  if (!scan_new_) return -1;
-  scan_new_ = false;
-  const int n = std::min(max, scan_count_);
+int SimPlatform::takeScan(Detection* out, int max) {
+  if (!scanNew_) return -1;
+  scanNew_ = false;
+  const int n = std::min(max, scanCount_);
   std::copy_n(scan_.begin(), n, out);
   return n;
 }
 
-bool SimPlatform::obstacle_in(const Corridor& k) const {
+bool SimPlatform::obstacleIn(const Corridor& k) const {
   const double c = std::cos(truth_.phi), s = std::sin(truth_.phi);
   for (const Disc& o : obstacles_) {
     if (!o.used) continue;
     const Vec2 d = o.c - truth_.position();
     const Vec2 local(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
-    if (local.norm() > cfg_.laser_range) continue;
+    if (local.norm() > cfg_.laserRange) continue;
     // Disc against rectangle: distance from the centre to the clamped point.
-    const Vec2 q(std::clamp(local.x(), k.x_min, k.x_max), std::clamp(local.y(), -k.half_width, k.half_width));
+    const Vec2 q(std::clamp(local.x(), k.xMin, k.xMax), std::clamp(local.y(), -k.halfWidth, k.halfWidth));
     if ((q - local).norm() <= o.r) return true;
   }
   return false;

@@ -1,4 +1,4 @@
-#include "platform/socket_can.hpp"
+#include "devices/platform/socket_can.hpp"
 
 #include <linux/can.h>
 #include <linux/can/raw.h>
@@ -13,7 +13,7 @@
 
 namespace labseq::platform {
 
-bool SocketCan::kernel_has_af_can() {
+bool SocketCan::kernelHasAfCan() {
   const int fd = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
   if (fd < 0) return false;
   ::close(fd);

@@ -1,8 +1,8 @@
 // Linux SocketCAN (raw CAN_RAW sockets on can0, vcan0, ...), non-blocking.
 #pragma once
 
-#include "platform/can_bus.hpp"
-#include "platform/result.hpp"
+#include "devices/platform/can_bus.hpp"
+#include "devices/platform/result.hpp"
 
 #include <memory>
 #include <string>
@@ -14,7 +14,7 @@ class SocketCan : public CanBus {
   // Fails with a clear message when the kernel has no AF_CAN or the interface does not exist.
   static Result<std::unique_ptr<SocketCan>> open(const std::string& interface);
   // True when socket(PF_CAN, SOCK_RAW, CAN_RAW) works in this kernel.
-  static bool kernel_has_af_can();
+  static bool kernelHasAfCan();
   ~SocketCan() override;
   SocketCan(const SocketCan&) = delete;
   SocketCan& operator=(const SocketCan&) = delete;

@@ -1,4 +1,4 @@
-#include "platform/svg.hpp"
+#include "devices/platform/svg.hpp"
 
 #include <cstdio>
 #include <fstream>
@@ -24,8 +24,8 @@ class Writer {
   void line(const Vec2& a, const Vec2& b, const char* style) {
     fmt("<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" style=\"%s\"/>\n", X(a.x()), Y(a.y()), X(b.x()), Y(b.y()), style);
   }
-  void circle(const Vec2& c, double r_px, const char* style) {
-    fmt("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" style=\"%s\"/>\n", X(c.x()), Y(c.y()), r_px, style);
+  void circle(const Vec2& c, double rPx, const char* style) {
+    fmt("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" style=\"%s\"/>\n", X(c.x()), Y(c.y()), rPx, style);
   }
   void text(const Vec2& p, const std::string& t, const char* style) {
     fmt("<text x=\"%.1f\" y=\"%.1f\" style=\"%s\">", X(p.x()) + 4, Y(p.y()) - 4, style);
@@ -48,7 +48,7 @@ class Writer {
 
 }  // namespace
 
-std::string render_svg(const SvgScene& sc) {
+std::string renderSvg(const SvgScene& sc) {
   Box box;
   if (sc.map)
     for (const Obstacle& o : sc.map->obstacles())
@@ -61,13 +61,13 @@ std::string render_svg(const SvgScene& sc) {
   if (box.lo.x() > box.hi.x()) box = {{0, 0}, {1, 1}};
   box.lo -= Vec2(0.2, 0.2);
   box.hi += Vec2(0.2, 0.2);
-  Writer w(box, sc.pixels_per_metre);
+  Writer w(box, sc.pixelsPerMetre);
   w.fmt("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\">\n",
-        (box.hi.x() - box.lo.x()) * sc.pixels_per_metre, (box.hi.y() - box.lo.y()) * sc.pixels_per_metre);
+        (box.hi.x() - box.lo.x()) * sc.pixelsPerMetre, (box.hi.y() - box.lo.y()) * sc.pixelsPerMetre);
   w.out() += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   if (sc.planner) {
     for (const Polygon& p : sc.planner->expanded()) w.polygon(p, "fill:#dde6f5;stroke:#8aa3d1;stroke-width:1");
-    if (sc.tangent_graph)
+    if (sc.tangentGraph)
       for (const auto& [a, b] : sc.planner->edges())
         w.line(sc.planner->vertices()[static_cast<size_t>(a)], sc.planner->vertices()[static_cast<size_t>(b)],
                "stroke:#b0b0b0;stroke-width:0.5");
@@ -100,10 +100,10 @@ std::string render_svg(const SvgScene& sc) {
   return w.out();
 }
 
-Status write_svg(const std::string& file, const SvgScene& scene) {
+Status writeSvg(const std::string& file, const SvgScene& scene) {
   std::ofstream out(file);
   if (!out) return Error{"cannot write SVG '" + file + "'"};
-  out << render_svg(scene);
+  out << renderSvg(scene);
   if (!out) return Error{"error writing SVG '" + file + "'"};
   return {};
 }

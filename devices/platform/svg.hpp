@@ -3,9 +3,9 @@
 // and stations.
 #pragma once
 
-#include "platform/map.hpp"
-#include "platform/planner.hpp"
-#include "platform/result.hpp"
+#include "devices/platform/map.hpp"
+#include "devices/platform/planner.hpp"
+#include "devices/platform/result.hpp"
 
 #include <string>
 #include <vector>
@@ -15,13 +15,13 @@ namespace labseq::platform {
 struct SvgScene {
   const Map* map = nullptr;          // obstacles, reflectors, stations
   const Planner* planner = nullptr;  // expanded obstacles and tangent graph
-  bool tangent_graph = true;
+  bool tangentGraph = true;
   std::vector<Path> paths;
   std::vector<Pose2> truth, estimate;  // driven trajectories
-  double pixels_per_metre = 100;
+  double pixelsPerMetre = 100;
 };
 
-std::string render_svg(const SvgScene& scene);
-Status write_svg(const std::string& file, const SvgScene& scene);
+std::string renderSvg(const SvgScene& scene);
+Status writeSvg(const std::string& file, const SvgScene& scene);
 
 }  // namespace labseq::platform

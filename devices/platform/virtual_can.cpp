@@ -1,10 +1,10 @@
-#include "platform/virtual_can.hpp"
+#include "devices/platform/virtual_can.hpp"
 
 #include <algorithm>
 
 namespace labseq::platform {
 
-VirtualCanBus::Port& VirtualCanBus::open_port() {
+VirtualCanBus::Port& VirtualCanBus::openPort() {
   auto port = std::make_unique<Port>();
   port->bus_ = this;
   port->ring_.resize(capacity_);

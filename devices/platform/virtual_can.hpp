@@ -2,7 +2,7 @@
 // other ports. Single-threaded; queues are preallocated, so send/receive never allocate.
 #pragma once
 
-#include "platform/can_bus.hpp"
+#include "devices/platform/can_bus.hpp"
 
 #include <memory>
 #include <vector>
@@ -24,13 +24,13 @@ class VirtualCanBus {
     size_t head_ = 0, size_ = 0;
   };
 
-  explicit VirtualCanBus(size_t queue_frames = 256) : capacity_(queue_frames) {}
-  Port& open_port();
+  explicit VirtualCanBus(size_t queueFrames = 256) : capacity_(queueFrames) {}
+  Port& openPort();
 
   // Fault injection: frames with this identifier are silently lost (a dead node or a cut wire).
   void mute(uint32_t id, bool muted);
-  uint64_t frames_sent() const { return sent_; }
-  uint64_t frames_dropped() const { return dropped_; }  // lost to muting or full queues
+  uint64_t framesSent() const { return sent_; }
+  uint64_t framesDropped() const { return dropped_; }  // lost to muting or full queues
 
  private:
   size_t capacity_;

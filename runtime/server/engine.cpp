@@ -183,7 +183,7 @@ json Engine::attributesJson() const {
   const auto& schema = sm.schema();
   for (state::AttrIndex a = 0; a < schema.size(); ++a) {
     state::Value v = sm.value(a);
-    out[schema.attribute(a).name] = v == state::kUnknown ? std::string("unknown") : std::string(schema.value_name(a, v));
+    out[schema.attribute(a).name] = v == state::kUnknown ? std::string("unknown") : std::string(schema.valueName(a, v));
   }
   return out;
 }
@@ -404,15 +404,15 @@ void Engine::handle(Command& c) {
     case CmdKind::StateSet: {
       if (exec_) return replyError(c.ticket, code::kBusy, "busy: the state is set while nothing runs");
       auto& sm = rt_->stateMachine();
-      auto a = sm.schema().find_attribute(c.text);
+      auto a = sm.schema().findAttribute(c.text);
       if (!a) return replyError(c.ticket, code::kInvalidParams, a.error().message);
       state::Value v = state::kUnknown;
       if (c.value != "unknown") {
-        auto found = sm.schema().find_value(*a, c.value);
+        auto found = sm.schema().findValue(*a, c.value);
         if (!found) return replyError(c.ticket, code::kInvalidParams, found.error().message);
         v = *found;
       }
-      auto r = sm.override_value(*a, v, c.args.empty() ? std::string() : c.args[0], c.who);
+      auto r = sm.overrideValue(*a, v, c.args.empty() ? std::string() : c.args[0], c.who);
       if (!r) return replyError(c.ticket, code::kInvalidParams, r.error().message);
       statusDirty_ = true;
       return reply(c.ticket, {{"attributes", attributesJson()}});
@@ -421,14 +421,14 @@ void Engine::handle(Command& c) {
       state::HistoryFilter filter;
       filter.limit = c.limit;
       if (!c.text.empty()) {
-        filter.kind = state::parse_kind(c.text);
+        filter.kind = state::parseKind(c.text);
         if (!filter.kind) return replyError(c.ticket, code::kInvalidParams, "unknown journal record kind '" + c.text + "'");
       }
       auto rows = rt_->stateMachine().journal().history(filter);
       if (!rows) return replyError(c.ticket, code::kInternal, rows.error().message);
       json out = json::array();
       for (const auto& r : *rows) {
-        json j = {{"seq", r.seq}, {"time_ns", r.time_ns}, {"kind", std::string(state::to_string(r.kind))}, {"text", state::format_record(r)}};
+        json j = {{"seq", r.seq}, {"time_ns", r.timeNs}, {"kind", std::string(state::to_string(r.kind))}, {"text", state::formatRecord(r)}};
         if (!r.function.empty()) j["function"] = r.function;
         if (r.outcome) j["outcome"] = std::string(state::to_string(*r.outcome));
         if (r.invocation) j["invocation"] = r.invocation;
@@ -470,7 +470,7 @@ void Engine::beginInvocation(uint64_t ticket, const std::string& function, const
     if (in.op == vm::Op::CALL || in.op == vm::Op::CALLIF) x->stepCallee.push_back(in.b);
     else if (in.op == vm::Op::BUILTIN) x->stepCallee.push_back(UINT32_MAX);
   json rec = {{"event", "start"}, {"function", x->function}, {"args", args}};
-  auto seq = rt_->stateMachine().record_sample(kExecKey, rec.dump());
+  auto seq = rt_->stateMachine().recordSample(kExecKey, rec.dump());
   if (!seq) {
     rt_->abort("the journal cannot be written: " + seq.error().message);
     return replyError(ticket, code::kExecutionFailed, "the journal cannot be written: " + seq.error().message);
@@ -565,8 +565,8 @@ void Engine::finish(vm::RunState st) {
       json failures = json::array();
       for (const auto& f : gate_->failures)
         failures.push_back({{"attribute", schema.attribute(f.attr).name},
-                            {"value", f.current == state::kUnknown ? std::string("unknown") : std::string(schema.value_name(f.attr, f.current))},
-                            {"required", std::string(schema.value_name(f.attr, f.required))}});
+                            {"value", f.current == state::kUnknown ? std::string("unknown") : std::string(schema.valueName(f.attr, f.current))},
+                            {"required", std::string(schema.valueName(f.attr, f.required))}});
       data["failures"] = failures;
       if (gate_->refusedFunction < prog.functions.size()) data["function"] = prog.functions[gate_->refusedFunction]->name;
       x.error = {{"code", code::kStateRefused}, {"message", x.failMessage}, {"data", data}};
@@ -580,7 +580,7 @@ void Engine::finish(vm::RunState st) {
   }
   json rec = {{"event", "end"}, {"execution", x.id}, {"outcome", outcome}, {"seconds", x.doneSeconds}};
   if (!x.error.is_null()) rec["error"] = x.error;
-  (void)rt_->stateMachine().record_sample(kExecKey, rec.dump());
+  (void)rt_->stateMachine().recordSample(kExecKey, rec.dump());
   Event e;
   e.kind = EvKind::Execution;
   e.ticket = x.ticket;
@@ -676,7 +676,7 @@ void Engine::recover() {
     }
   }
   json interruptedFunctions = json::array();
-  for (const auto& r : sm.interrupted_at_open()) interruptedFunctions.push_back(r.function);
+  for (const auto& r : sm.interruptedAtOpen()) interruptedFunctions.push_back(r.function);
   std::size_t from = found.size() > 100 ? found.size() - 100 : 0;
   for (std::size_t i = from; i < found.size(); ++i) {
     auto& [id, f] = found[i];
@@ -691,7 +691,7 @@ void Engine::recover() {
                     {"message", "the server stopped while this function ran; the functions it was in are closed as interrupted and their changes are unknown"},
                     {"data", {{"interrupted", interruptedFunctions}, {"unknown_attributes", unknown}}}};
       json rec = {{"event", "end"}, {"execution", id}, {"outcome", "interrupted"}, {"error", x["error"]}};
-      (void)sm.record_sample(kExecKey, rec.dump());
+      (void)sm.recordSample(kExecKey, rec.dump());
     } else {
       x["status"] = f.end.value("outcome", "finished");
       if (f.end.contains("error")) x["error"] = f.end["error"];

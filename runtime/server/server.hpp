@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "runtime/builtin.hpp"
+#include "runtime/vm/builtin.hpp"
 #include "runtime/server/protocol.hpp"
 
 namespace labseq::server {

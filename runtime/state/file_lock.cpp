@@ -1,4 +1,4 @@
-#include "state/file_lock.hpp"
+#include "runtime/state/file_lock.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -29,7 +29,7 @@ Result<FileLock> FileLock::acquire(const std::filesystem::path& path, const std:
     const int err = errno;
     ::close(fd);
     if (err == EWOULDBLOCK)
-      return Error{ErrorCode::in_use, what + ": is in use by another writer (lock " + path.string() + " is held)"};
+      return Error{ErrorCode::inUse, what + ": is in use by another writer (lock " + path.string() + " is held)"};
     return Error{ErrorCode::io, what + ": cannot lock " + path.string() + ": " + std::strerror(err)};
   }
   return FileLock(fd);

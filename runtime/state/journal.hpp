@@ -9,9 +9,9 @@
 #include <span>
 #include <vector>
 
-#include "state/record.hpp"
-#include "state/result.hpp"
-#include "state/schema.hpp"
+#include "runtime/state/record.hpp"
+#include "runtime/state/result.hpp"
+#include "runtime/state/schema.hpp"
 
 namespace labseq::state {
 
@@ -19,8 +19,8 @@ inline constexpr int kJournalFormat = 1;  // PRAGMA user_version
 inline constexpr int kJournalAppId = 0x4C425351;  // PRAGMA application_id, "LBSQ"
 
 struct HistoryFilter {
-  std::int64_t from_ns = std::numeric_limits<std::int64_t>::min();  // inclusive
-  std::int64_t to_ns = std::numeric_limits<std::int64_t>::max();    // inclusive
+  std::int64_t fromNs = std::numeric_limits<std::int64_t>::min();  // inclusive
+  std::int64_t toNs = std::numeric_limits<std::int64_t>::max();    // inclusive
   std::optional<RecordKind> kind;
   std::int64_t limit = 100;  // the latest `limit` matching records, oldest first; negative = all
 };
@@ -32,7 +32,7 @@ struct SnapshotUpdate {
 
 // write: one writer per journal, enforced by an flock on "<path>.lock"; creates the journal if missing.
 // read_only: for listing the history while a writer runs; never creates, locks or writes.
-enum class Access { write, read_only };
+enum class Access { write, readOnly };
 // refuse: a journal written for another attribute set is an error (schema_mismatch).
 // migrate (writers only, on the operator's request): rewrite the stored schema in one transaction;
 // added attributes get their initial value, removed ones are dropped, a current value that left its
@@ -54,8 +54,8 @@ class Journal {
 
   const std::filesystem::path& path() const;
   const Schema& schema() const;
-  Seq last_seq() const;
-  Seq next_seq() const { return last_seq() + 1; }
+  Seq lastSeq() const;
+  Seq nextSeq() const { return lastSeq() + 1; }
   // The schema differences migrated at open ("; "-separated), empty if none.
   const std::string& migrated() const;
 
@@ -65,9 +65,9 @@ class Journal {
   Result<Seq> commit(std::span<Record> records, std::span<const SnapshotUpdate> updates);
 
   // The committed attribute values (kUnknown where unknown), in schema order.
-  Result<std::vector<Value>> load_snapshot() const;
+  Result<std::vector<Value>> loadSnapshot() const;
   // Start rows that have no end row (their process died mid-function), oldest first.
-  Result<std::vector<Record>> open_invocations() const;
+  Result<std::vector<Record>> openInvocations() const;
   Result<std::vector<Record>> history(const HistoryFilter& filter) const;
 
  private:

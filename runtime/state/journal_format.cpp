@@ -1,4 +1,4 @@
-#include "state/journal_format.hpp"
+#include "runtime/state/journal_format.hpp"
 
 #include <fcntl.h>
 #include <sqlite3.h>
@@ -9,8 +9,8 @@
 #include <chrono>
 #include <cstring>
 
-#include "state/journal.hpp"
-#include "state/sqlite.hpp"
+#include "runtime/state/journal.hpp"
+#include "runtime/state/sqlite.hpp"
 
 namespace labseq::state {
 namespace {
@@ -26,7 +26,7 @@ CREATE INDEX events_invocation ON events(invocation) WHERE invocation IS NOT NUL
 CREATE INDEX events_time ON events(time_ns);
 )";
 
-std::string join_domain(const Attribute& a) {
+std::string joinDomain(const Attribute& a) {
   std::string out;
   for (std::size_t i = 0; i < a.domain.size(); ++i) out += (i ? "," : "") + a.domain[i];
   return out;
@@ -35,25 +35,25 @@ std::string join_domain(const Attribute& a) {
 std::string describe(const Schema& schema) {
   std::string out;
   for (const auto& a : schema.attributes())
-    out += (out.empty() ? "" : " ") + a.name + "{" + join_domain(a) + "}=" + a.domain[a.initial] +
+    out += (out.empty() ? "" : " ") + a.name + "{" + joinDomain(a) + "}=" + a.domain[a.initial] +
            (a.reasonability ? "(reasonability)" : "");
   return out;
 }
 
-std::int64_t now_ns() {
+std::int64_t nowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
 
-Error create_error(const std::filesystem::path& path, const std::string& why) {
+Error createError(const std::filesystem::path& path, const std::string& why) {
   return Error{ErrorCode::io, "journal " + path.string() + ": cannot create: " + why};
 }
 
-void remove_aside(const std::string& tmp) {
+void removeAside(const std::string& tmp) {
   for (const char* suffix : {"", "-wal", "-shm", "-journal"}) ::unlink((tmp + suffix).c_str());
 }
 
-bool fsync_path(const std::string& p, int flags) {
+bool fsyncPath(const std::string& p, int flags) {
   const int fd = ::open(p.c_str(), flags | O_CLOEXEC);
   if (fd < 0) return false;
   const bool ok = ::fsync(fd) == 0;
@@ -62,7 +62,7 @@ bool fsync_path(const std::string& p, int flags) {
 }
 
 // (Re)writes the `attributes` table from `schema`.
-bool write_attributes(const sql::Db& db, const Schema& schema) {
+bool writeAttributes(const sql::Db& db, const Schema& schema) {
   auto attr = sql::Statement::prepare(
       db, "INSERT INTO attributes(position, name, domain, initial, reasonability) VALUES(?1,?2,?3,?4,?5)");
   if (!attr || db.exec("DELETE FROM attributes")) return false;
@@ -70,7 +70,7 @@ bool write_attributes(const sql::Db& db, const Schema& schema) {
     const Attribute& a = schema.attribute(static_cast<AttrIndex>(i));
     attr->bind(1, static_cast<std::int64_t>(i));
     attr->bind(2, std::string_view(a.name));
-    attr->bind(3, std::string_view(join_domain(a)));
+    attr->bind(3, std::string_view(joinDomain(a)));
     attr->bind(4, std::string_view(a.domain[a.initial]));
     attr->bind(5, std::int64_t{a.reasonability ? 1 : 0});
     if (attr->step() != SQLITE_DONE) return false;
@@ -80,46 +80,46 @@ bool write_attributes(const sql::Db& db, const Schema& schema) {
 }
 
 // The body of migrate_schema, inside its transaction.
-bool migrate_rows(const sql::Db& db, const std::map<std::string, StoredAttribute>& stored, const Schema& schema,
+bool migrateRows(const sql::Db& db, const std::map<std::string, StoredAttribute>& stored, const Schema& schema,
                   const std::string& differences) {
-  auto max_seq = sql::Statement::prepare(db, "SELECT coalesce(max(seq), 0) FROM events");
-  auto read_snap = sql::Statement::prepare(db, "SELECT attribute, value FROM snapshot");
-  auto set_snap = sql::Statement::prepare(db, "INSERT OR REPLACE INTO snapshot(attribute, value) VALUES(?1,?2)");
-  auto drop_snap = sql::Statement::prepare(db, "DELETE FROM snapshot WHERE attribute=?1");
+  auto maxSeq = sql::Statement::prepare(db, "SELECT coalesce(max(seq), 0) FROM events");
+  auto readSnap = sql::Statement::prepare(db, "SELECT attribute, value FROM snapshot");
+  auto setSnap = sql::Statement::prepare(db, "INSERT OR REPLACE INTO snapshot(attribute, value) VALUES(?1,?2)");
+  auto dropSnap = sql::Statement::prepare(db, "DELETE FROM snapshot WHERE attribute=?1");
   auto event = sql::Statement::prepare(
       db, "INSERT INTO events(seq, time_ns, kind, attribute, old_value, new_value, message) VALUES(?1,?2,?3,?4,?5,?6,?7)");
-  if (!max_seq || !read_snap || !set_snap || !drop_snap || !event || max_seq->step() != SQLITE_ROW) return false;
-  Seq seq = max_seq->column_int(0);
+  if (!maxSeq || !readSnap || !setSnap || !dropSnap || !event || maxSeq->step() != SQLITE_ROW) return false;
+  Seq seq = maxSeq->columnInt(0);
   std::map<std::string, std::optional<std::string>> snapshot;
-  while (read_snap->step() == SQLITE_ROW) snapshot[read_snap->column_string(0)] = read_snap->column_text(1);
-  const std::int64_t t = now_ns();
+  while (readSnap->step() == SQLITE_ROW) snapshot[readSnap->columnString(0)] = readSnap->columnText(1);
+  const std::int64_t t = nowNs();
   auto record = [&](std::string_view kind, std::string_view attr, const std::optional<std::string>& from,
                     const std::optional<std::string>& to, const std::string& why) {
     event->bind(1, ++seq);
     event->bind(2, t);
     event->bind(3, kind);
     event->bind(4, attr);
-    event->bind_optional(5, from);
-    event->bind_optional(6, to);
+    event->bindOptional(5, from);
+    event->bindOptional(6, to);
     event->bind(7, std::string_view(why));
     const bool ok = event->step() == SQLITE_DONE;
     event->reset();
     return ok;
   };
   auto set = [&](const std::string& attr, const std::optional<std::string>& v) {
-    set_snap->bind(1, std::string_view(attr));
-    set_snap->bind_optional(2, v);
-    const bool ok = set_snap->step() == SQLITE_DONE;
-    set_snap->reset();
+    setSnap->bind(1, std::string_view(attr));
+    setSnap->bindOptional(2, v);
+    const bool ok = setSnap->step() == SQLITE_DONE;
+    setSnap->reset();
     return ok;
   };
   if (!record("migrated", "", std::nullopt, std::nullopt, "schema migrated: " + differences)) return false;
   for (const auto& [name, old] : stored) {
-    if (schema.find_attribute(name).ok()) continue;
+    if (schema.findAttribute(name).ok()) continue;
     const auto last = snapshot[name];
-    drop_snap->bind(1, std::string_view(name));
-    const bool dropped = drop_snap->step() == SQLITE_DONE;
-    drop_snap->reset();
+    dropSnap->bind(1, std::string_view(name));
+    const bool dropped = dropSnap->step() == SQLITE_DONE;
+    dropSnap->reset();
     if (!dropped || !record("change", name, last, std::nullopt, "schema migration: attribute removed")) return false;
   }
   for (const auto& a : schema.attributes()) {
@@ -134,7 +134,7 @@ bool migrate_rows(const sql::Db& db, const std::map<std::string, StoredAttribute
         return false;
     }
   }
-  return write_attributes(db, schema);
+  return writeAttributes(db, schema);
 }
 
 // Writes format, tables, attributes, initial snapshot and the `created` record into a fresh file.
@@ -142,7 +142,7 @@ std::optional<std::string> initialize(const std::string& file, const Schema& sch
   sqlite3* raw = nullptr;
   const int rc = sqlite3_open_v2(file.c_str(), &raw, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
   sql::Db db(raw);
-  if (rc != SQLITE_OK) return db.last_error();
+  if (rc != SQLITE_OK) return db.lastError();
   // synchronous=OFF is safe here: the file is invisible until create_journal fsyncs and links it.
   const std::string pragmas = "PRAGMA journal_mode=WAL; PRAGMA synchronous=OFF; BEGIN; PRAGMA application_id=" +
                               std::to_string(kJournalAppId) + "; PRAGMA user_version=" +
@@ -152,57 +152,57 @@ std::optional<std::string> initialize(const std::string& file, const Schema& sch
   auto snap = sql::Statement::prepare(db, "INSERT INTO snapshot(attribute, value) VALUES(?1,?2)");
   auto created = sql::Statement::prepare(
       db, "INSERT INTO events(seq, time_ns, kind, message) VALUES(1, ?2, 'created', ?1)");
-  if (!snap || !created) return db.last_error();
-  if (!write_attributes(db, schema)) return db.last_error();
+  if (!snap || !created) return db.lastError();
+  if (!writeAttributes(db, schema)) return db.lastError();
   for (const auto& a : schema.attributes()) {
     snap->bind(1, std::string_view(a.name));
     snap->bind(2, std::string_view(a.domain[a.initial]));
-    if (snap->step() != SQLITE_DONE) return db.last_error();
+    if (snap->step() != SQLITE_DONE) return db.lastError();
     snap->reset();
   }
   created->bind(1, std::string_view("journal created for " + describe(schema)));
-  created->bind(2, now_ns());
-  if (created->step() != SQLITE_DONE) return db.last_error();
+  created->bind(2, nowNs());
+  if (created->step() != SQLITE_DONE) return db.lastError();
   if (auto e = db.exec("COMMIT")) return e;
   return std::nullopt;  // closing the connection checkpoints the WAL into the file
 }
 
 }  // namespace
 
-std::optional<Error> create_journal(const std::filesystem::path& path, const Schema& schema) {
+std::optional<Error> createJournal(const std::filesystem::path& path, const Schema& schema) {
   const std::string tmp = path.string() + ".creating." + std::to_string(::getpid());
-  remove_aside(tmp);  // a leftover of an earlier crashed creation by a process with our pid
+  removeAside(tmp);  // a leftover of an earlier crashed creation by a process with our pid
   if (auto e = initialize(tmp, schema)) {
-    remove_aside(tmp);
-    return create_error(path, *e);
+    removeAside(tmp);
+    return createError(path, *e);
   }
-  if (!fsync_path(tmp, O_RDONLY)) {
+  if (!fsyncPath(tmp, O_RDONLY)) {
     const std::string why = std::strerror(errno);
-    remove_aside(tmp);
-    return create_error(path, "fsync: " + why);
+    removeAside(tmp);
+    return createError(path, "fsync: " + why);
   }
   // link() fails with EEXIST instead of replacing: a file that appeared meanwhile is never overwritten.
   const bool linked = ::link(tmp.c_str(), path.c_str()) == 0;
   const std::string why = linked ? "" : std::strerror(errno);
-  remove_aside(tmp);
-  if (!linked) return create_error(path, why);
+  removeAside(tmp);
+  if (!linked) return createError(path, why);
   const auto dir = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
-  if (!fsync_path(dir.string(), O_RDONLY | O_DIRECTORY)) return create_error(path, "fsync of the directory failed");
+  if (!fsyncPath(dir.string(), O_RDONLY | O_DIRECTORY)) return createError(path, "fsync of the directory failed");
   return std::nullopt;
 }
 
-std::optional<std::string> migrate_schema(const sql::Db& db, const std::map<std::string, StoredAttribute>& stored,
+std::optional<std::string> migrateSchema(const sql::Db& db, const std::map<std::string, StoredAttribute>& stored,
                                           const Schema& schema, const std::string& differences) {
   if (auto e = db.exec("BEGIN IMMEDIATE")) return e;
-  if (!migrate_rows(db, stored, schema, differences)) {
-    std::string why = db.last_error();
+  if (!migrateRows(db, stored, schema, differences)) {
+    std::string why = db.lastError();
     db.exec("ROLLBACK");
     return why;
   }
   return db.exec("COMMIT");
 }
 
-std::string schema_differences(const std::map<std::string, StoredAttribute>& stored, const Schema& schema) {
+std::string schemaDifferences(const std::map<std::string, StoredAttribute>& stored, const Schema& schema) {
   std::string out;
   auto add = [&out](const std::string& s) { out += (out.empty() ? "" : "; ") + s; };
   for (const auto& a : schema.attributes()) {
@@ -212,15 +212,15 @@ std::string schema_differences(const std::map<std::string, StoredAttribute>& sto
       continue;
     }
     const StoredAttribute& s = it->second;
-    if (s.domain != join_domain(a))
-      add("attribute '" + a.name + "': domain {" + s.domain + "} in the journal, {" + join_domain(a) + "} now");
+    if (s.domain != joinDomain(a))
+      add("attribute '" + a.name + "': domain {" + s.domain + "} in the journal, {" + joinDomain(a) + "} now");
     if (s.initial != a.domain[a.initial])
       add("attribute '" + a.name + "': initial value " + s.initial + " in the journal, " + a.domain[a.initial] +
           " now");
     if (s.reasonability != a.reasonability) add("attribute '" + a.name + "': reasonability flag differs");
   }
   for (const auto& [name, s] : stored) {
-    auto found = schema.find_attribute(name);
+    auto found = schema.findAttribute(name);
     if (!found) add("attribute '" + name + "' is in the journal but not in the schema");
   }
   return out;

@@ -6,8 +6,8 @@
 #include <optional>
 #include <string>
 
-#include "state/result.hpp"
-#include "state/schema.hpp"
+#include "runtime/state/result.hpp"
+#include "runtime/state/schema.hpp"
 
 namespace labseq::state {
 namespace sql {
@@ -22,14 +22,14 @@ struct StoredAttribute {
 };
 
 // Builds a complete journal beside `path` and links it into place; fails if `path` appears meanwhile.
-std::optional<Error> create_journal(const std::filesystem::path& path, const Schema& schema);
+std::optional<Error> createJournal(const std::filesystem::path& path, const Schema& schema);
 
 // Rewrites the stored schema to `schema` in one transaction (see SchemaChange::migrate); returns
 // sqlite's message on failure, after rolling back.
-std::optional<std::string> migrate_schema(const sql::Db& db, const std::map<std::string, StoredAttribute>& stored,
+std::optional<std::string> migrateSchema(const sql::Db& db, const std::map<std::string, StoredAttribute>& stored,
                                           const Schema& schema, const std::string& differences);
 
 // Every difference between the stored attributes and `schema`, "; "-separated; empty if equal.
-std::string schema_differences(const std::map<std::string, StoredAttribute>& stored, const Schema& schema);
+std::string schemaDifferences(const std::map<std::string, StoredAttribute>& stored, const Schema& schema);
 
 }  // namespace labseq::state

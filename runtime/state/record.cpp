@@ -1,4 +1,4 @@
-#include "state/record.hpp"
+#include "runtime/state/record.hpp"
 
 #include <array>
 #include <cstdio>
@@ -10,7 +10,7 @@ namespace {
 constexpr std::array<std::string_view, 7> kKinds{"created", "start", "end", "change", "override", "sample", "migrated"};
 constexpr std::array<std::string_view, 5> kOutcomes{"success", "failed", "aborted", "refused", "interrupted"};
 
-std::string iso_time(std::int64_t ns) {
+std::string isoTime(std::int64_t ns) {
   const std::time_t secs = static_cast<std::time_t>(ns / 1'000'000'000);
   std::tm tm{};
   gmtime_r(&secs, &tm);
@@ -21,27 +21,27 @@ std::string iso_time(std::int64_t ns) {
   return std::string(buf, n) + ms;
 }
 
-std::string value_text(const std::optional<std::string>& v) { return v ? *v : "unknown"; }
+std::string valueText(const std::optional<std::string>& v) { return v ? *v : "unknown"; }
 
 }  // namespace
 
 std::string_view to_string(RecordKind k) { return kKinds[static_cast<std::size_t>(k)]; }
 std::string_view to_string(Outcome o) { return kOutcomes[static_cast<std::size_t>(o)]; }
 
-std::optional<RecordKind> parse_kind(std::string_view s) {
+std::optional<RecordKind> parseKind(std::string_view s) {
   for (std::size_t i = 0; i < kKinds.size(); ++i)
     if (kKinds[i] == s) return static_cast<RecordKind>(i);
   return std::nullopt;
 }
 
-std::optional<Outcome> parse_outcome(std::string_view s) {
+std::optional<Outcome> parseOutcome(std::string_view s) {
   for (std::size_t i = 0; i < kOutcomes.size(); ++i)
     if (kOutcomes[i] == s) return static_cast<Outcome>(i);
   return std::nullopt;
 }
 
-std::string format_record(const Record& r) {
-  std::string out = std::to_string(r.seq) + " " + iso_time(r.time_ns) + " " + std::string(to_string(r.kind));
+std::string formatRecord(const Record& r) {
+  std::string out = std::to_string(r.seq) + " " + isoTime(r.timeNs) + " " + std::string(to_string(r.kind));
   const std::string inv = r.invocation ? " #" + std::to_string(r.invocation) : "";
   switch (r.kind) {
     case RecordKind::created:
@@ -54,10 +54,10 @@ std::string format_record(const Record& r) {
       return out + inv + " " + std::string(r.outcome ? to_string(*r.outcome) : "?") +
              (r.message.empty() ? "" : ": " + r.message);
     case RecordKind::change:
-      return out + inv + " " + r.attribute + ": " + value_text(r.old_value) + " -> " + value_text(r.new_value) +
+      return out + inv + " " + r.attribute + ": " + valueText(r.oldValue) + " -> " + valueText(r.newValue) +
              " (" + r.message + ")";
     case RecordKind::override_:
-      return out + " " + r.attribute + ": " + value_text(r.old_value) + " -> " + value_text(r.new_value) +
+      return out + " " + r.attribute + ": " + valueText(r.oldValue) + " -> " + valueText(r.newValue) +
              " by " + r.who + ": " + r.message;
     case RecordKind::sample:
       return out + " " + r.key + " = " + r.value;

@@ -15,12 +15,12 @@ enum class Outcome { success, failed, aborted, refused, interrupted };
 
 std::string_view to_string(RecordKind k);
 std::string_view to_string(Outcome o);
-std::optional<RecordKind> parse_kind(std::string_view s);
-std::optional<Outcome> parse_outcome(std::string_view s);
+std::optional<RecordKind> parseKind(std::string_view s);
+std::optional<Outcome> parseOutcome(std::string_view s);
 
 struct Record {
   Seq seq = 0;               // assigned by Journal::commit
-  std::int64_t time_ns = 0;  // wall clock, ns since the Unix epoch; assigned by Journal::commit
+  std::int64_t timeNs = 0;  // wall clock, ns since the Unix epoch; assigned by Journal::commit
   RecordKind kind = RecordKind::sample;
   Seq invocation = 0;  // start/end/change rows: seq of the invocation's start row (0 = none)
   // start rows
@@ -29,7 +29,7 @@ struct Record {
   std::optional<Outcome> outcome;
   // change and override rows; nullopt = unknown
   std::string attribute;
-  std::optional<std::string> old_value, new_value;
+  std::optional<std::string> oldValue, newValue;
   // override: who and reason (message); end: message; change: cause; created/migrated: schema
   std::string who, message;
   // sample rows: key and JSON text
@@ -37,6 +37,6 @@ struct Record {
 };
 
 // One human-readable line, e.g. "42 2026-12-12T16:20:01.123Z end #40 HoldTubePipette failed: gripper slipped".
-std::string format_record(const Record& r);
+std::string formatRecord(const Record& r);
 
 }  // namespace labseq::state

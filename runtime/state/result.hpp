@@ -10,11 +10,11 @@ namespace labseq::state {
 enum class ErrorCode {
   invalid,          // bad schema, bad condition, bad argument (caller's mistake)
   refused,          // REQUIRES does not hold against the live state
-  not_active,       // complete/fail/abort of an invocation that is not running
+  notActive,       // complete/fail/abort of an invocation that is not running
   io,               // the journal file cannot be opened, read or written
   corrupt,          // the file is not a (sound) labseq journal
-  schema_mismatch,  // the journal was written for a different attribute set
-  in_use,           // another process wrote to the journal behind our back
+  schemaMismatch,  // the journal was written for a different attribute set
+  inUse,           // another process wrote to the journal behind our back
 };
 
 struct Error {

@@ -1,4 +1,4 @@
-#include "state/schema.hpp"
+#include "runtime/state/schema.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -6,7 +6,7 @@
 namespace labseq::state {
 namespace {
 
-bool is_identifier(std::string_view s) {
+bool isIdentifier(std::string_view s) {
   if (s.empty() || std::isdigit(static_cast<unsigned char>(s[0])) != 0) return false;
   return std::all_of(s.begin(), s.end(), [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_';
@@ -29,14 +29,14 @@ Result<Schema> Schema::create(std::vector<AttributeSpec> specs) {
   Schema schema;
   for (auto& spec : specs) {
     const std::string where = "attribute '" + spec.name + "'";
-    if (!is_identifier(spec.name)) return invalid(where + ": name is not an identifier");
+    if (!isIdentifier(spec.name)) return invalid(where + ": name is not an identifier");
     for (const auto& other : schema.attrs_)
       if (other.name == spec.name) return invalid(where + ": declared twice");
     if (spec.domain.empty()) return invalid(where + ": empty domain, it needs at least one value");
     if (spec.domain.size() >= kUnknown)
       return invalid(where + ": domain has too many values (" + std::to_string(spec.domain.size()) + ")");
     for (std::size_t i = 0; i < spec.domain.size(); ++i) {
-      if (!is_identifier(spec.domain[i]))
+      if (!isIdentifier(spec.domain[i]))
         return invalid(where + ": value '" + spec.domain[i] + "' is not an identifier");
       if (std::find(spec.domain.begin(), spec.domain.begin() + static_cast<long>(i), spec.domain[i]) !=
           spec.domain.begin() + static_cast<long>(i))
@@ -52,29 +52,29 @@ Result<Schema> Schema::create(std::vector<AttributeSpec> specs) {
   return schema;
 }
 
-Result<AttrIndex> Schema::find_attribute(std::string_view name) const {
+Result<AttrIndex> Schema::findAttribute(std::string_view name) const {
   for (std::size_t i = 0; i < attrs_.size(); ++i)
     if (attrs_[i].name == name) return static_cast<AttrIndex>(i);
   return invalid("unknown attribute '" + std::string(name) + "'");
 }
 
-Result<Value> Schema::find_value(AttrIndex a, std::string_view value_name) const {
+Result<Value> Schema::findValue(AttrIndex a, std::string_view valueName) const {
   const auto& domain = attrs_[a].domain;
   for (std::size_t i = 0; i < domain.size(); ++i)
-    if (domain[i] == value_name) return static_cast<Value>(i);
-  return invalid("attribute '" + attrs_[a].name + "' has no value '" + std::string(value_name) +
+    if (domain[i] == valueName) return static_cast<Value>(i);
+  return invalid("attribute '" + attrs_[a].name + "' has no value '" + std::string(valueName) +
                  "' (domain " + join(domain) + ")");
 }
 
-Result<Condition> Schema::condition(std::string_view attr_name, std::string_view value_name) const {
-  auto a = find_attribute(attr_name);
+Result<Condition> Schema::condition(std::string_view attrName, std::string_view valueName) const {
+  auto a = findAttribute(attrName);
   if (!a) return a.error();
-  auto v = find_value(*a, value_name);
+  auto v = findValue(*a, valueName);
   if (!v) return v.error();
   return Condition{*a, *v};
 }
 
-Result<std::vector<Condition>> Schema::parse_conditions(std::string_view text) const {
+Result<std::vector<Condition>> Schema::parseConditions(std::string_view text) const {
   std::vector<Condition> out;
   std::size_t pos = 0;
   while (pos < text.size()) {
@@ -97,12 +97,12 @@ Result<std::vector<Condition>> Schema::parse_conditions(std::string_view text) c
   return out;
 }
 
-std::string_view Schema::value_name(AttrIndex a, Value v) const {
+std::string_view Schema::valueName(AttrIndex a, Value v) const {
   return v == kUnknown ? std::string_view("unknown") : std::string_view(attrs_[a].domain[v]);
 }
 
 std::string Schema::format(Condition c) const {
-  return attrs_[c.attr].name + "=" + std::string(value_name(c.attr, c.value));
+  return attrs_[c.attr].name + "=" + std::string(valueName(c.attr, c.value));
 }
 
 std::string Schema::format(std::span<const Condition> conditions) const {
@@ -127,7 +127,7 @@ Result<void> Schema::validate(std::span<const Condition> conditions, std::string
   return {};
 }
 
-std::vector<Value> Schema::initial_values() const {
+std::vector<Value> Schema::initialValues() const {
   std::vector<Value> out;
   out.reserve(attrs_.size());
   for (const auto& a : attrs_) out.push_back(a.initial);

@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-#include "state/result.hpp"
+#include "runtime/state/result.hpp"
 
 namespace labseq::state {
 
@@ -47,20 +47,20 @@ class Schema {
   const Attribute& attribute(AttrIndex a) const { return attrs_[a]; }
   std::span<const Attribute> attributes() const { return attrs_; }
 
-  Result<AttrIndex> find_attribute(std::string_view name) const;
-  Result<Value> find_value(AttrIndex a, std::string_view value_name) const;
-  Result<Condition> condition(std::string_view attr_name, std::string_view value_name) const;
+  Result<AttrIndex> findAttribute(std::string_view name) const;
+  Result<Value> findValue(AttrIndex a, std::string_view valueName) const;
+  Result<Condition> condition(std::string_view attrName, std::string_view valueName) const;
   // "holding=false, gripper=nunc" (commas and/or spaces separate terms); empty text = empty list.
-  Result<std::vector<Condition>> parse_conditions(std::string_view text) const;
+  Result<std::vector<Condition>> parseConditions(std::string_view text) const;
 
   // Display name of a value, "unknown" for kUnknown.
-  std::string_view value_name(AttrIndex a, Value v) const;
+  std::string_view valueName(AttrIndex a, Value v) const;
   std::string format(Condition c) const;
   std::string format(std::span<const Condition> conditions) const;
   // Checks that indices are in range (for conditions built by the compiler, not parsed).
   Result<void> validate(std::span<const Condition> conditions, std::string_view what) const;
 
-  std::vector<Value> initial_values() const;
+  std::vector<Value> initialValues() const;
 
  private:
   std::vector<Attribute> attrs_;

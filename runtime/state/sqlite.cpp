@@ -1,4 +1,4 @@
-#include "state/sqlite.hpp"
+#include "runtime/state/sqlite.hpp"
 
 #include <sqlite3.h>
 
@@ -16,12 +16,12 @@ Db& Db::operator=(Db&& o) noexcept {
 
 Db::~Db() { sqlite3_close(db_); }
 
-std::string Db::last_error() const { return db_ ? sqlite3_errmsg(db_) : "out of memory"; }
+std::string Db::lastError() const { return db_ ? sqlite3_errmsg(db_) : "out of memory"; }
 
 std::optional<std::string> Db::exec(const char* sql) const {
   char* msg = nullptr;
   if (sqlite3_exec(db_, sql, nullptr, nullptr, &msg) == SQLITE_OK) return std::nullopt;
-  std::string out = msg ? msg : last_error();
+  std::string out = msg ? msg : lastError();
   sqlite3_free(msg);
   return out;
 }
@@ -52,7 +52,7 @@ void Statement::bind(int i, std::string_view v) {
     sqlite3_bind_text(s_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
 }
 
-void Statement::bind_optional(int i, const std::optional<std::string>& v) {
+void Statement::bindOptional(int i, const std::optional<std::string>& v) {
   if (v)
     sqlite3_bind_text(s_, i, v->data(), static_cast<int>(v->size()), SQLITE_TRANSIENT);
   else
@@ -66,14 +66,14 @@ void Statement::reset() {
   sqlite3_clear_bindings(s_);
 }
 
-std::int64_t Statement::column_int(int i) const { return sqlite3_column_int64(s_, i); }
+std::int64_t Statement::columnInt(int i) const { return sqlite3_column_int64(s_, i); }
 
-std::optional<std::string> Statement::column_text(int i) const {
+std::optional<std::string> Statement::columnText(int i) const {
   const auto* p = sqlite3_column_text(s_, i);
   if (!p) return std::nullopt;
   return std::string(reinterpret_cast<const char*>(p), static_cast<std::size_t>(sqlite3_column_bytes(s_, i)));
 }
 
-std::string Statement::column_string(int i) const { return column_text(i).value_or(std::string()); }
+std::string Statement::columnString(int i) const { return columnText(i).value_or(std::string()); }
 
 }  // namespace labseq::state::sql

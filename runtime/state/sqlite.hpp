@@ -23,7 +23,7 @@ class Db {
   ~Db();
 
   sqlite3* get() const { return db_; }
-  std::string last_error() const;
+  std::string lastError() const;
   // Runs SQL without results; on failure returns sqlite's message.
   std::optional<std::string> exec(const char* sql) const;
 
@@ -40,17 +40,17 @@ class Statement {
   Statement& operator=(const Statement&) = delete;
   ~Statement();
 
-  // Returns std::nullopt and leaves the statement empty on failure (read db.last_error()).
+  // Returns std::nullopt and leaves the statement empty on failure (read db.lastError()).
   static std::optional<Statement> prepare(const Db& db, const char* sql);
 
   void bind(int i, std::int64_t v);
   void bind(int i, std::string_view v);     // an empty view binds NULL
-  void bind_optional(int i, const std::optional<std::string>& v);  // nullopt binds NULL
+  void bindOptional(int i, const std::optional<std::string>& v);  // nullopt binds NULL
   int step();                               // SQLITE_ROW, SQLITE_DONE or an error code
   void reset();                             // reset + clear bindings, ready for reuse
-  std::int64_t column_int(int i) const;
-  std::optional<std::string> column_text(int i) const;  // NULL -> nullopt
-  std::string column_string(int i) const;                // NULL -> ""
+  std::int64_t columnInt(int i) const;
+  std::optional<std::string> columnText(int i) const;  // NULL -> nullopt
+  std::string columnString(int i) const;                // NULL -> ""
 
  private:
   sqlite3_stmt* s_ = nullptr;

@@ -1,4 +1,4 @@
-#include "state/state_machine.hpp"
+#include "runtime/state/state_machine.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -7,23 +7,23 @@ namespace {
 
 Error invalid(std::string message) { return Error{ErrorCode::invalid, std::move(message)}; }
 
-std::optional<std::string> name_or_unknown(const Schema& s, AttrIndex a, Value v) {
+std::optional<std::string> nameOrUnknown(const Schema& s, AttrIndex a, Value v) {
   if (v == kUnknown) return std::nullopt;
-  return std::string(s.value_name(a, v));
+  return std::string(s.valueName(a, v));
 }
 
-Record change_record(const Schema& s, InvocationId inv, AttrIndex a, Value from, Value to, std::string cause) {
+Record changeRecord(const Schema& s, InvocationId inv, AttrIndex a, Value from, Value to, std::string cause) {
   Record r;
   r.kind = RecordKind::change;
   r.invocation = inv;
   r.attribute = s.attribute(a).name;
-  r.old_value = name_or_unknown(s, a, from);
-  r.new_value = name_or_unknown(s, a, to);
+  r.oldValue = nameOrUnknown(s, a, from);
+  r.newValue = nameOrUnknown(s, a, to);
   r.message = std::move(cause);
   return r;
 }
 
-Record end_record(InvocationId inv, Outcome outcome, std::string_view message) {
+Record endRecord(InvocationId inv, Outcome outcome, std::string_view message) {
   Record r;
   r.kind = RecordKind::end;
   r.invocation = inv;
@@ -39,7 +39,7 @@ std::string Refusal::message(const Schema& schema) const {
   for (const Failure& f : failures) {
     out += out.empty() ? "requires " : "; requires ";
     out += schema.format(Condition{f.attr, f.required}) + ", but " + schema.attribute(f.attr).name + " is " +
-           std::string(schema.value_name(f.attr, f.current));
+           std::string(schema.valueName(f.attr, f.current));
     if (f.current == kUnknown)
       out += " (an earlier function failed or was interrupted; an operator must set it with `labseq state set " +
              schema.attribute(f.attr).name + "=VALUE --reason ...`)";
@@ -54,18 +54,18 @@ Result<StateMachine> StateMachine::open(const std::filesystem::path& path, const
                                         SchemaChange change) {
   auto journal = Journal::open(path, schema, Access::write, change);
   if (!journal) return journal.error();
-  auto values = journal->load_snapshot();
+  auto values = journal->loadSnapshot();
   if (!values) return values.error();
-  auto open = journal->open_invocations();
+  auto open = journal->openInvocations();
   if (!open) return open.error();
   StateMachine sm(std::move(*journal), std::move(*values));
   for (const Record& start : *open)
-    if (auto r = sm.close_interrupted(start); !r) return r.error();
+    if (auto r = sm.closeInterrupted(start); !r) return r.error();
   return sm;
 }
 
-Result<void> StateMachine::close_interrupted(const Record& start) {
-  auto changes = schema().parse_conditions(start.changes);
+Result<void> StateMachine::closeInterrupted(const Record& start) {
+  auto changes = schema().parseConditions(start.changes);
   if (!changes)
     return Error{ErrorCode::corrupt, "journal " + journal_.path().string() + ": start record " +
                                          std::to_string(start.seq) + ": " + changes.error().message};
@@ -89,7 +89,7 @@ Result<InvocationId> StateMachine::begin(std::string_view function, std::string_
   if (function.empty()) return invalid("begin: the function name is empty");
   if (auto r = schema().validate(required, std::string(function) + " REQUIRES"); !r) return r.error();
   if (auto r = schema().validate(changes, std::string(function) + " CHANGES"); !r) return r.error();
-  const InvocationId id = journal_.next_seq();
+  const InvocationId id = journal_.nextSeq();
   Record start;
   start.kind = RecordKind::start;
   start.invocation = id;
@@ -105,7 +105,7 @@ Result<InvocationId> StateMachine::begin(std::string_view function, std::string_
     return id;
   }
   const std::string why = refusal->message(schema());
-  Record records[2] = {std::move(start), end_record(id, Outcome::refused, why)};
+  Record records[2] = {std::move(start), endRecord(id, Outcome::refused, why)};
   if (auto c = journal_.commit(records, {}); !c) return c.error();
   return Error{ErrorCode::refused, std::string(function) + " refused: " + why};
 }
@@ -113,15 +113,15 @@ Result<InvocationId> StateMachine::begin(std::string_view function, std::string_
 Result<void> StateMachine::finish(InvocationId id, Outcome outcome, std::string_view message) {
   auto it = active_.find(id);
   if (it == active_.end())
-    return Error{ErrorCode::not_active, "invocation #" + std::to_string(id) + " is not running"};
+    return Error{ErrorCode::notActive, "invocation #" + std::to_string(id) + " is not running"};
   const Active& act = it->second;
   const std::string cause = act.function + " " + std::string(outcome == Outcome::success ? "completed" : to_string(outcome));
-  std::vector<Record> records{end_record(id, outcome, message)};
+  std::vector<Record> records{endRecord(id, outcome, message)};
   std::vector<SnapshotUpdate> updates;
   for (const Condition& c : act.changes) {
     const Value to = outcome == Outcome::success ? c.value : kUnknown;
     if (values_[c.attr] == to) continue;
-    records.push_back(change_record(schema(), id, c.attr, values_[c.attr], to, cause));
+    records.push_back(changeRecord(schema(), id, c.attr, values_[c.attr], to, cause));
     updates.push_back({c.attr, to});
   }
   if (auto r = journal_.commit(records, updates); !r) return r.error();
@@ -142,13 +142,13 @@ Result<void> StateMachine::abort(InvocationId id, std::string_view reason) {
   return finish(id, Outcome::aborted, reason);
 }
 
-Result<void> StateMachine::override_value(AttrIndex a, Value v, std::string_view reason, std::string_view who) {
+Result<void> StateMachine::overrideValue(AttrIndex a, Value v, std::string_view reason, std::string_view who) {
   if (a >= schema().size()) return invalid("override: attribute index " + std::to_string(a) + " out of range");
   if (v != kUnknown && v >= schema().attribute(a).domain.size())
     return invalid("override: value index " + std::to_string(v) + " out of range for '" + schema().attribute(a).name + "'");
   if (reason.empty()) return invalid("override of '" + schema().attribute(a).name + "' needs a reason");
   if (who.empty()) return invalid("override of '" + schema().attribute(a).name + "' needs the operator's name");
-  Record r = change_record(schema(), 0, a, values_[a], v, std::string(reason));
+  Record r = changeRecord(schema(), 0, a, values_[a], v, std::string(reason));
   r.kind = RecordKind::override_;
   r.who = std::string(who);
   const SnapshotUpdate u{a, v};
@@ -157,7 +157,7 @@ Result<void> StateMachine::override_value(AttrIndex a, Value v, std::string_view
   return {};
 }
 
-Result<Seq> StateMachine::record_sample(std::string_view key, std::string_view json) {
+Result<Seq> StateMachine::recordSample(std::string_view key, std::string_view json) {
   if (key.empty()) return invalid("sample record: the key is empty");
   if (!nlohmann::json::accept(json)) return invalid("sample record '" + std::string(key) + "': value is not valid JSON");
   Record r;

@@ -9,10 +9,10 @@
 #include <string_view>
 #include <vector>
 
-#include "state/journal.hpp"
-#include "state/record.hpp"
-#include "state/result.hpp"
-#include "state/schema.hpp"
+#include "runtime/state/journal.hpp"
+#include "runtime/state/record.hpp"
+#include "runtime/state/result.hpp"
+#include "runtime/state/schema.hpp"
 
 namespace labseq::state {
 
@@ -42,7 +42,7 @@ class StateMachine {
   Value value(AttrIndex a) const { return values_[a]; }
   std::span<const Value> values() const { return values_; }
   // Start records closed as interrupted by open(), oldest first.
-  const std::vector<Record>& interrupted_at_open() const { return interrupted_; }
+  const std::vector<Record>& interruptedAtOpen() const { return interrupted_; }
 
   // nullopt if every term holds; a term on an unknown attribute never holds.
   std::optional<Refusal> check(std::span<const Condition> required) const;
@@ -57,9 +57,9 @@ class StateMachine {
   Result<void> fail(InvocationId id, std::string_view reason);
   Result<void> abort(InvocationId id, std::string_view reason);
   // Operator sets a value (kUnknown allowed); reason and who are required and journaled.
-  Result<void> override_value(AttrIndex a, Value v, std::string_view reason, std::string_view who);
+  Result<void> overrideValue(AttrIndex a, Value v, std::string_view reason, std::string_view who);
   // A lab data row (barcode, cell count, fridge position); `json` must be valid JSON text.
-  Result<Seq> record_sample(std::string_view key, std::string_view json);
+  Result<Seq> recordSample(std::string_view key, std::string_view json);
 
   const Journal& journal() const { return journal_; }
 
@@ -70,7 +70,7 @@ class StateMachine {
   };
   StateMachine(Journal journal, std::vector<Value> values);
   Result<void> finish(InvocationId id, Outcome outcome, std::string_view message);
-  Result<void> close_interrupted(const Record& start);
+  Result<void> closeInterrupted(const Record& start);
 
   Journal journal_;
   std::vector<Value> values_;

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "../state/lab_schema.hpp"
-#include "state/state_machine.hpp"
+#include "test/runtime/state/lab_schema.hpp"
+#include "runtime/state/state_machine.hpp"
 
 using namespace labseq::state;
 using Clock = std::chrono::steady_clock;
@@ -26,7 +26,7 @@ void report(const char* what, std::vector<double> us) {
 }
 
 template <class F>
-std::vector<double> time_each(int n, F&& f) {
+std::vector<double> timeEach(int n, F&& f) {
   std::vector<double> us;
   us.reserve(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
@@ -56,19 +56,19 @@ int main(int argc, char** argv) {
               fs.f_type == 0x01021994 ? ", tmpfs: NOT a disk figure" : "");
 
   {
-    auto opened = StateMachine::open(path, testing::lab_schema());
+    auto opened = StateMachine::open(path, testing::labSchema());
     if (!opened) die(opened.error());
     StateMachine& sm = *opened;
-    const AttrIndex fridge = sm.schema().find_attribute("fridge").value();
-    auto toggle_override = [&](int i) {
-      if (auto r = sm.override_value(fridge, static_cast<Value>(i % 2), "bench", "bench"); !r) die(r.error());
+    const AttrIndex fridge = sm.schema().findAttribute("fridge").value();
+    auto toggleOverride = [&](int i) {
+      if (auto r = sm.overrideValue(fridge, static_cast<Value>(i % 2), "bench", "bench"); !r) die(r.error());
     };
-    report("override, fresh journal (1 commit)", time_each(n, toggle_override));
+    report("override, fresh journal (1 commit)", timeEach(n, toggleOverride));
 
-    if (auto r = sm.override_value(fridge, 0, "bench: start closed", "bench"); !r) die(r.error());
-    const auto open = sm.schema().parse_conditions("fridge=open").value();
-    const auto closed = sm.schema().parse_conditions("fridge=closed").value();
-    report("begin + complete (2 commits, 1 change)", time_each(n / 2, [&](int i) {
+    if (auto r = sm.overrideValue(fridge, 0, "bench: start closed", "bench"); !r) die(r.error());
+    const auto open = sm.schema().parseConditions("fridge=open").value();
+    const auto closed = sm.schema().parseConditions("fridge=closed").value();
+    report("begin + complete (2 commits, 1 change)", timeEach(n / 2, [&](int i) {
              const auto& req = i % 2 ? open : closed;
              const auto& chg = i % 2 ? closed : open;
              auto id = sm.begin("Toggle", "", req, chg);
@@ -76,16 +76,16 @@ int main(int argc, char** argv) {
              if (auto r = sm.complete(*id); !r) die(r.error());
            }));
 
-    report("sample record (1 commit)", time_each(n, [&](int i) {
-             if (auto r = sm.record_sample("barcode", "{\"n\": " + std::to_string(i) + "}"); !r) die(r.error());
+    report("sample record (1 commit)", timeEach(n, [&](int i) {
+             if (auto r = sm.recordSample("barcode", "{\"n\": " + std::to_string(i) + "}"); !r) die(r.error());
            }));
     // By now SQLite has auto-checkpointed (every 1000 WAL pages) and rewrites the -wal from its start.
-    report("override, after auto-checkpoints (1 commit)", time_each(n, toggle_override));
+    report("override, after auto-checkpoints (1 commit)", timeEach(n, toggleOverride));
   }
   const auto t = Clock::now();
-  auto reopened = StateMachine::open(path, testing::lab_schema());
+  auto reopened = StateMachine::open(path, testing::labSchema());
   if (!reopened) die(reopened.error());
   std::printf("reopen (integrity_check + recovery) of %lld records: %.1f ms\n",
-              static_cast<long long>(reopened->journal().last_seq()),
+              static_cast<long long>(reopened->journal().lastSeq()),
               std::chrono::duration<double, std::milli>(Clock::now() - t).count());
 }

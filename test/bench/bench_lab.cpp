@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "lab/world.hpp"
+#include "devices/lab/world.hpp"
 
 using namespace labseq::lab;
 

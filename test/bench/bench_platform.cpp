@@ -1,9 +1,9 @@
 // Platform engine figures: EKF update, tangent-graph build and query, control step cost,
 // accuracy over 100 missions. Run from the repository root (it loads scripts/lab.map):
-//   build/test/platform/bench_platform [--svg lab.svg]
-#include "platform/dry_run.hpp"
-#include "platform/random_map.hpp"
-#include "platform/svg.hpp"
+//   build/test/devices/platform/bench_platform [--svg lab.svg]
+#include "devices/platform/dry_run.hpp"
+#include "devices/platform/random_map.hpp"
+#include "devices/platform/svg.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -19,14 +19,14 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double us_since(Clock::time_point t0) { return std::chrono::duration<double, std::micro>(Clock::now() - t0).count(); }
+double usSince(Clock::time_point t0) { return std::chrono::duration<double, std::micro>(Clock::now() - t0).count(); }
 
 double quantile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   return v[static_cast<size_t>(q * static_cast<double>(v.size() - 1))];
 }
 
-void bench_ekf() {
+void benchEkf() {
   std::vector<Vec2> lm;
   for (int i = 0; i < 20; ++i) lm.emplace_back(4 + 3.5 * std::cos(2 * M_PI * (i + 0.5) / 20), 3 + 2.5 * std::sin(2 * M_PI * (i + 0.5) / 20));
   Ekf base;
@@ -41,7 +41,7 @@ void bench_ekf() {
       const ScannerMount& m = base.config().scanners[k];
       const double c = std::cos(truth.phi), s = std::sin(truth.phi);
       const Vec2 d = f - Vec2(truth.x + c * m.x - s * m.y, truth.y + s * m.x + c * m.y);
-      const double b = wrap_angle(std::atan2(d.y(), d.x()) - truth.phi - m.theta);
+      const double b = wrapAngle(std::atan2(d.y(), d.x()) - truth.phi - m.theta);
       if (std::abs(b) <= M_PI / 2) det.push_back({d.norm() + 0.004 * n(rng), b + 0.002 * n(rng), static_cast<uint8_t>(k)});
     }
   std::vector<double> update, predict;
@@ -49,15 +49,15 @@ void bench_ekf() {
   for (int i = 0; i < 3000; ++i) {
     Ekf ekf = base;
     auto t0 = Clock::now();
-    accepted = ekf.update_reflectors(det.data(), static_cast<int>(det.size()));
+    accepted = ekf.updateReflectors(det.data(), static_cast<int>(det.size()));
     benchmark::ClobberMemory();
-    update.push_back(us_since(t0));
+    update.push_back(usSince(t0));
     t0 = Clock::now();
     ekf.predict(0.01);
-    ekf.update_wheels(1.0, 1.1);
-    ekf.update_gyro(0.02);
+    ekf.updateWheels(1.0, 1.1);
+    ekf.updateGyro(0.02);
     benchmark::ClobberMemory();
-    predict.push_back(us_since(t0));
+    predict.push_back(usSince(t0));
     benchmark::DoNotOptimize(ekf.pose().x);
   }
   std::printf("FIGURE ekf_update_20_reflectors: median %.1f us (p95 %.1f us), %d of %zu detections associated, %d states\n",
@@ -65,46 +65,46 @@ void bench_ekf() {
   std::printf("FIGURE ekf_predict_wheels_gyro: median %.1f us\n", quantile(predict, 0.5));
 }
 
-void bench_planner() {
+void benchPlanner() {
   std::mt19937 rng(9);
-  const auto polys = random_convex_polygons(rng, 50, 20.0, 0.3, 0.9);
+  const auto polys = randomConvexPolygons(rng, 50, 20.0, 0.3, 0.9);
   const std::vector<std::string> names(polys.size(), "p");
   PlannerOptions opt;
-  opt.max_arc_step = 45 * M_PI / 180;
+  opt.maxArcStep = 45 * M_PI / 180;
   std::vector<double> build;
   Planner pl = Planner::build(polys, names, 0.3, opt);
   for (int i = 0; i < 30; ++i) {
     const auto t0 = Clock::now();
     pl = Planner::build(polys, names, 0.3, opt);
-    build.push_back(us_since(t0));
+    build.push_back(usSince(t0));
   }
-  size_t expanded_vertices = 0;
-  for (const Polygon& p : pl.expanded()) expanded_vertices += p.size();
+  size_t expandedVertices = 0;
+  for (const Polygon& p : pl.expanded()) expandedVertices += p.size();
   std::uniform_real_distribution<double> u(0, 20);
   std::vector<double> query;
   double length = 0;
   int failed = 0;
   while (query.size() < 2000) {
     const Vec2 s(u(rng), u(rng)), g(u(rng), u(rng));
-    if (!pl.point_free(s) || !pl.point_free(g)) continue;
+    if (!pl.pointFree(s) || !pl.pointFree(g)) continue;
     const auto t0 = Clock::now();
     auto path = pl.plan(s, g);
-    query.push_back(us_since(t0));
+    query.push_back(usSince(t0));
     if (path) length += path->length;
     else ++failed;
   }
   std::printf("FIGURE planner_build_50_polygons: median %.2f ms (%zu expanded vertices, %zu graph vertices, %zu tangent edges)\n",
-              quantile(build, 0.5) / 1e3, expanded_vertices, pl.vertices().size(), pl.edges().size());
+              quantile(build, 0.5) / 1e3, expandedVertices, pl.vertices().size(), pl.edges().size());
   std::printf("FIGURE planner_query_50_polygons: median %.1f us, p95 %.1f us (2000 queries, mean length %.2f m, %d unreachable)\n",
               quantile(query, 0.5), quantile(query, 0.95), length / (2000 - failed), failed);
 }
 
-void bench_lab_planner(const Map& map) {
+void benchLabPlanner(const Map& map) {
   std::vector<double> build, query;
   for (int i = 0; i < 30; ++i) {
     const auto t0 = Clock::now();
     const Planner pl = Planner::build(map);
-    build.push_back(us_since(t0));
+    build.push_back(usSince(t0));
     benchmark::DoNotOptimize(pl.vertices().size());
   }
   const Planner pl = Planner::build(map);
@@ -112,14 +112,14 @@ void bench_lab_planner(const Map& map) {
     for (const Station& b : map.stations()) {
       const auto t0 = Clock::now();
       auto path = pl.plan(a.pose.position(), b.pose.position());
-      query.push_back(us_since(t0));
+      query.push_back(usSince(t0));
       benchmark::DoNotOptimize(path.ok());
     }
   std::printf("FIGURE planner_lab_map: build median %.2f ms (%zu graph vertices, %zu edges), station-to-station query median %.1f us\n",
               quantile(build, 0.5) / 1e3, pl.vertices().size(), pl.edges().size(), quantile(query, 0.5));
 }
 
-void bench_missions(const Map& map, const char* svg) {
+void benchMissions(const Map& map, const char* svg) {
   SimConfig sc;
   sc.seed = 77;
   DryRun dr(map, sc);
@@ -127,39 +127,39 @@ void bench_missions(const Map& map, const char* svg) {
   dr.step(0.01);
   std::mt19937 rng(123);
   std::uniform_real_distribution<double> ux(0.5, 7.5), uy(0.5, 5.5), ua(-M_PI, M_PI);
-  std::vector<double> pos, head, rep, step_us;
-  double sim_time = 0;
+  std::vector<double> pos, head, rep, stepUs;
+  double simTime = 0;
   long steps = 0;
-  const auto t_all = Clock::now();
+  const auto tAll = Clock::now();
   while (pos.size() < 100) {
     const Pose2 goal{ux(rng), uy(rng), ua(rng)};
-    if (!dr.platform.planner().point_free(goal.position()) || !dr.platform.start_move_to(goal)) continue;
+    if (!dr.platform.planner().pointFree(goal.position()) || !dr.platform.startMoveTo(goal)) continue;
     ActionStatus st = ActionStatus::Running;
     while (st == ActionStatus::Running) {
       const auto t0 = Clock::now();
       st = dr.step(0.01);
-      step_us.push_back(us_since(t0));
+      stepUs.push_back(usSince(t0));
       ++steps;
     }
     if (st != ActionStatus::Succeeded) {
       std::printf("mission failed: %s\n", dr.platform.failure());
       continue;
     }
-    const Deviation t = dr.true_deviation(), r = dr.platform.deviation();
+    const Deviation t = dr.trueDeviation(), r = dr.platform.deviation();
     pos.push_back(std::hypot(t.dx, t.dy));
     head.push_back(std::abs(t.dphi));
     rep.push_back(std::hypot(r.dx - t.dx, r.dy - t.dy));
   }
-  const double wall = us_since(t_all) / 1e6;
-  sim_time = dr.platform.time();
+  const double wall = usSince(tAll) / 1e6;
+  simTime = dr.platform.time();
   std::printf("FIGURE accuracy_100_missions: stop position error p95 %.2f mm (max %.2f), heading error p95 %.3f deg (max %.3f), "
               "reported-vs-true deviation p95 %.2f mm\n",
               quantile(pos, 0.95) * 1e3, quantile(pos, 1.0) * 1e3, quantile(head, 0.95) * 180 / M_PI,
               quantile(head, 1.0) * 180 / M_PI, quantile(rep, 0.95) * 1e3);
   std::printf("FIGURE control_step (sim + CAN + EKF + controller, 100 Hz, scans 40 Hz): median %.1f us, mean %.1f us, "
               "%ld steps = %.0f s simulated in %.2f s wall\n",
-              quantile(step_us, 0.5), std::accumulate(step_us.begin(), step_us.end(), 0.0) / static_cast<double>(steps), steps,
-              sim_time, wall);
+              quantile(stepUs, 0.5), std::accumulate(stepUs.begin(), stepUs.end(), 0.0) / static_cast<double>(steps), steps,
+              simTime, wall);
 
   // A lab dry run: 20 station-to-station moves from the charger; the picture (like the paper's
   // Fig. 3) shows the move with the most path vertices.
@@ -169,12 +169,12 @@ void bench_missions(const Map& map, const char* svg) {
   scene.map = &map;
   scene.planner = &dr.platform.planner();
   scene.paths.emplace_back();
-  if (dr.platform.start_move("charger")) dr.run(0.01, 120);
+  if (dr.platform.startMove("charger")) dr.run(0.01, 120);
   const auto t0 = Clock::now();
   const double sim0 = dr.platform.time();
   int ok = 0;
   for (const std::string& name : order) {
-    if (!dr.platform.start_move(name)) continue;
+    if (!dr.platform.startMove(name)) continue;
     std::vector<Pose2> truth, estimate;
     ok += dr.run(0.01, 120, &truth, &estimate) == ActionStatus::Succeeded;
     if (dr.platform.path().points.size() > scene.paths[0].points.size()) {
@@ -184,9 +184,9 @@ void bench_missions(const Map& map, const char* svg) {
     }
   }
   std::printf("FIGURE lab_dry_run_20_moves: %d/20 succeeded, %.0f s simulated in %.2f s wall (trajectories recorded)\n", ok,
-              dr.platform.time() - sim0, us_since(t0) / 1e6);
+              dr.platform.time() - sim0, usSince(t0) / 1e6);
   if (svg) {
-    const Status s = write_svg(svg, scene);
+    const Status s = writeSvg(svg, scene);
     std::printf("%s %s\n", s ? "wrote" : "could not write", svg);
   }
 }
@@ -202,9 +202,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", map.error().message.c_str());
     return 1;
   }
-  bench_ekf();
-  bench_planner();
-  bench_lab_planner(*map);
-  bench_missions(*map, svg);
+  benchEkf();
+  benchPlanner();
+  benchLabPlanner(*map);
+  benchMissions(*map, svg);
   return 0;
 }

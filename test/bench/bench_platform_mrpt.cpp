@@ -1,16 +1,16 @@
 // Anchor for the EKF figure: MRPT's range-bearing EKF (mrpt::slam::CRangeBearingKFSLAM2D, Debian
 // libmrpt-slam-dev) against our Ekf, 20 reflectors in view, in the same run and interleaved step
 // by step so both see the same machine load.
-//   build/test/platform/bench_platform_mrpt      (built only when CMake finds MRPT's slam module)
+//   build/test/devices/platform/bench_platform_mrpt      (built only when CMake finds MRPT's slam module)
 //
-// Ours: exactly bench_platform's EKF figure (Ekf::update_reflectors on 20 detections of 20
+// Ours: exactly bench_platform's EKF figure (Ekf::updateReflectors on 20 detections of 20
 // landmarks, 48 states, association by Mahalanobis gate), plus the full step including
 // predict + wheel + gyro updates.
 // MRPT: processActionObservation with an odometry increment (CActionRobotMovement2D, Gaussian
 // model) and a CObservationBearingRange holding 20 detections with landmarkID set (known data
 // association), after a warm-up that inserted the 20 landmarks (43 states: 3 + 2 x 20). Its
 // step is prediction + update, so the fair comparison is with our full step.
-#include "platform/ekf.hpp"
+#include "devices/platform/ekf.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -38,7 +38,7 @@ constexpr int kLandmarks = 20;
 constexpr int kSteps = 3000;
 constexpr int kWarmup = 50;
 
-double us_since(Clock::time_point t0) { return std::chrono::duration<double, std::micro>(Clock::now() - t0).count(); }
+double usSince(Clock::time_point t0) { return std::chrono::duration<double, std::micro>(Clock::now() - t0).count(); }
 
 double quantile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
@@ -52,7 +52,7 @@ std::vector<Vec2> landmarks() {
   return lm;
 }
 
-// Our filter, set up as in bench_platform.cpp's bench_ekf().
+// Our filter, set up as in bench_platform.cpp's benchEkf().
 struct Ours {
   Ekf base;
   std::vector<Detection> det;
@@ -67,7 +67,7 @@ struct Ours {
         const ScannerMount& m = base.config().scanners[k];
         const double c = std::cos(truth.phi), s = std::sin(truth.phi);
         const Vec2 d = f - Vec2(truth.x + c * m.x - s * m.y, truth.y + s * m.x + c * m.y);
-        const double b = wrap_angle(std::atan2(d.y(), d.x()) - truth.phi - m.theta);
+        const double b = wrapAngle(std::atan2(d.y(), d.x()) - truth.phi - m.theta);
         if (std::abs(b) <= M_PI / 2) det.push_back({d.norm() + 0.004 * n(rng), b + 0.002 * n(rng), static_cast<uint8_t>(k)});
       }
   }
@@ -85,18 +85,18 @@ struct Mrpt {
 
   explicit Mrpt(const std::vector<Vec2>& world) {
     for (const Vec2& f : world) lm.emplace_back(f.x() - 4.0, f.y() - 3.0);
-    slam.options.std_sensor_range = 0.005f;  // as our EkfConfig
-    slam.options.std_sensor_yaw = 0.0025f;
+    slam.options.stdSensorRange = 0.005f;  // as our EkfConfig
+    slam.options.stdSensorYaw = 0.0025f;
     slam.KF_options.method = mrpt::bayes::kfEKFNaive;
-    slam.KF_options.enable_profiler = false;
-    slam.KF_options.verbosity_level = mrpt::system::LVL_ERROR;
+    slam.KF_options.enableProfiler = false;
+    slam.KF_options.verbosityLevel = mrpt::system::LVL_ERROR;
     slam.setMinLoggingLevel(mrpt::system::LVL_ERROR);
     motion.modelSelection = mrpt::obs::CActionRobotMovement2D::mmGaussian;
   }
 
   // One step's inputs: an odometry increment (turn by 0.01 rad, reading with noise) and the 20
   // detections from the new true pose.
-  void make_inputs(mrpt::obs::CActionCollection::Ptr& acts, mrpt::obs::CSensoryFrame::Ptr& sf) {
+  void makeInputs(mrpt::obs::CActionCollection::Ptr& acts, mrpt::obs::CSensoryFrame::Ptr& sf) {
     const mrpt::poses::CPose2D inc(0, 0, 0.01);
     truth = truth + inc;
     acts = mrpt::obs::CActionCollection::Create();
@@ -110,15 +110,15 @@ struct Mrpt {
     obs->fieldOfView_yaw = static_cast<float>(2 * M_PI);
     obs->fieldOfView_pitch = 0;
     obs->validCovariances = false;
-    obs->sensor_std_range = 0.005f;
-    obs->sensor_std_yaw = 0.0025f;
-    obs->sensor_std_pitch = 0;
+    obs->sensorStdRange = 0.005f;
+    obs->sensorStdYaw = 0.0025f;
+    obs->sensorStdPitch = 0;
     obs->sensedData.resize(lm.size());
     for (size_t i = 0; i < lm.size(); ++i) {
       const double dx = lm[i].x() - truth.x(), dy = lm[i].y() - truth.y();
       auto& m = obs->sensedData[i];
       m.range = static_cast<float>(std::hypot(dx, dy) + 0.004 * n(rng));
-      m.yaw = static_cast<float>(wrap_angle(std::atan2(dy, dx) - truth.phi()) + 0.002 * n(rng));
+      m.yaw = static_cast<float>(wrapAngle(std::atan2(dy, dx) - truth.phi()) + 0.002 * n(rng));
       m.pitch = 0;
       m.landmarkID = static_cast<int32_t>(i);
     }
@@ -132,62 +132,62 @@ struct Mrpt {
 int main() {
   const std::vector<Vec2> lm = landmarks();
   Ours ours(lm);
-  Mrpt mrpt_kf(lm);
+  Mrpt mrptKf(lm);
 
   mrpt::obs::CActionCollection::Ptr acts;
   mrpt::obs::CSensoryFrame::Ptr sf;
   for (int i = 0; i < kWarmup; ++i) {  // the first step inserts the 20 landmarks
-    mrpt_kf.make_inputs(acts, sf);
-    mrpt_kf.slam.processActionObservation(acts, sf);
+    mrptKf.makeInputs(acts, sf);
+    mrptKf.slam.processActionObservation(acts, sf);
   }
-  std::vector<mrpt::math::TPoint2D> lm_est;
+  std::vector<mrpt::math::TPoint2D> lmEst;
   {
     mrpt::poses::CPosePDFGaussian pose;
     std::map<unsigned int, mrpt::maps::CLandmark::TLandmarkID> ids;
     mrpt::math::CVectorDouble state;
     mrpt::math::CMatrixDouble cov;
-    mrpt_kf.slam.getCurrentState(pose, lm_est, ids, state, cov);
-    std::printf("MRPT after warm-up: %zu landmarks in the map, %zu states\n", lm_est.size(), static_cast<size_t>(state.size()));
+    mrptKf.slam.getCurrentState(pose, lmEst, ids, state, cov);
+    std::printf("MRPT after warm-up: %zu landmarks in the map, %zu states\n", lmEst.size(), static_cast<size_t>(state.size()));
   }
 
-  std::vector<double> our_update, our_step, mrpt_step;
+  std::vector<double> ourUpdate, ourStep, mrptStep;
   int accepted = 0;
   for (int i = 0; i < kSteps; ++i) {
     // Ours (the filter copied from the same prior every time, as in bench_platform).
     Ekf ekf = ours.base;
     auto t0 = Clock::now();
-    accepted = ekf.update_reflectors(ours.det.data(), static_cast<int>(ours.det.size()));
+    accepted = ekf.updateReflectors(ours.det.data(), static_cast<int>(ours.det.size()));
     benchmark::ClobberMemory();
-    const double u = us_since(t0);
+    const double u = usSince(t0);
     t0 = Clock::now();
     ekf.predict(0.01);
-    ekf.update_wheels(1.0, 1.1);
-    ekf.update_gyro(0.02);
+    ekf.updateWheels(1.0, 1.1);
+    ekf.updateGyro(0.02);
     benchmark::ClobberMemory();
-    our_update.push_back(u);
-    our_step.push_back(u + us_since(t0));
+    ourUpdate.push_back(u);
+    ourStep.push_back(u + usSince(t0));
     benchmark::DoNotOptimize(ekf.pose().x);
 
     // MRPT (inputs built outside the timed region).
-    mrpt_kf.make_inputs(acts, sf);
+    mrptKf.makeInputs(acts, sf);
     t0 = Clock::now();
-    mrpt_kf.slam.processActionObservation(acts, sf);
-    mrpt_step.push_back(us_since(t0));
+    mrptKf.slam.processActionObservation(acts, sf);
+    mrptStep.push_back(usSince(t0));
   }
 
   mrpt::poses::CPosePDFGaussian pose;
-  mrpt_kf.slam.getCurrentRobotPose(pose);
-  const auto& da = mrpt_kf.slam.getLastDataAssociation();
-  const double mu = quantile(our_update, 0.5), ms = quantile(our_step, 0.5), mm = quantile(mrpt_step, 0.5);
+  mrptKf.slam.getCurrentRobotPose(pose);
+  const auto& da = mrptKf.slam.getLastDataAssociation();
+  const double mu = quantile(ourUpdate, 0.5), ms = quantile(ourStep, 0.5), mm = quantile(mrptStep, 0.5);
   std::printf("FIGURE ekf_update_20_reflectors (ours): median %.1f us (p95 %.1f us), %d of %zu detections associated, %d states\n",
-              mu, quantile(our_update, 0.95), accepted, ours.det.size(), ours.base.states());
+              mu, quantile(ourUpdate, 0.95), accepted, ours.det.size(), ours.base.states());
   std::printf("FIGURE ekf_step_20_reflectors (ours, predict + wheels + gyro + reflectors): median %.1f us (p95 %.1f us)\n", ms,
-              quantile(our_step, 0.95));
+              quantile(ourStep, 0.95));
   std::printf("FIGURE mrpt_CRangeBearingKFSLAM2D_step_20_landmarks (odometry + 20 range-bearing, known IDs): median %.1f us (p95 %.1f us), "
               "%zu states, last step %zu associations, pose vs truth %.1f mm / %.2f mrad\n",
-              mm, quantile(mrpt_step, 0.95), 3 + 2 * lm_est.size(), da.results.associations.size(),
-              1e3 * std::hypot(pose.mean.x() - mrpt_kf.truth.x(), pose.mean.y() - mrpt_kf.truth.y()),
-              1e3 * std::abs(wrap_angle(pose.mean.phi() - mrpt_kf.truth.phi())));
+              mm, quantile(mrptStep, 0.95), 3 + 2 * lmEst.size(), da.results.associations.size(),
+              1e3 * std::hypot(pose.mean.x() - mrptKf.truth.x(), pose.mean.y() - mrptKf.truth.y()),
+              1e3 * std::abs(wrapAngle(pose.mean.phi() - mrptKf.truth.phi())));
   std::printf("FIGURE ratio MRPT step / our update: %.1fx; MRPT step / our full step: %.1fx (medians, %d interleaved steps each)\n",
               mm / mu, mm / ms, kSteps);
   return 0;

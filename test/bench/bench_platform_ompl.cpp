@@ -1,8 +1,8 @@
 // Anchor: OMPL's asymptotically optimal sampling planners on the same expanded 50-polygon map
 // (same collision predicates as ours), compared with the exact tangent-graph shortest path.
-//   build/test/platform/bench_platform_ompl      (built only when OMPL is found)
-#include "platform/planner.hpp"
-#include "platform/random_map.hpp"
+//   build/test/devices/platform/bench_platform_ompl      (built only when OMPL is found)
+#include "devices/platform/planner.hpp"
+#include "devices/platform/random_map.hpp"
 
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -32,7 +32,7 @@ class ExactMotion : public ob::MotionValidator {
  public:
   ExactMotion(const ob::SpaceInformationPtr& si, const Planner& pl) : ob::MotionValidator(si), pl_(pl) {}
   bool checkMotion(const ob::State* a, const ob::State* b) const override {
-    return pl_.point_free(xy(b)) && pl_.segment_free(xy(a), xy(b));
+    return pl_.pointFree(xy(b)) && pl_.segmentFree(xy(a), xy(b));
   }
   bool checkMotion(const ob::State* a, const ob::State* b, std::pair<ob::State*, double>& last) const override {
     if (checkMotion(a, b)) return true;
@@ -47,7 +47,7 @@ class ExactMotion : public ob::MotionValidator {
 
 template <class P>
 void run(const char* name, const Planner& pl, const std::vector<std::pair<Vec2, Vec2>>& queries, double budget) {
-  double ratio = 0, seconds = 0, min_ratio = 1e300;
+  double ratio = 0, seconds = 0, minRatio = 1e300;
   int solved = 0;
   for (const auto& [s, g] : queries) {
     auto space = std::make_shared<ob::RealVectorStateSpace>(2);
@@ -56,7 +56,7 @@ void run(const char* name, const Planner& pl, const std::vector<std::pair<Vec2, 
     bounds.setHigh(20);
     space->setBounds(bounds);
     og::SimpleSetup ss(space);
-    ss.setStateValidityChecker([&](const ob::State* st) { return pl.point_free(xy(st)); });
+    ss.setStateValidityChecker([&](const ob::State* st) { return pl.pointFree(xy(st)); });
     ss.getSpaceInformation()->setMotionValidator(std::make_shared<ExactMotion>(ss.getSpaceInformation(), pl));
     ob::ScopedState<> start(space), goal(space);
     start[0] = s.x();
@@ -72,12 +72,12 @@ void run(const char* name, const Planner& pl, const std::vector<std::pair<Vec2, 
     ++solved;
     const double r = ss.getSolutionPath().length() / pl.plan(s, g)->length;
     ratio += r;
-    min_ratio = std::min(min_ratio, r);
+    minRatio = std::min(minRatio, r);
   }
   // An OMPL path shorter than ours (min ratio < 1) would disprove the tangent graph's optimality.
   std::printf("FIGURE ompl_%s_%.0fms: solved %d/%zu, path length %.1f %% longer than the tangent-graph optimum "
               "(shortest ratio %.4f), %.1f ms per query\n",
-              name, budget * 1e3, solved, queries.size(), solved ? (ratio / solved - 1) * 100 : 0.0, min_ratio,
+              name, budget * 1e3, solved, queries.size(), solved ? (ratio / solved - 1) * 100 : 0.0, minRatio,
               seconds * 1e3 / static_cast<double>(queries.size()));
 }
 
@@ -86,22 +86,22 @@ void run(const char* name, const Planner& pl, const std::vector<std::pair<Vec2, 
 int main() {
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
   std::mt19937 rng(9);
-  const auto polys = random_convex_polygons(rng, 50, 20.0, 0.3, 0.9);
+  const auto polys = randomConvexPolygons(rng, 50, 20.0, 0.3, 0.9);
   PlannerOptions opt;
-  opt.max_arc_step = 45 * M_PI / 180;
+  opt.maxArcStep = 45 * M_PI / 180;
   const Planner pl = Planner::build(polys, std::vector<std::string>(polys.size(), "p"), 0.3, opt);
   std::uniform_real_distribution<double> u(0, 20);
   std::vector<std::pair<Vec2, Vec2>> queries;
-  double ours_us = 0;
+  double oursUs = 0;
   while (queries.size() < 20) {
     const Vec2 s(u(rng), u(rng)), g(u(rng), u(rng));
-    if (!pl.point_free(s) || !pl.point_free(g)) continue;
+    if (!pl.pointFree(s) || !pl.pointFree(g)) continue;
     const auto t0 = std::chrono::steady_clock::now();
     if (!pl.plan(s, g)) continue;
-    ours_us += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    oursUs += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     queries.push_back({s, g});
   }
-  std::printf("FIGURE tangent_graph_query: %.1f us per query (exact shortest path)\n", ours_us / 20);
+  std::printf("FIGURE tangent_graph_query: %.1f us per query (exact shortest path)\n", oursUs / 20);
   run<og::RRTstar>("rrtstar", pl, queries, 0.01);
   run<og::RRTstar>("rrtstar", pl, queries, 0.1);
   run<og::PRMstar>("prmstar", pl, queries, 0.1);

@@ -6,8 +6,8 @@
 #include <cstdlib>
 
 #include "builtins/standard.hpp"
-#include "lab/sim_robot.hpp"
-#include "load.hpp"
+#include "devices/lab/sim_robot.hpp"
+#include "test/runtime/server/load.hpp"
 
 using namespace labseq;
 

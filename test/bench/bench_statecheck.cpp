@@ -1,12 +1,12 @@
 // Static check of the Table II sequence and all its mutations, on one core.
-// Run: build/test/statemachine/bench_statecheck (from the repository root)
+// Run: build/test/lang/bench_statecheck (from the repository root)
 #include <chrono>
 #include <cstdio>
 
 #include "builtins/standard.hpp"
 #include "lang/statecheck.hpp"
 #include "runtime/database.hpp"
-#include "table2.hpp"
+#include "test/lang/table2.hpp"
 
 int main() {
   using namespace labseq;

@@ -1,5 +1,5 @@
 // Vision benchmark: pipeline time per frame against an OpenCV anchor in the same run, and accuracy.
-// Run: build-vision/test/vision/bench_vision   (from the source directory; prints its figures)
+// Run: build-vision/test/devices/vision/bench_vision   (from the source directory; prints its figures)
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -12,18 +12,18 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "camera/evaluation.hpp"
-#include "camera/lab_data.hpp"
-#include "camera/match.hpp"
-#include "camera/regions.hpp"
-#include "camera/sim_camera.hpp"
+#include "devices/vision/evaluation.hpp"
+#include "devices/vision/lab_data.hpp"
+#include "devices/vision/match.hpp"
+#include "devices/vision/regions.hpp"
+#include "devices/vision/sim_camera.hpp"
 
 using namespace labseq::vision;
 
 // Counts heap allocations, to show the per-frame path allocates nothing after warm-up.
-static long g_allocations = 0;
+static long gAllocations = 0;
 void* operator new(std::size_t n) {
-  ++g_allocations;
+  ++gAllocations;
   if (void* p = std::malloc(n == 0 ? 1 : n)) {
     return p;
   }
@@ -62,16 +62,16 @@ std::pair<Timing, Timing> timeBoth(int iterations, A&& a, B&& b, long& allocA, l
   std::vector<double> tb(ta.size());
   allocA = allocB = 0;
   for (int i = 0; i < iterations; ++i) {
-    long before = g_allocations;
+    long before = gAllocations;
     double t0 = cpuMs();
     a(i);
     ta[static_cast<std::size_t>(i)] = cpuMs() - t0;
-    allocA += g_allocations - before;
-    before = g_allocations;
+    allocA += gAllocations - before;
+    before = gAllocations;
     t0 = cpuMs();
     b(i);
     tb[static_cast<std::size_t>(i)] = cpuMs() - t0;
-    allocB += g_allocations - before;
+    allocB += gAllocations - before;
   }
   return {stats(ta), stats(tb)};
 }

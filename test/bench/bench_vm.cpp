@@ -16,7 +16,7 @@
 
 #include "lang/diagnostics.hpp"
 #include "runtime/database.hpp"
-#include "runtime/vm.hpp"
+#include "runtime/vm/vm.hpp"
 
 using namespace labseq;
 

@@ -8,7 +8,7 @@
 #include "lang/compiler.hpp"
 #include "lang/declarations.hpp"
 #include "lang/parse.hpp"
-#include "runtime/vm.hpp"
+#include "runtime/vm/vm.hpp"
 #include "test/fuzz/fuzz_common.hpp"
 
 using namespace labseq;

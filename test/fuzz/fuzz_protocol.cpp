@@ -1,6 +1,6 @@
 // libFuzzer harness for the server's wire protocol: the frame splitter and the JSON-RPC request
 // parser with the typed parameter accessors. Built only with -DLABSEQ_FUZZ=ON (target in
-// test/server/CMakeLists.txt). Properties: no crash, no hang, and a frame never exceeds the limit.
+// test/runtime/server/CMakeLists.txt). Properties: no crash, no hang, and a frame never exceeds the limit.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>

@@ -1,5 +1,6 @@
 # Front end: every check of the language contract with its exact diagnostic, hostile input,
-# the three output formats and the incremental script database.
+# the three output formats; the state-machine checker end to end (the Table II sequence and its
+# mutations, statically and at run time).
 labseq_add_test(labseq_test_lang SOURCES
   test_syntax.cpp
   test_numbers.cpp
@@ -8,10 +9,8 @@ labseq_add_test(labseq_test_lang SOURCES
   test_structure.cpp
   test_formats.cpp
   test_hostile.cpp
-  test_database.cpp
-  test_database_watch.cpp
   test_doc_examples.cpp
-  LIBS labseq_runtime labseq_builtins nlohmann_json::nlohmann_json)
+  LIBS labseq_runtime labseq_builtins labseq_lang_internals nlohmann_json::nlohmann_json)
 target_compile_definitions(labseq_test_lang PRIVATE LABSEQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 labseq_add_bench(bench_lint SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_lint.cpp ${CMAKE_SOURCE_DIR}/cli/huge_heap.cpp
@@ -20,3 +19,8 @@ if(TARGET bench_lint)
   target_compile_definitions(bench_lint PRIVATE LABSEQ_BINARY="$<TARGET_FILE:labseq>")
   add_dependencies(bench_lint labseq)
 endif()
+
+labseq_add_test(labseq_test_statecheck SOURCES table2.cpp test_sequences.cpp test_restrict.cpp
+  LIBS labseq_runtime labseq_builtins)
+labseq_add_bench(bench_statecheck SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_statecheck.cpp table2.cpp
+  LIBS labseq_runtime labseq_builtins)

@@ -5,9 +5,16 @@ labseq_add_test(labseq_test_vm SOURCES
   test_alloc.cpp
   LIBS labseq_runtime labseq_builtins)
 
+# The script database: incremental re-checks, the directory watch and its fallbacks.
+labseq_add_test(labseq_test_database SOURCES test_database.cpp test_database_watch.cpp
+  LIBS labseq_runtime labseq_builtins)
+target_compile_definitions(labseq_test_database PRIVATE LABSEQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
 labseq_add_bench(bench_vm SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_vm.cpp LIBS labseq_runtime)
 labseq_counts_allocations(test_alloc.cpp)
 
 # The labseq program's huge-page heap, in a process of its own.
 labseq_add_test(labseq_test_heap SOURCES test_huge_heap.cpp ${CMAKE_SOURCE_DIR}/cli/huge_heap.cpp)
-target_include_directories(labseq_test_heap PRIVATE ${CMAKE_SOURCE_DIR})
+
+add_subdirectory(state)
+add_subdirectory(server)

@@ -12,7 +12,7 @@
 
 #include "lang/diagnostics.hpp"
 #include "runtime/database.hpp"
-#include "runtime/vm.hpp"
+#include "runtime/vm/vm.hpp"
 
 namespace labseq::test {
 

@@ -1,0 +1,195 @@
+#include "devices/vision/lab_data.hpp"
+
+#include <charconv>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+namespace labseq::vision {
+
+namespace {
+
+// "12.5mm" with unit "mm" -> 0.0125; "215deg" with unit "deg" -> radians; unit "" -> plain number.
+bool number(std::string_view token, std::string_view unit, double& out) {
+  if (token.size() <= unit.size() || token.substr(token.size() - unit.size()) != unit) {
+    return false;
+  }
+  const std::string_view num = token.substr(0, token.size() - unit.size());
+  double value = 0.0;
+  const auto [end, ec] = std::from_chars(num.data(), num.data() + num.size(), value);
+  if (ec != std::errc{} || end != num.data() + num.size()) {
+    return false;
+  }
+  out = unit == "mm" ? value * 1e-3 : unit == "deg" ? value * std::numbers::pi / 180.0 : value;
+  return true;
+}
+
+class Parser {
+ public:
+  Parser(std::string_view origin) : origin_(origin) {}
+
+  Error error(const std::string& what) const { return Error{origin_ + ":" + std::to_string(line_) + ": " + what}; }
+
+  Result<LabData> run(std::string_view text) {
+    std::istringstream in{std::string(text)};
+    std::string raw;
+    DeviceLayout* dev = nullptr;
+    while (std::getline(in, raw)) {
+      ++line_;
+      if (const auto hash = raw.find('#'); hash != std::string::npos) {
+        raw.erase(hash);
+      }
+      std::istringstream words(raw);
+      std::vector<std::string> t;
+      for (std::string w; words >> w;) {
+        t.push_back(w);
+      }
+      if (t.empty()) {
+        continue;
+      }
+      if (Status s = statement(t, dev); !s) {
+        return Error{s.message()};
+      }
+    }
+    if (dev != nullptr) {
+      return error("device '" + dev->name + "' has no 'end'");
+    }
+    return data_;
+  }
+
+ private:
+  Status statement(const std::vector<std::string>& t, DeviceLayout*& dev) {
+    const std::string& cmd = t[0];
+    if (cmd == "color") {
+      double a = 0.0;
+      if (t.size() != 3 || !number(t[2], "deg", a)) {
+        return error("expected 'color NAME ANGLEdeg'");
+      }
+      if (data_.colorAngle(t[1])) {
+        return error("color '" + t[1] + "' defined twice");
+      }
+      data_.colors.push_back(Color{t[1], a});
+      return {};
+    }
+    if (cmd == "device") {
+      if (dev != nullptr || t.size() != 2) {
+        return error(dev ? "device '" + dev->name + "' not closed with 'end'" : "expected 'device NAME'");
+      }
+      if (data_.device(t[1]) != nullptr) {
+        return error("device '" + t[1] + "' defined twice");
+      }
+      data_.devices.push_back(DeviceLayout{t[1], {}, {}, {}, {}});
+      dev = &data_.devices.back();
+      return {};
+    }
+    if (dev == nullptr) {
+      return error("'" + cmd + "' outside a device block");
+    }
+    if (cmd == "end") {
+      dev = nullptr;
+      return {};
+    }
+    if (cmd == "slotcolor" || cmd == "capcolor") {
+      if (t.size() != 2 || !data_.colorAngle(t[1])) {
+        return error("expected '" + cmd + " COLOR' with a declared color");
+      }
+      (cmd == "slotcolor" ? dev->slotColor : dev->capColor) = t[1];
+      return {};
+    }
+    if (cmd == "slot") {
+      SlotDef slot;
+      if (t.size() != 4 || !number(t[1], "mm", slot.x) || !number(t[2], "mm", slot.y) ||
+          !number(t[3], "mm", slot.radius) || slot.radius <= 0.0) {
+        return error("expected 'slot Xmm Ymm RADIUSmm'");
+      }
+      dev->slots.push_back(slot);
+      return {};
+    }
+    if (cmd == "disc" || cmd == "rect") {
+      return label(t, *dev);
+    }
+    return error("unknown statement '" + cmd + "'");
+  }
+
+  Status label(const std::vector<std::string>& t, DeviceLayout& dev) {
+    LabelShape l;
+    const bool disc = t[0] == "disc";
+    const std::size_t fixed = disc ? 5 : 7;
+    if (t.size() < fixed || !data_.colorAngle(t[1])) {
+      return error(disc ? "expected 'disc COLOR Xmm Ymm RADIUSmm [z=..mm] [sat=..] [luma=..]' with a declared color"
+                        : "expected 'rect COLOR Xmm Ymm WIDTHmm LENGTHmm ANGLEdeg [z=..mm] [sat=..] [luma=..]'");
+    }
+    l.kind = disc ? LabelShape::Kind::Disc : LabelShape::Kind::Rect;
+    l.color = t[1];
+    double a = 0.0;
+    double b = 0.0;
+    const bool geometry = number(t[2], "mm", l.x) && number(t[3], "mm", l.y) && number(t[4], "mm", a) &&
+                          (disc ? (b = a, true) : number(t[5], "mm", b) && number(t[6], "deg", l.angle));
+    if (!geometry || a <= 0.0 || b <= 0.0) {
+      return error("bad label geometry (lengths need 'mm', angles 'deg', sizes > 0)");
+    }
+    l.radius = a;
+    l.width = a;
+    l.length = b;
+    for (std::size_t i = fixed; i < t.size(); ++i) {
+      const auto eq = t[i].find('=');
+      const std::string key = t[i].substr(0, eq);
+      const std::string_view val = eq == std::string::npos ? std::string_view{} : std::string_view(t[i]).substr(eq + 1);
+      double v = 0.0;
+      if (!number(val, key == "z" ? "mm" : "", v) || (key != "z" && key != "sat" && key != "luma")) {
+        return error("bad label option '" + t[i] + "' (z=..mm, sat=.., luma=..)");
+      }
+      (key == "z" ? l.z : key == "sat" ? l.saturation : l.luma) = v;
+    }
+    dev.labels.push_back(l);
+    return {};
+  }
+
+  std::string origin_;
+  int line_ = 0;
+  LabData data_;
+};
+
+}  // namespace
+
+const DeviceLayout* LabData::device(std::string_view name) const {
+  for (const auto& d : devices) {
+    if (d.name == name) {
+      return &d;
+    }
+  }
+  return nullptr;
+}
+
+std::optional<double> LabData::colorAngle(std::string_view name) const {
+  for (const auto& c : colors) {
+    if (c.name == name) {
+      return c.angle;
+    }
+  }
+  return std::nullopt;
+}
+
+Result<ColorSet> LabData::colorSet(SimilarityParams params) const {
+  ColorSet set(params);
+  for (const auto& c : colors) {
+    if (Status s = set.add(c); !s) {
+      return Error{s.message()};
+    }
+  }
+  return set;
+}
+
+Result<LabData> parseLabData(std::string_view text, std::string_view origin) { return Parser(origin).run(text); }
+
+Result<LabData> loadLabData(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) {
+    return Error{"cannot read label file " + path};
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseLabData(ss.str(), path);
+}
+
+}  // namespace labseq::vision

@@ -1,0 +1,75 @@
+// Simulated camera: renders a device's colored labels at a displacement, with noise and illumination.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "devices/vision/camera.hpp"
+#include "devices/vision/camera_model.hpp"
+#include "devices/vision/lab_data.hpp"
+
+namespace labseq::vision {
+
+// The four conditions of the paper's Fig. 11.
+enum class Illumination { Overexposed, Normal, Dark, VeryDark };
+const char* toString(Illumination light);
+
+// Luma Y' = gain*Y + offset, chroma C' = chroma*C; Gaussian noise; everything clipped to 0..255.
+struct IlluminationModel {
+  double gain;
+  double offset;
+  double chroma;
+  double noiseY;  // standard deviation, luma units
+  double noiseC;  // standard deviation at chroma resolution, U/V units
+};
+IlluminationModel illuminationModel(Illumination light);
+
+// Where the device is relative to where it was when its model was taught (metres, radians).
+struct Displacement {
+  double x = 0.0;
+  double y = 0.0;
+  double theta = 0.0;  // about the optical axis
+  double tiltX = 0.0;  // small tilts of the device plane: perspective the 2-d model does not explain
+  double tiltY = 0.0;
+};
+Eigen::Isometry3d planarIsometry(double x, double y, double theta);
+
+class SimCamera : public Camera {
+ public:
+  SimCamera(const LabData& lab, const DeviceLayout& device, CameraModel camera = {}, std::uint64_t seed = 1);
+
+  // Places the device at this displacement from its taught pose and the camera at its nominal pose.
+  void setDisplacement(const Displacement& d);
+  void setIllumination(Illumination light) { light_ = light; }
+  void setSlotFull(std::size_t slot, bool full);
+  // Moves the camera by a correction expressed in the current camera frame, as the arm would.
+  void moveCamera(const Eigen::Isometry3d& correction);
+  // The displacement the camera still sees (identity once centred), in the current camera frame.
+  Eigen::Isometry3d residual() const;
+
+  Status grab(YuvFrame& out) override;
+
+ private:
+  struct Shape {
+    LabelShape::Kind kind;
+    double x, y, z, r, halfW, halfL, cosA, sinA;
+    float yv, u, v;
+  };
+  void buildShapes();
+
+  const DeviceLayout& device_;
+  const LabData& lab_;
+  CameraModel camera_;
+  Illumination light_ = Illumination::Normal;
+  cv::RNG rng_;
+  Eigen::Isometry3d devicePose_;  // device frame in the nominal camera frame (world)
+  Eigen::Isometry3d tilt_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d cameraPose_ = Eigen::Isometry3d::Identity();
+  std::vector<bool> full_;
+  std::vector<Shape> shapes_;  // sorted by height, highest (nearest the camera) first
+};
+
+}  // namespace labseq::vision

@@ -1,0 +1,3 @@
+foreach(engine arm platform vision lab)
+  add_subdirectory(${engine})
+endforeach()

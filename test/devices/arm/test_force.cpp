@@ -1,0 +1,119 @@
+#include "test/devices/arm/rig.hpp"
+
+#include <doctest/doctest.h>
+
+#include <string>
+
+using namespace labseq::arm;
+using labseq::arm::test::Rig;
+
+namespace {
+// A table 30 mm below the TCP (tool points down in the working configuration).
+void addTable(Rig& r, double below = 0.03) {
+  const Eigen::Vector3d p = r.arm.tcp().translation() - Eigen::Vector3d(0, 0, below);
+  r.world.addPlane(p, Eigen::Vector3d::UnitZ(), 5000.0);
+}
+}  // namespace
+
+TEST_CASE("working configuration points the tool down") {
+  Rig r;
+  CHECK(r.arm.tcp().linear().col(2).z() < -0.99);
+}
+
+TEST_CASE("fmove with CTRL fz holds the force setpoint on a surface") {
+  Rig r;
+  addTable(r);
+  ForceSpec f;
+  f.control(kFz, -5.0);        // press with 5 N
+  f.abortAt(kFz, 15.0);
+  f.forceNormLimit = 30.0;
+  // Target 10 mm above the table: the force-controlled z yields on until 5 N are reached.
+  REQUIRE(r.arm.startFmove(f, r.shifted({0.02, 0, -0.02})).ok());
+  CHECK(r.run() == ActionState::Succeeded);
+  MESSAGE("contact force " << r.sim.trueWrench()[2] << " N (tool z), measured " << r.arm.wrench()[2]);
+  CHECK(r.sim.trueWrench()[2] == doctest::Approx(-5.0).epsilon(0.15));
+  // The x motion of the line was still carried out.
+  CHECK(r.arm.tcp().translation().x() == doctest::Approx(r.arm.motion().xGoal.translation().x()).epsilon(1e-3));
+}
+
+TEST_CASE("fmove guarded by ABORT stops on contact and reports the force") {
+  Rig r;
+  addTable(r);
+  ForceSpec f;
+  f.abortAt(kFz, 3.0);
+  REQUIRE(r.arm.startFmove(f, r.shifted({0, 0, -0.06})).ok());  // 30 mm into the table
+  CHECK(r.run() == ActionState::Failed);
+  const std::string msg = r.arm.message();
+  MESSAGE(msg);
+  CHECK(msg.find("force limit hit: |fz|") != std::string::npos);
+  // Controlled stop: shortly after the limit, not pushed through the table.
+  const double depth = r.world.planes[0].point.z() - r.arm.tcp().translation().z();
+  CHECK(depth < 0.003);
+  CHECK_FALSE(r.arm.busy());
+  // It holds still afterwards.
+  const Joints q = r.arm.commanded();
+  for (int i = 0; i < 100; ++i) r.arm.step();
+  CHECK((r.arm.commanded() - q).norm() == 0.0);
+  CHECK((r.arm.joints() - q).norm() < 1e-6);
+}
+
+TEST_CASE("fmove force limit below the setpoint fails with the measured force") {
+  Rig r;
+  addTable(r);
+  ForceSpec f;
+  f.control(kFz, -8.0);
+  f.forceNormLimit = 4.0;
+  REQUIRE(r.arm.startFmove(f, r.shifted({0, 0, -0.02})).ok());
+  CHECK(r.run() == ActionState::Failed);
+  const std::string msg = r.arm.message();
+  MESSAGE(msg);
+  CHECK(msg.find("|f| = 4.") != std::string::npos);
+}
+
+TEST_CASE("fmove without anything to touch fails after the allowed yield") {
+  Rig r;
+  ForceSpec f;
+  f.control(kFz, -5.0);
+  REQUIRE(r.arm.startFmove(f, r.shifted({0, 0, -0.01})).ok());
+  CHECK(r.run() == ActionState::Failed);
+  MESSAGE(std::string(r.arm.message()));
+  CHECK(std::string(r.arm.message()).find("setpoint") != std::string::npos);
+}
+
+TEST_CASE("fmove tares the sensor (bias and drift do not count as contact)") {
+  labseq::arm::SimConfig sc;
+  sc.ftsBias = 4.0;  // would trip the 3 N limit at once without a tare
+  Rig r(labseq::arm::test::workQ(), sc);
+  ForceSpec f;
+  f.abortAt(kFz, 3.0);
+  REQUIRE(r.arm.startFmove(f, r.shifted({0, 0, -0.02})).ok());
+  CHECK(r.run() == ActionState::Succeeded);
+}
+
+TEST_CASE("fmove refuses an empty spec") {
+  Rig r;
+  CHECK(r.arm.startFmove(ForceSpec{}, r.shifted({0, 0, -0.01})).error.find("neither") != std::string::npos);
+}
+
+TEST_CASE("fmove: a joint limit reached while yielding stops the motion") {
+  Joints q;
+  q << 0, 1.52, 0, 1.0, 0, 0.62, 0;  // shoulder leaning far forward, 4 deg from its limit
+  Rig r(q);
+  ForceSpec f;
+  f.control(kFz, -10.0);  // yield down along tool z: leans the shoulder further; nothing to touch
+  // The default planner refuses this (the yield region is out of reach); plan with a planner that
+  // only checks 1 mm of yield to exercise the run-time guard behind that check.
+  const Status refused = r.arm.startFmove(f, r.arm.tcp());
+  MESSAGE(refused.error);
+  CHECK(refused.error.find("yield") != std::string::npos);
+  PlannerConfig pc;
+  pc.fmoveMaxYield = 0.001;
+  Motion m;
+  REQUIRE(Planner(r.model, pc).planFmove(r.arm.commanded(), f, r.arm.tcp(), 1.0, m).ok());
+  REQUIRE(r.arm.start(m).ok());
+  CHECK(r.run() == ActionState::Failed);
+  const std::string msg = r.arm.message();
+  MESSAGE(msg);
+  CHECK(msg.find("joint 2 reached its limit") != std::string::npos);
+  CHECK(jointLimitMargin(r.model, r.arm.commanded()).margin >= 0);
+}

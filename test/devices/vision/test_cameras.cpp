@@ -1,0 +1,113 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "devices/vision/sim_camera.hpp"
+#include "devices/vision/v4l2_camera.hpp"
+#include "test/devices/vision/support.hpp"
+
+using namespace labseq::vision;
+
+namespace {
+bool same(const YuvFrame& a, const YuvFrame& b) {
+  return cv::countNonZero(a.y != b.y) == 0 && cv::countNonZero(a.u != b.u) == 0 && cv::countNonZero(a.v != b.v) == 0;
+}
+}  // namespace
+
+TEST_CASE("the simulated camera is deterministic for a seed") {
+  const LabData& lab = test::defaultLab();
+  SimCamera a(lab, *lab.device("fridge"), CameraModel{}, 42);
+  SimCamera b(lab, *lab.device("fridge"), CameraModel{}, 42);
+  SimCamera c(lab, *lab.device("fridge"), CameraModel{}, 43);
+  YuvFrame fa, fb, fc;
+  REQUIRE(a.grab(fa));
+  REQUIRE(b.grab(fb));
+  REQUIRE(c.grab(fc));
+  REQUIRE(validate(fa));
+  CHECK(fa.width() == 640);
+  CHECK(fa.height() == 480);
+  CHECK(same(fa, fb));
+  CHECK_FALSE(same(fa, fc));
+}
+
+TEST_CASE("the simulated camera sees 10.5 x 8 cm at 14 cm and renders labels where the pinhole model puts them") {
+  const CameraModel cam;
+  CHECK(cam.width * cam.metresPerPixel() == doctest::Approx(0.105));
+  CHECK(cam.height * cam.metresPerPixel() == doctest::Approx(0.079).epsilon(0.02));
+  const LabData& lab = test::defaultLab();
+  SimCamera sim(lab, *lab.device("centrifuge"), cam, 1);
+  sim.setDisplacement({0.01, 0.0, 0.0});
+  YuvFrame f;
+  REQUIRE(sim.grab(f));
+  // the first blue disc (-18, -6) mm on the plane, shifted by 10 mm: chroma at its centre is blue
+  const double px = cam.cx + (-0.018 + 0.01) / cam.metresPerPixel();
+  const double py = cam.cy + -0.006 / cam.metresPerPixel();
+  const int u = f.u.at<std::uint8_t>(static_cast<int>(py / 2), static_cast<int>(px / 2)) - 128;
+  const int v = f.v.at<std::uint8_t>(static_cast<int>(py / 2), static_cast<int>(px / 2)) - 128;
+  const double angle = std::atan2(v, u) * 180.0 / std::numbers::pi;
+  CHECK(std::hypot(u, v) > 45.0);
+  CHECK(std::abs(angle - (347.0 - 360.0)) < 10.0);
+}
+
+TEST_CASE("illumination levels order the brightness and shrink the chroma signal") {
+  const LabData& lab = test::defaultLab();
+  const CameraModel cam;
+  // chroma at the centre of cedex's green disc (-20, 4) mm
+  const int cx = static_cast<int>((cam.cx - 0.020 / cam.metresPerPixel()) / 2);
+  const int cy = static_cast<int>((cam.cy + 0.004 / cam.metresPerPixel()) / 2);
+  std::vector<double> luma;
+  std::vector<double> chroma;
+  for (Illumination l : {Illumination::Overexposed, Illumination::Normal, Illumination::Dark, Illumination::VeryDark}) {
+    SimCamera sim(lab, *lab.device("cedex"), cam, 3);
+    sim.setIllumination(l);
+    YuvFrame f;
+    REQUIRE(sim.grab(f));
+    luma.push_back(cv::mean(f.y)[0]);
+    const cv::Rect block(cx - 3, cy - 3, 6, 6);
+    chroma.push_back(std::hypot(cv::mean(f.u(block))[0] - 128.0, cv::mean(f.v(block))[0] - 128.0));
+  }
+  CHECK(luma[0] > luma[1]);
+  CHECK(luma[1] > luma[2]);
+  CHECK(luma[2] > luma[3]);
+  CHECK(chroma[1] == doctest::Approx(60.0).epsilon(0.1));  // the label's saturation
+  CHECK(chroma[0] < chroma[1]);                            // overexposure washes colors out
+  CHECK(chroma[2] < chroma[0]);
+  CHECK(chroma[3] < chroma[2]);
+  CHECK(illuminationModel(Illumination::VeryDark).chroma / illuminationModel(Illumination::VeryDark).noiseC <
+        illuminationModel(Illumination::Normal).chroma / illuminationModel(Illumination::Normal).noiseC / 5.0);
+}
+
+TEST_CASE("moving the simulated camera by the displacement cancels it") {
+  const LabData& lab = test::defaultLab();
+  SimCamera sim(lab, *lab.device("sampler"));
+  sim.setDisplacement({0.012, -0.007, 0.1});
+  const Eigen::Isometry3d d = planarIsometry(0.012, -0.007, 0.1);
+  CHECK(sim.residual().isApprox(d, 1e-12));
+  sim.moveCamera(d);
+  CHECK(sim.residual().isApprox(Eigen::Isometry3d::Identity(), 1e-12));
+}
+
+TEST_CASE("displacements are expressed in the tool frame through the camera mounting") {
+  CameraModel cam;
+  const Eigen::Isometry3d inCamera = cam.toToolFrame(0.0, 100.0, 0.0);
+  CHECK(inCamera.translation().x() == doctest::Approx(100.0 * cam.metresPerPixel()));
+  cam.cameraToTool.linear() = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Isometry3d inTool = cam.toToolFrame(0.05, 100.0, 0.0);
+  CHECK(inTool.translation().x() == doctest::Approx(0.0).epsilon(1e-9));
+  CHECK(inTool.translation().y() == doctest::Approx(100.0 * cam.metresPerPixel()));
+  CHECK(Eigen::AngleAxisd(inTool.linear()).angle() == doctest::Approx(0.05));
+}
+
+TEST_CASE("the V4L2 camera fails cleanly without a device") {
+  V4l2Camera cam;
+  YuvFrame f;
+  const Status notOpen = cam.grab(f);
+  CHECK_FALSE(notOpen);
+  CHECK(notOpen.message().find("not open") != std::string::npos);
+  const Status open = cam.open(97);
+  CHECK_FALSE(open);
+  CHECK(open.message().find("/dev/video97") != std::string::npos);
+  CHECK_FALSE(cam.isOpen());
+  CHECK_FALSE(cam.grab(f));
+}

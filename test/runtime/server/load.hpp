@@ -1,0 +1,83 @@
+#pragma once
+// The load run shared by the test and the benchmark.
+#include <algorithm>
+#include <atomic>
+#include <thread>
+#include <vector>
+
+#include "test/runtime/server/fixture.hpp"
+
+namespace labseq::test {
+
+struct LoadResult {
+  std::size_t sent = 0, answered = 0, errors = 0;
+  double p50 = 0, p99 = 0, max = 0;
+  uint64_t runningTicks = 0, motionTicks = 0, misses = 0, maxWorkUs = 0, boundaryTicks = 0, boundaryOverruns = 0, maxBoundaryWorkUs = 0;
+};
+
+inline std::unique_ptr<server::Client> connectTo(uint16_t port, const std::string& token, bool lock) {
+  auto c = std::make_unique<server::Client>();
+  std::string why;
+  if (!c->connect("127.0.0.1", port, why) || !c->login(token, why, lock)) throw std::runtime_error(why);
+  return c;
+}
+
+// Invokes `function` and polls status from `clients` clients at `hz` each for `seconds`.
+inline LoadResult runLoad(server::Engine& engine, uint16_t port, const std::string& token, const std::string& function, int clients,
+                          double hz, double seconds) {
+  auto control = connectTo(port, token, true);
+  std::vector<std::unique_ptr<server::Client>> cs;
+  for (int i = 0; i < clients; ++i) cs.push_back(connectTo(port, token, false));
+  const auto& st = engine.stats();
+  uint64_t ticks0 = st.runningTicks, miss0 = st.misses, motion0 = st.motionTicks, bt0 = st.boundaryTicks, bo0 = st.boundaryOverruns;
+  json r = call(*control, "invoke", {{"function", function}});
+  if (r.contains("error")) throw std::runtime_error(r.dump());
+  std::atomic<std::size_t> sent{0}, answered{0}, errors{0};
+  std::vector<std::vector<double>> lat(static_cast<std::size_t>(clients));
+  std::vector<std::thread> ts;
+  const auto period = std::chrono::duration<double>(1.0 / hz);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < clients; ++i)
+    ts.emplace_back([&, i] {
+      auto next = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(period * (double(i) / clients));
+      while (std::chrono::steady_clock::now() - t0 < std::chrono::duration<double>(seconds)) {
+        std::this_thread::sleep_until(next);
+        next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+        ++sent;
+        auto a = std::chrono::steady_clock::now();
+        json resp;
+        std::string why;
+        if (cs[static_cast<std::size_t>(i)]->call("status", json::object(), resp, why, 5)) {
+          ++answered;
+          if (resp.contains("error") || !resp["result"].contains("state")) ++errors;
+          lat[static_cast<std::size_t>(i)].push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
+        }
+      }
+    });
+  for (auto& t : ts) t.join();
+  uint64_t ticksDuring = st.runningTicks - ticks0, missDuring = st.misses - miss0, motionDuring = st.motionTicks - motion0,
+           btDuring = st.boundaryTicks - bt0, boDuring = st.boundaryOverruns - bo0;
+  call(*control, "abort", {{"reason", "load run over"}});
+  LoadResult res;
+  res.sent = sent;
+  res.answered = answered;
+  res.errors = errors;
+  std::vector<double> all;
+  for (auto& v : lat) all.insert(all.end(), v.begin(), v.end());
+  std::sort(all.begin(), all.end());
+  if (!all.empty()) {
+    res.p50 = all[all.size() / 2];
+    res.p99 = all[std::min(all.size() - 1, all.size() * 99 / 100)];
+    res.max = all.back();
+  }
+  res.runningTicks = ticksDuring;
+  res.misses = missDuring;
+  res.maxWorkUs = st.maxWorkUs;
+  res.motionTicks = motionDuring;
+  res.boundaryTicks = btDuring;
+  res.boundaryOverruns = boDuring;
+  res.maxBoundaryWorkUs = st.maxBoundaryWorkUs;
+  return res;
+}
+
+}  // namespace labseq::test

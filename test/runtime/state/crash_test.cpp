@@ -1,0 +1,127 @@
+// SIGKILL a child that writes the journal at random moments; after each kill the journal must be
+// sound, contiguous, contain every acknowledged commit, and recover to the independently replayed state.
+#include <doctest/doctest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <random>
+#include <thread>
+
+#include "test/runtime/state/lab_schema.hpp"
+#include "test/runtime/state/test_util.hpp"
+
+using namespace labseq::state;
+
+namespace {
+
+struct Trial {
+  std::vector<Seq> acked;
+  bool killed = false;  // false: the child exited on its own (an error)
+};
+
+// The delay counts from the fork (wait_acks = 0) or from the child's wait_acks-th acknowledgement
+// (1 = journal opened and recovered), so kills also land deep in the sequence on a slow disk.
+Trial runChild(const std::filesystem::path& journal, unsigned seed, std::chrono::microseconds delay,
+                int waitAcks = 0) {
+  int fds[2];
+  REQUIRE(::pipe2(fds, O_CLOEXEC) == 0);
+  const std::string seedText = std::to_string(seed);
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    // fd 3 must survive exec: dup2 clears O_CLOEXEC, but not when the fds are equal.
+    if (fds[1] == 3 ? ::fcntl(3, F_SETFD, 0) < 0 : ::dup2(fds[1], 3) < 0) ::_exit(5);
+    ::execl(LABSEQ_CRASH_CHILD, LABSEQ_CRASH_CHILD, journal.c_str(), seedText.c_str(), nullptr);
+    ::_exit(6);
+  }
+  ::close(fds[1]);
+  Trial t;
+  Seq seq = 0;
+  while (static_cast<int>(t.acked.size()) < waitAcks && ::read(fds[0], &seq, sizeof seq) == sizeof seq)
+    t.acked.push_back(seq);
+  std::this_thread::sleep_for(delay);
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  REQUIRE(::waitpid(pid, &status, 0) == pid);
+  t.killed = WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
+  while (::read(fds[0], &seq, sizeof seq) == sizeof seq) t.acked.push_back(seq);
+  ::close(fds[0]);
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("SIGKILL at random points never loses an acknowledged commit or tears a record") {
+  testing::TempDir dir;
+  const auto journal = dir / "crash.db";
+  const Schema schema = testing::labSchema();
+  const auto initial = testing::initialByName(schema);
+  {  // killing during creation is covered by its own test; here every child finds the journal
+    auto sm = StateMachine::open(journal, schema);
+    REQUIRE_MESSAGE(sm.ok(), sm.error().message);
+  }
+  std::mt19937 rng(20261212);
+  constexpr int kTrials = 250;
+  int withAcks = 0, withInterrupted = 0, deep = 0;
+  std::size_t ackedTotal = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int trial = 0; trial < kTrials; ++trial) {
+    // thirds: timed from the fork, from the open, from a random 2nd..7th commit
+    const int waitAcks = trial % 3 == 2 ? 2 + static_cast<int>(rng() % 6) : trial % 3;
+    const auto delay = std::chrono::microseconds(rng() % (waitAcks > 1 ? 3'000 : 30'000));
+    const Trial t = runChild(journal, static_cast<unsigned>(rng()), delay, waitAcks);
+    INFO("trial " << trial << ", killed " << delay.count() << " us after ack " << waitAcks << " (0 = fork)");
+    if (waitAcks > 1) ++deep;
+    REQUIRE_MESSAGE(t.killed, "the child exited by itself (see its stderr)");
+    ackedTotal += t.acked.size();
+    if (t.acked.size() > 1) ++withAcks;  // the first ack is the open
+    const auto raw = testing::readRaw(journal, initial);
+    REQUIRE_MESSAGE(raw.error.empty(), raw.error);
+    REQUIRE(raw.integrity == "ok");
+    REQUIRE(raw.contiguous());
+    REQUIRE(raw.oldValueMismatches == 0);
+    REQUIRE(raw.snapshot == raw.replayed);  // the snapshot is updated in the same transaction
+    for (Seq s : t.acked) REQUIRE(s <= raw.maxSeq());
+    if (!raw.openChanges.empty()) ++withInterrupted;
+
+    auto sm = StateMachine::open(journal, schema);
+    REQUIRE_MESSAGE(sm.ok(), sm.error().message);
+    CHECK(sm->interruptedAtOpen().size() == raw.openChanges.size());
+    REQUIRE(testing::stateByName(*sm) == testing::expectedAfterRecovery(raw));
+  }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  MESSAGE(kTrials << " kills in " << secs << " s; " << withAcks << " child(ren) acknowledged commits, " << withInterrupted
+                  << " left an invocation open, " << ackedTotal << " acknowledged commits checked");
+  CHECK(withAcks >= deep);  // every deep trial had acknowledged commits to check
+  CHECK(withInterrupted > 10);  // the kills really land mid-function
+  const auto finalRaw = testing::readRaw(journal, initial);
+  CHECK(finalRaw.openChanges.empty());
+  CHECK(finalRaw.kinds.at("override") > 0);
+}
+
+TEST_CASE("SIGKILL during creation leaves either no journal or a complete one") {
+  testing::TempDir dir;
+  const Schema schema = testing::labSchema();
+  std::mt19937 rng(7);
+  int created = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const auto journal = dir / ("create-" + std::to_string(trial) + ".db");
+    const Trial t = runChild(journal, 1, std::chrono::microseconds(rng() % 80'000));
+    REQUIRE(t.killed);
+    if (!std::filesystem::exists(journal)) {
+      REQUIRE(t.acked.empty());
+      continue;
+    }
+    ++created;
+    const auto raw = testing::readRaw(journal, testing::initialByName(schema));
+    REQUIRE(raw.integrity == "ok");
+    REQUIRE(raw.contiguous());
+    REQUIRE(raw.kinds.at("created") == 1);
+    auto sm = StateMachine::open(journal, schema);
+    REQUIRE_MESSAGE(sm.ok(), sm.error().message);
+  }
+  MESSAGE(created << " of 30 children got as far as linking the journal into place");
+}
