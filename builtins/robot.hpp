@@ -11,7 +11,6 @@
 namespace labseq::builtins {
 
 using vm::ErrorText;
-using vm::ForceSpec;
 using vm::Status;
 
 struct Displacement {  // what the vision engine saw, in the tool frame

@@ -87,6 +87,8 @@ function(labseq_check_layers root)
         if(NOT owner STREQUAL name)
           continue()  # a sub-component's file, checked under its own name
         endif()
+        # An edit that adds an include re-runs the configure, and with it this check.
+        set_property(DIRECTORY ${root} APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${root}/${file})
         file(STRINGS ${root}/${file} lines REGEX "^[ \t]*#[ \t]*include[ \t]*\"")
         foreach(line IN LISTS lines)
           string(REGEX REPLACE "^[ \t]*#[ \t]*include[ \t]*\"([^\"]*)\".*" "\\1" header "${line}")

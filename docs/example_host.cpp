@@ -52,7 +52,7 @@ class ToyRobot : public builtins::Robot {
   Status beginCircle(const Eigen::Isometry3d&, const Eigen::Isometry3d&, const Eigen::Isometry3d& end, vm::ErrorText&) override {
     return begin(end);
   }
-  Status beginForceMove(const Eigen::Isometry3d& t, const vm::ForceSpec*, const vm::ForceSpec*, vm::ErrorText&) override { return begin(t); }
+  Status beginForceMove(const Eigen::Isometry3d& t, const ForceSpec*, const ForceSpec*, vm::ErrorText&) override { return begin(t); }
   Status beginGripper(bool, vm::ErrorText&) override { return begin(lastTarget); }
   Status pushSpeed(double, vm::ErrorText&) override { return Status::Done; }
   Status popSpeed(vm::ErrorText&) override { return Status::Done; }

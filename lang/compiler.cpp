@@ -663,7 +663,7 @@ bool FunctionCompiler::lowerPoseq(const ast::Arg& a) {
 
 bool FunctionCompiler::lowerForce(const ast::Arg& a, ArgKind kind) {
   static const char* axes[6] = {"fx", "fy", "fz", "tx", "ty", "tz"};
-  vm::ForceSpec spec;
+  ForceSpec spec;
   bool ctrl = kind == ArgKind::ForceCtrl;
   if (a.clauseItems().empty()) {
     error(a.loc, "E-force", std::string(ctrl ? "[CTRL, ...] needs at least one axis, e.g. [CTRL,fz=-5N]" : "[ABORT, ...] needs at least one limit, e.g. [ABORT,fz=15N]"));

@@ -358,6 +358,7 @@ void Declarations::build(const std::vector<ParsedFile>& files, const vm::Builtin
   for (const auto& b : builtins.all()) {
     program_.builtinNames.push_back(b.signature.name);
     program_.builtinFlags.push_back(b.signature.flags);
+    program_.builtinSignatures.push_back(vm::signatureText(b.signature));
   }
 }
 

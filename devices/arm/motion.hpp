@@ -1,7 +1,7 @@
 #pragma once
 // A validated motion: what the planner produces and the controller executes. Plain data of fixed
 // size, so it can be copied through the lock-free command queue into the realtime thread.
-#include "devices/arm/force_spec.hpp"
+#include "devices/common/force_spec.hpp"
 #include "devices/arm/path.hpp"
 
 #include <array>

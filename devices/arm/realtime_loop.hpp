@@ -6,7 +6,7 @@
 // full queue can never delay them. While the loop runs, only the loop thread touches the
 // controller: read its state through poll(), plan with the controller's (immutable) planner().
 #include "devices/arm/controller.hpp"
-#include "devices/arm/spsc_ring.hpp"
+#include "devices/common/spsc_ring.hpp"
 #include "devices/arm/triple_buffer.hpp"
 
 #include <array>

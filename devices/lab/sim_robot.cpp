@@ -534,18 +534,8 @@ Status SimRobot::beginCircle(const Eigen::Isometry3d& start, const Eigen::Isomet
   return startArm("circle", ctrl_->startCircle(via, end).error, err);
 }
 
-Status SimRobot::beginForceMove(const Eigen::Isometry3d& target, const vm::ForceSpec* ctrl, const vm::ForceSpec* abort, ErrorText& err) {
-  arm::ForceSpec f;
-  if (ctrl) {
-    f.ctrlMask = ctrl->ctrlMask;
-    for (int i = 0; i < 6; ++i) f.setpoint[i] = ctrl->setpoint[i];
-  }
-  if (abort) {
-    f.abortMask = abort->abortMask;
-    for (int i = 0; i < 6; ++i) f.limit[i] = abort->limit[i];
-    f.forceNormLimit = abort->forceNormLimit;
-    f.torqueNormLimit = abort->torqueNormLimit;
-  }
+Status SimRobot::beginForceMove(const Eigen::Isometry3d& target, const ForceSpec* ctrl, const ForceSpec* abort, ErrorText& err) {
+  const ForceSpec f = ForceSpec::combine(ctrl, abort);
   // What the tool meets: a seat under the held tube, a button, or nothing.
   world_->planes.clear();
   pressing_ = false;

@@ -126,7 +126,7 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   Status beginRetreat(const Eigen::Isometry3d& from, ErrorText& err) override;
   Status beginMove(const Eigen::Isometry3d& target, bool jointSpace, ErrorText& err) override;
   Status beginCircle(const Eigen::Isometry3d& start, const Eigen::Isometry3d& via, const Eigen::Isometry3d& end, ErrorText& err) override;
-  Status beginForceMove(const Eigen::Isometry3d& target, const vm::ForceSpec* ctrl, const vm::ForceSpec* abort, ErrorText& err) override;
+  Status beginForceMove(const Eigen::Isometry3d& target, const ForceSpec* ctrl, const ForceSpec* abort, ErrorText& err) override;
   Status beginGripper(bool close, ErrorText& err) override;
   Status pushSpeed(double scale, ErrorText& err) override;
   Status popSpeed(ErrorText& err) override;

@@ -21,7 +21,8 @@
 #include "builtins/robot.hpp"
 #include "runtime/labseq.hpp"
 #include "runtime/server/protocol.hpp"
-#include "runtime/server/ring.hpp"
+#include "devices/common/spsc_ring.hpp"
+#include "runtime/server/mpsc_ring.hpp"
 
 namespace labseq::server {
 

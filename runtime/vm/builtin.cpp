@@ -49,6 +49,22 @@ const char* argKindName(ArgKind k) {
 
 bool isScalarKind(ArgKind k) { return k <= ArgKind::Torque; }
 
+std::string signatureText(const Signature& s) {
+  std::string text = s.name;
+  for (const auto& p : s.params) {
+    text += ' ';
+    text += argKindName(p.kind);
+    if (!p.keywords.empty()) {
+      text += '(';
+      for (std::size_t i = 0; i < p.keywords.size(); ++i) text += (i ? "|" : "") + p.keywords[i];
+      text += ')';
+    }
+    if (p.optional) text += '?';
+  }
+  text += " flags=" + std::to_string(s.flags);
+  return text;
+}
+
 double CallContext::number(int i) const {
   const Operand& op = ops_[i];
   return op.source == Source::Param ? vm_.param(vm_.top(), op.index).number : fn_.numbers[op.index];

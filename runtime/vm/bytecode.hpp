@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "devices/common/force_spec.hpp"
 #include "runtime/vm/signature.hpp"
 
 namespace labseq::vm {
@@ -71,15 +72,6 @@ struct PoseFactor {
 
 struct Poseq {
   uint32_t first = 0, count = 0;  // range in Program::poseFactors
-};
-
-struct ForceSpec {
-  uint8_t ctrlMask = 0;       // bits 0-5: fx fy fz tx ty tz under force control
-  double setpoint[6] = {};    // N or Nm, tool frame
-  uint8_t abortMask = 0;      // bits 0-5: per-axis absolute limits in use
-  double limit[6] = {};
-  double forceNormLimit = 0;  // 0 = none
-  double torqueNormLimit = 0;
 };
 
 struct Rule {  // a function's checkstate: attribute/value indices
@@ -151,6 +143,7 @@ struct Program {
   std::vector<std::shared_ptr<const Function>> functions;
   std::vector<std::string> builtinNames;  // index = builtin id the code refers to
   std::vector<uint8_t> builtinFlags;      // their signatures' CommandFlags
+  std::vector<std::string> builtinSignatures;  // signatureText() of each, checked by Vm::load
   uint32_t maxParams = 0, maxLocalTrsfs = 0;
 
   int findFunction(std::string_view name) const;

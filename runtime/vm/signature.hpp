@@ -54,4 +54,10 @@ struct Signature {
   std::string summary;  // one line for --help, docs and REPL completion
 };
 
+// The parts of a signature that compiled code depends on, as text: the name, each parameter's kind
+// (with its keywords; "?" marks an optional one) and the flags, e.g.
+// "selectslot device keyword(FREE|FULL) trsf flags=0". A program records it for every command so
+// that a VM refuses to run code compiled against another table (Vm::load).
+std::string signatureText(const Signature& s);
+
 }  // namespace labseq::vm

@@ -26,6 +26,7 @@ bool Vm::load(std::shared_ptr<const Program> program, ErrorText& why) {
     why.set("cannot load a program while a function is running");
     return false;
   }
+  if (!matchesBuiltins(*program, why)) return false;
   uint32_t maxParams = 0, maxLocals = 0;
   for (const auto& f : program->functions) {
     if (!f) continue;
@@ -38,6 +39,35 @@ bool Vm::load(std::shared_ptr<const Program> program, ErrorText& why) {
   trsfs_.assign(globalCount_ + std::size_t(limits_.maxDepth) * maxLocals + 1, Eigen::Isometry3d::Identity());
   state_ = RunState::Idle;
   depth_ = 0;
+  return true;
+}
+
+// The program's code refers to commands by their index in the table it was compiled against: run
+// against another table, it would call the wrong commands with operands of the wrong kinds.
+bool Vm::matchesBuiltins(const Program& program, ErrorText& why) const {
+  const std::size_t count = program.builtinNames.size();
+  if (program.builtinSignatures.size() != count) {
+    why.set("the program does not record its commands' signatures: it was not made by this compiler");
+    return false;
+  }
+  if (count != builtins_.size()) {
+    why.format("the program was compiled against a table of %zu commands, but %zu are registered", count, builtins_.size());
+    return false;
+  }
+  for (std::size_t i = 0; i < count; ++i) {
+    const Signature& registered = builtins_.at(static_cast<uint16_t>(i)).signature;
+    if (program.builtinNames[i] != registered.name) {
+      why.format("the program was compiled against another command table: command %zu is '%s' in the program but '%s' in the registered table",
+                 i, program.builtinNames[i].c_str(), registered.name.c_str());
+      return false;
+    }
+    const std::string text = signatureText(registered);
+    if (program.builtinSignatures[i] != text) {
+      why.format("command '%s' has another signature in the program ('%s') than in the registered table ('%s')",
+                 registered.name.c_str(), program.builtinSignatures[i].c_str(), text.c_str());
+      return false;
+    }
+  }
   return true;
 }
 

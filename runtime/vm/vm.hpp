@@ -76,7 +76,9 @@ class Vm {
  public:
   Vm(const BuiltinTable& builtins, Host& host, StateGate* gate = nullptr, Limits limits = {});
 
-  // Loads a program (allocates its slots). Not allowed while an invocation is active.
+  // Loads a program (allocates its slots). Refused (false, with why) while an invocation is
+  // active, and for a program compiled against another builtin table: every command's name and
+  // signature must match the registered table's.
   bool load(std::shared_ptr<const Program> program, ErrorText& why);
   const Program& program() const { return *program_; }
 
@@ -111,6 +113,7 @@ class Vm {
   Host& host() { return host_; }
 
  private:
+  bool matchesBuiltins(const Program& program, ErrorText& why) const;
   RunState fail();
   // Events cost one predictable branch when no one observes.
   void emit(EventKind kind, uint16_t builtin = 0) {

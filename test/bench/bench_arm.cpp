@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+using namespace labseq;
 using namespace labseq::arm;
 using Clock = std::chrono::steady_clock;
 

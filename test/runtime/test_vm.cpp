@@ -294,3 +294,51 @@ TEST_CASE("the observer sees the invocation's events") {
   CHECK(log.counts[int(K::BuiltinEnd)] == 2);
   CHECK(log.counts[int(K::Finished)] == 1);
 }
+
+// A copy of the test table with one entry changed by `edit` (index, new signature).
+static vm::BuiltinTable alteredTable(std::size_t index, const vm::Signature& replacement, bool dropLast = false) {
+  vm::BuiltinTable t;
+  const auto& all = testTable().all();
+  for (std::size_t i = 0; i < all.size() - (dropLast ? 1 : 0); ++i) {
+    vm::Builtin b = all[i];
+    if (i == index) b.signature = replacement;
+    t.add(std::move(b));
+  }
+  return t;
+}
+
+TEST_CASE("load refuses a program compiled against another builtin table, naming the first mismatch") {
+  const auto program = compile("function F\n  num 5mm\nend\n");
+  TestHost host;
+  vm::ErrorText why;
+  using K = vm::ArgKind;
+  {
+    const vm::BuiltinTable same = alteredTable(99, {});
+    vm::Vm machine(same, host);
+    CHECK(machine.load(program, why));
+  }
+  {
+    const vm::BuiltinTable renamed = alteredTable(5, {"number", {spec(K::Length, "value")}, 0, "records a length"});
+    vm::Vm machine(renamed, host);
+    CHECK_FALSE(machine.load(program, why));
+    CHECK(why.view() == "the program was compiled against another command table: command 5 is 'num' in the program but 'number' in the registered table");
+  }
+  {
+    const vm::BuiltinTable retyped = alteredTable(5, {"num", {spec(K::Angle, "value")}, 0, "records an angle"});
+    vm::Vm machine(retyped, host);
+    CHECK_FALSE(machine.load(program, why));
+    CHECK(why.view() == "command 'num' has another signature in the program ('num length flags=0') than in the registered table ('num angle flags=0')");
+  }
+  {
+    const vm::BuiltinTable flagged = alteredTable(0, {"noop", {}, vm::kMoves, "nothing"});
+    vm::Vm machine(flagged, host);
+    CHECK_FALSE(machine.load(program, why));
+    CHECK(why.view() == "command 'noop' has another signature in the program ('noop flags=0') than in the registered table ('noop flags=1')");
+  }
+  {
+    const vm::BuiltinTable shorter = alteredTable(99, {}, true);
+    vm::Vm machine(shorter, host);
+    CHECK_FALSE(machine.load(program, why));
+    CHECK(why.view() == "the program was compiled against a table of 9 commands, but 8 are registered");
+  }
+}

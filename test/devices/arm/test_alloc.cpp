@@ -20,6 +20,7 @@ void* operator new(std::size_t n) {
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
+using namespace labseq;
 using namespace labseq::arm;
 using labseq::arm::test::Rig;
 

@@ -4,6 +4,7 @@
 
 #include <string>
 
+using namespace labseq;
 using namespace labseq::arm;
 using labseq::arm::test::Rig;
 

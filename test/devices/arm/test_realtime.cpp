@@ -9,6 +9,7 @@
 
 using namespace labseq::arm;
 using labseq::arm::test::Rig;
+using labseq::SpscRing;
 
 TEST_CASE("SPSC ring: FIFO across two threads, bounded") {
   SpscRing<int, 4> q;

@@ -32,7 +32,7 @@ class FakeRobot final : public builtins::Robot, public vm::Host {
   Status beginRetreat(const Eigen::Isometry3d&, ErrorText&) override { return begin(); }
   Status beginMove(const Eigen::Isometry3d&, bool, ErrorText&) override { return begin(); }
   Status beginCircle(const Eigen::Isometry3d&, const Eigen::Isometry3d&, const Eigen::Isometry3d&, ErrorText&) override { return begin(); }
-  Status beginForceMove(const Eigen::Isometry3d&, const vm::ForceSpec*, const vm::ForceSpec*, ErrorText&) override { return begin(); }
+  Status beginForceMove(const Eigen::Isometry3d&, const ForceSpec*, const ForceSpec*, ErrorText&) override { return begin(); }
   Status beginGripper(bool, ErrorText&) override { return begin(); }
   Status pushSpeed(double, ErrorText&) override { return Status::Done; }
   Status popSpeed(ErrorText&) override { return Status::Done; }

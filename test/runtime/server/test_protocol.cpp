@@ -9,9 +9,10 @@
 
 #include "test/runtime/server/fixture.hpp"
 #include "runtime/server/protocol.hpp"
-#include "runtime/server/ring.hpp"
+#include "runtime/server/mpsc_ring.hpp"
 
 using namespace labseq::server;
+using labseq::SpscRing;
 
 TEST_CASE("frames: split across reads, several in one read, over the limit, empty") {
   FrameReader r(100);
