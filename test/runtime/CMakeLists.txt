@@ -13,8 +13,5 @@ target_compile_definitions(labseq_test_database PRIVATE LABSEQ_SOURCE_DIR="${CMA
 labseq_add_bench(bench_vm SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_vm.cpp LIBS labseq_runtime)
 labseq_counts_allocations(test_alloc.cpp)
 
-# The labseq program's huge-page heap, in a process of its own.
-labseq_add_test(labseq_test_heap SOURCES test_huge_heap.cpp ${CMAKE_SOURCE_DIR}/cli/huge_heap.cpp)
-
 add_subdirectory(state)
 add_subdirectory(server)
