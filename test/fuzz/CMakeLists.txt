@@ -16,7 +16,7 @@ endforeach()
 
 foreach(harness fuzz_lexer fuzz_parser fuzz_lint)
   add_executable(${harness} ${harness}.cpp)
-  target_link_libraries(${harness} PRIVATE labseq_runtime labseq_builtins)
+  target_link_libraries(${harness} PRIVATE labseq_runtime labseq_builtins labseq_lang_internals)
   target_compile_options(${harness} PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(${harness} PRIVATE -fsanitize=fuzzer,address,undefined)
   labseq_target_defaults(${harness})
