@@ -9,8 +9,12 @@
 #include <string_view>
 #include <vector>
 
+#include "devices/common/units.hpp"
 #include "lang/source.hpp"
-#include "lang/units.hpp"
+
+namespace labseq::lang {
+using units::Dimension;  // quantities carry a dimension of the one units table
+}  // namespace labseq::lang
 
 namespace labseq::lang::ast {
 

@@ -13,17 +13,6 @@ using vm::Source;
 
 std::string str(std::string_view s) { return std::string(s); }
 
-Dimension dimensionOf(ArgKind k) {
-  switch (k) {
-    case ArgKind::Length: return Dimension::Length;
-    case ArgKind::Angle: return Dimension::Angle;
-    case ArgKind::Time: return Dimension::Time;
-    case ArgKind::Force: return Dimension::Force;
-    case ArgKind::Torque: return Dimension::Torque;
-    default: return Dimension::None;
-  }
-}
-
 // Edit distance for "did you mean" hints; small inputs only.
 std::size_t distance(std::string_view a, std::string_view b) {
   if (a.size() > 40 || b.size() > 40) return 99;
@@ -556,7 +545,7 @@ bool FunctionCompiler::lower(std::span<const ast::Arg> args, std::size_t& pos, c
 }
 
 bool FunctionCompiler::lowerScalar(const ast::Arg& a, ArgKind kind, std::string_view what) {
-  Dimension want = dimensionOf(kind);
+  Dimension want = vm::dimensionOf(kind);
   if (a.type == ast::ArgType::Quantity) {
     if (!quantityFits(a.quantity(), want)) {
       error(a.loc, "E-unit", quantityMismatch(a.quantity(), want, what));

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "devices/common/units.hpp"
 #include "lang/diagnostics.hpp"
 
 namespace labseq::lang {
@@ -98,11 +99,12 @@ int Lexer::number(const char* start, SemValue& q) {
   if (suffix.empty()) {
     q.number = value;
     q.plainZero = value == 0.0;
-  } else if (auto unit = unitFromSuffix(suffix)) {
+  } else if (const units::Unit* unit = units::find(suffix, units::UnitSet::Language)) {
     q.number = value * unit->toSI;
     q.dim = unit->dim;
   } else {
-    diags_.error(here(start), "E-unit", "unknown unit '" + printableLine(suffix) + "' (known: m cm mm deg rad s ms N Nm)");
+    diags_.error(here(start), "E-unit",
+                 "unknown unit '" + printableLine(suffix) + "' (known: " + std::string(units::knownSuffixes(units::UnitSet::Language)) + ")");
     q.plainZero = true;  // reported: not reported again as a unit mismatch
   }
   return Tok::QUANTITY;

@@ -5,6 +5,6 @@ add_subdirectory(vm)
 add_subdirectory(state)
 
 labseq_add_library(labseq_runtime STATIC database.cpp tree_watch.cpp journaled_gate.cpp arguments.cpp labseq.cpp)
-target_link_libraries(labseq_runtime PUBLIC labseq_vm labseq_lang labseq_state)
+target_link_libraries(labseq_runtime PUBLIC labseq_common labseq_vm labseq_lang labseq_state)
 
 add_subdirectory(server)

@@ -1,28 +1,10 @@
 #include "runtime/arguments.hpp"
 
 #include <algorithm>
-#include <charconv>
-#include <cmath>
 
-#include "lang/units.hpp"
+#include "devices/common/units.hpp"
 
 namespace labseq {
-
-namespace {
-
-lang::Dimension dimensionOf(vm::ArgKind k) {
-  using D = lang::Dimension;
-  switch (k) {
-    case vm::ArgKind::Length: return D::Length;
-    case vm::ArgKind::Angle: return D::Angle;
-    case vm::ArgKind::Time: return D::Time;
-    case vm::ArgKind::Force: return D::Force;
-    case vm::ArgKind::Torque: return D::Torque;
-    default: return D::None;
-  }
-}
-
-}  // namespace
 
 bool parseArguments(const vm::Program& program, const vm::Function& fn, const std::vector<std::string>& args,
                     std::vector<vm::Value>& out, std::string& error) {
@@ -52,21 +34,11 @@ bool parseArguments(const vm::Program& program, const vm::Function& fn, const st
       if (it == program.globalTrsfNames.end()) return fail("no such transform");
       v.index = static_cast<uint32_t>(it - program.globalTrsfNames.begin());
     } else {
-      double number = 0;
-      const char* begin = a.data() + (!a.empty() && a[0] == '+');
-      auto [end, ec] = std::from_chars(begin, a.data() + a.size(), number);
-      if (ec != std::errc() || !std::isfinite(number)) return fail("not a number");
-      std::string_view suffix(end, static_cast<std::size_t>(a.data() + a.size() - end));
-      lang::Dimension want = dimensionOf(p.kind);
-      if (suffix.empty()) {
-        if (want != lang::Dimension::None && number != 0) return fail("needs a unit");
-      } else {
-        auto unit = lang::unitFromSuffix(suffix);
-        if (!unit) return fail("unknown unit");
-        if (unit->dim != want) return fail(std::string("is a ") + lang::dimensionName(unit->dim));
-        number *= unit->toSI;
-      }
-      v.number = number;
+      // A quantity as a script writes it: the units of the language, a plain number only where
+      // none is wanted or for 0.
+      std::string why;
+      if (!units::parse(a, vm::dimensionOf(p.kind), units::Plain::ZeroFits, v.number, why, units::UnitSet::Language))
+        return fail(why);
     }
     out.push_back(v);
   }

@@ -6,4 +6,4 @@ labseq_add_library(labseq_lab STATIC
   world.cpp
   report.cpp
 )
-target_link_libraries(labseq_lab PUBLIC labseq_builtins labseq_runtime labseq_arm labseq_platform labseq_vision)
+target_link_libraries(labseq_lab PUBLIC labseq_common labseq_builtins labseq_runtime labseq_arm labseq_platform labseq_vision)

@@ -170,9 +170,9 @@ bool SimRobot::setup(const vm::Program& program, std::string& why) {
       if (key == "kind") dv.kind = value;
       else if (key == "model") dv.model = value;
       else if (key == "slots") slotsSpec = value;
-      else if (key == "clearance" && !parseQuantity(value, Unit::Length, dv.clearance, err)) { why = "device " + d.name + ": clearance: " + err; return false; }
-      else if (key == "runtime" && !parseQuantity(value, Unit::Time, dv.runtime, err)) { why = "device " + d.name + ": runtime: " + err; return false; }
-      else if (key == "window" && !parseQuantity(value, Unit::Length, dv.window, err)) { why = "device " + d.name + ": window: " + err; return false; }
+      else if (key == "clearance" && !parseQuantity(value, units::Dimension::Length, dv.clearance, err)) { why = "device " + d.name + ": clearance: " + err; return false; }
+      else if (key == "runtime" && !parseQuantity(value, units::Dimension::Time, dv.runtime, err)) { why = "device " + d.name + ": runtime: " + err; return false; }
+      else if (key == "window" && !parseQuantity(value, units::Dimension::Length, dv.window, err)) { why = "device " + d.name + ": window: " + err; return false; }
     }
     if (d.hasStation) {
       dv.hasStation = true;

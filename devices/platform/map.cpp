@@ -1,35 +1,16 @@
 #include "devices/platform/map.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 
+#include "devices/common/units.hpp"
+
 namespace labseq::platform {
 namespace {
 
-enum class Unit { Length, Angle };
-
-// A number with an optional unit suffix: lengths m (default), cm, mm; angles rad (default), deg.
-bool parseQuantity(std::string_view tok, Unit unit, double& out) {
-  double v = 0;
-  const char* end = tok.data() + tok.size();
-  auto [p, ec] = std::from_chars(tok.data(), end, v);
-  if (ec != std::errc() || !std::isfinite(v)) return false;
-  const std::string_view suffix(p, static_cast<size_t>(end - p));
-  if (unit == Unit::Length) {
-    if (suffix.empty() || suffix == "m") out = v;
-    else if (suffix == "cm") out = v * 0.01;
-    else if (suffix == "mm") out = v * 0.001;
-    else return false;
-  } else {
-    if (suffix.empty() || suffix == "rad") out = v;
-    else if (suffix == "deg") out = v * M_PI / 180.0;
-    else return false;
-  }
-  return true;
-}
+using units::Dimension;
 
 std::vector<std::string_view> split(std::string_view line) {
   std::vector<std::string_view> out;
@@ -70,14 +51,16 @@ Result<Map> Map::parse(std::string_view text, const std::string& filename) {
     if (tok.empty()) continue;
     const std::string where = filename + ":" + std::to_string(lineno);
     auto fail = [&](const std::string& why) { return Error{where + ": " + why}; };
-    auto number = [&](size_t i, Unit u, double& out) -> bool { return parseQuantity(tok[i], u, out); };
-    auto badNumber = [&](size_t i) { return fail("bad number '" + std::string(tok[i]) + "'"); };
+    // Any unit of the table; a plain number is in metres or radians.
+    std::string problem;
+    auto number = [&](size_t i, Dimension d, double& out) { return units::parse(tok[i], d, units::Plain::InSI, out, problem); };
+    auto badNumber = [&](size_t i) { return fail("bad number '" + std::string(tok[i]) + "': " + problem); };
 
     const std::string_view kw = tok[0];
     if (kw == "radius") {
       if (tok.size() != 2) return fail("expected 'radius <length>'");
       double r = 0;
-      if (!number(1, Unit::Length, r)) return badNumber(1);
+      if (!number(1, Dimension::Length, r)) return badNumber(1);
       if (r <= 0) return fail("robot radius must be positive, got " + std::string(tok[1]));
       if (haveRadius) return fail("radius given twice");
       map.robotRadius_ = r;
@@ -90,23 +73,23 @@ Result<Map> Map::parse(std::string_view text, const std::string& filename) {
       Polygon poly;
       for (size_t i = 2; i < tok.size(); i += 2) {
         double x = 0, y = 0;
-        if (!number(i, Unit::Length, x)) return badNumber(i);
-        if (!number(i + 1, Unit::Length, y)) return badNumber(i + 1);
+        if (!number(i, Dimension::Length, x)) return badNumber(i);
+        if (!number(i + 1, Dimension::Length, y)) return badNumber(i + 1);
         poly.emplace_back(x, y);
       }
       if (Status s = map.addObstacle(std::string(tok[1]), std::move(poly), where); !s) return Error{s.message()};
     } else if (kw == "reflector") {
       if (tok.size() != 4) return fail("expected 'reflector <name> <x> <y>'");
       double x = 0, y = 0;
-      if (!number(2, Unit::Length, x)) return badNumber(2);
-      if (!number(3, Unit::Length, y)) return badNumber(3);
+      if (!number(2, Dimension::Length, x)) return badNumber(2);
+      if (!number(3, Dimension::Length, y)) return badNumber(3);
       if (Status s = map.addReflector(std::string(tok[1]), {x, y}, where); !s) return Error{s.message()};
     } else if (kw == "station") {
       if (tok.size() != 5) return fail("expected 'station <name> <x> <y> <phi>'");
       Pose2 p;
-      if (!number(2, Unit::Length, p.x)) return badNumber(2);
-      if (!number(3, Unit::Length, p.y)) return badNumber(3);
-      if (!number(4, Unit::Angle, p.phi)) return badNumber(4);
+      if (!number(2, Dimension::Length, p.x)) return badNumber(2);
+      if (!number(3, Dimension::Length, p.y)) return badNumber(3);
+      if (!number(4, Dimension::Angle, p.phi)) return badNumber(4);
       if (Status s = map.addStation(std::string(tok[1]), p, where, false); !s) return Error{s.message()};
     } else {
       return fail("unknown keyword '" + std::string(kw) + "' (expected radius, obstacle, reflector or station)");

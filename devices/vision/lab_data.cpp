@@ -1,34 +1,24 @@
 #include "devices/vision/lab_data.hpp"
 
-#include <charconv>
 #include <fstream>
-#include <numbers>
 #include <sstream>
+
+#include "devices/common/units.hpp"
 
 namespace labseq::vision {
 
 namespace {
 
-// "12.5mm" with unit "mm" -> 0.0125; "215deg" with unit "deg" -> radians; unit "" -> plain number.
-bool number(std::string_view token, std::string_view unit, double& out) {
-  if (token.size() <= unit.size() || token.substr(token.size() - unit.size()) != unit) {
-    return false;
-  }
-  const std::string_view num = token.substr(0, token.size() - unit.size());
-  double value = 0.0;
-  const auto [end, ec] = std::from_chars(num.data(), num.data() + num.size(), value);
-  if (ec != std::errc{} || end != num.data() + num.size()) {
-    return false;
-  }
-  out = unit == "mm" ? value * 1e-3 : unit == "deg" ? value * std::numbers::pi / 180.0 : value;
-  return true;
-}
+using units::Dimension;
 
 class Parser {
  public:
   Parser(std::string_view origin) : origin_(origin) {}
 
-  Error error(const std::string& what) const { return Error{origin_ + ":" + std::to_string(line_) + ": " + what}; }
+  // The message, and why the last number of the statement was refused if one was.
+  Error error(const std::string& what) const {
+    return Error{origin_ + ":" + std::to_string(line_) + ": " + what + (badNumber_.empty() ? "" : ": " + badNumber_)};
+  }
 
   Result<LabData> run(std::string_view text) {
     std::istringstream in{std::string(text)};
@@ -47,6 +37,7 @@ class Parser {
       if (t.empty()) {
         continue;
       }
+      badNumber_.clear();
       if (Status s = statement(t, dev); !s) {
         return Error{s.message()};
       }
@@ -58,11 +49,22 @@ class Parser {
   }
 
  private:
+  // A length or an angle in any unit of the table ("12.5mm", "1.25cm", "215deg"); a plain number
+  // only where none is wanted (Dimension::None).
+  bool number(std::string_view token, Dimension want, double& out) {
+    std::string why;
+    if (units::parse(token, want, units::Plain::Refused, out, why)) {
+      return true;
+    }
+    badNumber_ = "'" + std::string(token) + "': " + why;
+    return false;
+  }
+
   Status statement(const std::vector<std::string>& t, DeviceLayout*& dev) {
     const std::string& cmd = t[0];
     if (cmd == "color") {
       double a = 0.0;
-      if (t.size() != 3 || !number(t[2], "deg", a)) {
+      if (t.size() != 3 || !number(t[2], Dimension::Angle, a)) {
         return error("expected 'color NAME ANGLEdeg'");
       }
       if (data_.colorAngle(t[1])) {
@@ -98,8 +100,8 @@ class Parser {
     }
     if (cmd == "slot") {
       SlotDef slot;
-      if (t.size() != 4 || !number(t[1], "mm", slot.x) || !number(t[2], "mm", slot.y) ||
-          !number(t[3], "mm", slot.radius) || slot.radius <= 0.0) {
+      if (t.size() != 4 || !number(t[1], Dimension::Length, slot.x) || !number(t[2], Dimension::Length, slot.y) ||
+          !number(t[3], Dimension::Length, slot.radius) || slot.radius <= 0.0) {
         return error("expected 'slot Xmm Ymm RADIUSmm'");
       }
       dev->slots.push_back(slot);
@@ -123,10 +125,11 @@ class Parser {
     l.color = t[1];
     double a = 0.0;
     double b = 0.0;
-    const bool geometry = number(t[2], "mm", l.x) && number(t[3], "mm", l.y) && number(t[4], "mm", a) &&
-                          (disc ? (b = a, true) : number(t[5], "mm", b) && number(t[6], "deg", l.angle));
+    const bool geometry =
+        number(t[2], Dimension::Length, l.x) && number(t[3], Dimension::Length, l.y) && number(t[4], Dimension::Length, a) &&
+        (disc ? (b = a, true) : number(t[5], Dimension::Length, b) && number(t[6], Dimension::Angle, l.angle));
     if (!geometry || a <= 0.0 || b <= 0.0) {
-      return error("bad label geometry (lengths need 'mm', angles 'deg', sizes > 0)");
+      return error("bad label geometry (lengths and angles need a unit, sizes > 0)");
     }
     l.radius = a;
     l.width = a;
@@ -136,7 +139,7 @@ class Parser {
       const std::string key = t[i].substr(0, eq);
       const std::string_view val = eq == std::string::npos ? std::string_view{} : std::string_view(t[i]).substr(eq + 1);
       double v = 0.0;
-      if (!number(val, key == "z" ? "mm" : "", v) || (key != "z" && key != "sat" && key != "luma")) {
+      if ((key != "z" && key != "sat" && key != "luma") || !number(val, key == "z" ? Dimension::Length : Dimension::None, v)) {
         return error("bad label option '" + t[i] + "' (z=..mm, sat=.., luma=..)");
       }
       (key == "z" ? l.z : key == "sat" ? l.saturation : l.luma) = v;
@@ -147,6 +150,7 @@ class Parser {
 
   std::string origin_;
   int line_ = 0;
+  std::string badNumber_;  // why the statement's last refused number was refused
   LabData data_;
 };
 

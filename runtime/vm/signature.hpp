@@ -8,6 +8,8 @@
 #include <string_view>
 #include <vector>
 
+#include "devices/common/units.hpp"
+
 namespace labseq::vm {
 
 enum class ArgKind : uint8_t {
@@ -32,6 +34,18 @@ enum class ArgKind : uint8_t {
 
 const char* argKindName(ArgKind k);
 bool isScalarKind(ArgKind k);
+
+// The dimension of a scalar kind's quantities; None for a plain number and every other kind.
+constexpr units::Dimension dimensionOf(ArgKind k) {
+  switch (k) {
+    case ArgKind::Length: return units::Dimension::Length;
+    case ArgKind::Angle: return units::Dimension::Angle;
+    case ArgKind::Time: return units::Dimension::Time;
+    case ArgKind::Force: return units::Dimension::Force;
+    case ArgKind::Torque: return units::Dimension::Torque;
+    default: return units::Dimension::None;
+  }
+}
 
 struct ParamSpec {
   ArgKind kind;

@@ -1,3 +1,3 @@
-foreach(engine arm platform vision lab)
+foreach(engine common arm platform vision lab)
   add_subdirectory(${engine})
 endforeach()

@@ -1,0 +1,7 @@
+# The shared vocabulary: the units table and its parser, and that every text format (a .seq
+# quantity, a device-block property, the lab map, the vision lab data) agrees with it.
+labseq_add_test(labseq_test_common
+  SOURCES
+    test_units.cpp
+    test_formats_agree.cpp
+  LIBS labseq_common labseq_lab labseq_platform labseq_vision labseq_runtime labseq_builtins)
