@@ -99,12 +99,12 @@ int Lexer::number(const char* start, SemValue& q) {
   if (suffix.empty()) {
     q.number = value;
     q.plainZero = value == 0.0;
-  } else if (const units::Unit* unit = units::find(suffix, units::UnitSet::Language)) {
+  } else if (const units::Unit* unit = units::find(suffix)) {
     q.number = value * unit->toSI;
     q.dim = unit->dim;
   } else {
     diags_.error(here(start), "E-unit",
-                 "unknown unit '" + printableLine(suffix) + "' (known: " + std::string(units::knownSuffixes(units::UnitSet::Language)) + ")");
+                 "unknown unit '" + printableLine(suffix) + "' (known: " + std::string(units::knownSuffixes()) + ")");
     q.plainZero = true;  // reported: not reported again as a unit mismatch
   }
   return Tok::QUANTITY;

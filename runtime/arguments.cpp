@@ -37,7 +37,7 @@ bool parseArguments(const vm::Program& program, const vm::Function& fn, const st
       // A quantity as a script writes it: the units of the language, a plain number only where
       // none is wanted or for 0.
       std::string why;
-      if (!units::parse(a, vm::dimensionOf(p.kind), units::Plain::ZeroFits, v.number, why, units::UnitSet::Language))
+      if (!units::parse(a, vm::dimensionOf(p.kind), units::Plain::ZeroFits, v.number, why))
         return fail(why);
     }
     out.push_back(v);

@@ -12,18 +12,17 @@ std::string withArticle(Dimension d) {
   return std::string(d == Dimension::Angle ? "an " : "a ") + dimensionName(d);
 }
 
-// The suffixes of one dimension in a set: "m cm mm".
-std::string suffixesOf(Dimension d, UnitSet set) {
+// The suffixes of one dimension: "m cm mm".
+std::string suffixesOf(Dimension d) {
   std::string out;
   for (const Unit& u : kUnits)
-    if (u.dim == d && (set == UnitSet::All || u.inLanguage)) out += (out.empty() ? "" : " ") + std::string(u.suffix);
+    if (u.dim == d) out += (out.empty() ? "" : " ") + std::string(u.suffix);
   return out;
 }
 
-std::string joinSuffixes(UnitSet set) {
+std::string joinSuffixes() {
   std::string out;
-  for (const Unit& u : kUnits)
-    if (set == UnitSet::All || u.inLanguage) out += (out.empty() ? "" : " ") + std::string(u.suffix);
+  for (const Unit& u : kUnits) out += (out.empty() ? "" : " ") + std::string(u.suffix);
   return out;
 }
 
@@ -43,13 +42,12 @@ const char* dimensionName(Dimension d) {
   return "number";
 }
 
-std::string_view knownSuffixes(UnitSet set) {
-  static const std::string all = joinSuffixes(UnitSet::All);
-  static const std::string language = joinSuffixes(UnitSet::Language);
-  return set == UnitSet::All ? all : language;
+std::string_view knownSuffixes() {
+  static const std::string all = joinSuffixes();
+  return all;
 }
 
-bool parse(std::string_view token, Dimension want, Plain plain, double& out, std::string& why, UnitSet set) {
+bool parse(std::string_view token, Dimension want, Plain plain, double& out, std::string& why) {
   const char* begin = token.data();
   const char* const end = token.data() + token.size();
   if (begin != end && *begin == '+' && begin + 1 != end && begin[1] != '-') ++begin;  // from_chars reads no '+'
@@ -70,7 +68,7 @@ bool parse(std::string_view token, Dimension want, Plain plain, double& out, std
   const std::string_view suffix(numberEnd, static_cast<std::size_t>(end - numberEnd));
   if (suffix.empty()) {
     if (want != Dimension::None && plain != Plain::InSI && !(plain == Plain::ZeroFits && value == 0)) {
-      why = "needs a unit: " + withArticle(want) + " is wanted (" + suffixesOf(want, set) + ")";
+      why = "needs a unit: " + withArticle(want) + " is wanted (" + suffixesOf(want) + ")";
       return false;
     }
     out = value;
@@ -81,9 +79,9 @@ bool parse(std::string_view token, Dimension want, Plain plain, double& out, std
       why = "unexpected '" + std::string(suffix) + "' after the number";
       return false;
     }
-  const Unit* unit = find(suffix, set);
+  const Unit* unit = find(suffix);
   if (unit == nullptr) {
-    why = "unknown unit '" + std::string(suffix) + "' (known: " + std::string(knownSuffixes(set)) + ")";
+    why = "unknown unit '" + std::string(suffix) + "' (known: " + std::string(knownSuffixes()) + ")";
     return false;
   }
   if (unit->dim != want) {

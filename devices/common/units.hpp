@@ -15,41 +15,37 @@ struct Unit {
   std::string_view suffix;  // written directly after the number: "mm"
   Dimension dim;
   double toSI;              // multiply the written number by this
-  bool inLanguage;          // a .seq quantity may use it (../shared/LANGUAGE.md fixes that list)
 };
 
 inline constexpr Unit kUnits[] = {
-    {"m", Dimension::Length, 1.0, true},
-    {"cm", Dimension::Length, 1e-2, true},
-    {"mm", Dimension::Length, 1e-3, true},
-    {"deg", Dimension::Angle, std::numbers::pi / 180.0, true},
-    {"rad", Dimension::Angle, 1.0, true},
-    {"s", Dimension::Time, 1.0, true},
-    {"ms", Dimension::Time, 1e-3, true},
-    {"min", Dimension::Time, 60.0, false},
-    {"N", Dimension::Force, 1.0, true},
-    {"Nm", Dimension::Torque, 1.0, true},
+    {"m", Dimension::Length, 1.0},
+    {"cm", Dimension::Length, 1e-2},
+    {"mm", Dimension::Length, 1e-3},
+    {"deg", Dimension::Angle, std::numbers::pi / 180.0},
+    {"rad", Dimension::Angle, 1.0},
+    {"s", Dimension::Time, 1.0},
+    {"ms", Dimension::Time, 1e-3},
+    {"min", Dimension::Time, 60.0},
+    {"N", Dimension::Force, 1.0},
+    {"Nm", Dimension::Torque, 1.0},
 };
-
-// Which units a format accepts: all of the table, or only those of the .seq language.
-enum class UnitSet : uint8_t { All, Language };
 
 // The unit written as `suffix`, or nullptr. The lexer calls it for every quantity with a unit: the
 // loop is unrolled into compares with the constant suffixes (a length test, then a few bytes),
 // no string compare call and no allocation.
 static_assert(std::size(kUnits) <= 16, "find() unrolls its loop 16 times");
-constexpr const Unit* find(std::string_view suffix, UnitSet set = UnitSet::All) {
+constexpr const Unit* find(std::string_view suffix) {
 #pragma GCC unroll 16
   for (const Unit& u : kUnits)
-    if (u.suffix == suffix) return (set == UnitSet::All || u.inLanguage) ? &u : nullptr;
+    if (u.suffix == suffix) return &u;
   return nullptr;
 }
 
 // "length", "angle", ...; "number" for Dimension::None.
 const char* dimensionName(Dimension d);
 
-// The suffixes of a set, in table order, separated by blanks: "m cm mm deg rad s ms N Nm".
-std::string_view knownSuffixes(UnitSet set);
+// The suffixes, in table order, separated by blanks: "m cm mm deg rad s ms min N Nm".
+std::string_view knownSuffixes();
 
 // What a number written without a unit means where a dimension is wanted (where none is wanted,
 // a plain number is always what is asked for).
@@ -64,7 +60,6 @@ enum class Plain : uint8_t {
 // value in SI units in `out` and returns true; otherwise says why in `why` (without the token:
 // the caller names it and where it stands), e.g. "unknown unit 'km' (known: ...)", "a time where
 // a length is wanted", "needs a unit: a length is wanted (m cm mm)".
-bool parse(std::string_view token, Dimension want, Plain plain, double& out, std::string& why,
-           UnitSet set = UnitSet::All);
+bool parse(std::string_view token, Dimension want, Plain plain, double& out, std::string& why);
 
 }  // namespace labseq::units

@@ -49,7 +49,7 @@ TEST_CASE("line continuation and comments") {
 
 // Only the unknown unit is reported, not also "a plain number where a length is expected".
 TEST_CASE("unknown unit") {
-  CHECK_DIAGS(lintBody("  mobile forward 120km\n"), {"t.seq:2:18: error: unknown unit 'km' (known: m cm mm deg rad s ms N Nm) [E-unit]"});
+  CHECK_DIAGS(lintBody("  mobile forward 120km\n"), {"t.seq:2:18: error: unknown unit 'km' (known: m cm mm deg rad s ms min N Nm) [E-unit]"});
 }
 
 TEST_CASE("only inv() exists in a position equation") { CHECK_DIAGS(lintBody("  move foo(lidgrip)\n"), {"t.seq:2:8: error: unknown function 'foo' in a position equation; only inv(...) exists [E-syntax]"}); }

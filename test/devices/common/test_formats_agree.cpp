@@ -76,14 +76,8 @@ TEST_CASE("every unit of the table is accepted by every format for its dimension
     CAPTURE(q);
 
     const SeqResult seq = lintSeq(u.dim, q, si);
-    if (u.inLanguage) {
-      CHECK_MESSAGE(seq.ok, seq.diags);
-      CHECK((seq.hasValue || u.dim == Dimension::Torque));  // an fmove clause's limit is not a number constant
-    } else {
-      CHECK_FALSE(seq.ok);
-      CHECK(seq.diags.find("error: unknown unit '" + std::string(u.suffix) + "' (known: m cm mm deg rad s ms N Nm) [E-unit]") !=
-            std::string::npos);
-    }
+    CHECK_MESSAGE(seq.ok, seq.diags);
+    CHECK((seq.hasValue || u.dim == Dimension::Torque));  // an fmove clause's limit is not a number constant
 
     double property = 0;
     std::string why;
@@ -112,11 +106,9 @@ TEST_CASE("every format refuses a unit of another dimension, saying where and wh
                             " where " + (other == Dimension::Angle ? "an " : "a ") + labseq::units::dimensionName(other) +
                             " is wanted";
 
-    if (u.inLanguage) {
-      const SeqResult seq = lintSeq(other, q, 0);
-      CHECK_FALSE(seq.ok);
-      CHECK(seq.diags.find("[E-unit]") != std::string::npos);
-    }
+    const SeqResult seq = lintSeq(other, q, 0);
+    CHECK_FALSE(seq.ok);
+    CHECK(seq.diags.find("[E-unit]") != std::string::npos);
 
     double property = 0;
     std::string propertyWhy;

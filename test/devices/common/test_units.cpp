@@ -17,9 +17,9 @@ struct Parsed {
   std::string why;
 };
 
-Parsed read(std::string_view token, Dimension want, Plain plain = Plain::Refused, UnitSet set = UnitSet::All) {
+Parsed read(std::string_view token, Dimension want, Plain plain = Plain::Refused) {
   Parsed p;
-  p.ok = parse(token, want, plain, p.value, p.why, set);
+  p.ok = parse(token, want, plain, p.value, p.why);
   if (p.ok) CHECK(p.why.empty());
   return p;
 }
@@ -31,14 +31,13 @@ TEST_CASE("the table: every unit with its dimension and factor to SI") {
     const char* suffix;
     Dimension dim;
     double toSI;
-    bool inLanguage;
   };
   const Row rows[] = {
-      {"m", Dimension::Length, 1.0, true},      {"cm", Dimension::Length, 0.01, true},
-      {"mm", Dimension::Length, 0.001, true},   {"deg", Dimension::Angle, std::numbers::pi / 180, true},
-      {"rad", Dimension::Angle, 1.0, true},     {"s", Dimension::Time, 1.0, true},
-      {"ms", Dimension::Time, 0.001, true},     {"min", Dimension::Time, 60.0, false},
-      {"N", Dimension::Force, 1.0, true},       {"Nm", Dimension::Torque, 1.0, true},
+      {"m", Dimension::Length, 1.0},      {"cm", Dimension::Length, 0.01},
+      {"mm", Dimension::Length, 0.001},   {"deg", Dimension::Angle, std::numbers::pi / 180},
+      {"rad", Dimension::Angle, 1.0},     {"s", Dimension::Time, 1.0},
+      {"ms", Dimension::Time, 0.001},     {"min", Dimension::Time, 60.0},
+      {"N", Dimension::Force, 1.0},       {"Nm", Dimension::Torque, 1.0},
   };
   CHECK(std::size(kUnits) == std::size(rows));
   for (const Row& r : rows) {
@@ -48,8 +47,6 @@ TEST_CASE("the table: every unit with its dimension and factor to SI") {
     CHECK(u->suffix == r.suffix);
     CHECK(u->dim == r.dim);
     CHECK(u->toSI == r.toSI);
-    CHECK(u->inLanguage == r.inLanguage);
-    CHECK(find(r.suffix, UnitSet::Language) == (r.inLanguage ? u : nullptr));
   }
   // Every dimension but None has a unit, and SI's own unit among them.
   std::set<Dimension> dims, withSI;
@@ -76,8 +73,7 @@ TEST_CASE("dimension names and the known suffixes") {
   CHECK(std::string(dimensionName(Dimension::Time)) == "time");
   CHECK(std::string(dimensionName(Dimension::Force)) == "force");
   CHECK(std::string(dimensionName(Dimension::Torque)) == "torque");
-  CHECK(knownSuffixes(UnitSet::All) == "m cm mm deg rad s ms min N Nm");
-  CHECK(knownSuffixes(UnitSet::Language) == "m cm mm deg rad s ms N Nm");
+  CHECK(knownSuffixes() == "m cm mm deg rad s ms min N Nm");
 }
 
 TEST_CASE("good tokens: every unit, to SI") {
@@ -121,7 +117,6 @@ TEST_CASE("plain numbers follow the format's rule") {
   CHECK(read("240", Dimension::Time, Plain::ZeroFits).why == "needs a unit: a time is wanted (s ms min)");
   CHECK(read("0", Dimension::Length, Plain::Refused).why == "needs a unit: a length is wanted (m cm mm)");
   CHECK(read("5", Dimension::Angle).why == "needs a unit: an angle is wanted (deg rad)");
-  CHECK(read("5", Dimension::Time, Plain::Refused, UnitSet::Language).why == "needs a unit: a time is wanted (s ms)");
 }
 
 TEST_CASE("errors say why") {
@@ -130,7 +125,6 @@ TEST_CASE("errors say why") {
   CHECK(read("abc", Dimension::None).why == "not a number");
   CHECK(read("5km", Dimension::Length).why == "unknown unit 'km' (known: m cm mm deg rad s ms min N Nm)");
   CHECK(read("5MM", Dimension::Length).why == "unknown unit 'MM' (known: m cm mm deg rad s ms min N Nm)");
-  CHECK(read("2min", Dimension::Time, Plain::ZeroFits, UnitSet::Language).why == "unknown unit 'min' (known: m cm mm deg rad s ms N Nm)");
   CHECK(read("5mm", Dimension::Time).why == "a length where a time is wanted");
   CHECK(read("5N", Dimension::Torque).why == "a force where a torque is wanted");
   CHECK(read("5deg", Dimension::Length).why == "an angle where a length is wanted");
