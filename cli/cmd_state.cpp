@@ -45,7 +45,7 @@ std::optional<state::Schema> scriptSchema(const StateOptions& o, std::string& er
 std::unique_ptr<state::Journal> openJournalReadOnly(const StateOptions& o, std::string& error) {
   auto schema = scriptSchema(o, error);
   if (!schema) return nullptr;
-  auto j = state::Journal::open(o.journal, *schema, state::Access::readOnly);
+  auto j = state::Journal::open(o.journal, *schema, state::Access::ReadOnly);
   if (!j) {
     error = j.error().message;
     return nullptr;

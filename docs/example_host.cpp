@@ -291,7 +291,7 @@ int main() {
     std::printf("journal\n");
     for (const auto& r : *history) {
       std::printf("  %s\n", state::formatRecord(r).c_str());
-      ends += r.kind == state::RecordKind::end;
+      ends += r.kind == state::RecordKind::End;
     }
   }
   EXPECT(ends == 4);  // success, success, refused, aborted

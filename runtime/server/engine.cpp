@@ -656,7 +656,7 @@ void Engine::recover() {
   // Executions from the journal: a start without an end was running when the server stopped.
   auto& sm = rt_->stateMachine();
   state::HistoryFilter filter;
-  filter.kind = state::RecordKind::sample;
+  filter.kind = state::RecordKind::Sample;
   filter.limit = -1;
   auto rows = sm.journal().history(filter);
   if (!rows) return;

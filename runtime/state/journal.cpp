@@ -48,7 +48,7 @@ Record readRecord(const sql::Statement& st) {
   Record r;
   r.seq = st.columnInt(0);
   r.timeNs = st.columnInt(1);
-  r.kind = parseKind(st.columnString(2)).value_or(RecordKind::sample);
+  r.kind = parseKind(st.columnString(2)).value_or(RecordKind::Sample);
   r.invocation = st.columnInt(3);
   r.function = st.columnString(4);
   r.arguments = st.columnString(5);
@@ -76,7 +76,7 @@ void bindRecord(sql::Statement& st, const Record& r) {
   st.bind(8, r.changes);
   if (r.outcome) st.bind(9, to_string(*r.outcome));
   st.bind(10, r.attribute);
-  const bool hasValues = r.kind == RecordKind::change || r.kind == RecordKind::override_;
+  const bool hasValues = r.kind == RecordKind::Change || r.kind == RecordKind::Override;
   if (hasValues) {
     st.bindOptional(11, r.oldValue);
     st.bindOptional(12, r.newValue);
@@ -161,7 +161,7 @@ struct Journal::Impl {
       stored[st->columnString(0)] = {st->columnString(1), st->columnString(2), st->columnInt(3) != 0};
     if (rc != SQLITE_DONE) return error("cannot read the attribute schema");
     differences = schemaDifferences(stored, schema);
-    if (differences.empty() || (change == SchemaChange::migrate && !readOnly)) return std::nullopt;
+    if (differences.empty() || (change == SchemaChange::Migrate && !readOnly)) return std::nullopt;
     return journalError(ErrorCode::schemaMismatch, path,
                          "was written for a different attribute schema (" + differences +
                              "); it is left untouched — use the matching schema, a new journal file, or migrate");
@@ -211,7 +211,7 @@ struct Journal::Impl {
 
 Result<Journal> Journal::open(const std::filesystem::path& path, const Schema& schema, Access access,
                               SchemaChange change) {
-  const bool readOnly = access == Access::readOnly;
+  const bool readOnly = access == Access::ReadOnly;
   FileLock lock;
   if (!readOnly) {
     auto l = FileLock::acquire(path.string() + ".lock", "journal " + path.string());

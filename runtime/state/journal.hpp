@@ -30,14 +30,14 @@ struct SnapshotUpdate {
   Value value;
 };
 
-// write: one writer per journal, enforced by an flock on "<path>.lock"; creates the journal if missing.
-// read_only: for listing the history while a writer runs; never creates, locks or writes.
-enum class Access { write, readOnly };
-// refuse: a journal written for another attribute set is an error (schema_mismatch).
-// migrate (writers only, on the operator's request): rewrite the stored schema in one transaction;
+// Write: one writer per journal, enforced by an flock on "<path>.lock"; creates the journal if missing.
+// ReadOnly: for listing the history while a writer runs; never creates, locks or writes.
+enum class Access { Write, ReadOnly };
+// Refuse: a journal written for another attribute set is an error (SchemaMismatch).
+// Migrate (writers only, on the operator's request): rewrite the stored schema in one transaction;
 // added attributes get their initial value, removed ones are dropped, a current value that left its
 // domain becomes unknown; each journaled as a `change`, plus one `migrated` record listing everything.
-enum class SchemaChange { refuse, migrate };
+enum class SchemaChange { Refuse, Migrate };
 
 class Journal {
  public:
@@ -45,8 +45,8 @@ class Journal {
   // Errors: io (cannot access/open), corrupt (not SQLite, not a labseq journal, integrity_check fails,
   // newer format), schema_mismatch (attribute set differs; lists every difference), in_use (another
   // writer holds the lock).
-  static Result<Journal> open(const std::filesystem::path& path, const Schema& schema, Access access = Access::write,
-                              SchemaChange change = SchemaChange::refuse);
+  static Result<Journal> open(const std::filesystem::path& path, const Schema& schema, Access access = Access::Write,
+                              SchemaChange change = SchemaChange::Refuse);
 
   Journal(Journal&&) noexcept;
   Journal& operator=(Journal&&) noexcept;

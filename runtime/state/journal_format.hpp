@@ -24,7 +24,7 @@ struct StoredAttribute {
 // Builds a complete journal beside `path` and links it into place; fails if `path` appears meanwhile.
 std::optional<Error> createJournal(const std::filesystem::path& path, const Schema& schema);
 
-// Rewrites the stored schema to `schema` in one transaction (see SchemaChange::migrate); returns
+// Rewrites the stored schema to `schema` in one transaction (see SchemaChange::Migrate); returns
 // sqlite's message on failure, after rolling back.
 std::optional<std::string> migrateSchema(const sql::Db& db, const std::map<std::string, StoredAttribute>& stored,
                                           const Schema& schema, const std::string& differences);

@@ -44,22 +44,22 @@ std::string formatRecord(const Record& r) {
   std::string out = std::to_string(r.seq) + " " + isoTime(r.timeNs) + " " + std::string(to_string(r.kind));
   const std::string inv = r.invocation ? " #" + std::to_string(r.invocation) : "";
   switch (r.kind) {
-    case RecordKind::created:
-    case RecordKind::migrated:
+    case RecordKind::Created:
+    case RecordKind::Migrated:
       return out + " " + r.message;
-    case RecordKind::start:
+    case RecordKind::Start:
       return out + inv + " " + r.function + "(" + r.arguments + ") REQUIRES " + r.required + " CHANGES " +
              r.changes;
-    case RecordKind::end:
+    case RecordKind::End:
       return out + inv + " " + std::string(r.outcome ? to_string(*r.outcome) : "?") +
              (r.message.empty() ? "" : ": " + r.message);
-    case RecordKind::change:
+    case RecordKind::Change:
       return out + inv + " " + r.attribute + ": " + valueText(r.oldValue) + " -> " + valueText(r.newValue) +
              " (" + r.message + ")";
-    case RecordKind::override_:
+    case RecordKind::Override:
       return out + " " + r.attribute + ": " + valueText(r.oldValue) + " -> " + valueText(r.newValue) +
              " by " + r.who + ": " + r.message;
-    case RecordKind::sample:
+    case RecordKind::Sample:
       return out + " " + r.key + " = " + r.value;
   }
   return out;

@@ -10,8 +10,8 @@ namespace labseq::state {
 
 using Seq = std::int64_t;  // journal sequence number, contiguous from 1
 
-enum class RecordKind { created, start, end, change, override_, sample, migrated };
-enum class Outcome { success, failed, aborted, refused, interrupted };
+enum class RecordKind { Created, Start, End, Change, Override, Sample, Migrated };
+enum class Outcome { Success, Failed, Aborted, Refused, Interrupted };
 
 std::string_view to_string(RecordKind k);
 std::string_view to_string(Outcome o);
@@ -21,7 +21,7 @@ std::optional<Outcome> parseOutcome(std::string_view s);
 struct Record {
   Seq seq = 0;               // assigned by Journal::commit
   std::int64_t timeNs = 0;  // wall clock, ns since the Unix epoch; assigned by Journal::commit
-  RecordKind kind = RecordKind::sample;
+  RecordKind kind = RecordKind::Sample;
   Seq invocation = 0;  // start/end/change rows: seq of the invocation's start row (0 = none)
   // start rows
   std::string function, arguments, required, changes;

@@ -14,7 +14,7 @@ std::optional<std::string> nameOrUnknown(const Schema& s, AttrIndex a, Value v) 
 
 Record changeRecord(const Schema& s, InvocationId inv, AttrIndex a, Value from, Value to, std::string cause) {
   Record r;
-  r.kind = RecordKind::change;
+  r.kind = RecordKind::Change;
   r.invocation = inv;
   r.attribute = s.attribute(a).name;
   r.oldValue = nameOrUnknown(s, a, from);
@@ -25,7 +25,7 @@ Record changeRecord(const Schema& s, InvocationId inv, AttrIndex a, Value from, 
 
 Record endRecord(InvocationId inv, Outcome outcome, std::string_view message) {
   Record r;
-  r.kind = RecordKind::end;
+  r.kind = RecordKind::End;
   r.invocation = inv;
   r.outcome = outcome;
   r.message = std::string(message);
@@ -52,7 +52,7 @@ StateMachine::StateMachine(Journal journal, std::vector<Value> values)
 
 Result<StateMachine> StateMachine::open(const std::filesystem::path& path, const Schema& schema,
                                         SchemaChange change) {
-  auto journal = Journal::open(path, schema, Access::write, change);
+  auto journal = Journal::open(path, schema, Access::Write, change);
   if (!journal) return journal.error();
   auto values = journal->loadSnapshot();
   if (!values) return values.error();
@@ -70,7 +70,7 @@ Result<void> StateMachine::closeInterrupted(const Record& start) {
     return Error{ErrorCode::corrupt, "journal " + journal_.path().string() + ": start record " +
                                          std::to_string(start.seq) + ": " + changes.error().message};
   active_[start.seq] = Active{start.function, std::move(*changes)};
-  if (auto r = finish(start.seq, Outcome::interrupted, "the process ended before the function finished"); !r)
+  if (auto r = finish(start.seq, Outcome::Interrupted, "the process ended before the function finished"); !r)
     return r;
   interrupted_.push_back(start);
   return {};
@@ -91,7 +91,7 @@ Result<InvocationId> StateMachine::begin(std::string_view function, std::string_
   if (auto r = schema().validate(changes, std::string(function) + " CHANGES"); !r) return r.error();
   const InvocationId id = journal_.nextSeq();
   Record start;
-  start.kind = RecordKind::start;
+  start.kind = RecordKind::Start;
   start.invocation = id;
   start.function = std::string(function);
   start.arguments = std::string(arguments);
@@ -105,7 +105,7 @@ Result<InvocationId> StateMachine::begin(std::string_view function, std::string_
     return id;
   }
   const std::string why = refusal->message(schema());
-  Record records[2] = {std::move(start), endRecord(id, Outcome::refused, why)};
+  Record records[2] = {std::move(start), endRecord(id, Outcome::Refused, why)};
   if (auto c = journal_.commit(records, {}); !c) return c.error();
   return Error{ErrorCode::refused, std::string(function) + " refused: " + why};
 }
@@ -115,11 +115,11 @@ Result<void> StateMachine::finish(InvocationId id, Outcome outcome, std::string_
   if (it == active_.end())
     return Error{ErrorCode::notActive, "invocation #" + std::to_string(id) + " is not running"};
   const Active& act = it->second;
-  const std::string cause = act.function + " " + std::string(outcome == Outcome::success ? "completed" : to_string(outcome));
+  const std::string cause = act.function + " " + std::string(outcome == Outcome::Success ? "completed" : to_string(outcome));
   std::vector<Record> records{endRecord(id, outcome, message)};
   std::vector<SnapshotUpdate> updates;
   for (const Condition& c : act.changes) {
-    const Value to = outcome == Outcome::success ? c.value : kUnknown;
+    const Value to = outcome == Outcome::Success ? c.value : kUnknown;
     if (values_[c.attr] == to) continue;
     records.push_back(changeRecord(schema(), id, c.attr, values_[c.attr], to, cause));
     updates.push_back({c.attr, to});
@@ -131,15 +131,15 @@ Result<void> StateMachine::finish(InvocationId id, Outcome outcome, std::string_
 }
 
 Result<void> StateMachine::complete(InvocationId id, std::string_view message) {
-  return finish(id, Outcome::success, message);
+  return finish(id, Outcome::Success, message);
 }
 
 Result<void> StateMachine::fail(InvocationId id, std::string_view reason) {
-  return finish(id, Outcome::failed, reason);
+  return finish(id, Outcome::Failed, reason);
 }
 
 Result<void> StateMachine::abort(InvocationId id, std::string_view reason) {
-  return finish(id, Outcome::aborted, reason);
+  return finish(id, Outcome::Aborted, reason);
 }
 
 Result<void> StateMachine::overrideValue(AttrIndex a, Value v, std::string_view reason, std::string_view who) {
@@ -149,7 +149,7 @@ Result<void> StateMachine::overrideValue(AttrIndex a, Value v, std::string_view 
   if (reason.empty()) return invalid("override of '" + schema().attribute(a).name + "' needs a reason");
   if (who.empty()) return invalid("override of '" + schema().attribute(a).name + "' needs the operator's name");
   Record r = changeRecord(schema(), 0, a, values_[a], v, std::string(reason));
-  r.kind = RecordKind::override_;
+  r.kind = RecordKind::Override;
   r.who = std::string(who);
   const SnapshotUpdate u{a, v};
   if (auto c = journal_.commit(std::span(&r, 1), std::span(&u, 1)); !c) return c.error();
@@ -161,7 +161,7 @@ Result<Seq> StateMachine::recordSample(std::string_view key, std::string_view js
   if (key.empty()) return invalid("sample record: the key is empty");
   if (!nlohmann::json::accept(json)) return invalid("sample record '" + std::string(key) + "': value is not valid JSON");
   Record r;
-  r.kind = RecordKind::sample;
+  r.kind = RecordKind::Sample;
   r.key = std::string(key);
   r.value = std::string(json);
   return journal_.commit(std::span(&r, 1), {});

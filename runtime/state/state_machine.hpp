@@ -34,9 +34,9 @@ class StateMachine {
  public:
   // Opens (or creates) the journal and recovers the last committed state. Invocations that were
   // started but never ended are closed as `interrupted` and their CHANGES attributes become unknown.
-  // A journal of another attribute set is refused unless `change` is SchemaChange::migrate.
+  // A journal of another attribute set is refused unless `change` is SchemaChange::Migrate.
   static Result<StateMachine> open(const std::filesystem::path& journal, const Schema& schema,
-                                   SchemaChange change = SchemaChange::refuse);
+                                   SchemaChange change = SchemaChange::Refuse);
 
   const Schema& schema() const { return journal_.schema(); }
   Value value(AttrIndex a) const { return values_[a]; }

@@ -76,10 +76,10 @@ TEST_CASE("an invocation without an end is closed as interrupted and its CHANGES
   CHECK(sm->value(4) == kUnknown);
   CHECK(sm->value(1) == 0);
   HistoryFilter f;
-  f.kind = RecordKind::end;
+  f.kind = RecordKind::End;
   const auto ends = sm->journal().history(f).value();
   REQUIRE(ends.size() == 1);
-  CHECK(ends[0].outcome == Outcome::interrupted);
+  CHECK(ends[0].outcome == Outcome::Interrupted);
   CHECK(ends[0].invocation == 2);
   auto refused = sm->check(conds(sm->schema(), "holding=false"));
   REQUIRE(refused);
@@ -118,11 +118,11 @@ TEST_CASE("an explicit migration adds, drops and re-domains attributes in one jo
   const Schema next = Schema::create(specs).value();
   const Seq before = StateMachine::open(p, testing::labSchema())->journal().lastSeq();
 
-  auto readOnly = Journal::open(p, next, Access::readOnly, SchemaChange::migrate);
+  auto readOnly = Journal::open(p, next, Access::ReadOnly, SchemaChange::Migrate);
   REQUIRE_FALSE(readOnly.ok());
   CHECK(readOnly.error().code == ErrorCode::schemaMismatch);
 
-  auto sm = StateMachine::open(p, next, SchemaChange::migrate);
+  auto sm = StateMachine::open(p, next, SchemaChange::Migrate);
   REQUIRE_MESSAGE(sm.ok(), sm.error().message);
   CHECK(sm->journal().migrated().find("attribute 'fridge' is in the journal but not in the schema") != std::string::npos);
   CHECK(sm->value(next.findAttribute("door").value()) == 1);  // ajar: its initial value
@@ -133,7 +133,7 @@ TEST_CASE("an explicit migration adds, drops and re-domains attributes in one jo
   const auto recs = sm->journal().history(f).value();
   const auto first = std::find_if(recs.begin(), recs.end(), [&](const Record& r) { return r.seq == before + 1; });
   REQUIRE(first != recs.end());
-  CHECK(first->kind == RecordKind::migrated);
+  CHECK(first->kind == RecordKind::Migrated);
   REQUIRE(recs.end() - first == 4);  // migrated + fridge removed + gripper unknown + door added
   CHECK(first[1].message == "schema migration: attribute removed");
   CHECK(first[1].oldValue == "closed");

@@ -49,10 +49,10 @@ TEST_CASE("a refused begin is journaled as start + refused end and changes nothi
   CHECK(testing::stateByName(sm) == before);
   const auto recs = allRecords(sm);
   REQUIRE(recs.size() == 3);  // created, start, end
-  CHECK(recs[1].kind == RecordKind::start);
+  CHECK(recs[1].kind == RecordKind::Start);
   CHECK(recs[1].function == "HoldTubeSampler");
-  CHECK(recs[2].kind == RecordKind::end);
-  CHECK(recs[2].outcome == Outcome::refused);
+  CHECK(recs[2].kind == RecordKind::End);
+  CHECK(recs[2].outcome == Outcome::Refused);
   CHECK(recs[2].invocation == recs[1].seq);
   CHECK(recs[2].message == "requires holding=false, but holding is charger; requires gripper=nunc, but gripper is empty");
 }
@@ -70,8 +70,8 @@ TEST_CASE("complete applies CHANGES with journaled old/new values") {
   REQUIRE(recs.size() == 4);  // created, start, end, one change (gripper was already empty)
   CHECK(recs[1].arguments == "speed=0.5");
   CHECK(recs[1].changes == "holding=false, gripper=empty");
-  CHECK(recs[2].outcome == Outcome::success);
-  CHECK(recs[3].kind == RecordKind::change);
+  CHECK(recs[2].outcome == Outcome::Success);
+  CHECK(recs[3].kind == RecordKind::Change);
   CHECK(recs[3].attribute == "holding");
   CHECK(recs[3].oldValue == "charger");
   CHECK(recs[3].newValue == "false");
@@ -103,7 +103,7 @@ TEST_CASE("fail and abort mark CHANGES unknown; REQUIRES on unknown is refused u
   REQUIRE(sm.overrideValue(1, 0, "gripper inspected, empty", "alice").ok());
   CHECK(sm.value(1) == 0);
   const auto last = allRecords(sm).back();
-  CHECK(last.kind == RecordKind::override_);
+  CHECK(last.kind == RecordKind::Override);
   CHECK(last.attribute == "gripper");
   CHECK(last.oldValue == std::nullopt);
   CHECK(last.newValue == "empty");
@@ -116,7 +116,7 @@ TEST_CASE("fail and abort mark CHANGES unknown; REQUIRES on unknown is refused u
   CHECK(sm.value(1) == kUnknown);
   CHECK(sm.value(4) == kUnknown);
   const auto recs = allRecords(sm);
-  CHECK(recs[recs.size() - 3].outcome == Outcome::aborted);
+  CHECK(recs[recs.size() - 3].outcome == Outcome::Aborted);
   CHECK(recs[recs.size() - 3].message == "operator pressed stop");
   CHECK(recs.back().newValue == std::nullopt);
 }
@@ -148,7 +148,7 @@ TEST_CASE("a second writer is refused while the first holds the journal") {
   CHECK(b.error().code == ErrorCode::inUse);
   CHECK(b.error().message == "journal " + (dir / "j.db").string() + ": is in use by another writer (lock " +
                                  (dir / "j.db.lock").string() + " is held)");
-  auto reader = Journal::open(dir / "j.db", testing::labSchema(), Access::readOnly);
+  auto reader = Journal::open(dir / "j.db", testing::labSchema(), Access::ReadOnly);
   REQUIRE_MESSAGE(reader.ok(), reader.error().message);
   CHECK(reader->history({}).value().size() == 2);
   Record r;
@@ -180,7 +180,7 @@ TEST_CASE("sample records and history filters") {
   REQUIRE(sm.recordSample("fridge", R"({"slot": 3})").ok());
 
   HistoryFilter samples;
-  samples.kind = RecordKind::sample;
+  samples.kind = RecordKind::Sample;
   auto s = sm.journal().history(samples).value();
   REQUIRE(s.size() == 2);
   CHECK(s[0].key == "barcode");
@@ -190,7 +190,7 @@ TEST_CASE("sample records and history filters") {
   latest.limit = 2;
   auto l = sm.journal().history(latest).value();
   REQUIRE(l.size() == 2);
-  CHECK(l[0].kind == RecordKind::override_);  // oldest first among the latest two
+  CHECK(l[0].kind == RecordKind::Override);  // oldest first among the latest two
   CHECK(l[1].seq == sm.journal().lastSeq());
 
   HistoryFilter future;
