@@ -11,72 +11,72 @@ using vm::ParamSpec;
 using vm::Signature;
 
 // Lint and disasm register the table without a robot: invoking then fails with a clear reason.
-Status refuseWithoutRobot(const CallContext& c, ActionSlot&) {
+ActionStatus refuseWithoutRobot(const CallContext& c, ActionSlot&) {
   c.error().set("no robot is connected: this runtime can only check scripts");
-  return Status::Failed;
+  return ActionStatus::Failed;
 }
 
-Status poll(const CallContext& c, ActionSlot&) {
+ActionStatus poll(const CallContext& c, ActionSlot&) {
   return c.self<Robot>().poll(c.error());
 }
 
 void halt(const CallContext& c, ActionSlot&) { c.self<Robot>().halt(); }
 
 // --- arm -----------------------------------------------------------------------------------
-Status armStart(const CallContext& c, ActionSlot&) { return c.self<Robot>().armStart(c.error()); }
-Status armStop(const CallContext& c, ActionSlot&) { return c.self<Robot>().armStop(c.error()); }
+ActionStatus armStart(const CallContext& c, ActionSlot&) { return c.self<Robot>().armStart(c.error()); }
+ActionStatus armStop(const CallContext& c, ActionSlot&) { return c.self<Robot>().armStop(c.error()); }
 
-Status armApproach(const CallContext& c, ActionSlot&) {
+ActionStatus armApproach(const CallContext& c, ActionSlot&) {
   Eigen::Isometry3d t;
-  if (!c.pose(0, t)) return Status::Failed;
+  if (!c.pose(0, t)) return ActionStatus::Failed;
   return c.self<Robot>().beginApproach(t, c.error());
 }
 
-Status armRetreat(const CallContext& c, ActionSlot&) {
+ActionStatus armRetreat(const CallContext& c, ActionSlot&) {
   Eigen::Isometry3d t;
-  if (!c.pose(0, t)) return Status::Failed;
+  if (!c.pose(0, t)) return ActionStatus::Failed;
   return c.self<Robot>().beginRetreat(t, c.error());
 }
 
-Status move(const CallContext& c, ActionSlot&) {
+ActionStatus move(const CallContext& c, ActionSlot&) {
   Eigen::Isometry3d t;
-  if (!c.pose(0, t)) return Status::Failed;
+  if (!c.pose(0, t)) return ActionStatus::Failed;
   return c.self<Robot>().beginMove(t, false, c.error());
 }
 
-Status movej(const CallContext& c, ActionSlot&) {
+ActionStatus movej(const CallContext& c, ActionSlot&) {
   Eigen::Isometry3d t;
-  if (!c.pose(0, t)) return Status::Failed;
+  if (!c.pose(0, t)) return ActionStatus::Failed;
   return c.self<Robot>().beginMove(t, true, c.error());
 }
 
 // circle a b c poseq: an arc from poseq*a through poseq*b to poseq*c.
-Status circle(const CallContext& c, ActionSlot&) {
+ActionStatus circle(const CallContext& c, ActionSlot&) {
   Eigen::Isometry3d base;
-  if (!c.pose(3, base)) return Status::Failed;
+  if (!c.pose(3, base)) return ActionStatus::Failed;
   return c.self<Robot>().beginCircle(base * c.trsf(0), base * c.trsf(1), base * c.trsf(2), c.error());
 }
 
-Status fmove(const CallContext& c, ActionSlot&) {
+ActionStatus fmove(const CallContext& c, ActionSlot&) {
   int ctrl = c.find(ArgKind::ForceCtrl), abort = c.find(ArgKind::ForceAbort), target = c.find(ArgKind::Poseq);
   Eigen::Isometry3d t;
-  if (!c.pose(target, t)) return Status::Failed;
+  if (!c.pose(target, t)) return ActionStatus::Failed;
   return c.self<Robot>().beginForceMove(t, ctrl >= 0 ? &c.force(ctrl) : nullptr, abort >= 0 ? &c.force(abort) : nullptr, c.error());
 }
 
-Status openGripper(const CallContext& c, ActionSlot&) { return c.self<Robot>().beginGripper(false, c.error()); }
-Status closeGripper(const CallContext& c, ActionSlot&) { return c.self<Robot>().beginGripper(true, c.error()); }
+ActionStatus openGripper(const CallContext& c, ActionSlot&) { return c.self<Robot>().beginGripper(false, c.error()); }
+ActionStatus closeGripper(const CallContext& c, ActionSlot&) { return c.self<Robot>().beginGripper(true, c.error()); }
 
-Status pushspeed(const CallContext& c, ActionSlot&) {
+ActionStatus pushspeed(const CallContext& c, ActionSlot&) {
   double scale = c.number(0);
   if (!(scale > 0 && scale <= 1.0)) {
     c.error().format("pushspeed %g: the scale must be greater than 0 and at most 1", scale);
-    return Status::Failed;
+    return ActionStatus::Failed;
   }
   return c.self<Robot>().pushSpeed(scale, c.error());
 }
 
-Status popspeed(const CallContext& c, ActionSlot&) { return c.self<Robot>().popSpeed(c.error()); }
+ActionStatus popspeed(const CallContext& c, ActionSlot&) { return c.self<Robot>().popSpeed(c.error()); }
 
 // --- vision ----------------------------------------------------------------------------------
 // centerregion / centermodel: look, correct the transform, move there, look again, until the
@@ -88,84 +88,84 @@ struct Centering {
   bool model;
 };
 
-Status centerLook(const CallContext& c, ActionSlot& slot) {
+ActionStatus centerLook(const CallContext& c, ActionSlot& slot) {
   auto& st = slot.as<Centering>();
   Robot& r = c.self<Robot>();
   Displacement d;
-  Status s = st.model ? r.lookForModel(st.target, d, c.error()) : r.lookForRegion(st.target, d, c.error());
-  if (s == Status::Failed) return s;
+  ActionStatus s = st.model ? r.lookForModel(st.target, d, c.error()) : r.lookForRegion(st.target, d, c.error());
+  if (s == ActionStatus::Failed) return s;
   double dist = d.pose.translation().norm();
   double angle = Eigen::AngleAxisd(d.pose.linear()).angle();
-  if (dist <= r.centerTolerance() && angle <= r.centerToleranceAngle()) return Status::Done;
+  if (dist <= r.centerTolerance() && angle <= r.centerToleranceAngle()) return ActionStatus::Succeeded;
   if (++st.tries > r.centerMaxTries()) {
     c.error().format("%s: still %.2f mm and %.2f deg off after %d tries (tolerance %.2f mm, %.2f deg; LSE %.2f)",
                      st.model ? "centermodel" : "centerregion", dist * 1e3, angle * 57.29577951308232, r.centerMaxTries(),
                      r.centerTolerance() * 1e3, r.centerToleranceAngle() * 57.29577951308232, d.lse);
-    return Status::Failed;
+    return ActionStatus::Failed;
   }
   Eigen::Isometry3d& t = c.trsf(1);
   t = t * d.pose;
   Eigen::Isometry3d goal;
-  if (!c.pose(2, goal)) return Status::Failed;
+  if (!c.pose(2, goal)) return ActionStatus::Failed;
   st.moving = true;
   return r.beginMove(goal, false, c.error());
 }
 
-Status centerStart(const CallContext& c, ActionSlot& slot, bool model) {
+ActionStatus centerStart(const CallContext& c, ActionSlot& slot, bool model) {
   auto& st = slot.as<Centering>();
   st = Centering{0, false, model ? c.device(0) : c.color(0), model};
   return centerLook(c, slot);
 }
 
-Status centerregion(const CallContext& c, ActionSlot& slot) { return centerStart(c, slot, false); }
-Status centermodel(const CallContext& c, ActionSlot& slot) { return centerStart(c, slot, true); }
+ActionStatus centerregion(const CallContext& c, ActionSlot& slot) { return centerStart(c, slot, false); }
+ActionStatus centermodel(const CallContext& c, ActionSlot& slot) { return centerStart(c, slot, true); }
 
-Status centerRunning(const CallContext& c, ActionSlot& slot) {
+ActionStatus centerRunning(const CallContext& c, ActionSlot& slot) {
   auto& st = slot.as<Centering>();
-  Status s = c.self<Robot>().poll(c.error());
-  if (s != Status::Done) return s;
+  ActionStatus s = c.self<Robot>().poll(c.error());
+  if (s != ActionStatus::Succeeded) return s;
   st.moving = false;
   return centerLook(c, slot);
 }
 
-Status confirmmodel(const CallContext& c, ActionSlot&) {
+ActionStatus confirmmodel(const CallContext& c, ActionSlot&) {
   Displacement d;
-  Status s = c.self<Robot>().lookForModel(c.device(0), d, c.error());
-  if (s == Status::Done) c.trsf(1) = d.pose;
+  ActionStatus s = c.self<Robot>().lookForModel(c.device(0), d, c.error());
+  if (s == ActionStatus::Succeeded) c.trsf(1) = d.pose;
   return s;
 }
 
-Status selectslot(const CallContext& c, ActionSlot&) {
+ActionStatus selectslot(const CallContext& c, ActionSlot&) {
   Displacement d;
-  Status s = c.self<Robot>().lookForSlot(c.device(0), c.keyword(1) == 1, d, c.error());
-  if (s == Status::Done) c.trsf(2) = d.pose;
+  ActionStatus s = c.self<Robot>().lookForSlot(c.device(0), c.keyword(1) == 1, d, c.error());
+  if (s == ActionStatus::Succeeded) c.trsf(2) = d.pose;
   return s;
 }
 
 // --- platform --------------------------------------------------------------------------------
-Status mobileMove(const CallContext& c, ActionSlot&) { return c.self<Robot>().beginDriveTo(c.device(0), c.error()); }
-Status mobileForward(const CallContext& c, ActionSlot&) { return c.self<Robot>().beginDriveForward(c.number(0), c.error()); }
+ActionStatus mobileMove(const CallContext& c, ActionSlot&) { return c.self<Robot>().beginDriveTo(c.device(0), c.error()); }
+ActionStatus mobileForward(const CallContext& c, ActionSlot&) { return c.self<Robot>().beginDriveForward(c.number(0), c.error()); }
 
 // --- extras ----------------------------------------------------------------------------------
-Status wait(const CallContext& c, ActionSlot&) {
+ActionStatus wait(const CallContext& c, ActionSlot&) {
   if (c.number(0) < 0) {
     c.error().set("wait: the time must not be negative");
-    return Status::Failed;
+    return ActionStatus::Failed;
   }
   return c.self<Robot>().beginWait(c.number(0), c.error());
 }
 
-Status message(const CallContext& c, ActionSlot&) {
+ActionStatus message(const CallContext& c, ActionSlot&) {
   c.self<Robot>().message(c.text(0));
-  return Status::Done;
+  return ActionStatus::Succeeded;
 }
 
-Status failCommand(const CallContext& c, ActionSlot&) {
+ActionStatus failCommand(const CallContext& c, ActionSlot&) {
   c.error().format("fail: %.*s", static_cast<int>(c.text(0).size()), c.text(0).data());
-  return Status::Failed;
+  return ActionStatus::Failed;
 }
 
-Status readbarcode(const CallContext& c, ActionSlot&) { return c.self<Robot>().beginReadBarcode(c.device(0), c.error()); }
+ActionStatus readbarcode(const CallContext& c, ActionSlot&) { return c.self<Robot>().beginReadBarcode(c.device(0), c.error()); }
 
 ParamSpec p(ArgKind k, const char* label, bool optional = false) { return ParamSpec{k, label, optional, {}}; }
 

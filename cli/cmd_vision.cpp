@@ -104,14 +104,14 @@ void addVision(CLI::App& app, int& exitCode) {
       vision::SimCamera cam(*lab, *dev);
       cam.setIllumination(*l);
       if (auto s = cam.grab(frame); !s) {
-        std::cerr << "labseq vision: " << s.message() << '\n';
+        std::cerr << "labseq vision: " << s.error().message << '\n';
         return;
       }
       if (!image->empty()) {
         std::filesystem::path parent = std::filesystem::path(*image).parent_path();
         if (!parent.empty()) std::filesystem::create_directories(parent);
         if (auto s = vision::saveImage(frame, *image); !s) {
-          std::cerr << "labseq vision: " << s.message() << '\n';
+          std::cerr << "labseq vision: " << s.error().message << '\n';
           return;
         }
         std::cout << "wrote " << *image << '\n';
@@ -126,7 +126,7 @@ void addVision(CLI::App& app, int& exitCode) {
     }
     vision::VisionEngine engine(*colors);
     if (auto s = engine.loadModels(o->models); !s) {
-      std::cerr << "labseq vision: " << s.message() << '\n';
+      std::cerr << "labseq vision: " << s.error().message << '\n';
       return;
     }
     auto written = vision::writeDebugPictures(engine, frame, *out, "vision");

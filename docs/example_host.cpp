@@ -23,7 +23,6 @@
 namespace {
 
 using namespace labseq;
-using vm::Status;
 
 int failures = 0;
 #define EXPECT(cond)                                                        \
@@ -44,47 +43,47 @@ class ToyRobot : public builtins::Robot {
   int motions = 0, halts = 0;
   std::string lastMessage;
 
-  Status armStart(vm::ErrorText&) override { return Status::Done; }
-  Status armStop(vm::ErrorText&) override { return Status::Done; }
-  Status beginApproach(const Eigen::Isometry3d& t, vm::ErrorText&) override { return begin(t); }
-  Status beginRetreat(const Eigen::Isometry3d& t, vm::ErrorText&) override { return begin(t); }
-  Status beginMove(const Eigen::Isometry3d& t, bool, vm::ErrorText&) override { return begin(t); }
-  Status beginCircle(const Eigen::Isometry3d&, const Eigen::Isometry3d&, const Eigen::Isometry3d& end, vm::ErrorText&) override {
+  ActionStatus armStart(vm::ErrorText&) override { return ActionStatus::Succeeded; }
+  ActionStatus armStop(vm::ErrorText&) override { return ActionStatus::Succeeded; }
+  ActionStatus beginApproach(const Eigen::Isometry3d& t, vm::ErrorText&) override { return begin(t); }
+  ActionStatus beginRetreat(const Eigen::Isometry3d& t, vm::ErrorText&) override { return begin(t); }
+  ActionStatus beginMove(const Eigen::Isometry3d& t, bool, vm::ErrorText&) override { return begin(t); }
+  ActionStatus beginCircle(const Eigen::Isometry3d&, const Eigen::Isometry3d&, const Eigen::Isometry3d& end, vm::ErrorText&) override {
     return begin(end);
   }
-  Status beginForceMove(const Eigen::Isometry3d& t, const vm::ForceSpec*, const vm::ForceSpec*, vm::ErrorText&) override { return begin(t); }
-  Status beginGripper(bool, vm::ErrorText&) override { return begin(lastTarget); }
-  Status pushSpeed(double, vm::ErrorText&) override { return Status::Done; }
-  Status popSpeed(vm::ErrorText&) override { return Status::Done; }
+  ActionStatus beginForceMove(const Eigen::Isometry3d& t, const vm::ForceSpec*, const vm::ForceSpec*, vm::ErrorText&) override { return begin(t); }
+  ActionStatus beginGripper(bool, vm::ErrorText&) override { return begin(lastTarget); }
+  ActionStatus pushSpeed(double, vm::ErrorText&) override { return ActionStatus::Succeeded; }
+  ActionStatus popSpeed(vm::ErrorText&) override { return ActionStatus::Succeeded; }
   Eigen::Isometry3d toolPose() const override { return lastTarget; }
-  Status lookForRegion(uint32_t, builtins::Displacement& d, vm::ErrorText&) override { return look(d); }
-  Status lookForModel(uint32_t, builtins::Displacement& d, vm::ErrorText&) override { return look(d); }
-  Status lookForSlot(uint32_t, bool, builtins::Displacement& d, vm::ErrorText&) override { return look(d); }
+  ActionStatus lookForRegion(uint32_t, builtins::Displacement& d, vm::ErrorText&) override { return look(d); }
+  ActionStatus lookForModel(uint32_t, builtins::Displacement& d, vm::ErrorText&) override { return look(d); }
+  ActionStatus lookForSlot(uint32_t, bool, builtins::Displacement& d, vm::ErrorText&) override { return look(d); }
   double centerTolerance() const override { return 0.5e-3; }
   double centerToleranceAngle() const override { return 0.5 * std::numbers::pi / 180; }
   int centerMaxTries() const override { return 5; }
-  Status beginDriveTo(uint32_t, vm::ErrorText&) override { return begin(lastTarget); }
-  Status beginDriveForward(double, vm::ErrorText&) override { return begin(lastTarget); }
-  Status beginWait(double, vm::ErrorText&) override { return begin(lastTarget); }
-  Status beginReadBarcode(uint32_t, vm::ErrorText&) override { return begin(lastTarget); }
+  ActionStatus beginDriveTo(uint32_t, vm::ErrorText&) override { return begin(lastTarget); }
+  ActionStatus beginDriveForward(double, vm::ErrorText&) override { return begin(lastTarget); }
+  ActionStatus beginWait(double, vm::ErrorText&) override { return begin(lastTarget); }
+  ActionStatus beginReadBarcode(uint32_t, vm::ErrorText&) override { return begin(lastTarget); }
   void message(std::string_view text) override {
     lastMessage = std::string(text);  // a real host shows it to the operator
     std::printf("  message: %s\n", lastMessage.c_str());
   }
   // The one running action: done after three ticks.
-  Status poll(vm::ErrorText&) override { return --ticksLeft_ > 0 ? Status::Running : Status::Done; }
+  ActionStatus poll(vm::ErrorText&) override { return --ticksLeft_ > 0 ? ActionStatus::Running : ActionStatus::Succeeded; }
   void halt() override { ++halts; ticksLeft_ = 0; }
 
  private:
-  Status begin(const Eigen::Isometry3d& target) {
+  ActionStatus begin(const Eigen::Isometry3d& target) {
     lastTarget = target;
     ++motions;
     ticksLeft_ = 3;
-    return Status::Running;
+    return ActionStatus::Running;
   }
-  static Status look(builtins::Displacement& d) {
+  static ActionStatus look(builtins::Displacement& d) {
     d = builtins::Displacement{};  // "seen exactly where expected"
-    return Status::Done;
+    return ActionStatus::Succeeded;
   }
   int ticksLeft_ = 0;
 };
@@ -102,26 +101,26 @@ struct ShakeRun {
   double remaining;
 };
 
-Status shakeStart(const vm::CallContext& c, vm::ActionSlot& slot) {
+ActionStatus shakeStart(const vm::CallContext& c, vm::ActionSlot& slot) {
   auto& shaker = c.self<Shaker>();
   double seconds = c.number(1);  // SI: the compiler already converted 2s / 2000ms
   if (seconds <= 0) {
     c.error().format("shake: the time must be positive, got %g s", seconds);
-    return Status::Failed;  // refused in start(): nothing moved
+    return ActionStatus::Failed;  // refused in start(): nothing moved
   }
   ++shaker.starts;
   shaker.lastDevice = c.device(0);
   slot.as<ShakeRun>().remaining = seconds;
-  return Status::Running;  // the VM suspends; the host's loop calls resume() once per tick
+  return ActionStatus::Running;  // the VM suspends; the host's loop calls resume() once per tick
 }
 
-Status shakeRunning(const vm::CallContext& c, vm::ActionSlot& slot) {
+ActionStatus shakeRunning(const vm::CallContext& c, vm::ActionSlot& slot) {
   auto& shaker = c.self<Shaker>();
   auto& run = slot.as<ShakeRun>();
   ++shaker.ticks;
   shaker.shakenSeconds += shaker.tick;
   run.remaining -= shaker.tick;
-  return run.remaining > 1e-9 ? Status::Running : Status::Done;
+  return run.remaining > 1e-9 ? ActionStatus::Running : ActionStatus::Succeeded;
 }
 
 void shakeHalted(const vm::CallContext& c, vm::ActionSlot&) { ++c.self<Shaker>().halts; }  // stop the motor

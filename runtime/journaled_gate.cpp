@@ -2,7 +2,7 @@
 
 namespace labseq {
 
-state::Result<state::Schema> schemaOf(const vm::Program& program) {
+Result<state::Schema> schemaOf(const vm::Program& program) {
   std::vector<state::AttributeSpec> specs;
   for (const auto& a : program.attributes) specs.push_back({a.name, a.values, a.values[a.initial], a.reasonability});
   return state::Schema::create(std::move(specs));

@@ -11,7 +11,7 @@
 namespace labseq {
 
 // The journal's attribute schema from the script database's attribute declarations.
-state::Result<state::Schema> schemaOf(const vm::Program& program);
+Result<state::Schema> schemaOf(const vm::Program& program);
 
 class JournaledGate : public vm::StateGate {
  public:

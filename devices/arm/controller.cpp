@@ -35,39 +35,41 @@ Eigen::Isometry3d ArmController::tcp() const { return forward(planner_.model(), 
 
 // ---------------------------------------------------------------- starting actions
 
-Status ArmController::planned(const Status& st) {
+Result<> ArmController::planned(const Result<>& st) {
   if (!st.ok()) return st;
   return start(scratch_);
 }
 
-Status ArmController::startMove(const Eigen::Isometry3d& target) {
+Result<> ArmController::startMove(const Eigen::Isometry3d& target) {
   return planned(planner_.planMove(qCmd_, target, speed_.scale(), scratch_));
 }
-Status ArmController::startMovej(const Eigen::Isometry3d& target) {
+Result<> ArmController::startMovej(const Eigen::Isometry3d& target) {
   return planned(planner_.planMovej(qCmd_, target, speed_.scale(), scratch_));
 }
-Status ArmController::startMovej(const Joints& goal) {
+Result<> ArmController::startMovej(const Joints& goal) {
   return planned(planner_.planMovej(qCmd_, goal, speed_.scale(), scratch_));
 }
-Status ArmController::startCircle(const Eigen::Isometry3d& via, const Eigen::Isometry3d& end) {
+Result<> ArmController::startCircle(const Eigen::Isometry3d& via, const Eigen::Isometry3d& end) {
   return planned(planner_.planCircle(qCmd_, via, end, speed_.scale(), scratch_));
 }
-Status ArmController::startFmove(const ForceSpec& force, const Eigen::Isometry3d& target) {
+Result<> ArmController::startFmove(const ForceSpec& force, const Eigen::Isometry3d& target) {
   return planned(planner_.planFmove(qCmd_, force, target, speed_.scale(), scratch_));
 }
-Status ArmController::startApproach(const Eigen::Isometry3d& target) {
+Result<> ArmController::startApproach(const Eigen::Isometry3d& target) {
   return planned(planner_.planApproach(qCmd_, target, speed_.scale(), scratch_));
 }
-Status ArmController::startRetreat(const Eigen::Isometry3d& target) {
+Result<> ArmController::startRetreat(const Eigen::Isometry3d& target) {
   return planned(planner_.planRetreat(qCmd_, target, speed_.scale(), scratch_));
 }
 
-Status ArmController::start(const Motion& m) {
-  return load(m) ? Status::Ok() : Status::Fail(msg_.data());
+Result<> ArmController::start(const Motion& m) {
+  if (!load(m)) return Error{ErrorCode::Refused, msg_.data()};
+  return {};
 }
 
-Status ArmController::startGripper(bool close) {
-  return loadGripper(close) ? Status::Ok() : Status::Fail(msg_.data());
+Result<> ArmController::startGripper(bool close) {
+  if (!loadGripper(close)) return Error{ErrorCode::Refused, msg_.data()};
+  return {};
 }
 
 bool ArmController::load(const Motion& m) {
@@ -91,7 +93,7 @@ bool ArmController::load(const Motion& m) {
   delta_.setZero();
   limitHit_ = 0;
   msg_[0] = '\0';
-  result_ = ActionState::Running;
+  result_ = ActionStatus::Running;
   if (m.hasForce) {  // tare the sensor at rest before moving
     tareSum_.setZero();
     tareN_ = 0;
@@ -110,22 +112,22 @@ bool ArmController::loadGripper(bool close) {
   }
   backend_.commandGripper(close);
   mode_ = Mode::Gripper;
-  result_ = ActionState::Running;
+  result_ = ActionStatus::Running;
   settleT_ = 0;
   msg_[0] = '\0';
   return true;
 }
 
-Status ArmController::armStart() {
-  if (estopped()) return Status::Fail("arm start: emergency stop active (reset it first)");
+Result<> ArmController::armStart() {
+  if (estopped()) return Error{ErrorCode::Refused, "arm start: emergency stop active (reset it first)"};
   backend_.setBrakes(false);
-  return Status::Ok();
+  return {};
 }
 
-Status ArmController::armStop() {
-  if (busy()) return Status::Fail("arm stop: the arm is moving");
+Result<> ArmController::armStop() {
+  if (busy()) return Error{ErrorCode::Refused, "arm stop: the arm is moving"};
   backend_.setBrakes(true);
-  return Status::Ok();
+  return {};
 }
 
 void ArmController::resetEstop() {
@@ -133,7 +135,7 @@ void ArmController::resetEstop() {
   backend_.readJoints(qMeas_);
   qCmd_ = qMeas_;
   mode_ = Mode::Idle;
-  result_ = ActionState::Idle;
+  result_ = ActionStatus::Idle;
 }
 
 // ---------------------------------------------------------------- the control step
@@ -213,7 +215,7 @@ bool ArmController::checkForceLimits() {
   return false;
 }
 
-void ArmController::beginStop(ActionState result) {
+void ArmController::beginStop(ActionStatus result) {
   stopResult_ = result;
   if (mode_ == Mode::Run) {
     mode_ = Mode::Stopping;
@@ -222,13 +224,13 @@ void ArmController::beginStop(ActionState result) {
   }
 }
 
-void ArmController::finish(ActionState result) {
+void ArmController::finish(ActionStatus result) {
   mode_ = Mode::Idle;
   result_ = result;
   qdCmd_.setZero();
 }
 
-ActionState ArmController::step() {
+ActionStatus ArmController::step() {
   backend_.readJoints(qMeas_);
   backend_.readWrench(raw_);
   wrench_ += cfg_.forceFilter * ((raw_ - tare_) - wrench_);
@@ -242,12 +244,12 @@ ActionState ArmController::step() {
     if (busy()) say("emergency stop at %.0f%% of the %s", 100 * s_, to_string(motion_.kind));
     else say("emergency stop");
     mode_ = Mode::EStopped;
-    result_ = ActionState::Failed;
+    result_ = ActionStatus::Failed;
   }
   if (haltReq_.exchange(false, std::memory_order_acq_rel) &&
       (mode_ == Mode::Run || mode_ == Mode::Tare || mode_ == Mode::Settle)) {
     say("%s halted at %.0f%% of the path", to_string(motion_.kind), 100 * s_);
-    beginStop(ActionState::Failed);
+    beginStop(ActionStatus::Failed);
   }
 
   switch (mode_) {
@@ -260,7 +262,7 @@ ActionState ArmController::step() {
       const GripperState g = backend_.readGripper();
       if (settleT_ > 2 * cfg_.dt && !g.moving) {
         grasped_ = g.grasped;
-        finish(ActionState::Succeeded);
+        finish(ActionStatus::Succeeded);
       }
       break;
     }
@@ -280,18 +282,18 @@ ActionState ArmController::step() {
       sdot_ = done ? 0.0 : sg.profile.vel(t_);
       track(s_, sdot_, true);
       if (motion_.hasForce && checkForceLimits()) {
-        beginStop(ActionState::Failed);
+        beginStop(ActionStatus::Failed);
         break;
       }
       if (limitHit_ > 0) {
         say("fmove: joint %d reached its limit while yielding to the force", limitHit_);
-        beginStop(ActionState::Failed);
+        beginStop(ActionStatus::Failed);
         break;
       }
       if (motion_.hasForce && delta_.head<3>().norm() > planner_.config().fmoveMaxYield) {
         say("fmove: no contact: the force-controlled axis yielded %.1f mm without reaching the setpoint",
             delta_.head<3>().norm() * 1e3);
-        beginStop(ActionState::Failed);
+        beginStop(ActionStatus::Failed);
         break;
       }
       if (done) {
@@ -319,12 +321,12 @@ ActionState ArmController::step() {
       track(1.0, 0.0, true);
       const ForceSpec& f = motion_.force;
       if (motion_.hasForce && checkForceLimits()) {
-        finish(ActionState::Failed);
+        finish(ActionStatus::Failed);
         break;
       }
       if (limitHit_ > 0) {
         say("fmove: joint %d reached its limit while yielding to the force", limitHit_);
-        finish(ActionState::Failed);
+        finish(ActionStatus::Failed);
         break;
       }
       if (motion_.hasForce && f.ctrlMask != 0) {
@@ -334,14 +336,14 @@ ActionState ArmController::step() {
         holdT_ = reached ? holdT_ + cfg_.dt : 0.0;
         const double yielded = delta_.head<3>().norm();
         if (holdT_ >= cfg_.forceHold) {
-          finish(ActionState::Succeeded);
+          finish(ActionStatus::Succeeded);
         } else if (yielded > planner_.config().fmoveMaxYield) {
           say("fmove: no contact: yielded %.1f mm beyond the target without reaching the setpoint",
               yielded * 1e3);
-          finish(ActionState::Failed);
+          finish(ActionStatus::Failed);
         } else if (settleT_ > cfg_.forceTimeout) {
           say("fmove: force setpoint not reached within %.1f s", cfg_.forceTimeout);
-          finish(ActionState::Failed);
+          finish(ActionStatus::Failed);
         }
         break;
       }
@@ -354,10 +356,10 @@ ActionState ArmController::step() {
         arrived = e.head<3>().norm() < cfg_.settlePos && e.tail<3>().norm() < cfg_.settleRot;
       }
       if (arrived) {
-        finish(ActionState::Succeeded);
+        finish(ActionStatus::Succeeded);
       } else if (settleT_ > cfg_.settleTimeout) {
         say("%s: the arm did not settle at the goal within %.1f s", to_string(motion_.kind), cfg_.settleTimeout);
-        finish(ActionState::Failed);
+        finish(ActionStatus::Failed);
       }
       break;
     }

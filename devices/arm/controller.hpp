@@ -10,6 +10,8 @@
 #include "devices/arm/backend.hpp"
 #include "devices/arm/planner.hpp"
 #include "devices/arm/speed_stack.hpp"
+#include "devices/common/action_status.hpp"
+#include "devices/common/result.hpp"
 
 #include <array>
 #include <atomic>
@@ -42,30 +44,30 @@ class ArmController {
   // ---- Starting actions (not realtime: they plan). Each validates the whole motion first and
   // refuses with the reason; nothing moves on error. They plan from the commanded configuration
   // with the current speed scale.
-  Status startMove(const Eigen::Isometry3d& target);
-  Status startMovej(const Eigen::Isometry3d& target);
-  Status startMovej(const Joints& goal);
-  Status startCircle(const Eigen::Isometry3d& via, const Eigen::Isometry3d& end);
-  Status startFmove(const ForceSpec& force, const Eigen::Isometry3d& target);
-  Status startApproach(const Eigen::Isometry3d& target);
-  Status startRetreat(const Eigen::Isometry3d& target);
-  Status startGripper(bool close);
+  Result<> startMove(const Eigen::Isometry3d& target);
+  Result<> startMovej(const Eigen::Isometry3d& target);
+  Result<> startMovej(const Joints& goal);
+  Result<> startCircle(const Eigen::Isometry3d& via, const Eigen::Isometry3d& end);
+  Result<> startFmove(const ForceSpec& force, const Eigen::Isometry3d& target);
+  Result<> startApproach(const Eigen::Isometry3d& target);
+  Result<> startRetreat(const Eigen::Isometry3d& target);
+  Result<> startGripper(bool close);
   // An already planned motion (RealtimeLoop hands these over). Realtime-safe variant: load().
-  Status start(const Motion& m);
+  Result<> start(const Motion& m);
   bool load(const Motion& m);  // false + message() if it cannot start now
   bool loadGripper(bool close);
-  Status armStart();  // `arm start`: release the brakes
-  Status armStop();   // `arm stop`: engage the brakes (only when idle)
+  Result<> armStart();  // `arm start`: release the brakes
+  Result<> armStop();   // `arm stop`: engage the brakes (only when idle)
   SpeedStack& speed() { return speed_; }
 
   // ---- Realtime side.
-  ActionState step();
+  ActionStatus step();
   void halt() { haltReq_.store(true, std::memory_order_release); }    // controlled stop
   void estop() { estopReq_.store(true, std::memory_order_release); }  // brakes, now
   void resetEstop();  // after an emergency stop: hold where the arm is, brakes stay engaged
 
   // ---- Queries.
-  ActionState state() const { return result_; }
+  ActionStatus state() const { return result_; }
   const char* message() const { return msg_.data(); }  // why the last action failed
   bool busy() const { return mode_ != Mode::Idle && mode_ != Mode::EStopped; }
   bool estopped() const { return mode_ == Mode::EStopped; }
@@ -82,12 +84,12 @@ class ArmController {
 
  private:
   enum class Mode : uint8_t { Idle, Tare, Run, Stopping, Settle, Gripper, EStopped };
-  Status planned(const Status& st);
+  Result<> planned(const Result<>& st);
   void beginSegment();
   void track(double s, double sdot, bool admit);
   bool checkForceLimits();
-  void beginStop(ActionState result);
-  void finish(ActionState result);
+  void beginStop(ActionStatus result);
+  void finish(ActionStatus result);
   template <typename... A>
   void say(const char* fmt, A... a);
 
@@ -98,8 +100,8 @@ class ArmController {
   std::atomic<bool> haltReq_{false}, estopReq_{false};
 
   Mode mode_ = Mode::Idle;
-  ActionState result_ = ActionState::Idle;
-  ActionState stopResult_ = ActionState::Failed;
+  ActionStatus result_ = ActionStatus::Idle;
+  ActionStatus stopResult_ = ActionStatus::Failed;
   std::array<char, kMessageSize> msg_{};
   Motion motion_{}, scratch_{};
   int seg_ = 0;

@@ -13,10 +13,10 @@ namespace {
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 template <typename... A>
-Status fail(const char* f, A... a) {
+Error fail(ErrorCode code, const char* f, A... a) {
   char b[256];
   std::snprintf(b, sizeof b, f, a...);
-  return Status::Fail(b);
+  return Error{code, b};
 }
 
 double pct(double tBefore, double s, double dur, double total) {
@@ -44,8 +44,8 @@ double Motion::duration() const {
 
 Planner::Planner(const ArmModel& m, PlannerConfig c) : model_(m), ik_(m), cfg_(c) {}
 
-Status Planner::timeSegment(Segment& s, double scale, double linSpeed) const {
-  if (!(scale > 0) || scale > 1) return fail("speed scale %g is not in (0, 1]", scale);
+Result<> Planner::timeSegment(Segment& s, double scale, double linSpeed) const {
+  if (!(scale > 0) || scale > 1) return fail(ErrorCode::Invalid, "speed scale %g is not in (0, 1]", scale);
   double v = 1e9, a = 1e9;  // path-parameter speed and acceleration (1/s, 1/s^2)
   if (s.kind == SegmentKind::Joint) {
     for (int i = 0; i < kDof; ++i) {
@@ -66,17 +66,17 @@ Status Planner::timeSegment(Segment& s, double scale, double linSpeed) const {
     }
   }
   s.profile = v >= 1e9 ? Trapezoid{} : Trapezoid::make(v, a);  // zero-length: nothing to do
-  return Status::Ok();
+  return {};
 }
 
-Status Planner::checkJoint(const Segment& s, double tBefore, double tTotal, PlanMargin& m) const {
+Result<> Planner::checkJoint(const Segment& s, double tBefore, double tTotal, PlanMargin& m) const {
   // The joint box is convex: a straight joint-space segment is inside iff its ends are.
   for (int end = 0; end < 2; ++end) {
     const Joints& q = end == 0 ? s.q0 : s.q1;
     for (int i = 0; i < kDof; ++i) {
       const double lim = q[i] > model_.qMax[i] ? model_.qMax[i] : model_.qMin[i];
       if (q[i] > model_.qMax[i] || q[i] < model_.qMin[i])
-        return fail("joint %d would reach %.3f rad (%.1f deg), limit %.3f rad, at %.0f%% of the path",
+        return fail(ErrorCode::Refused, "joint %d would reach %.3f rad (%.1f deg), limit %.3f rad, at %.0f%% of the path",
                     i + 1, q[i], q[i] * kRadToDeg, lim, pct(tBefore, end, s.profile.duration, tTotal));
     }
     const LimitCheck c = jointLimitMargin(model_, q);
@@ -86,11 +86,11 @@ Status Planner::checkJoint(const Segment& s, double tBefore, double tTotal, Plan
   }
   for (int i = 0; i < kDof; ++i)
     m.speedRatio = std::max(m.speedRatio, s.profile.v * std::abs(s.q1[i] - s.q0[i]) / model_.qdMax[i]);
-  return Status::Ok();
+  return {};
 }
 
-Status Planner::checkCartesian(Segment& s, Joints& q, double tBefore, double tTotal,
-                                PlanMargin& m) const {
+Result<> Planner::checkCartesian(Segment& s, Joints& q, double tBefore, double tTotal,
+                                  PlanMargin& m) const {
   const double dur = s.profile.duration;
   const int n = std::clamp(static_cast<int>(std::ceil(std::max(s.length() / cfg_.sampleStepM,
                                                                s.turn() / cfg_.sampleStepRad))),
@@ -123,10 +123,10 @@ Status Planner::checkCartesian(Segment& s, Joints& q, double tBefore, double tTo
     const double at = pct(tBefore, sk, dur, tTotal);
     // Reach and singularities end the walk: beyond them the joint path is not defined.
     if (w < model_.minManipulability)
-      return fail("the path passes through a singularity (manipulability %.4f, threshold %.4f) at %.0f%% of the path",
+      return fail(ErrorCode::Refused, "the path passes through a singularity (manipulability %.4f, threshold %.4f) at %.0f%% of the path",
                   w, model_.minManipulability, at);
     if (!converged)
-      return fail("the pose at %.0f%% of the path is out of reach (%.1f mm, %.2f deg away)", at,
+      return fail(ErrorCode::Refused, "the pose at %.0f%% of the path is out of reach (%.1f mm, %.2f deg away)", at,
                   e.head<3>().norm() * 1e3, e.tail<3>().norm() * kRadToDeg);
     for (int i = 0; i < kDof; ++i) {
       const double by = std::max(q[i] - model_.qMax[i], model_.qMin[i] - q[i]);
@@ -162,24 +162,24 @@ Status Planner::checkCartesian(Segment& s, Joints& q, double tBefore, double tTo
   }
   if (overJoint >= 0) {
     const double lim = overQ > 0 ? model_.qMax[overJoint] : model_.qMin[overJoint];
-    return fail("joint %d would reach %.3f rad (%.1f deg), limit %.3f rad, at %.0f%% of the path",
+    return fail(ErrorCode::Refused, "joint %d would reach %.3f rad (%.1f deg), limit %.3f rad, at %.0f%% of the path",
                 overJoint + 1, overQ, overQ * kRadToDeg, lim, overAt);
   }
   if (fastJoint >= 0)
-    return fail("joint %d would need %.2f rad/s, limit %.2f rad/s, at %.0f%% of the path "
+    return fail(ErrorCode::Refused, "joint %d would need %.2f rad/s, limit %.2f rad/s, at %.0f%% of the path "
                 "(lower the speed with pushspeed)", fastJoint + 1, fastQd, model_.qdMax[fastJoint], fastAt);
   s.q1 = q;
-  return Status::Ok();
+  return {};
 }
 
-Status Planner::finish(Motion& out, double scale) const {
+Result<> Planner::finish(Motion& out, double scale) const {
   const double lin = out.kind == MotionKind::FMove ? cfg_.fmoveLinSpeed : model_.maxLinSpeed;
   Joints q = out.qStart;
   double total = 0;
   for (int i = 0; i < out.count; ++i) {
     Segment& s = out.seg[i];
     if (s.kind == SegmentKind::Joint) s.q0 = q;
-    if (Status st = timeSegment(s, scale, lin); !st.ok()) return st;
+    if (Result<> st = timeSegment(s, scale, lin); !st.ok()) return st;
     total += s.profile.duration;
     q = s.q1;  // for a Cartesian segment the caller's estimate; the check below sets the real one
   }
@@ -189,10 +189,10 @@ Status Planner::finish(Motion& out, double scale) const {
   for (int i = 0; i < out.count; ++i) {
     Segment& s = out.seg[i];
     if (s.cartesian()) {
-      if (Status st = checkCartesian(s, q, t, total, out.margin); !st.ok()) return st;
+      if (Result<> st = checkCartesian(s, q, t, total, out.margin); !st.ok()) return st;
     } else {
       s.q0 = q;
-      if (Status st = checkJoint(s, t, total, out.margin); !st.ok()) return st;
+      if (Result<> st = checkJoint(s, t, total, out.margin); !st.ok()) return st;
       q = s.q1;
     }
     t += s.profile.duration;
@@ -201,58 +201,58 @@ Status Planner::finish(Motion& out, double scale) const {
   out.qGoal = q;
   const Segment& last = out.seg[out.count - 1];
   out.xGoal = last.cartesian() ? last.x1 : forward(model_, q);
-  return Status::Ok();
+  return {};
 }
 
-Status Planner::planMove(const Joints& q, const Eigen::Isometry3d& target, double scale,
-                          Motion& out) const {
+Result<> Planner::planMove(const Joints& q, const Eigen::Isometry3d& target, double scale,
+                            Motion& out) const {
   out = Motion{};
   out.kind = MotionKind::Move;
   out.qStart = q;
   out.seg[0] = Segment::line(forward(model_, q), target);
   out.count = 1;
-  Status st = finish(out, scale);
-  return st.ok() ? st : Status::Fail("move: " + st.error);
+  Result<> st = finish(out, scale);
+  return st.ok() ? st : Error{st.error().code, "move: " + st.error().message};
 }
 
-Status Planner::planMovej(const Joints& q, const Joints& goal, double scale, Motion& out) const {
+Result<> Planner::planMovej(const Joints& q, const Joints& goal, double scale, Motion& out) const {
   out = Motion{};
   out.kind = MotionKind::MoveJ;
   out.qStart = q;
   out.seg[0] = Segment::joint(q, goal);
   out.count = 1;
-  Status st = finish(out, scale);
-  return st.ok() ? st : Status::Fail("movej: " + st.error);
+  Result<> st = finish(out, scale);
+  return st.ok() ? st : Error{st.error().code, "movej: " + st.error().message};
 }
 
-Status Planner::planMovej(const Joints& q, const Eigen::Isometry3d& target, double scale,
-                           Motion& out) const {
+Result<> Planner::planMovej(const Joints& q, const Eigen::Isometry3d& target, double scale,
+                             Motion& out) const {
   Joints goal;
   const IkResult r = ik_.solve(target, q, goal);
   if (!r.ok)
-    return fail("movej: the target is out of reach within the joint limits (closest %.1f mm, %.2f deg away)",
+    return fail(ErrorCode::Refused, "movej: the target is out of reach within the joint limits (closest %.1f mm, %.2f deg away)",
                 r.posErr * 1e3, r.rotErr * kRadToDeg);
   return planMovej(q, goal, scale, out);
 }
 
-Status Planner::planCircle(const Joints& q, const Eigen::Isometry3d& via,
-                            const Eigen::Isometry3d& end, double scale, Motion& out) const {
+Result<> Planner::planCircle(const Joints& q, const Eigen::Isometry3d& via,
+                              const Eigen::Isometry3d& end, double scale, Motion& out) const {
   out = Motion{};
   out.kind = MotionKind::Circle;
   out.qStart = q;
   if (!Segment::arc(forward(model_, q), via, end, out.seg[0]))
-    return Status::Fail("circle: the current position, the via point and the end point are collinear");
+    return Error{ErrorCode::Invalid, "circle: the current position, the via point and the end point are collinear"};
   out.count = 1;
-  Status st = finish(out, scale);
-  return st.ok() ? st : Status::Fail("circle: " + st.error);
+  Result<> st = finish(out, scale);
+  return st.ok() ? st : Error{st.error().code, "circle: " + st.error().message};
 }
 
-Status Planner::planFmove(const Joints& q, const ForceSpec& f, const Eigen::Isometry3d& target,
-                           double scale, Motion& out) const {
+Result<> Planner::planFmove(const Joints& q, const ForceSpec& f, const Eigen::Isometry3d& target,
+                             double scale, Motion& out) const {
   if (f.ctrlMask == 0 && f.abortMask == 0 && f.forceNormLimit <= 0 && f.torqueNormLimit <= 0)
-    return Status::Fail("fmove: neither a CTRL nor an ABORT condition given");
+    return Error{ErrorCode::Invalid, "fmove: neither a CTRL nor an ABORT condition given"};
   for (int i = 0; i < 6; ++i)
-    if (f.aborts(i) && !(f.limit[i] > 0)) return fail("fmove: ABORT limit of axis %d must be > 0", i + 1);
+    if (f.aborts(i) && !(f.limit[i] > 0)) return fail(ErrorCode::Invalid, "fmove: ABORT limit of axis %d must be > 0", i + 1);
   out = Motion{};
   out.kind = MotionKind::FMove;
   out.qStart = q;
@@ -260,7 +260,7 @@ Status Planner::planFmove(const Joints& q, const ForceSpec& f, const Eigen::Isom
   out.force = f;
   out.seg[0] = Segment::line(forward(model_, q), target);
   out.count = 1;
-  if (Status st = finish(out, scale); !st.ok()) return Status::Fail("fmove: " + st.error);
+  if (Result<> st = finish(out, scale); !st.ok()) return Error{st.error().code, "fmove: " + st.error().message};
   // A force-controlled translation may yield past the line's end: that region must be reachable.
   for (int i = 0; i < 3; ++i) {
     if (!f.controlled(i)) continue;
@@ -269,23 +269,23 @@ Status Planner::planFmove(const Joints& q, const ForceSpec& f, const Eigen::Isom
     shifted.translation() += target.linear().col(i) * dir * cfg_.fmoveMaxYield;
     Joints qs;
     if (!ik_.solve(shifted, out.qGoal, qs).ok)
-      return fail("fmove: the force-controlled axis %c may yield up to %.0f mm beyond the target, "
+      return fail(ErrorCode::Refused, "fmove: the force-controlled axis %c may yield up to %.0f mm beyond the target, "
                   "which is out of reach within the joint limits", "xyz"[i], cfg_.fmoveMaxYield * 1e3);
   }
-  return Status::Ok();
+  return {};
 }
 
-Status Planner::planApproach(const Joints& q, const Eigen::Isometry3d& target, double scale,
-                              Motion& out) const {
+Result<> Planner::planApproach(const Joints& q, const Eigen::Isometry3d& target, double scale,
+                                Motion& out) const {
   const Joints away = (q - model_.park).cwiseAbs();
   int worst = 0;
   away.maxCoeff(&worst);
   if (away[worst] > cfg_.parkTolerance)
-    return fail("approach: the arm must start from its park configuration (joint %d is %.3f rad away)",
+    return fail(ErrorCode::Refused, "approach: the arm must start from its park configuration (joint %d is %.3f rad away)",
                 worst + 1, away[worst]);
   Joints best;
   if (!ik_.solveBestScope(target, q, best))
-    return Status::Fail("approach: the target is out of reach within the joint limits");
+    return Error{ErrorCode::Refused, "approach: the target is out of reach within the joint limits"};
   out = Motion{};
   out.kind = MotionKind::Approach;
   out.qStart = q;
@@ -294,16 +294,16 @@ Status Planner::planApproach(const Joints& q, const Eigen::Isometry3d& target, d
   out.seg[0] = Segment::joint(q, turned);
   out.seg[1] = Segment::joint(turned, best);
   out.count = 2;
-  Status st = finish(out, scale);
-  return st.ok() ? st : Status::Fail("approach: " + st.error);
+  Result<> st = finish(out, scale);
+  return st.ok() ? st : Error{st.error().code, "approach: " + st.error().message};
 }
 
-Status Planner::planRetreat(const Joints& q, const Eigen::Isometry3d& target, double scale,
-                             Motion& out) const {
+Result<> Planner::planRetreat(const Joints& q, const Eigen::Isometry3d& target, double scale,
+                               Motion& out) const {
   // Validate the straight line first: the joint moves back to park start where it ends.
   Motion line;
-  if (Status st = planMove(q, target, scale, line); !st.ok())
-    return Status::Fail("retreat: " + st.error.substr(6));
+  if (Result<> st = planMove(q, target, scale, line); !st.ok())
+    return Error{st.error().code, "retreat: " + st.error().message.substr(6)};
   out = Motion{};
   out.kind = MotionKind::Retreat;
   out.qStart = q;
@@ -313,8 +313,8 @@ Status Planner::planRetreat(const Joints& q, const Eigen::Isometry3d& target, do
   out.seg[1] = Segment::joint(line.qGoal, turned);
   out.seg[2] = Segment::joint(turned, model_.park);
   out.count = 3;
-  Status st = finish(out, scale);
-  return st.ok() ? st : Status::Fail("retreat: " + st.error);
+  Result<> st = finish(out, scale);
+  return st.ok() ? st : Error{st.error().code, "retreat: " + st.error().message};
 }
 
 }  // namespace labseq::arm

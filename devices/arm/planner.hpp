@@ -5,6 +5,7 @@
 // (builds error strings), allocation-free otherwise.
 #include "devices/arm/ik.hpp"
 #include "devices/arm/motion.hpp"
+#include "devices/common/result.hpp"
 
 namespace labseq::arm {
 
@@ -24,29 +25,29 @@ class Planner {
 
   // All take the configuration the motion starts from, the target TCP pose in the base frame
   // and the current speed scale (SpeedStack::scale()).
-  Status planMove(const Joints& q, const Eigen::Isometry3d& target, double scale, Motion& out) const;
-  Status planMovej(const Joints& q, const Eigen::Isometry3d& target, double scale, Motion& out) const;
-  Status planMovej(const Joints& q, const Joints& goal, double scale, Motion& out) const;
-  Status planCircle(const Joints& q, const Eigen::Isometry3d& via, const Eigen::Isometry3d& end,
-                     double scale, Motion& out) const;
-  Status planFmove(const Joints& q, const ForceSpec& f, const Eigen::Isometry3d& target,
-                    double scale, Motion& out) const;
+  Result<> planMove(const Joints& q, const Eigen::Isometry3d& target, double scale, Motion& out) const;
+  Result<> planMovej(const Joints& q, const Eigen::Isometry3d& target, double scale, Motion& out) const;
+  Result<> planMovej(const Joints& q, const Joints& goal, double scale, Motion& out) const;
+  Result<> planCircle(const Joints& q, const Eigen::Isometry3d& via, const Eigen::Isometry3d& end,
+                       double scale, Motion& out) const;
+  Result<> planFmove(const Joints& q, const ForceSpec& f, const Eigen::Isometry3d& target,
+                      double scale, Motion& out) const;
   // Park -> turn S1 towards the target -> best-joint-scope configuration at target.
-  Status planApproach(const Joints& q, const Eigen::Isometry3d& target, double scale, Motion& out) const;
+  Result<> planApproach(const Joints& q, const Eigen::Isometry3d& target, double scale, Motion& out) const;
   // Straight line to target, then the approach's joint moves in reverse order into park.
-  Status planRetreat(const Joints& q, const Eigen::Isometry3d& target, double scale, Motion& out) const;
+  Result<> planRetreat(const Joints& q, const Eigen::Isometry3d& target, double scale, Motion& out) const;
 
   const ArmModel& model() const { return model_; }
   const IkSolver& ik() const { return ik_; }
   const PlannerConfig& config() const { return cfg_; }
 
  private:
-  Status timeSegment(Segment& s, double scale, double linSpeed) const;
+  Result<> timeSegment(Segment& s, double scale, double linSpeed) const;
   // Walks a Cartesian segment with the same pseudo-inverse law the controller tracks it with;
   // q enters as the start configuration and leaves as the end one.
-  Status checkCartesian(Segment& s, Joints& q, double tBefore, double tTotal, PlanMargin& m) const;
-  Status checkJoint(const Segment& s, double tBefore, double tTotal, PlanMargin& m) const;
-  Status finish(Motion& out, double scale) const;
+  Result<> checkCartesian(Segment& s, Joints& q, double tBefore, double tTotal, PlanMargin& m) const;
+  Result<> checkJoint(const Segment& s, double tBefore, double tTotal, PlanMargin& m) const;
+  Result<> finish(Motion& out, double scale) const;
   ArmModel model_;
   IkSolver ik_;
   PlannerConfig cfg_;

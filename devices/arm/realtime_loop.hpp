@@ -25,7 +25,7 @@ struct ArmCommand {
 
 struct ArmTelemetry {
   uint64_t cycle = 0;
-  ActionState state = ActionState::Idle;
+  ActionStatus state = ActionStatus::Idle;
   Joints q = Joints::Zero();
   Vector6 wrench = Vector6::Zero();
   bool rejected = false;  // the command taken this cycle could not start (see message)

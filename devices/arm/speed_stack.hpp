@@ -1,7 +1,7 @@
 #pragma once
 // pushspeed / popspeed: the current speed scale is the product of the pushed scales; bounded
 // depth, storage inside the object (no allocation).
-#include "devices/arm/types.hpp"
+#include "devices/common/result.hpp"
 
 #include <array>
 #include <cstdio>
@@ -11,18 +11,18 @@ namespace labseq::arm {
 class SpeedStack {
  public:
   static constexpr int kMaxDepth = 16;
-  Status push(double scale) {
+  Result<> push(double scale) {
     if (!(scale > 0.0) || scale > 1.0)
-      return Status::Fail(fmt("pushspeed %g: a scale must be in (0, 1]", scale));
-    if (depth_ == kMaxDepth) return Status::Fail(fmt("pushspeed: more than %g nested levels", double{kMaxDepth}));
+      return Error{ErrorCode::Invalid, fmt("pushspeed %g: a scale must be in (0, 1]", scale)};
+    if (depth_ == kMaxDepth) return Error{ErrorCode::Refused, fmt("pushspeed: more than %g nested levels", double{kMaxDepth})};
     saved_[depth_++] = current_;
     current_ *= scale;
-    return Status::Ok();
+    return {};
   }
-  Status pop() {
-    if (depth_ == 0) return Status::Fail("popspeed without a matching pushspeed");
+  Result<> pop() {
+    if (depth_ == 0) return Error{ErrorCode::Refused, "popspeed without a matching pushspeed"};
     current_ = saved_[--depth_];
-    return Status::Ok();
+    return {};
   }
   double scale() const { return current_; }
   int depth() const { return depth_; }

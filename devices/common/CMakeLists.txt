@@ -1,3 +1,3 @@
-# The vocabulary every layer shares: Result/Error, the action Status, the SPSC ring, ForceSpec
+# The vocabulary every layer shares: Result/Error, ActionStatus, the SPSC ring, ForceSpec
 # and the one units table (docs/CONVENTIONS.md).
 labseq_add_library(labseq_common INTERFACE)

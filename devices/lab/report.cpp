@@ -102,7 +102,7 @@ bool writeReport(const std::string& dir, World& world, const RunResult& run, std
     for (const auto& [x, y] : d.estimate) scene.estimate.push_back({x, y, 0});
   }
   if (auto st = platform::writeSvg(dir + "/platform.svg", scene); !st) {
-    why = st.message();
+    why = st.error().message;
     return false;
   }
   std::ofstream html(dir + "/index.html");

@@ -187,7 +187,7 @@ bool SimRobot::setup(const vm::Program& program, std::string& why) {
           return false;
         }
       } else if (auto st = map_->addStation(d.name, dv.station, "device " + d.name); !st) {
-        why = st.message();
+        why = st.error().message;
         return false;
       }
     }
@@ -231,7 +231,7 @@ bool SimRobot::setup(const vm::Program& program, std::string& why) {
   }
   vision_ = std::make_unique<vision::VisionEngine>(std::move(*colors));
   if (auto st = vision_->loadModels(opt_.modelDir); !st) {
-    why = st.message();
+    why = st.error().message;
     return false;
   }
   for (const auto& c : program.colors) {
@@ -433,10 +433,10 @@ Eigen::Vector3d SimRobot::lastTrueDeviation() const {
 
 // ------------------------------------------------------------------------------------------ arm
 
-Status SimRobot::startArm(const char* what, const std::string& planError, ErrorText& err) {
-  if (!planError.empty()) {
-    err.format("%s", planError.c_str());
-    return Status::Failed;
+ActionStatus SimRobot::startArm(const char* what, const Result<>& planned, ErrorText& err) {
+  if (!planned) {
+    err.format("%s", planned.error().message.c_str());
+    return ActionStatus::Failed;
   }
   act_ = Act::Arm;
   motionKind_ = what;
@@ -453,36 +453,36 @@ Status SimRobot::startArm(const char* what, const std::string& planError, ErrorT
   lastTcpSample_ = -1;
   // the tube-dropped fault strikes in the n-th move with a tube in the gripper
   if (opt_.fault == FaultKind::TubeDropped && heldTube_ >= 0 && faultCountdown_ > 0 && --faultCountdown_ == 0) faultArmed_ = true;
-  return Status::Running;
+  return ActionStatus::Running;
 }
 
-Status SimRobot::armStart(ErrorText& err) {
+ActionStatus SimRobot::armStart(ErrorText& err) {
   auto st = ctrl_->armStart();
   if (!st.ok()) {
-    err.format("%s", st.error.c_str());
-    return Status::Failed;
+    err.format("%s", st.error().message.c_str());
+    return ActionStatus::Failed;
   }
-  return Status::Done;
+  return ActionStatus::Succeeded;
 }
 
-Status SimRobot::armStop(ErrorText& err) {
+ActionStatus SimRobot::armStop(ErrorText& err) {
   auto st = ctrl_->armStop();
   if (!st.ok()) {
-    err.format("%s", st.error.c_str());
-    return Status::Failed;
+    err.format("%s", st.error().message.c_str());
+    return ActionStatus::Failed;
   }
-  return Status::Done;
+  return ActionStatus::Succeeded;
 }
 
-Status SimRobot::beginApproach(const Eigen::Isometry3d& target, ErrorText& err) {
-  return startArm("approach", ctrl_->startApproach(target).error, err);
+ActionStatus SimRobot::beginApproach(const Eigen::Isometry3d& target, ErrorText& err) {
+  return startArm("approach", ctrl_->startApproach(target), err);
 }
 
-Status SimRobot::beginRetreat(const Eigen::Isometry3d& from, ErrorText& err) {
-  return startArm("retreat", ctrl_->startRetreat(from).error, err);
+ActionStatus SimRobot::beginRetreat(const Eigen::Isometry3d& from, ErrorText& err) {
+  return startArm("retreat", ctrl_->startRetreat(from), err);
 }
 
-Status SimRobot::beginMove(const Eigen::Isometry3d& target, bool jointSpace, ErrorText& err) {
+ActionStatus SimRobot::beginMove(const Eigen::Isometry3d& target, bool jointSpace, ErrorText& err) {
   lidMotion_ = 0;
   // A hooked fridge lid slides along with a move from its handle to the handle's other end.
   const int s = stationDev_;
@@ -501,14 +501,14 @@ Status SimRobot::beginMove(const Eigen::Isometry3d& target, bool jointSpace, Err
     }
   }
   auto st = jointSpace ? ctrl_->startMovej(target) : ctrl_->startMove(target);
-  return startArm(jointSpace ? "movej" : "move", st.error, err);
+  return startArm(jointSpace ? "movej" : "move", st, err);
 }
 
-Status SimRobot::beginCircle(const Eigen::Isometry3d& start, const Eigen::Isometry3d& via, const Eigen::Isometry3d& end, ErrorText& err) {
+ActionStatus SimRobot::beginCircle(const Eigen::Isometry3d& start, const Eigen::Isometry3d& via, const Eigen::Isometry3d& end, ErrorText& err) {
   const double off = (ctrl_->tcp().translation() - start.translation()).norm();
   if (off > 0.002) {
     err.format("circle: the arm is %.1f mm from the arc's start (move there first)", off * 1e3);
-    return Status::Failed;
+    return ActionStatus::Failed;
   }
   lidMotion_ = 0;
   for (std::size_t i = 0; i < devs_.size(); ++i) {
@@ -522,7 +522,7 @@ Status SimRobot::beginCircle(const Eigen::Isometry3d& start, const Eigen::Isomet
       if (d.running || now_ < d.runStop + kRotorRunDown) {
         err.format("circle: the centrifuge lid is locked while the rotor turns (%s, %.0f s since the stop button)",
                    d.running ? "running" : "running down", now_ - d.runStop);
-        return Status::Failed;
+        return ActionStatus::Failed;
       }
       lidDev_ = static_cast<int>(i);
       lidMotion_ = 1;
@@ -531,10 +531,10 @@ Status SimRobot::beginCircle(const Eigen::Isometry3d& start, const Eigen::Isomet
       lidMotion_ = -1;
     }
   }
-  return startArm("circle", ctrl_->startCircle(via, end).error, err);
+  return startArm("circle", ctrl_->startCircle(via, end), err);
 }
 
-Status SimRobot::beginForceMove(const Eigen::Isometry3d& target, const vm::ForceSpec* ctrl, const vm::ForceSpec* abort, ErrorText& err) {
+ActionStatus SimRobot::beginForceMove(const Eigen::Isometry3d& target, const vm::ForceSpec* ctrl, const vm::ForceSpec* abort, ErrorText& err) {
   arm::ForceSpec f;
   if (ctrl) {
     f.ctrlMask = ctrl->ctrlMask;
@@ -573,10 +573,10 @@ Status SimRobot::beginForceMove(const Eigen::Isometry3d& target, const vm::Force
     world_->addPlane(early.translation(), -target.linear().col(2));
     note("fault: an obstacle lies 10 mm before the target of the force-guarded move at " + where(stationDev_));
   }
-  return startArm("fmove", ctrl_->startFmove(f, target).error, err);
+  return startArm("fmove", ctrl_->startFmove(f, target), err);
 }
 
-Status SimRobot::beginGripper(bool close, ErrorText& err) {
+ActionStatus SimRobot::beginGripper(bool close, ErrorText& err) {
   world_->objects.clear();
   if (close && heldTube_ < 0) {
     const Eigen::Isometry3d tcp = ctrl_->tcp();
@@ -593,31 +593,31 @@ Status SimRobot::beginGripper(bool close, ErrorText& err) {
           err.format("close: collision: the fingers closed %.1f mm off the axis and %.1f mm off the grip height of tube %s in %s %s "
                      "(they need <= %.1f mm)",
                      lat * 1e3, dz * 1e3, tubes_[t].id.c_str(), devs_[i].name.c_str(), devs_[i].places[p].name.c_str(), kGraspTolerance * 1e3);
-          return Status::Failed;
+          return ActionStatus::Failed;
         }
       }
     }
   }
   auto st = ctrl_->startGripper(close);
-  return startArm(close ? "close" : "open", st.error, err);
+  return startArm(close ? "close" : "open", st, err);
 }
 
-Status SimRobot::pushSpeed(double scale, ErrorText& err) {
+ActionStatus SimRobot::pushSpeed(double scale, ErrorText& err) {
   auto st = ctrl_->speed().push(scale);
   if (!st.ok()) {
-    err.format("%s", st.error.c_str());
-    return Status::Failed;
+    err.format("%s", st.error().message.c_str());
+    return ActionStatus::Failed;
   }
-  return Status::Done;
+  return ActionStatus::Succeeded;
 }
 
-Status SimRobot::popSpeed(ErrorText& err) {
+ActionStatus SimRobot::popSpeed(ErrorText& err) {
   auto st = ctrl_->speed().pop();
   if (!st.ok()) {
-    err.format("%s", st.error.c_str());
-    return Status::Failed;
+    err.format("%s", st.error().message.c_str());
+    return ActionStatus::Failed;
   }
-  return Status::Done;
+  return ActionStatus::Succeeded;
 }
 
 // Physical checks along an arm motion: a held tube entering a place, the needle entering a tube.
@@ -837,10 +837,10 @@ void SimRobot::afterMotion() {
   }
 }
 
-Status SimRobot::stepArm(double until, ErrorText& err) {
+ActionStatus SimRobot::stepArm(double until, ErrorText& err) {
   const double dt = opt_.armDt;
   while (now_ < until) {
-    arm::ActionState st = ctrl_->step();
+    ActionStatus st = ctrl_->step();
     now_ += dt;
     ++stepCount_;
     const double f = ctrl_->wrench().head<3>().norm();
@@ -849,28 +849,28 @@ Status SimRobot::stepArm(double until, ErrorText& err) {
       armLog_.back().tcp.push_back(ctrl_->tcp().translation());
       lastTcpSample_ = now_;
     }
-    if (st != arm::ActionState::Running) {
+    if (st != ActionStatus::Running) {
       armLog_.back().end = now_;
       if (halting_) {
         halting_ = false;
         act_ = Act::None;
         err.format("%s", pendingFailure_.c_str());
         pendingFailure_.clear();
-        return Status::Failed;
+        return ActionStatus::Failed;
       }
-      if (st == arm::ActionState::Failed) {
+      if (st == ActionStatus::Failed) {
         act_ = Act::None;
         err.format("%s (the arm at %s)", ctrl_->message(), where(stationDev_).c_str());
-        return Status::Failed;
+        return ActionStatus::Failed;
       }
       afterMotion();
       act_ = Act::None;
       if (!pendingFailure_.empty()) {
         err.format("%s", pendingFailure_.c_str());
         pendingFailure_.clear();
-        return Status::Failed;
+        return ActionStatus::Failed;
       }
-      return Status::Done;
+      return ActionStatus::Succeeded;
     }
     if (!halting_ && stepCount_ % 5 == 0) {
       std::string why;
@@ -881,7 +881,7 @@ Status SimRobot::stepArm(double until, ErrorText& err) {
       }
     }
   }
-  return Status::Running;
+  return ActionStatus::Running;
 }
 
 // ------------------------------------------------------------------------------------------ vision
@@ -913,14 +913,14 @@ struct Look {
 };
 }  // namespace
 
-Status SimRobot::lookForModel(uint32_t device, builtins::Displacement& out, ErrorText& err) {
+ActionStatus SimRobot::lookForModel(uint32_t device, builtins::Displacement& out, ErrorText& err) {
   now_ += kLookTime;
   Eigen::Isometry3d res;
   const int seen = visibleDevice(res);
   const Dev& want = devs_[device];
   if (!cameras_[device]) {
     err.format("centermodel: device '%s' has no vision model '%s' in %s", want.name.c_str(), want.model.c_str(), opt_.modelDir.c_str());
-    return Status::Failed;
+    return ActionStatus::Failed;
   }
   bool covered = seen < 0;
   if (opt_.fault == FaultKind::ModelNotFound && faultCountdown_ > 0 && want.name != "") {
@@ -949,8 +949,8 @@ Status SimRobot::lookForModel(uint32_t device, builtins::Displacement& out, Erro
     for (std::size_t p = 0; p < devs_[seen].places.size(); ++p) cam.setSlotFull(p, devs_[seen].places[p].tube >= 0);
   vision::YuvFrame frame;
   if (auto st = cam.grab(frame); !st) {
-    err.format("camera: %s", st.message().c_str());
-    return Status::Failed;
+    err.format("camera: %s", st.error().message.c_str());
+    return ActionStatus::Failed;
   }
   if (!opt_.snapshotDir.empty()) {
     Snapshot s{now_, want.name, "centermodel", fmt("%s/look%03zu_%s.png", opt_.snapshotDir.c_str(), snapshots_.size(), want.name.c_str())};
@@ -959,47 +959,47 @@ Status SimRobot::lookForModel(uint32_t device, builtins::Displacement& out, Erro
   auto c = vision_->confirmModel(frame, want.model);
   if (!c) {
     err.format("device %s: %s", want.name.c_str(), c.error().message.c_str());
-    return Status::Failed;
+    return ActionStatus::Failed;
   }
   out.pose = c->displacement;
   out.lse = c->lse;
-  return Status::Done;
+  return ActionStatus::Succeeded;
 }
 
-Status SimRobot::lookForRegion(uint32_t color, builtins::Displacement& out, ErrorText& err) {
+ActionStatus SimRobot::lookForRegion(uint32_t color, builtins::Displacement& out, ErrorText& err) {
   now_ += kLookTime;
   Eigen::Isometry3d res;
   const int seen = visibleDevice(res);
   const std::string& name = prog_->colors[color].name;
   if (seen < 0) {
     err.format("centerregion %s: no device in the camera's view at %s", name.c_str(), where(stationDev_).c_str());
-    return Status::Failed;
+    return ActionStatus::Failed;
   }
   vision::SimCamera& cam = *cameras_[seen];
   cam.setDisplacement({res.translation().x(), res.translation().y(), yaw(res), 0, 0});
   vision::YuvFrame frame;
   if (auto st = cam.grab(frame); !st) {
-    err.format("camera: %s", st.message().c_str());
-    return Status::Failed;
+    err.format("camera: %s", st.error().message.c_str());
+    return ActionStatus::Failed;
   }
   auto r = vision_->centerRegion(frame, name);
   if (!r) {
     err.format("device %s: %s", devs_[seen].name.c_str(), r.error().message.c_str());
-    return Status::Failed;
+    return ActionStatus::Failed;
   }
   out.pose = *r;
   out.lse = 0;
-  return Status::Done;
+  return ActionStatus::Succeeded;
 }
 
-Status SimRobot::lookForSlot(uint32_t device, bool full, builtins::Displacement& out, ErrorText& err) {
+ActionStatus SimRobot::lookForSlot(uint32_t device, bool full, builtins::Displacement& out, ErrorText& err) {
   now_ += kLookTime;
   Dev& d = devs_[device];
   Eigen::Isometry3d res;
   const int seen = visibleDevice(res);
   if (seen != static_cast<int>(device)) {
     err.format("selectslot: the camera does not see %s (%s)", d.name.c_str(), seen < 0 ? "nothing in view" : devs_[seen].name.c_str());
-    return Status::Failed;
+    return ActionStatus::Failed;
   }
   const Eigen::Isometry3d tcp = ctrl_->tcp();
   if (d.kind == "rack" && cameras_[device]) {
@@ -1008,16 +1008,16 @@ Status SimRobot::lookForSlot(uint32_t device, bool full, builtins::Displacement&
     for (std::size_t p = 0; p < d.places.size(); ++p) cam.setSlotFull(p, d.places[p].tube >= 0);
     vision::YuvFrame frame;
     if (auto st = cam.grab(frame); !st) {
-      err.format("camera: %s", st.message().c_str());
-      return Status::Failed;
+      err.format("camera: %s", st.error().message.c_str());
+      return ActionStatus::Failed;
     }
     auto s = vision_->selectSlot(frame, d.model, full ? vision::SlotState::Full : vision::SlotState::Free);
     if (!s) {
       err.format("device %s: %s", d.name.c_str(), s.error().message.c_str());
-      return Status::Failed;
+      return ActionStatus::Failed;
     }
     out.pose = s->pose;
-    return Status::Done;
+    return ActionStatus::Succeeded;
   }
   // Places the camera cannot see (under a lid): the device's inventory, as the lab's LIMS knows it.
   const Eigen::Isometry3d grip = d.hasFrame("grip") ? d.frames["grip"] : Eigen::Isometry3d::Identity();
@@ -1025,33 +1025,33 @@ Status SimRobot::lookForSlot(uint32_t device, bool full, builtins::Displacement&
     if ((d.places[p].tube >= 0) != full) continue;
     const Eigen::Isometry3d slot = trueFrame(static_cast<int>(device)) * d.places[p].grip * grip.inverse();
     out.pose = planarPart(translation(0, 0, -kCamHeight) * tcp.inverse() * slot);
-    return Status::Done;
+    return ActionStatus::Succeeded;
   }
   err.format("selectslot: %s has no %s place (%zu places)", d.name.c_str(), full ? "full" : "free", d.places.size());
-  return Status::Failed;
+  return ActionStatus::Failed;
 }
 
 // ------------------------------------------------------------------------------------------ platform
 
-Status SimRobot::beginDriveTo(uint32_t device, ErrorText& err) {
+ActionStatus SimRobot::beginDriveTo(uint32_t device, ErrorText& err) {
   const Dev& d = devs_[device];
   if (!d.hasStation) {
     err.format("mobile move: device '%s' has no station", d.name.c_str());
-    return Status::Failed;
+    return ActionStatus::Failed;
   }
   if (ctrl_->busy() || !parked()) {
     err.format("mobile move %s: the arm is not in its park position (arm retreat first)", d.name.c_str());
-    return Status::Failed;
+    return ActionStatus::Failed;
   }
   for (const Dev& c : devs_)
     if (c.kind == "charger" && c.docked) {
       err.format("mobile move %s: the platform is docked at %s (back off with mobile forward first)", d.name.c_str(), c.name.c_str());
-      return Status::Failed;
+      return ActionStatus::Failed;
     }
   auto st = plat_->platform.startMove(d.name);
   if (!st) {
-    err.format("mobile move %s: %s", d.name.c_str(), st.message().c_str());
-    return Status::Failed;
+    err.format("mobile move %s: %s", d.name.c_str(), st.error().message.c_str());
+    return ActionStatus::Failed;
   }
   PlatformRecord r;
   r.start = now_;
@@ -1077,18 +1077,18 @@ Status SimRobot::beginDriveTo(uint32_t device, ErrorText& err) {
       note(fmt("fault: a person stands on the path to %s at %.2f m %.2f m for %.0f s", d.name.c_str(), at.x(), at.y(), hold));
     }
   }
-  return Status::Running;
+  return ActionStatus::Running;
 }
 
-Status SimRobot::beginDriveForward(double distance, ErrorText& err) {
+ActionStatus SimRobot::beginDriveForward(double distance, ErrorText& err) {
   if (ctrl_->busy() || !parked()) {
     err.set("mobile forward: the arm is not in its park position (arm retreat first)");
-    return Status::Failed;
+    return ActionStatus::Failed;
   }
   auto st = plat_->platform.startForward(distance);
   if (!st) {
-    err.format("mobile forward %.3f m: %s", distance, st.message().c_str());
-    return Status::Failed;
+    err.format("mobile forward %.3f m: %s", distance, st.error().message.c_str());
+    return ActionStatus::Failed;
   }
   PlatformRecord r;
   r.start = now_;
@@ -1103,15 +1103,15 @@ Status SimRobot::beginDriveForward(double distance, ErrorText& err) {
   stationDev_ = -1;
   actEnd_ = -1;
   act_ = Act::Platform;
-  return Status::Running;
+  return ActionStatus::Running;
 }
 
-Status SimRobot::stepPlatform(double until, ErrorText& err) {
+ActionStatus SimRobot::stepPlatform(double until, ErrorText& err) {
   const double dt = opt_.platformDt;
   PlatformRecord& rec = driveLog_.back();
   int n = 0;
   while (now_ < until) {
-    platform::ActionStatus st = plat_->step(dt);
+    ActionStatus st = plat_->step(dt);
     now_ += dt;
     if (obstacleId_ >= 0 && now_ >= obstacleUntil_) {
       plat_->sim.removeObstacle(obstacleId_);
@@ -1128,14 +1128,14 @@ Status SimRobot::stepPlatform(double until, ErrorText& err) {
       rec.truth.emplace_back(plat_->sim.truth().x, plat_->sim.truth().y);
       rec.estimate.emplace_back(plat_->platform.pose().x, plat_->platform.pose().y);
     }
-    if (st == platform::ActionStatus::Running) continue;
+    if (st == ActionStatus::Running) continue;
     rec.end = now_;
     act_ = Act::None;
     if (canMuted_) {
       plat_->bus.mute(platform::can::kOdometry, false);
       canMuted_ = false;
     }
-    if (st == platform::ActionStatus::Failed)  // come to rest: the drive stops itself without commands
+    if (st == ActionStatus::Failed)  // come to rest: the drive stops itself without commands
       for (int i = 0; i < 200 && platformMoving(); ++i) {
         plat_->step(dt);
         now_ += dt;
@@ -1145,11 +1145,11 @@ Status SimRobot::stepPlatform(double until, ErrorText& err) {
       obstacleId_ = -1;
     }
     truth_ = pose3(plat_->sim.truth());
-    if (st == platform::ActionStatus::Failed) {
+    if (st == ActionStatus::Failed) {
       reported_ = pose3(plat_->platform.pose());
       err.format("mobile %s%s: %s; the platform stopped at %.2f m %.2f m", actEnd_ >= 0 ? "move " : "", rec.target.c_str(), plat_->platform.failure(), plat_->platform.pose().x,
                  plat_->platform.pose().y);
-      return Status::Failed;
+      return ActionStatus::Failed;
     }
     if (actEnd_ >= 0) {
       const platform::Deviation& dev = plat_->platform.deviation();
@@ -1164,35 +1164,35 @@ Status SimRobot::stepPlatform(double until, ErrorText& err) {
         if (std::hypot(t.dx, t.dy) > 0.02 || std::abs(t.dphi) > 2 * kDeg) {
           err.format("mobile move %s: the charging contacts did not close (%.1f mm, %.2f deg off the dock)", d.name.c_str(),
                      std::hypot(t.dx, t.dy) * 1e3, t.dphi / kDeg);
-          return Status::Failed;
+          return ActionStatus::Failed;
         }
         d.docked = true;
       }
     } else {
       reported_ = pose3(plat_->platform.pose());
     }
-    return Status::Done;
+    return ActionStatus::Succeeded;
   }
-  return Status::Running;
+  return ActionStatus::Running;
 }
 
 // ------------------------------------------------------------------------------------------ extras
 
-Status SimRobot::beginWait(double seconds, ErrorText&) {
+ActionStatus SimRobot::beginWait(double seconds, ErrorText&) {
   act_ = Act::Wait;
   actEnd_ = now_ + seconds;
-  return Status::Running;
+  return ActionStatus::Running;
 }
 
-Status SimRobot::beginReadBarcode(uint32_t device, ErrorText& err) {
+ActionStatus SimRobot::beginReadBarcode(uint32_t device, ErrorText& err) {
   const Dev& d = devs_[device];
   if (d.kind != "scanner" || !d.hasFrame("window")) {
     err.format("readbarcode: %s is not a barcode scanner with a window frame", d.name.c_str());
-    return Status::Failed;
+    return ActionStatus::Failed;
   }
   if (heldTube_ < 0) {
     err.format("readbarcode %s: the gripper holds no tube", d.name.c_str());
-    return Status::Failed;
+    return ActionStatus::Failed;
   }
   barcodeDev_ = static_cast<int>(device);
   barcodeStart_ = ctrl_->tcp();
@@ -1200,21 +1200,21 @@ Status SimRobot::beginReadBarcode(uint32_t device, ErrorText& err) {
   barcodePhase_ = 0;
   barcodeUntil_ = now_ + 0.25;
   act_ = Act::Barcode;
-  return Status::Running;
+  return ActionStatus::Running;
 }
 
-Status SimRobot::stepBarcode(double until, ErrorText& err) {
+ActionStatus SimRobot::stepBarcode(double until, ErrorText& err) {
   if (barcodePhase_ == 1) {  // turning the tube
-    Status s = stepArm(until, err);
-    if (s != Status::Done) return s;
+    ActionStatus s = stepArm(until, err);
+    if (s != ActionStatus::Succeeded) return s;
     act_ = Act::Barcode;
     barcodePhase_ = 0;
     barcodeUntil_ = now_ + 0.25;
-    return Status::Running;
+    return ActionStatus::Running;
   }
   if (until < barcodeUntil_) {
     now_ = until;
-    return Status::Running;
+    return ActionStatus::Running;
   }
   now_ = barcodeUntil_;
   const Dev& d = devs_[barcodeDev_];
@@ -1233,17 +1233,17 @@ Status SimRobot::stepBarcode(double until, ErrorText& err) {
     sample_.barcodeRead = true;
     note(fmt("scanner read %s after %d tries", t.id.c_str(), barcodeTries_));
     act_ = Act::None;
-    return Status::Done;
+    return ActionStatus::Succeeded;
   }
   if (barcodeTries_ >= kBarcodeTries) {
     act_ = Act::None;
     err.format("readbarcode %s: no barcode read in %d tries on tube %s (%s, label %.0f deg from the window, %.1f mm off)", d.name.c_str(),
                barcodeTries_, t.id.c_str(), t.barcode ? "labelled" : "no label", facing / kDeg, lateral(e) * 1e3);
-    return Status::Failed;
+    return ActionStatus::Failed;
   }
   // turn the tube about its axis to the next of 0, +30, -30, +60, ... +180 deg and read again;
   // an orientation the arm cannot reach is skipped
-  arm::Status st = arm::Status::Fail("no orientation reachable");
+  Result<> st = Error{ErrorCode::Refused, "no orientation reachable"};
   for (int k = 0; k < 12 && !st.ok(); ++k) {
     const int i = (barcodeTries_ + k) % 12;
     const double offset = (i % 2 ? 1 : -1) * 30 * kDeg * ((i + 1) / 2);
@@ -1252,28 +1252,28 @@ Status SimRobot::stepBarcode(double until, ErrorText& err) {
   }
   if (!st.ok()) {
     act_ = Act::None;
-    err.format("readbarcode %s: cannot turn the tube: %s", d.name.c_str(), st.error.c_str());
-    return Status::Failed;
+    err.format("readbarcode %s: cannot turn the tube: %s", d.name.c_str(), st.error().message.c_str());
+    return ActionStatus::Failed;
   }
-  startArm("move", "", err);
+  startArm("move", st, err);
   act_ = Act::Barcode;
   barcodePhase_ = 1;
-  return Status::Running;
+  return ActionStatus::Running;
 }
 
-Status SimRobot::poll(ErrorText& err) {
+ActionStatus SimRobot::poll(ErrorText& err) {
   const double until = now_ + opt_.chunk;
   switch (act_) {
-    case Act::None: return Status::Done;
+    case Act::None: return ActionStatus::Succeeded;
     case Act::Arm: return stepArm(until, err);
     case Act::Platform: return stepPlatform(until, err);
     case Act::Barcode: return stepBarcode(until, err);
     case Act::Wait:
       now_ = actEnd_;
       act_ = Act::None;
-      return Status::Done;
+      return ActionStatus::Succeeded;
   }
-  return Status::Failed;
+  return ActionStatus::Failed;
 }
 
 void SimRobot::halt() {
@@ -1287,7 +1287,7 @@ void SimRobot::halt() {
   }
   if (act_ == Act::Platform) {
     plat_->platform.halt();
-    for (int i = 0; i < 500 && plat_->step(opt_.platformDt) == platform::ActionStatus::Running; ++i) now_ += opt_.platformDt;
+    for (int i = 0; i < 500 && plat_->step(opt_.platformDt) == ActionStatus::Running; ++i) now_ += opt_.platformDt;
     truth_ = pose3(plat_->sim.truth());
     reported_ = pose3(plat_->platform.pose());
   }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "builtins/robot.hpp"
+#include "devices/common/result.hpp"
 #include "runtime/vm/bytecode.hpp"
 #include "runtime/vm/vm.hpp"
 
@@ -33,7 +34,6 @@ struct LabData;
 namespace labseq::lab {
 
 using vm::ErrorText;
-using vm::Status;
 
 // Faults a dry run can inject (labseq dryrun --fault KIND --seed N).
 enum class FaultKind : uint8_t {
@@ -120,29 +120,29 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   bool setup(const vm::Program& program, std::string& why);
 
   // builtins::Robot
-  Status armStart(ErrorText& err) override;
-  Status armStop(ErrorText& err) override;
-  Status beginApproach(const Eigen::Isometry3d& target, ErrorText& err) override;
-  Status beginRetreat(const Eigen::Isometry3d& from, ErrorText& err) override;
-  Status beginMove(const Eigen::Isometry3d& target, bool jointSpace, ErrorText& err) override;
-  Status beginCircle(const Eigen::Isometry3d& start, const Eigen::Isometry3d& via, const Eigen::Isometry3d& end, ErrorText& err) override;
-  Status beginForceMove(const Eigen::Isometry3d& target, const vm::ForceSpec* ctrl, const vm::ForceSpec* abort, ErrorText& err) override;
-  Status beginGripper(bool close, ErrorText& err) override;
-  Status pushSpeed(double scale, ErrorText& err) override;
-  Status popSpeed(ErrorText& err) override;
+  ActionStatus armStart(ErrorText& err) override;
+  ActionStatus armStop(ErrorText& err) override;
+  ActionStatus beginApproach(const Eigen::Isometry3d& target, ErrorText& err) override;
+  ActionStatus beginRetreat(const Eigen::Isometry3d& from, ErrorText& err) override;
+  ActionStatus beginMove(const Eigen::Isometry3d& target, bool jointSpace, ErrorText& err) override;
+  ActionStatus beginCircle(const Eigen::Isometry3d& start, const Eigen::Isometry3d& via, const Eigen::Isometry3d& end, ErrorText& err) override;
+  ActionStatus beginForceMove(const Eigen::Isometry3d& target, const vm::ForceSpec* ctrl, const vm::ForceSpec* abort, ErrorText& err) override;
+  ActionStatus beginGripper(bool close, ErrorText& err) override;
+  ActionStatus pushSpeed(double scale, ErrorText& err) override;
+  ActionStatus popSpeed(ErrorText& err) override;
   Eigen::Isometry3d toolPose() const override;
-  Status lookForRegion(uint32_t color, builtins::Displacement& out, ErrorText& err) override;
-  Status lookForModel(uint32_t device, builtins::Displacement& out, ErrorText& err) override;
-  Status lookForSlot(uint32_t device, bool full, builtins::Displacement& out, ErrorText& err) override;
+  ActionStatus lookForRegion(uint32_t color, builtins::Displacement& out, ErrorText& err) override;
+  ActionStatus lookForModel(uint32_t device, builtins::Displacement& out, ErrorText& err) override;
+  ActionStatus lookForSlot(uint32_t device, bool full, builtins::Displacement& out, ErrorText& err) override;
   double centerTolerance() const override { return opt_.centerTolerance; }
   double centerToleranceAngle() const override { return opt_.centerToleranceAngle; }
   int centerMaxTries() const override { return opt_.centerMaxTries; }
-  Status beginDriveTo(uint32_t device, ErrorText& err) override;
-  Status beginDriveForward(double distance, ErrorText& err) override;
-  Status beginWait(double seconds, ErrorText& err) override;
-  Status beginReadBarcode(uint32_t device, ErrorText& err) override;
+  ActionStatus beginDriveTo(uint32_t device, ErrorText& err) override;
+  ActionStatus beginDriveForward(double distance, ErrorText& err) override;
+  ActionStatus beginWait(double seconds, ErrorText& err) override;
+  ActionStatus beginReadBarcode(uint32_t device, ErrorText& err) override;
   void message(std::string_view text) override;
-  Status poll(ErrorText& err) override;
+  ActionStatus poll(ErrorText& err) override;
   void halt() override;
 
   // vm::Host
@@ -174,12 +174,12 @@ class SimRobot final : public builtins::Robot, public vm::Host {
 
  private:
   enum class Act : uint8_t { None, Arm, Platform, Wait, Barcode };
-  Status startArm(const char* what, const std::string& planError, ErrorText& err);
-  Status failNow(ErrorText& err);
-  Status armFinished(bool ok, ErrorText& err);
-  Status stepArm(double until, ErrorText& err);
-  Status stepPlatform(double until, ErrorText& err);
-  Status stepBarcode(double until, ErrorText& err);
+  ActionStatus startArm(const char* what, const Result<>& planned, ErrorText& err);
+  ActionStatus failNow(ErrorText& err);
+  ActionStatus armFinished(bool ok, ErrorText& err);
+  ActionStatus stepArm(double until, ErrorText& err);
+  ActionStatus stepPlatform(double until, ErrorText& err);
+  ActionStatus stepBarcode(double until, ErrorText& err);
   bool checkMotion(std::string& why);     // physical checks while the arm moves
   void afterMotion();
   int atStation() const;                  // device the platform stands at, or -1

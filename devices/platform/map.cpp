@@ -48,7 +48,7 @@ std::vector<std::string_view> split(std::string_view line) {
 
 Result<Map> Map::load(const std::string& path) {
   std::ifstream in(path);
-  if (!in) return Error{"cannot open lab map '" + path + "'"};
+  if (!in) return Error{ErrorCode::Io, "cannot open lab map '" + path + "'"};
   std::stringstream ss;
   ss << in.rdbuf();
   return parse(ss.str(), path);
@@ -69,7 +69,7 @@ Result<Map> Map::parse(std::string_view text, const std::string& filename) {
     const auto tok = split(line);
     if (tok.empty()) continue;
     const std::string where = filename + ":" + std::to_string(lineno);
-    auto fail = [&](const std::string& why) { return Error{where + ": " + why}; };
+    auto fail = [&](const std::string& why) { return Error{ErrorCode::Invalid, where + ": " + why}; };
     auto number = [&](size_t i, Unit u, double& out) -> bool { return parseQuantity(tok[i], u, out); };
     auto badNumber = [&](size_t i) { return fail("bad number '" + std::string(tok[i]) + "'"); };
 
@@ -94,51 +94,51 @@ Result<Map> Map::parse(std::string_view text, const std::string& filename) {
         if (!number(i + 1, Unit::Length, y)) return badNumber(i + 1);
         poly.emplace_back(x, y);
       }
-      if (Status s = map.addObstacle(std::string(tok[1]), std::move(poly), where); !s) return Error{s.message()};
+      if (Result<> s = map.addObstacle(std::string(tok[1]), std::move(poly), where); !s) return s.error();
     } else if (kw == "reflector") {
       if (tok.size() != 4) return fail("expected 'reflector <name> <x> <y>'");
       double x = 0, y = 0;
       if (!number(2, Unit::Length, x)) return badNumber(2);
       if (!number(3, Unit::Length, y)) return badNumber(3);
-      if (Status s = map.addReflector(std::string(tok[1]), {x, y}, where); !s) return Error{s.message()};
+      if (Result<> s = map.addReflector(std::string(tok[1]), {x, y}, where); !s) return s.error();
     } else if (kw == "station") {
       if (tok.size() != 5) return fail("expected 'station <name> <x> <y> <phi>'");
       Pose2 p;
       if (!number(2, Unit::Length, p.x)) return badNumber(2);
       if (!number(3, Unit::Length, p.y)) return badNumber(3);
       if (!number(4, Unit::Angle, p.phi)) return badNumber(4);
-      if (Status s = map.addStation(std::string(tok[1]), p, where, false); !s) return Error{s.message()};
+      if (Result<> s = map.addStation(std::string(tok[1]), p, where, false); !s) return s.error();
     } else {
       return fail("unknown keyword '" + std::string(kw) + "' (expected radius, obstacle, reflector or station)");
     }
   }
-  if (!haveRadius) return Error{filename + ": missing 'radius <length>' line"};
+  if (!haveRadius) return Error{ErrorCode::Invalid, filename + ": missing 'radius <length>' line"};
   return map;
 }
 
-Status Map::addObstacle(const std::string& name, Polygon polygon, const std::string& origin) {
+Result<> Map::addObstacle(const std::string& name, Polygon polygon, const std::string& origin) {
   for (const Obstacle& o : obstacles_)
-    if (o.name == name) return Error{origin + ": duplicate obstacle name '" + name + "' (first at " + o.origin + ")"};
+    if (o.name == name) return Error{ErrorCode::Invalid, origin + ": duplicate obstacle name '" + name + "' (first at " + o.origin + ")"};
   if (polygon.size() < 3)
-    return Error{origin + ": obstacle '" + name + "' has " + std::to_string(polygon.size()) + " vertices, needs at least 3"};
+    return Error{ErrorCode::Invalid, origin + ": obstacle '" + name + "' has " + std::to_string(polygon.size()) + " vertices, needs at least 3"};
   if (!isSimple(polygon))
-    return Error{origin + ": obstacle '" + name + "' is not a simple polygon (edges cross or touch, or vertices repeat)"};
+    return Error{ErrorCode::Invalid, origin + ": obstacle '" + name + "' is not a simple polygon (edges cross or touch, or vertices repeat)"};
   obstacles_.push_back({name, ccw(std::move(polygon)), origin});
   return {};
 }
 
-Status Map::addReflector(const std::string& name, const Vec2& p, const std::string& origin) {
+Result<> Map::addReflector(const std::string& name, const Vec2& p, const std::string& origin) {
   for (const Reflector& r : reflectors_)
-    if (r.name == name) return Error{origin + ": duplicate reflector name '" + name + "' (first at " + r.origin + ")"};
+    if (r.name == name) return Error{ErrorCode::Invalid, origin + ": duplicate reflector name '" + name + "' (first at " + r.origin + ")"};
   reflectors_.push_back({name, p, origin});
   return {};
 }
 
-Status Map::addStation(const std::string& name, const Pose2& pose, const std::string& origin) {
+Result<> Map::addStation(const std::string& name, const Pose2& pose, const std::string& origin) {
   return addStation(name, pose, origin, true);
 }
 
-Status Map::addStation(const std::string& name, const Pose2& pose, const std::string& origin, bool allowSame) {
+Result<> Map::addStation(const std::string& name, const Pose2& pose, const std::string& origin, bool allowSame) {
   auto describe = [](const Pose2& p) {
     char buf[96];
     std::snprintf(buf, sizeof buf, "(%.3f m, %.3f m, %.2f deg)", p.x, p.y, p.phi * 180.0 / M_PI);
@@ -148,14 +148,14 @@ Status Map::addStation(const std::string& name, const Pose2& pose, const std::st
     if (s.name != name) continue;
     const bool same = (s.pose.position() - pose.position()).norm() <= 1e-3 &&
                       std::abs(wrapAngle(s.pose.phi - pose.phi)) <= 1e-4;
-    if (!allowSame) return Error{origin + ": duplicate station name '" + name + "' (first at " + s.origin + ")"};
+    if (!allowSame) return Error{ErrorCode::Invalid, origin + ": duplicate station name '" + name + "' (first at " + s.origin + ")"};
     if (same) return {};  // a script repeating the map's station: consistent
-    return Error{origin + ": station '" + name + "' " + describe(pose) + " conflicts with the one at " + s.origin +
+    return Error{ErrorCode::Invalid, origin + ": station '" + name + "' " + describe(pose) + " conflicts with the one at " + s.origin +
                  " " + describe(s.pose)};
   }
   for (const Obstacle& o : obstacles_)
     if (pointInPolygon(pose.position(), o.polygon))
-      return Error{origin + ": station '" + name + "' at " + describe(pose) + " lies inside obstacle '" + o.name + "'"};
+      return Error{ErrorCode::Invalid, origin + ": station '" + name + "' at " + describe(pose) + " lies inside obstacle '" + o.name + "'"};
   stations_.push_back({name, pose, origin});
   return {};
 }

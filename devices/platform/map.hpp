@@ -2,8 +2,8 @@
 // File format: docs/platform.md ("Lab map format").
 #pragma once
 
+#include "devices/common/result.hpp"
 #include "devices/platform/geometry.hpp"
-#include "devices/platform/result.hpp"
 
 #include <string>
 #include <string_view>
@@ -37,7 +37,7 @@ class Map {
   // Adds a station (e.g. from a script's `station` line). The same name with the same pose (1 mm,
   // 0.006 deg) is accepted as a repetition; a different pose is a conflict naming both origins;
   // a pose inside an obstacle is refused.
-  Status addStation(const std::string& name, const Pose2& pose, const std::string& origin);
+  Result<> addStation(const std::string& name, const Pose2& pose, const std::string& origin);
   const Station* station(std::string_view name) const;
 
   double robotRadius() const { return robotRadius_; }
@@ -47,11 +47,11 @@ class Map {
   const std::vector<Station>& stations() const { return stations_; }
   std::vector<Polygon> polygons() const;
 
-  Status addObstacle(const std::string& name, Polygon polygon, const std::string& origin);
-  Status addReflector(const std::string& name, const Vec2& p, const std::string& origin);
+  Result<> addObstacle(const std::string& name, Polygon polygon, const std::string& origin);
+  Result<> addReflector(const std::string& name, const Vec2& p, const std::string& origin);
 
  private:
-  Status addStation(const std::string& name, const Pose2& pose, const std::string& origin, bool allowSame);
+  Result<> addStation(const std::string& name, const Pose2& pose, const std::string& origin, bool allowSame);
 
   double robotRadius_ = 0.4;
   std::vector<Obstacle> obstacles_;

@@ -19,17 +19,17 @@ void MobilePlatform::setPose(const Pose2& pose, double sigmaXy, double sigmaPhi)
   ekf_.reset(pose, sigmaXy, sigmaPhi, landmarks);
 }
 
-Status MobilePlatform::checkSensors() const {
+Result<> MobilePlatform::checkSensors() const {
   char buf[160];
   if (now_ - lastOdo_ > cfg_.sensorTimeout) {
     std::snprintf(buf, sizeof buf, "CAN fault: no odometry frame (id 0x%03X) for %.3f s (limit %.3f s)",
                   can::kOdometry, now_ - lastOdo_, cfg_.sensorTimeout);
-    return Error{buf};
+    return Error{ErrorCode::Fault, buf};
   }
   if (now_ - lastGyro_ > cfg_.sensorTimeout) {
     std::snprintf(buf, sizeof buf, "CAN fault: no gyro frame (id 0x%03X) for %.3f s (limit %.3f s)", can::kGyro,
                   now_ - lastGyro_, cfg_.sensorTimeout);
-    return Error{buf};
+    return Error{ErrorCode::Fault, buf};
   }
   return {};
 }
@@ -41,22 +41,22 @@ void MobilePlatform::begin(const Pose2& target) {
   failure_[0] = '\0';
 }
 
-Status MobilePlatform::startMove(std::string_view name) {
+Result<> MobilePlatform::startMove(std::string_view name) {
   const Station* s = map_.station(name);
   if (!s) {
     std::string known;
     for (const Station& st : map_.stations()) known += (known.empty() ? "" : ", ") + st.name;
-    return Error{"unknown station '" + std::string(name) + "' (known: " + known + ")"};
+    return Error{ErrorCode::Invalid, "unknown station '" + std::string(name) + "' (known: " + known + ")"};
   }
   return startMoveTo(s->pose);
 }
 
-Status MobilePlatform::startMoveTo(const Pose2& goal) {
-  if (phase_ != Phase::Idle) return Error{"platform is busy with another motion"};
-  if (Status s = checkSensors(); !s) return s;
+Result<> MobilePlatform::startMoveTo(const Pose2& goal) {
+  if (phase_ != Phase::Idle) return Error{ErrorCode::Refused, "platform is busy with another motion"};
+  if (Result<> s = checkSensors(); !s) return s;
   const Pose2 p = ekf_.pose();
   auto path = planner_.plan(p.position(), goal.position());
-  if (!path) return Error{path.error().message};
+  if (!path) return path.error();
   path_ = std::move(*path);
   motion_.clear();
   motion_.reserve(2 * path_.points.size() + 1);
@@ -72,12 +72,12 @@ Status MobilePlatform::startMoveTo(const Pose2& goal) {
   return {};
 }
 
-Status MobilePlatform::startForward(double distance) {
-  if (phase_ != Phase::Idle) return Error{"platform is busy with another motion"};
+Result<> MobilePlatform::startForward(double distance) {
+  if (phase_ != Phase::Idle) return Error{ErrorCode::Refused, "platform is busy with another motion"};
   if (!(std::abs(distance) <= cfg_.maxForward))
-    return Error{"forward distance " + std::to_string(distance) + " m exceeds the limit of " +
+    return Error{ErrorCode::Invalid, "forward distance " + std::to_string(distance) + " m exceeds the limit of " +
                  std::to_string(cfg_.maxForward) + " m"};
-  if (Status s = checkSensors(); !s) return s;
+  if (Result<> s = checkSensors(); !s) return s;
   const Pose2 p = ekf_.pose();
   const Vec2 h(std::cos(p.phi), std::sin(p.phi));
   const Vec2 goal = p.position() + distance * h;
@@ -86,7 +86,7 @@ Status MobilePlatform::startForward(double distance) {
     std::snprintf(buf, sizeof buf,
                   "forward %.3f m from (%.3f m, %.3f m) would bring the platform (radius %.3f m) into an obstacle",
                   distance, p.x, p.y, planner_.radius());
-    return Error{buf};
+    return Error{ErrorCode::Refused, buf};
   }
   path_ = Path{{p.position(), goal}, std::abs(distance)};
   motion_.clear();

@@ -4,21 +4,20 @@
 // moves), step(dt) advances one control period without allocating, halt() stops.
 #pragma once
 
+#include "devices/common/action_status.hpp"
+#include "devices/common/result.hpp"
 #include "devices/platform/can_bus.hpp"
 #include "devices/platform/ekf.hpp"
 #include "devices/platform/lasers.hpp"
 #include "devices/platform/map.hpp"
 #include "devices/platform/motion.hpp"
 #include "devices/platform/planner.hpp"
-#include "devices/platform/result.hpp"
 
 #include <array>
 #include <functional>
 #include <string_view>
 
 namespace labseq::platform {
-
-enum class ActionStatus { Idle, Running, Succeeded, Failed };
 
 // Where the platform came to rest relative to its target, in the target's frame (x forward
 // along the target heading, y to the left), from the settled pose estimate. The arm compensates it.
@@ -53,9 +52,9 @@ class MobilePlatform {
   // Initial localization (e.g. at the charger) with 1-sigma uncertainties.
   void setPose(const Pose2& pose, double sigmaXy = 0.01, double sigmaPhi = 0.01);
 
-  Status startMove(std::string_view station);  // `mobile move <device>`
-  Status startMoveTo(const Pose2& goal);
-  Status startForward(double distance);         // `mobile forward <distance>`, negative = back
+  Result<> startMove(std::string_view station);  // `mobile move <device>`
+  Result<> startMoveTo(const Pose2& goal);
+  Result<> startForward(double distance);         // `mobile forward <distance>`, negative = back
   ActionStatus step(double dt);
   void halt();
 
@@ -74,7 +73,7 @@ class MobilePlatform {
 
  private:
   enum class Phase { Idle, Moving, Settling };
-  Status checkSensors() const;
+  Result<> checkSensors() const;
   ActionStatus fail();  // failure_ holds the reason
   void readSensors(double dt);
   void command(double v, double w);

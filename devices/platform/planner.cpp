@@ -242,10 +242,10 @@ static std::string fmtPoint(const Vec2& p) {
 
 Result<Path> Planner::plan(const Vec2& start, const Vec2& goal) const {
   if (std::string o = obstacleAt(start); !o.empty())
-    return Error{"start " + fmtPoint(start) + " is inside obstacle '" + o + "' expanded by the robot radius " +
+    return Error{ErrorCode::Refused, "start " + fmtPoint(start) + " is inside obstacle '" + o + "' expanded by the robot radius " +
                  std::to_string(radius_) + " m"};
   if (std::string o = obstacleAt(goal); !o.empty())
-    return Error{"goal " + fmtPoint(goal) + " is inside obstacle '" + o + "' expanded by the robot radius " +
+    return Error{ErrorCode::Refused, "goal " + fmtPoint(goal) + " is inside obstacle '" + o + "' expanded by the robot radius " +
                  std::to_string(radius_) + " m"};
   if (segmentFree(start, goal)) return Path{{start, goal}, (goal - start).norm()};
 
@@ -286,7 +286,7 @@ Result<Path> Planner::plan(const Vec2& start, const Vec2& goal) const {
       if (!closed_[static_cast<size_t>(adj_[static_cast<size_t>(e)])]) relax(u, adj_[static_cast<size_t>(e)], adjLen_[static_cast<size_t>(e)]);
   }
   if (!closed_[static_cast<size_t>(t)])
-    return Error{"goal " + fmtPoint(goal) + " is unreachable from " + fmtPoint(start) +
+    return Error{ErrorCode::Refused, "goal " + fmtPoint(goal) + " is unreachable from " + fmtPoint(start) +
                  " (no collision-free path with robot radius " + std::to_string(radius_) + " m)"};
   Path path;
   path.length = g_[static_cast<size_t>(t)];

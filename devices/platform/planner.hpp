@@ -1,8 +1,8 @@
 // Shortest paths for a disc robot: obstacles expanded by the robot radius, tangent graph, A*.
 #pragma once
 
+#include "devices/common/result.hpp"
 #include "devices/platform/geometry.hpp"
-#include "devices/platform/result.hpp"
 
 #include <cstdint>
 #include <string>

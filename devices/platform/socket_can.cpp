@@ -25,20 +25,20 @@ Result<std::unique_ptr<SocketCan>> SocketCan::open(const std::string& interface)
   if (fd < 0) {
     const int err = errno;
     if (err == EAFNOSUPPORT || err == EPROTONOSUPPORT)
-      return Error{"no AF_CAN in this kernel (socket(PF_CAN, SOCK_RAW, CAN_RAW): " + std::string(std::strerror(err)) + ")"};
-    return Error{"cannot create CAN_RAW socket: " + std::string(std::strerror(err))};
+      return Error{ErrorCode::Io, "no AF_CAN in this kernel (socket(PF_CAN, SOCK_RAW, CAN_RAW): " + std::string(std::strerror(err)) + ")"};
+    return Error{ErrorCode::Io, "cannot create CAN_RAW socket: " + std::string(std::strerror(err))};
   }
   std::unique_ptr<SocketCan> bus(new SocketCan(fd));
   ifreq ifr{};
-  if (interface.size() >= sizeof ifr.ifr_name) return Error{"CAN interface name too long: '" + interface + "'"};
+  if (interface.size() >= sizeof ifr.ifr_name) return Error{ErrorCode::Invalid, "CAN interface name too long: '" + interface + "'"};
   std::memcpy(ifr.ifr_name, interface.c_str(), interface.size() + 1);
   if (::ioctl(fd, SIOCGIFINDEX, &ifr) < 0)
-    return Error{"no CAN interface '" + interface + "': " + std::string(std::strerror(errno))};
+    return Error{ErrorCode::Io, "no CAN interface '" + interface + "': " + std::string(std::strerror(errno))};
   sockaddr_can addr{};
   addr.can_family = AF_CAN;
   addr.can_ifindex = ifr.ifr_ifindex;
   if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) < 0)
-    return Error{"cannot bind CAN_RAW socket to '" + interface + "': " + std::string(std::strerror(errno))};
+    return Error{ErrorCode::Io, "cannot bind CAN_RAW socket to '" + interface + "': " + std::string(std::strerror(errno))};
   return bus;
 }
 

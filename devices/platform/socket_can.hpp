@@ -1,8 +1,8 @@
 // Linux SocketCAN (raw CAN_RAW sockets on can0, vcan0, ...), non-blocking.
 #pragma once
 
+#include "devices/common/result.hpp"
 #include "devices/platform/can_bus.hpp"
-#include "devices/platform/result.hpp"
 
 #include <memory>
 #include <string>

@@ -100,11 +100,11 @@ std::string renderSvg(const SvgScene& sc) {
   return w.out();
 }
 
-Status writeSvg(const std::string& file, const SvgScene& scene) {
+Result<> writeSvg(const std::string& file, const SvgScene& scene) {
   std::ofstream out(file);
-  if (!out) return Error{"cannot write SVG '" + file + "'"};
+  if (!out) return Error{ErrorCode::Io, "cannot write SVG '" + file + "'"};
   out << renderSvg(scene);
-  if (!out) return Error{"error writing SVG '" + file + "'"};
+  if (!out) return Error{ErrorCode::Io, "error writing SVG '" + file + "'"};
   return {};
 }
 

@@ -3,9 +3,9 @@
 // and stations.
 #pragma once
 
+#include "devices/common/result.hpp"
 #include "devices/platform/map.hpp"
 #include "devices/platform/planner.hpp"
-#include "devices/platform/result.hpp"
 
 #include <string>
 #include <vector>
@@ -22,6 +22,6 @@ struct SvgScene {
 };
 
 std::string renderSvg(const SvgScene& scene);
-Status writeSvg(const std::string& file, const SvgScene& scene);
+Result<> writeSvg(const std::string& file, const SvgScene& scene);
 
 }  // namespace labseq::platform

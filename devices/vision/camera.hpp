@@ -9,7 +9,7 @@ class Camera {
  public:
   virtual ~Camera() = default;
   // Delivers the next frame; a clear error when the device is missing or the frame is bad.
-  virtual Status grab(YuvFrame& out) = 0;
+  virtual Result<> grab(YuvFrame& out) = 0;
 };
 
 }  // namespace labseq::vision

@@ -8,16 +8,16 @@ namespace {
 double angleOf(const Eigen::Isometry3d& t) { return Eigen::AngleAxisd(t.linear()).angle(); }
 }  // namespace
 
-Status CenterModelAction::start(VisionEngine& engine, std::string_view device, Grab grab, CenterOptions options) {
+Result<> CenterModelAction::start(VisionEngine& engine, std::string_view device, Grab grab, CenterOptions options) {
   active_ = false;
   if (engine.matcher().find(device) < 0) {
-    return Error{"centermodel: no model for device '" + std::string(device) + "'"};
+    return Error{ErrorCode::Invalid, "centermodel: no model for device '" + std::string(device) + "'"};
   }
   if (!grab) {
-    return Error{"centermodel " + std::string(device) + ": no camera"};
+    return Error{ErrorCode::Invalid, "centermodel " + std::string(device) + ": no camera"};
   }
   if (!(options.tolerance > 0.0) || !(options.angleTolerance > 0.0) || options.maxTries < 1) {
-    return Error{"centermodel " + std::string(device) + ": tolerances must be > 0 and at least one try allowed"};
+    return Error{ErrorCode::Invalid, "centermodel " + std::string(device) + ": tolerances must be > 0 and at least one try allowed"};
   }
   engine_ = &engine;
   device_ = std::string(device);
@@ -37,9 +37,9 @@ ActionStatus CenterModelAction::step(double /*dt: one image per step, the arm mo
   }
   correction_ = Eigen::Isometry3d::Identity();
   ++tries_;
-  if (Status s = grab_(frame_); !s) {
+  if (Result<> s = grab_(frame_); !s) {
     active_ = false;
-    message_ = "centermodel " + device_ + ": " + s.message();
+    message_ = "centermodel " + device_ + ": " + s.error().message;
     return ActionStatus::Failed;
   }
   Result<Confirmation> c = engine_->confirmModel(frame_, device_);

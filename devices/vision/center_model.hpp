@@ -7,11 +7,10 @@
 
 #include <Eigen/Geometry>
 
+#include "devices/common/action_status.hpp"
 #include "devices/vision/engine.hpp"
 
 namespace labseq::vision {
-
-enum class ActionStatus { Running, Succeeded, Failed };
 
 struct CenterOptions {
   double tolerance = 0.2e-3;                              // metres
@@ -21,10 +20,10 @@ struct CenterOptions {
 
 class CenterModelAction {
  public:
-  using Grab = std::function<Status(YuvFrame&)>;
+  using Grab = std::function<Result<>(YuvFrame&)>;
 
   // Validates everything up front (device known, callback set, sane options); nothing moves on refusal.
-  Status start(VisionEngine& engine, std::string_view device, Grab grab, CenterOptions options = {});
+  Result<> start(VisionEngine& engine, std::string_view device, Grab grab, CenterOptions options = {});
   // One image: Running means "apply correction() with an arm move, then step again";
   // Succeeded when the remaining displacement is within tolerance; Failed with message().
   ActionStatus step(double dt);

@@ -16,12 +16,12 @@ double similarity(double u, double v, double angle, const SimilarityParams& p) {
   return std::min(1.0, rx / p.rxMax) * std::exp(-p.f * std::abs(ry) / p.ryMax);
 }
 
-Status ColorSet::add(Color color) {
+Result<> ColorSet::add(Color color) {
   if (color.name.empty()) {
-    return Error{"a color needs a name"};
+    return Error{ErrorCode::Invalid, "a color needs a name"};
   }
   if (find(color.name) >= 0) {
-    return Error{"color '" + color.name + "' defined twice"};
+    return Error{ErrorCode::Invalid, "color '" + color.name + "' defined twice"};
   }
   std::vector<std::uint8_t> lut(kLutSize);
   for (int u = 0; u < 256; ++u) {

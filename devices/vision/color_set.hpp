@@ -6,7 +6,7 @@
 #include <string_view>
 #include <vector>
 
-#include "devices/vision/result.hpp"
+#include "devices/common/result.hpp"
 
 namespace labseq::vision {
 
@@ -35,7 +35,7 @@ class ColorSet {
   explicit ColorSet(SimilarityParams params = {}) : params_(params) {}
 
   // Adds a color and tabulates its similarity over all (U, V) bytes; refuses duplicate names.
-  Status add(Color color);
+  Result<> add(Color color);
   int find(std::string_view name) const;  // -1 when unknown
   int size() const { return static_cast<int>(colors_.size()); }
   const Color& color(int i) const { return colors_[static_cast<std::size_t>(i)]; }

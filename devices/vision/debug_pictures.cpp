@@ -20,9 +20,9 @@ cv::Scalar hueColor(double angle) {
   return {clip(y + 2.032 * u), clip(y - 0.395 * u - 0.581 * v), clip(y + 1.140 * v)};
 }
 
-Status write(const std::string& path, const cv::Mat& img, std::vector<std::string>& written) {
-  if (Status s = writePng(path, img); !s) {
-    return Error{"debug picture: " + s.message()};
+Result<> write(const std::string& path, const cv::Mat& img, std::vector<std::string>& written) {
+  if (Result<> s = writePng(path, img); !s) {
+    return Error{s.error().code, "debug picture: " + s.error().message};
   }
   written.push_back(path);
   return {};
@@ -32,13 +32,13 @@ Status write(const std::string& path, const cv::Mat& img, std::vector<std::strin
 
 Result<std::vector<std::string>> writeDebugPictures(VisionEngine& engine, const YuvFrame& frame,
                                                     const std::string& directory, const std::string& prefix) {
-  if (Status s = validate(frame); !s) {
-    return Error{"vision debug: " + s.message()};
+  if (Result<> s = validate(frame); !s) {
+    return Error{s.error().code, "vision debug: " + s.error().message};
   }
   std::error_code ec;
   std::filesystem::create_directories(directory, ec);
   if (ec) {
-    return Error{"vision debug: cannot create " + directory + ": " + ec.message()};
+    return Error{ErrorCode::Io, "vision debug: cannot create " + directory + ": " + ec.message()};
   }
   const ColorSet& colors = engine.colors();
   const std::string base = directory + "/" + prefix;
@@ -47,24 +47,24 @@ Result<std::vector<std::string>> writeDebugPictures(VisionEngine& engine, const 
   cv::Mat combined = cv::Mat::zeros(frame.u.size(), CV_8UC1);
   for (int c = 0; c < colors.size(); ++c) {
     cv::Mat sim;
-    if (Status s = similarityImage(frame, colors, c, sim); !s) {
-      return Error{s.message()};
+    if (Result<> s = similarityImage(frame, colors, c, sim); !s) {
+      return s.error();
     }
     combined = cv::max(combined, sim);
     cv::Mat big;
     cv::resize(sim, big, full, 0, 0, cv::INTER_NEAREST);
-    if (Status s = write(base + "_sim_" + colors.color(c).name + ".png", big, written); !s) {
-      return Error{s.message()};
+    if (Result<> s = write(base + "_sim_" + colors.color(c).name + ".png", big, written); !s) {
+      return s.error();
     }
   }
   cv::Mat bigCombined;
   cv::resize(combined, bigCombined, full, 0, 0, cv::INTER_NEAREST);
-  if (Status s = write(base + "_similarity.png", bigCombined, written); !s) {
-    return Error{s.message()};
+  if (Result<> s = write(base + "_similarity.png", bigCombined, written); !s) {
+    return s.error();
   }
 
-  if (Status s = engine.analyse(frame); !s) {
-    return Error{"vision debug: " + s.message()};
+  if (Result<> s = engine.analyse(frame); !s) {
+    return Error{s.error().code, "vision debug: " + s.error().message};
   }
   cv::Mat gray;
   cv::normalize(frame.y, gray, 0, 180, cv::NORM_MINMAX);  // stretched but dimmed luma: dark scenes stay readable
@@ -79,8 +79,8 @@ Result<std::vector<std::string>> writeDebugPictures(VisionEngine& engine, const 
     std::snprintf(text, sizeof text, "%s (%.1f, %.1f) %.0fpx", colors.color(r.color).name.c_str(), r.x, r.y, r.area);
     cv::putText(regionsImg, text, p + cv::Point(8, -8), cv::FONT_HERSHEY_SIMPLEX, 0.4, col, 1);
   }
-  if (Status s = write(base + "_regions.png", regionsImg, written); !s) {
-    return Error{s.message()};
+  if (Result<> s = write(base + "_regions.png", regionsImg, written); !s) {
+    return s.error();
   }
 
   cv::Mat matchImg = gray.clone();
@@ -128,8 +128,8 @@ Result<std::vector<std::string>> writeDebugPictures(VisionEngine& engine, const 
                   cv::Scalar(255, 255, 255), 1);
     }
   }
-  if (Status s = write(base + "_match.png", matchImg, written); !s) {
-    return Error{s.message()};
+  if (Result<> s = write(base + "_match.png", matchImg, written); !s) {
+    return s.error();
   }
   return written;
 }

@@ -8,13 +8,13 @@ Result<Model> teachSimulated(const LabData& lab, const ColorSet& colors, const D
                              const CameraModel& camera) {
   SimCamera cam(lab, device, camera, kTeachSeed);
   YuvFrame frame;
-  if (Status s = cam.grab(frame); !s) {
-    return Error{s.message()};
+  if (Result<> s = cam.grab(frame); !s) {
+    return s.error();
   }
   return teach(frame, colors, device.name, TeachOptions{device.slotColor, device.capColor});
 }
 
-Status regenerateModels(const LabData& lab, const std::string& directory, const CameraModel& camera) {
+Result<> regenerateModels(const LabData& lab, const std::string& directory, const CameraModel& camera) {
   Result<ColorSet> colors = lab.colorSet();
   if (!colors) {
     return colors.error();
@@ -24,7 +24,7 @@ Status regenerateModels(const LabData& lab, const std::string& directory, const 
     if (!m) {
       return m.error();
     }
-    if (Status s = saveModel(*m, directory + "/" + d.name + ".model"); !s) {
+    if (Result<> s = saveModel(*m, directory + "/" + d.name + ".model"); !s) {
       return s;
     }
   }

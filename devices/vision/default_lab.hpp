@@ -16,6 +16,6 @@ inline constexpr std::uint64_t kTeachSeed = 601;  // noise seed of the training 
 Result<Model> teachSimulated(const LabData& lab, const ColorSet& colors, const DeviceLayout& device,
                              const CameraModel& camera = {});
 // Regenerates `<directory>/<device>.model` for every device of the lab.
-Status regenerateModels(const LabData& lab, const std::string& directory, const CameraModel& camera = {});
+Result<> regenerateModels(const LabData& lab, const std::string& directory, const CameraModel& camera = {});
 
 }  // namespace labseq::vision

@@ -29,27 +29,27 @@ VisionEngine::VisionEngine(ColorSet colors, CameraModel camera, EngineParams par
     : colors_(std::move(colors)), camera_(camera), params_(params), finder_(colors_, params_.regions),
       matcher_(colors_, camera_, params_.match) {}
 
-Status VisionEngine::addModel(const Model& model) { return matcher_.addModel(model); }
+Result<> VisionEngine::addModel(const Model& model) { return matcher_.addModel(model); }
 
-Status VisionEngine::loadModels(const std::string& directory) {
+Result<> VisionEngine::loadModels(const std::string& directory) {
   Result<std::vector<Model>> models = vision::loadModels(directory);
   if (!models) {
     return models.error();
   }
   if (models->empty()) {
-    return Error{"no *.model files in " + directory};
+    return Error{ErrorCode::Invalid, "no *.model files in " + directory};
   }
   for (const Model& m : *models) {
-    if (Status s = addModel(m); !s) {
+    if (Result<> s = addModel(m); !s) {
       return s;
     }
   }
   return {};
 }
 
-Status VisionEngine::analyse(const YuvFrame& frame) {
+Result<> VisionEngine::analyse(const YuvFrame& frame) {
   ranking_ = nullptr;
-  if (Status s = finder_.find(frame, regions_); !s) {
+  if (Result<> s = finder_.find(frame, regions_); !s) {
     return s;
   }
   ranking_ = &matcher_.classify(regions_);
@@ -59,10 +59,10 @@ Status VisionEngine::analyse(const YuvFrame& frame) {
 Result<Eigen::Isometry3d> VisionEngine::centerRegion(const YuvFrame& frame, std::string_view color) {
   const int c = colors_.find(color);
   if (c < 0) {
-    return Error{"centerregion: unknown color '" + std::string(color) + "'"};
+    return Error{ErrorCode::Invalid, "centerregion: unknown color '" + std::string(color) + "'"};
   }
-  if (Status s = finder_.find(frame, regions_); !s) {
-    return Error{"centerregion " + std::string(color) + ": " + s.message()};
+  if (Result<> s = finder_.find(frame, regions_); !s) {
+    return Error{s.error().code, "centerregion " + std::string(color) + ": " + s.error().message};
   }
   const Region* best = nullptr;
   double bestD = std::numeric_limits<double>::infinity();
@@ -74,7 +74,7 @@ Result<Eigen::Isometry3d> VisionEngine::centerRegion(const YuvFrame& frame, std:
     }
   }
   if (best == nullptr) {
-    return Error{"centerregion: no region of color '" + std::string(color) + "' in the image"};
+    return Error{ErrorCode::NotFound, "centerregion: no region of color '" + std::string(color) + "' in the image"};
   }
   return camera_.toToolFrame(0.0, best->x - camera_.cx, best->y - camera_.cy);
 }
@@ -84,7 +84,7 @@ Result<Confirmation> VisionEngine::decide(std::string_view device) const {
   const MatchParams& mp = params_.match;
   const int want = matcher_.find(device);
   if (want < 0) {
-    return Error{"no model for device '" + std::string(device) + "'"};
+    return Error{ErrorCode::Invalid, "no model for device '" + std::string(device) + "'"};
   }
   const DeviceMatch* mine = nullptr;
   for (const DeviceMatch& m : rank) {
@@ -94,17 +94,17 @@ Result<Confirmation> VisionEngine::decide(std::string_view device) const {
   }
   const std::string name(device);
   if (!mine->found) {
-    return Error{name + " not seen: " +
+    return Error{ErrorCode::NotFound, name + " not seen: " +
                  (mine->missingColor >= 0 ? "too few regions of color '" + colors_.color(mine->missingColor).name + "'"
                                           : "no assignment of its regions with a plausible rotation (<= " +
                                                 formatAngle(mp.maxRotation) + ")") +
                  " (LSE limit " + formatPixels(mp.lseLimit) + ")"};
   }
   if (mine->fit.lse > mp.lseLimit) {
-    return Error{name + " does not match: LSE " + formatPixels(mine->fit.lse) + " above the limit " + formatPixels(mp.lseLimit)};
+    return Error{ErrorCode::NotFound, name + " does not match: LSE " + formatPixels(mine->fit.lse) + " above the limit " + formatPixels(mp.lseLimit)};
   }
   if (rank.front().model != want) {
-    return Error{name + " is not the best match: " + matcher_.model(rank.front().model).device + " fits with LSE " +
+    return Error{ErrorCode::NotFound, name + " is not the best match: " + matcher_.model(rank.front().model).device + " fits with LSE " +
                  formatPixels(rank.front().fit.lse) + ", " + name + " with " + formatPixels(mine->fit.lse)};
   }
   Confirmation c;
@@ -115,7 +115,7 @@ Result<Confirmation> VisionEngine::decide(std::string_view device) const {
     c.runnerUpLse = rank[1].fit.lse;
     c.runnerUp = matcher_.model(rank[1].model).device;
     if (c.runnerUpLse <= mp.ambiguityRatio * c.lse) {
-      return Error{"ambiguous: " + name + " fits with LSE " + formatPixels(c.lse) + " and " + std::string(c.runnerUp) +
+      return Error{ErrorCode::NotFound, "ambiguous: " + name + " fits with LSE " + formatPixels(c.lse) + " and " + std::string(c.runnerUp) +
                    " with " + formatPixels(c.runnerUpLse) + "; the runner-up must be " + std::to_string(mp.ambiguityRatio) +
                    " times worse"};
     }
@@ -126,14 +126,14 @@ Result<Confirmation> VisionEngine::decide(std::string_view device) const {
 
 Result<Confirmation> VisionEngine::confirmModel(const YuvFrame& frame, std::string_view device) {
   if (matcher_.find(device) < 0) {
-    return Error{"confirmmodel: no model for device '" + std::string(device) + "'"};
+    return Error{ErrorCode::Invalid, "confirmmodel: no model for device '" + std::string(device) + "'"};
   }
-  if (Status s = analyse(frame); !s) {
-    return Error{"confirmmodel " + std::string(device) + ": " + s.message()};
+  if (Result<> s = analyse(frame); !s) {
+    return Error{s.error().code, "confirmmodel " + std::string(device) + ": " + s.error().message};
   }
   Result<Confirmation> c = decide(device);
   if (!c) {
-    return Error{"confirmmodel " + c.error().message};
+    return Error{c.error().code, "confirmmodel " + c.error().message};
   }
   return c;
 }
@@ -142,18 +142,18 @@ Result<SlotSelection> VisionEngine::selectSlot(const YuvFrame& frame, std::strin
   const int m = matcher_.find(device);
   const char* want = state == SlotState::Free ? "FREE" : "FULL";
   if (m < 0) {
-    return Error{"selectslot: no model for device '" + std::string(device) + "'"};
+    return Error{ErrorCode::Invalid, "selectslot: no model for device '" + std::string(device) + "'"};
   }
   const Model& model = matcher_.model(m);
   if (model.slots.empty()) {
-    return Error{"selectslot: model " + model.device + " has no slots"};
+    return Error{ErrorCode::Invalid, "selectslot: model " + model.device + " has no slots"};
   }
-  if (Status s = analyse(frame); !s) {
-    return Error{"selectslot " + model.device + ": " + s.message()};
+  if (Result<> s = analyse(frame); !s) {
+    return Error{s.error().code, "selectslot " + model.device + ": " + s.error().message};
   }
   Result<Confirmation> dev = decide(device);
   if (!dev) {
-    return Error{"selectslot " + dev.error().message};
+    return Error{dev.error().code, "selectslot " + dev.error().message};
   }
   const int markColor = colors_.find(state == SlotState::Free ? model.slotColor : model.capColor);
   int other = 0;
@@ -181,7 +181,7 @@ Result<SlotSelection> VisionEngine::selectSlot(const YuvFrame& frame, std::strin
     other += theirs ? 1 : 0;
     unseen += theirs ? 0 : 1;
   }
-  return Error{"selectslot " + model.device + " " + want + ": no such slot among " + std::to_string(model.slots.size()) +
+  return Error{ErrorCode::NotFound, "selectslot " + model.device + " " + want + ": no such slot among " + std::to_string(model.slots.size()) +
                " (" + std::to_string(other) + " in the other state, " + std::to_string(unseen) + " not seen)"};
 }
 

@@ -45,11 +45,11 @@ class VisionEngine {
   VisionEngine(const VisionEngine&) = delete;
   VisionEngine& operator=(const VisionEngine&) = delete;
 
-  Status addModel(const Model& model);
-  Status loadModels(const std::string& directory);  // every *.model file in it
+  Result<> addModel(const Model& model);
+  Result<> loadModels(const std::string& directory);  // every *.model file in it
 
   // Regions of all colors, then every model ranked; the basis of the commands below.
-  Status analyse(const YuvFrame& frame);
+  Result<> analyse(const YuvFrame& frame);
   const std::vector<Region>& regions() const { return regions_; }
   const std::vector<DeviceMatch>& ranking() const { return *ranking_; }
 

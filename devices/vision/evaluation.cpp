@@ -47,7 +47,7 @@ AccuracyReport evaluateAccuracy(const LabData& lab, VisionEngine& engine, const 
           rep.singleShotRotation.push_back(Eigen::AngleAxisd(err.linear()).angle());
         }
         CenterModelAction action;
-        const Status started = action.start(engine, dev.name, [&cam](YuvFrame& f) { return cam.grab(f); }, o.center);
+        const Result<> started = action.start(engine, dev.name, [&cam](YuvFrame& f) { return cam.grab(f); }, o.center);
         ActionStatus st = started ? action.step(0.0) : ActionStatus::Failed;
         while (st == ActionStatus::Running) {
           cam.moveCamera(action.correction());  // the arm move
@@ -55,7 +55,7 @@ AccuracyReport evaluateAccuracy(const LabData& lab, VisionEngine& engine, const 
         }
         rep.images += action.tries();
         if (st != ActionStatus::Succeeded) {
-          rep.failures.push_back(what + (started ? action.message() : started.message()));
+          rep.failures.push_back(what + (started ? action.message() : started.error().message));
           continue;
         }
         ++rep.centred;

@@ -12,27 +12,27 @@ void YuvFrame::create(int width, int height) {
   v.create(height / 2, width / 2, CV_8UC1);
 }
 
-Status validate(const YuvFrame& f) {
+Result<> validate(const YuvFrame& f) {
   if (f.y.empty() || f.u.empty() || f.v.empty()) {
-    return Error{"empty image: a YUV frame needs Y, U and V planes"};
+    return Error{ErrorCode::Invalid, "empty image: a YUV frame needs Y, U and V planes"};
   }
   if (f.y.type() != CV_8UC1 || f.u.type() != CV_8UC1 || f.v.type() != CV_8UC1) {
-    return Error{"corrupt image: Y, U and V planes must be 8-bit single-channel"};
+    return Error{ErrorCode::Invalid, "corrupt image: Y, U and V planes must be 8-bit single-channel"};
   }
   if (f.y.cols < 4 || f.y.rows < 4 || f.y.cols % 2 != 0 || f.y.rows % 2 != 0) {
-    return Error{"corrupt image: luma size " + std::to_string(f.y.cols) + "x" + std::to_string(f.y.rows) +
+    return Error{ErrorCode::Invalid, "corrupt image: luma size " + std::to_string(f.y.cols) + "x" + std::to_string(f.y.rows) +
                  " must be even and at least 4x4"};
   }
   if (f.u.size() != f.v.size() || f.u.cols != f.y.cols / 2 || f.u.rows != f.y.rows / 2) {
-    return Error{"corrupt image: chroma planes must be 4:2:0, i.e. " + std::to_string(f.y.cols / 2) + "x" +
+    return Error{ErrorCode::Invalid, "corrupt image: chroma planes must be 4:2:0, i.e. " + std::to_string(f.y.cols / 2) + "x" +
                  std::to_string(f.y.rows / 2) + ", got " + std::to_string(f.u.cols) + "x" + std::to_string(f.u.rows)};
   }
   return {};
 }
 
-Status fromBgr(const cv::Mat& bgr, YuvFrame& out) {
+Result<> fromBgr(const cv::Mat& bgr, YuvFrame& out) {
   if (bgr.empty() || bgr.type() != CV_8UC3 || bgr.cols % 2 != 0 || bgr.rows % 2 != 0) {
-    return Error{"camera delivered an empty or non-BGR frame with odd size"};
+    return Error{ErrorCode::Invalid, "camera delivered an empty or non-BGR frame with odd size"};
   }
   cv::Mat i420;
   cv::cvtColor(bgr, i420, cv::COLOR_BGR2YUV_I420);  // rows*3/2 x cols: Y, then U, then V planes

@@ -3,7 +3,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "devices/vision/result.hpp"
+#include "devices/common/result.hpp"
 
 namespace labseq::vision {
 
@@ -21,10 +21,10 @@ struct YuvFrame {
 };
 
 // Checks plane types and sizes; a clear error for an empty or inconsistent frame.
-Status validate(const YuvFrame& frame);
+Result<> validate(const YuvFrame& frame);
 
 // Conversions used by the real camera backend, debug pictures and the OpenCV anchor benchmark.
-Status fromBgr(const cv::Mat& bgr, YuvFrame& out);
+Result<> fromBgr(const cv::Mat& bgr, YuvFrame& out);
 void toBgr(const YuvFrame& frame, cv::Mat& bgr);
 
 }  // namespace labseq::vision

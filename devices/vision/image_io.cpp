@@ -10,14 +10,14 @@ Result<YuvFrame> loadImage(const std::string& path) {
     return bgr.error();
   }
   YuvFrame f;
-  if (Status s = fromBgr(*bgr, f); !s) {
-    return Error{path + ": " + s.message()};
+  if (Result<> s = fromBgr(*bgr, f); !s) {
+    return Error{s.error().code, path + ": " + s.error().message};
   }
   return f;
 }
 
-Status saveImage(const YuvFrame& frame, const std::string& path) {
-  if (Status s = validate(frame); !s) {
+Result<> saveImage(const YuvFrame& frame, const std::string& path) {
+  if (Result<> s = validate(frame); !s) {
     return s;
   }
   cv::Mat bgr;

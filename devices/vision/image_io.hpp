@@ -10,6 +10,6 @@ namespace labseq::vision {
 // Reads a PNG (the format the robot's snapshots are written in) as planar YUV 4:2:0.
 Result<YuvFrame> loadImage(const std::string& path);
 // Writes a frame as a (BGR) PNG; re-reading it gives the frame back up to color-conversion rounding.
-Status saveImage(const YuvFrame& frame, const std::string& path);
+Result<> saveImage(const YuvFrame& frame, const std::string& path);
 
 }  // namespace labseq::vision

@@ -28,7 +28,7 @@ class Parser {
  public:
   Parser(std::string_view origin) : origin_(origin) {}
 
-  Error error(const std::string& what) const { return Error{origin_ + ":" + std::to_string(line_) + ": " + what}; }
+  Error error(const std::string& what) const { return Error{ErrorCode::Invalid, origin_ + ":" + std::to_string(line_) + ": " + what}; }
 
   Result<LabData> run(std::string_view text) {
     std::istringstream in{std::string(text)};
@@ -47,8 +47,8 @@ class Parser {
       if (t.empty()) {
         continue;
       }
-      if (Status s = statement(t, dev); !s) {
-        return Error{s.message()};
+      if (Result<> s = statement(t, dev); !s) {
+        return s.error();
       }
     }
     if (dev != nullptr) {
@@ -58,7 +58,7 @@ class Parser {
   }
 
  private:
-  Status statement(const std::vector<std::string>& t, DeviceLayout*& dev) {
+  Result<> statement(const std::vector<std::string>& t, DeviceLayout*& dev) {
     const std::string& cmd = t[0];
     if (cmd == "color") {
       double a = 0.0;
@@ -111,7 +111,7 @@ class Parser {
     return error("unknown statement '" + cmd + "'");
   }
 
-  Status label(const std::vector<std::string>& t, DeviceLayout& dev) {
+  Result<> label(const std::vector<std::string>& t, DeviceLayout& dev) {
     LabelShape l;
     const bool disc = t[0] == "disc";
     const std::size_t fixed = disc ? 5 : 7;
@@ -173,8 +173,8 @@ std::optional<double> LabData::colorAngle(std::string_view name) const {
 Result<ColorSet> LabData::colorSet(SimilarityParams params) const {
   ColorSet set(params);
   for (const auto& c : colors) {
-    if (Status s = set.add(c); !s) {
-      return Error{s.message()};
+    if (Result<> s = set.add(c); !s) {
+      return s.error();
     }
   }
   return set;
@@ -185,7 +185,7 @@ Result<LabData> parseLabData(std::string_view text, std::string_view origin) { r
 Result<LabData> loadLabData(const std::string& path) {
   std::ifstream in(path);
   if (!in) {
-    return Error{"cannot read label file " + path};
+    return Error{ErrorCode::Io, "cannot read label file " + path};
   }
   std::stringstream ss;
   ss << in.rdbuf();

@@ -6,8 +6,8 @@
 #include <string_view>
 #include <vector>
 
+#include "devices/common/result.hpp"
 #include "devices/vision/color_set.hpp"
-#include "devices/vision/result.hpp"
 
 namespace labseq::vision {
 

@@ -10,17 +10,17 @@ namespace labseq::vision {
 Matcher::Matcher(const ColorSet& colors, const CameraModel& camera, MatchParams params)
     : colors_(colors), camera_(camera), params_(params) {}
 
-Status Matcher::addModel(const Model& model) {
+Result<> Matcher::addModel(const Model& model) {
   const int n = static_cast<int>(model.points.size());
   if (n < 2) {
-    return Error{"model " + model.device + " has " + std::to_string(n) + " point(s); matching needs at least 2"};
+    return Error{ErrorCode::Invalid, "model " + model.device + " has " + std::to_string(n) + " point(s); matching needs at least 2"};
   }
   if (n > kMaxModelPoints) {
-    return Error{"model " + model.device + " has " + std::to_string(n) + " points; at most " +
+    return Error{ErrorCode::Invalid, "model " + model.device + " has " + std::to_string(n) + " points; at most " +
                  std::to_string(kMaxModelPoints) + " are supported"};
   }
   if (find(model.device) >= 0) {
-    return Error{"model " + model.device + " added twice"};
+    return Error{ErrorCode::Invalid, "model " + model.device + " added twice"};
   }
   Bound b;
   b.model = model;
@@ -31,7 +31,7 @@ Status Matcher::addModel(const Model& model) {
     const ModelPoint& mp = model.points[static_cast<std::size_t>(i)];
     const int c = colors_.find(mp.color);
     if (c < 0) {
-      return Error{"model " + model.device + " uses color '" + mp.color + "' which is not in the color set"};
+      return Error{ErrorCode::Invalid, "model " + model.device + " uses color '" + mp.color + "' which is not in the color set"};
     }
     const Eigen::Vector2d p(mp.x - camera_.cx, mp.y - camera_.cy);
     b.color.push_back(c);
@@ -43,7 +43,7 @@ Status Matcher::addModel(const Model& model) {
   const Eigen::Matrix4d normal = m.transpose() * m;
   Eigen::FullPivLU<Eigen::Matrix4d> lu(normal);
   if (!lu.isInvertible()) {
-    return Error{"model " + model.device + ": its points coincide, the displacement is not determined"};
+    return Error{ErrorCode::Invalid, "model " + model.device + ": its points coincide, the displacement is not determined"};
   }
   b.pinv = lu.inverse() * m.transpose();
   models_.push_back(std::move(b));

@@ -45,7 +45,7 @@ class Matcher {
   Matcher(const ColorSet& colors, const CameraModel& camera, MatchParams params = {});
 
   // Resolves colors and precomputes the pseudo-inverse (M^T M)^-1 M^T of the model's point matrix.
-  Status addModel(const Model& model);
+  Result<> addModel(const Model& model);
   int find(std::string_view device) const;
   int size() const { return static_cast<int>(models_.size()); }
   const Model& model(int i) const { return models_[static_cast<std::size_t>(i)].model; }

@@ -33,17 +33,17 @@ std::string fixed(double v) {
 Result<Model> teach(const YuvFrame& image, const ColorSet& colors, std::string_view device,
                     const TeachOptions& options, const RegionParams& regionParams) {
   if (device.empty()) {
-    return Error{"teach: a model needs a device name"};
+    return Error{ErrorCode::Invalid, "teach: a model needs a device name"};
   }
   for (const std::string* c : {&options.slotColor, &options.capColor}) {
     if (!c->empty() && colors.find(*c) < 0) {
-      return Error{"teach " + std::string(device) + ": slot/cap color '" + *c + "' is not in the color set"};
+      return Error{ErrorCode::Invalid, "teach " + std::string(device) + ": slot/cap color '" + *c + "' is not in the color set"};
     }
   }
   RegionFinder finder(colors, regionParams);
   std::vector<Region> regions;
-  if (Status s = finder.find(image, regions); !s) {
-    return Error{"teach " + std::string(device) + ": " + s.message()};
+  if (Result<> s = finder.find(image, regions); !s) {
+    return Error{s.error().code, "teach " + std::string(device) + ": " + s.error().message};
   }
   Model m;
   m.device = std::string(device);
@@ -57,7 +57,7 @@ Result<Model> teach(const YuvFrame& image, const ColorSet& colors, std::string_v
     (name == options.slotColor || name == options.capColor ? m.slots : m.points).push_back(p);
   }
   if (m.points.size() < 2) {
-    return Error{"teach " + m.device + ": the image shows " + std::to_string(m.points.size()) +
+    return Error{ErrorCode::NotFound, "teach " + m.device + ": the image shows " + std::to_string(m.points.size()) +
                  " labelled region(s); a model needs at least 2"};
   }
   std::sort(m.points.begin(), m.points.end(), [](const ModelPoint& a, const ModelPoint& b) {
@@ -74,8 +74,8 @@ Result<Model> teachToFile(const YuvFrame& image, const ColorSet& colors, std::st
   if (!m) {
     return m;
   }
-  if (Status s = saveModel(*m, directory + "/" + m->device + ".model"); !s) {
-    return Error{s.message()};
+  if (Result<> s = saveModel(*m, directory + "/" + m->device + ".model"); !s) {
+    return s.error();
   }
   return m;
 }
@@ -105,7 +105,7 @@ Result<Model> parseModel(std::string_view text, std::string_view origin) {
   std::string raw;
   int line = 0;
   const auto fail = [&](const std::string& what) {
-    return Error{std::string(origin) + ":" + std::to_string(line) + ": " + what};
+    return Error{ErrorCode::Invalid, std::string(origin) + ":" + std::to_string(line) + ": " + what};
   };
   while (std::getline(in, raw)) {
     ++line;
@@ -151,11 +151,11 @@ Result<Model> parseModel(std::string_view text, std::string_view origin) {
   return m;
 }
 
-Status saveModel(const Model& model, const std::string& path) {
+Result<> saveModel(const Model& model, const std::string& path) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out << formatModel(model);
   if (!out) {
-    return Error{"cannot write model file " + path};
+    return Error{ErrorCode::Io, "cannot write model file " + path};
   }
   return {};
 }
@@ -163,7 +163,7 @@ Status saveModel(const Model& model, const std::string& path) {
 Result<Model> loadModel(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    return Error{"cannot read model file " + path};
+    return Error{ErrorCode::Io, "cannot read model file " + path};
   }
   std::stringstream ss;
   ss << in.rdbuf();
@@ -179,7 +179,7 @@ Result<std::vector<Model>> loadModels(const std::string& directory) {
     }
   }
   if (ec) {
-    return Error{"cannot list model directory " + directory + ": " + ec.message()};
+    return Error{ErrorCode::Io, "cannot list model directory " + directory + ": " + ec.message()};
   }
   std::sort(paths.begin(), paths.end());
   std::vector<Model> models;

@@ -43,7 +43,7 @@ Result<Model> teachToFile(const YuvFrame& image, const ColorSet& colors, std::st
 
 std::string formatModel(const Model& model);
 Result<Model> parseModel(std::string_view text, std::string_view origin);
-Status saveModel(const Model& model, const std::string& path);
+Result<> saveModel(const Model& model, const std::string& path);
 Result<Model> loadModel(const std::string& path);
 // Every `*.model` file in a directory, sorted by device name.
 Result<std::vector<Model>> loadModels(const std::string& directory);

@@ -7,12 +7,12 @@
 
 #include <opencv2/core.hpp>
 
-#include "devices/vision/result.hpp"
+#include "devices/common/result.hpp"
 
 namespace labseq::vision {
 
 // Writes an 8-bit gray (CV_8UC1) or BGR (CV_8UC3) image.
-Status writePng(const std::string& path, const cv::Mat& image);
+Result<> writePng(const std::string& path, const cv::Mat& image);
 // Reads any PNG (gray, palette, alpha, 16-bit are converted) as 8-bit BGR.
 Result<cv::Mat> readPngBgr(const std::string& path);
 

@@ -4,12 +4,12 @@
 
 namespace labseq::vision {
 
-Status similarityImage(const YuvFrame& frame, const ColorSet& colors, int color, cv::Mat& out) {
-  if (Status s = validate(frame); !s) {
+Result<> similarityImage(const YuvFrame& frame, const ColorSet& colors, int color, cv::Mat& out) {
+  if (Result<> s = validate(frame); !s) {
     return s;
   }
   if (color < 0 || color >= colors.size()) {
-    return Error{"no color with index " + std::to_string(color)};
+    return Error{ErrorCode::Invalid, "no color with index " + std::to_string(color)};
   }
   const std::uint8_t* lut = colors.lut(color);
   out.create(frame.u.size(), CV_8UC1);
@@ -39,9 +39,9 @@ void RegionFinder::prepare(int cw, int ch) {
   stack_.assign(2 * n + 4, Span{0, 0});
 }
 
-Status RegionFinder::find(const YuvFrame& frame, std::vector<Region>& out) {
+Result<> RegionFinder::find(const YuvFrame& frame, std::vector<Region>& out) {
   out.clear();
-  if (Status s = validate(frame); !s) {
+  if (Result<> s = validate(frame); !s) {
     return s;
   }
   prepare(frame.u.cols, frame.u.rows);

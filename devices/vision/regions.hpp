@@ -31,7 +31,7 @@ struct RegionParams {
 };
 
 // Computes the similarity image of one color at chroma resolution (for debug pictures and tests).
-Status similarityImage(const YuvFrame& frame, const ColorSet& colors, int color, cv::Mat& out);
+Result<> similarityImage(const YuvFrame& frame, const ColorSet& colors, int color, cv::Mat& out);
 
 class RegionFinder {
  public:
@@ -39,7 +39,7 @@ class RegionFinder {
 
   // Finds the regions of every color. Regions touching the image border are dropped (their COG
   // would be biased). After the first frame of a size nothing is allocated.
-  Status find(const YuvFrame& frame, std::vector<Region>& out);
+  Result<> find(const YuvFrame& frame, std::vector<Region>& out);
 
   const RegionParams& params() const { return params_; }
   const ColorSet& colors() const { return colors_; }

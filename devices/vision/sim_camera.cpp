@@ -94,7 +94,7 @@ void SimCamera::buildShapes() {
   std::stable_sort(shapes_.begin(), shapes_.end(), [](const Shape& a, const Shape& b) { return a.z > b.z; });
 }
 
-Status SimCamera::grab(YuvFrame& out) {
+Result<> SimCamera::grab(YuvFrame& out) {
   const int w = camera_.width;
   const int h = camera_.height;
   out.create(w, h);

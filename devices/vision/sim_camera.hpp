@@ -50,7 +50,7 @@ class SimCamera : public Camera {
   // The displacement the camera still sees (identity once centred), in the current camera frame.
   Eigen::Isometry3d residual() const;
 
-  Status grab(YuvFrame& out) override;
+  Result<> grab(YuvFrame& out) override;
 
  private:
   struct Shape {

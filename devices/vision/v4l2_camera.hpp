@@ -17,9 +17,9 @@ class V4l2Camera : public Camera {
   V4l2Camera();
   ~V4l2Camera() override;
   // Opens /dev/video<index> at width x height; an error names the device when it cannot be opened.
-  Status open(int index, int width = 640, int height = 480);
+  Result<> open(int index, int width = 640, int height = 480);
   bool isOpen() const;
-  Status grab(YuvFrame& out) override;
+  Result<> grab(YuvFrame& out) override;
 
  private:
   std::unique_ptr<cv::VideoCapture> capture_;

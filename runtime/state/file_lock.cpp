@@ -24,13 +24,13 @@ FileLock::~FileLock() {
 Result<FileLock> FileLock::acquire(const std::filesystem::path& path, const std::string& what) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0)
-    return Error{ErrorCode::io, what + ": cannot open the lock file " + path.string() + ": " + std::strerror(errno)};
+    return Error{ErrorCode::Io, what + ": cannot open the lock file " + path.string() + ": " + std::strerror(errno)};
   if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;
     ::close(fd);
     if (err == EWOULDBLOCK)
-      return Error{ErrorCode::inUse, what + ": is in use by another writer (lock " + path.string() + " is held)"};
-    return Error{ErrorCode::io, what + ": cannot lock " + path.string() + ": " + std::strerror(err)};
+      return Error{ErrorCode::InUse, what + ": is in use by another writer (lock " + path.string() + " is held)"};
+    return Error{ErrorCode::Io, what + ": cannot lock " + path.string() + ": " + std::strerror(err)};
   }
   return FileLock(fd);
 }

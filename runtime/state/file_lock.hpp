@@ -6,7 +6,7 @@
 #include <optional>
 #include <utility>
 
-#include "runtime/state/result.hpp"
+#include "devices/common/result.hpp"
 
 namespace labseq::state {
 
@@ -19,7 +19,7 @@ class FileLock {
   FileLock& operator=(const FileLock&) = delete;
   ~FileLock();
 
-  // Creates `path` if needed and locks it without waiting; ErrorCode::inUse if another holder exists.
+  // Creates `path` if needed and locks it without waiting; ErrorCode::InUse if another holder exists.
   static Result<FileLock> acquire(const std::filesystem::path& path, const std::string& what);
 
  private:

@@ -25,17 +25,17 @@ Error journalError(ErrorCode code, const std::filesystem::path& path, const std:
   return Error{code, "journal " + path.string() + ": " + why};
 }
 
-// Maps sqlite's primary result code to ours: a file that cannot be parsed is `corrupt`.
+// Maps sqlite's primary result code to ours: a file that cannot be parsed is `Corrupt`.
 ErrorCode classify(int rc) {
   switch (rc & 0xff) {
     case SQLITE_NOTADB:
     case SQLITE_CORRUPT:
-      return ErrorCode::corrupt;
+      return ErrorCode::Corrupt;
     case SQLITE_BUSY:
     case SQLITE_LOCKED:
-      return ErrorCode::inUse;
+      return ErrorCode::InUse;
     default:
-      return ErrorCode::io;
+      return ErrorCode::Io;
   }
 }
 
@@ -127,13 +127,13 @@ struct Journal::Impl {
     auto app = pragma("PRAGMA application_id");
     if (!app) return app.error();
     if (std::stoll(*app) != kJournalAppId)
-      return journalError(ErrorCode::corrupt, path,
+      return journalError(ErrorCode::Corrupt, path,
                            "is an SQLite database but not a labseq journal (application_id " + *app +
                                "); it is left untouched");
     auto version = pragma("PRAGMA user_version");
     if (!version) return version.error();
     if (std::stoi(*version) != kJournalFormat)
-      return journalError(ErrorCode::corrupt, path,
+      return journalError(ErrorCode::Corrupt, path,
                            "journal format " + *version + ", this build reads format " +
                                std::to_string(kJournalFormat));
     if (auto e = checkIntegrity()) return e;
@@ -148,21 +148,21 @@ struct Journal::Impl {
     while ((rc = st->step()) == SQLITE_ROW) report += (report.empty() ? "" : "; ") + st->columnString(0);
     if (rc != SQLITE_DONE) return error("integrity check failed");
     if (report != "ok")
-      return journalError(ErrorCode::corrupt, path, "PRAGMA integrity_check failed: " + report);
+      return journalError(ErrorCode::Corrupt, path, "PRAGMA integrity_check failed: " + report);
     return std::nullopt;
   }
 
   // Fills `differences`; an error only if they exist and may not be migrated.
   std::optional<Error> checkSchema(SchemaChange change) {
     auto st = sql::Statement::prepare(db, "SELECT name, domain, initial, reasonability FROM attributes");
-    if (!st) return journalError(ErrorCode::corrupt, path, "cannot read the attribute schema: " + db.lastError());
+    if (!st) return journalError(ErrorCode::Corrupt, path, "cannot read the attribute schema: " + db.lastError());
     int rc = 0;
     while ((rc = st->step()) == SQLITE_ROW)
       stored[st->columnString(0)] = {st->columnString(1), st->columnString(2), st->columnInt(3) != 0};
     if (rc != SQLITE_DONE) return error("cannot read the attribute schema");
     differences = schemaDifferences(stored, schema);
     if (differences.empty() || (change == SchemaChange::Migrate && !readOnly)) return std::nullopt;
-    return journalError(ErrorCode::schemaMismatch, path,
+    return journalError(ErrorCode::SchemaMismatch, path,
                          "was written for a different attribute schema (" + differences +
                              "); it is left untouched — use the matching schema, a new journal file, or migrate");
   }
@@ -170,11 +170,11 @@ struct Journal::Impl {
   std::optional<Error> configure() {
     auto mode = pragma("PRAGMA journal_mode=WAL");
     if (!mode) return mode.error();
-    if (*mode != "wal") return journalError(ErrorCode::io, path, "cannot switch to WAL mode (got " + *mode + ")");
-    if (auto e = db.exec("PRAGMA synchronous=FULL")) return journalError(ErrorCode::io, path, *e);
+    if (*mode != "wal") return journalError(ErrorCode::Io, path, "cannot switch to WAL mode (got " + *mode + ")");
+    if (auto e = db.exec("PRAGMA synchronous=FULL")) return journalError(ErrorCode::Io, path, *e);
     auto sync = pragma("PRAGMA synchronous");
     if (!sync) return sync.error();
-    if (*sync != "2") return journalError(ErrorCode::io, path, "synchronous is " + *sync + ", expected FULL (2)");
+    if (*sync != "2") return journalError(ErrorCode::Io, path, "synchronous is " + *sync + ", expected FULL (2)");
     return std::nullopt;
   }
 
@@ -221,20 +221,20 @@ Result<Journal> Journal::open(const std::filesystem::path& path, const Schema& s
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) {
     if (errno != ENOENT || readOnly)
-      return journalError(ErrorCode::io, path, std::string("cannot access: ") + std::strerror(errno));
+      return journalError(ErrorCode::Io, path, std::string("cannot access: ") + std::strerror(errno));
     if (auto e = createJournal(path, schema)) return *e;
   } else if (!S_ISREG(st.st_mode)) {
-    return journalError(ErrorCode::io, path, "is not a regular file");
+    return journalError(ErrorCode::Io, path, "is not a regular file");
   }
   // Probe access ourselves: sqlite reports EACCES only as "unable to open database file". Not by
   // open()+close(): closing any fd of the file would drop this process's POSIX (sqlite) locks on it.
   if (::faccessat(AT_FDCWD, path.c_str(), readOnly ? R_OK : R_OK | W_OK, AT_EACCESS) != 0)
-    return journalError(ErrorCode::io, path,
+    return journalError(ErrorCode::Io, path,
                          std::string(readOnly ? "cannot open for reading: " : "cannot open for reading and writing: ") +
                              std::strerror(errno));
   // A rollback journal beside it would be replayed into the file on first read: not ours, don't touch.
   if (std::filesystem::exists(path.string() + "-journal"))
-    return journalError(ErrorCode::corrupt, path, "has a rollback journal (-journal) beside it: not a labseq journal");
+    return journalError(ErrorCode::Corrupt, path, "has a rollback journal (-journal) beside it: not a labseq journal");
 
   sqlite3* raw = nullptr;
   const int flags = (readOnly ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE) | SQLITE_OPEN_NOMUTEX;
@@ -249,7 +249,7 @@ Result<Journal> Journal::open(const std::filesystem::path& path, const Schema& s
     if (auto e = impl->configure()) return *e;
   if (!impl->differences.empty())
     if (auto e = migrateSchema(impl->db, impl->stored, schema, impl->differences))
-      return journalError(ErrorCode::io, path, "schema migration failed, nothing changed: " + *e);
+      return journalError(ErrorCode::Io, path, "schema migration failed, nothing changed: " + *e);
   if (auto e = impl->prepareAll()) return *e;
   return Journal(std::move(impl));
 }
@@ -266,9 +266,9 @@ const std::string& Journal::migrated() const { return impl_->differences; }
 
 Result<Seq> Journal::commit(std::span<Record> records, std::span<const SnapshotUpdate> updates) {
   Impl& j = *impl_;
-  if (j.readOnly) return journalError(ErrorCode::invalid, j.path, "was opened read-only");
+  if (j.readOnly) return journalError(ErrorCode::Invalid, j.path, "was opened read-only");
   if (!j.failed.empty())
-    return journalError(ErrorCode::io, j.path, "refusing to write after an earlier failure (" + j.failed + "); reopen it");
+    return journalError(ErrorCode::Io, j.path, "refusing to write after an earlier failure (" + j.failed + "); reopen it");
   const int rc = j.begin.step();
   j.begin.reset();
   if (rc != SQLITE_DONE) return j.error("cannot begin a transaction");
@@ -279,7 +279,7 @@ Result<Seq> Journal::commit(std::span<Record> records, std::span<const SnapshotU
   if (onDisk != j.lastSeq) {
     j.rollback.step();
     j.rollback.reset();
-    return journalError(ErrorCode::inUse, j.path,
+    return journalError(ErrorCode::InUse, j.path,
                          "was written by another process (last seq " + std::to_string(onDisk) + ", expected " +
                              std::to_string(j.lastSeq) + "); reopen it");
   }
@@ -321,7 +321,7 @@ Result<std::vector<Value>> Journal::loadSnapshot() const {
     auto idx = j.schema.findValue(*a, *v);
     if (!idx) {
       j.selectSnapshot.reset();
-      return journalError(ErrorCode::corrupt, j.path, "snapshot: " + idx.error().message);
+      return journalError(ErrorCode::Corrupt, j.path, "snapshot: " + idx.error().message);
     }
     values[*a] = *idx;
   }
@@ -329,7 +329,7 @@ Result<std::vector<Value>> Journal::loadSnapshot() const {
   if (rc != SQLITE_DONE) return j.error("cannot read the snapshot");
   for (std::size_t i = 0; i < seen.size(); ++i)
     if (!seen[i])
-      return journalError(ErrorCode::corrupt, j.path,
+      return journalError(ErrorCode::Corrupt, j.path,
                            "snapshot has no row for attribute '" + j.schema.attribute(static_cast<AttrIndex>(i)).name + "'");
   return values;
 }

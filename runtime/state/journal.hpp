@@ -9,8 +9,8 @@
 #include <span>
 #include <vector>
 
+#include "devices/common/result.hpp"
 #include "runtime/state/record.hpp"
-#include "runtime/state/result.hpp"
 #include "runtime/state/schema.hpp"
 
 namespace labseq::state {
@@ -42,8 +42,8 @@ enum class SchemaChange { Refuse, Migrate };
 class Journal {
  public:
   // Opens `path`, or creates it (atomically: built aside, then linked into place) if it does not exist.
-  // Errors: io (cannot access/open), corrupt (not SQLite, not a labseq journal, integrity_check fails,
-  // newer format), schema_mismatch (attribute set differs; lists every difference), in_use (another
+  // Errors: Io (cannot access/open), Corrupt (not SQLite, not a labseq journal, integrity_check fails,
+  // newer format), SchemaMismatch (attribute set differs; lists every difference), InUse (another
   // writer holds the lock).
   static Result<Journal> open(const std::filesystem::path& path, const Schema& schema, Access access = Access::Write,
                               SchemaChange change = SchemaChange::Refuse);

@@ -46,7 +46,7 @@ std::int64_t nowNs() {
 }
 
 Error createError(const std::filesystem::path& path, const std::string& why) {
-  return Error{ErrorCode::io, "journal " + path.string() + ": cannot create: " + why};
+  return Error{ErrorCode::Io, "journal " + path.string() + ": cannot create: " + why};
 }
 
 void removeAside(const std::string& tmp) {

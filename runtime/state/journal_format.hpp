@@ -6,7 +6,7 @@
 #include <optional>
 #include <string>
 
-#include "runtime/state/result.hpp"
+#include "devices/common/result.hpp"
 #include "runtime/state/schema.hpp"
 
 namespace labseq::state {

@@ -13,7 +13,7 @@ bool isIdentifier(std::string_view s) {
   });
 }
 
-Error invalid(std::string message) { return Error{ErrorCode::invalid, std::move(message)}; }
+Error invalid(std::string message) { return Error{ErrorCode::Invalid, std::move(message)}; }
 
 std::string join(const std::vector<std::string>& names) {
   std::string out = "{";

@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-#include "runtime/state/result.hpp"
+#include "devices/common/result.hpp"
 
 namespace labseq::state {
 

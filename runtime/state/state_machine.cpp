@@ -5,7 +5,7 @@
 namespace labseq::state {
 namespace {
 
-Error invalid(std::string message) { return Error{ErrorCode::invalid, std::move(message)}; }
+Error invalid(std::string message) { return Error{ErrorCode::Invalid, std::move(message)}; }
 
 std::optional<std::string> nameOrUnknown(const Schema& s, AttrIndex a, Value v) {
   if (v == kUnknown) return std::nullopt;
@@ -67,7 +67,7 @@ Result<StateMachine> StateMachine::open(const std::filesystem::path& path, const
 Result<void> StateMachine::closeInterrupted(const Record& start) {
   auto changes = schema().parseConditions(start.changes);
   if (!changes)
-    return Error{ErrorCode::corrupt, "journal " + journal_.path().string() + ": start record " +
+    return Error{ErrorCode::Corrupt, "journal " + journal_.path().string() + ": start record " +
                                          std::to_string(start.seq) + ": " + changes.error().message};
   active_[start.seq] = Active{start.function, std::move(*changes)};
   if (auto r = finish(start.seq, Outcome::Interrupted, "the process ended before the function finished"); !r)
@@ -107,13 +107,13 @@ Result<InvocationId> StateMachine::begin(std::string_view function, std::string_
   const std::string why = refusal->message(schema());
   Record records[2] = {std::move(start), endRecord(id, Outcome::Refused, why)};
   if (auto c = journal_.commit(records, {}); !c) return c.error();
-  return Error{ErrorCode::refused, std::string(function) + " refused: " + why};
+  return Error{ErrorCode::Refused, std::string(function) + " refused: " + why};
 }
 
 Result<void> StateMachine::finish(InvocationId id, Outcome outcome, std::string_view message) {
   auto it = active_.find(id);
   if (it == active_.end())
-    return Error{ErrorCode::notActive, "invocation #" + std::to_string(id) + " is not running"};
+    return Error{ErrorCode::NotActive, "invocation #" + std::to_string(id) + " is not running"};
   const Active& act = it->second;
   const std::string cause = act.function + " " + std::string(outcome == Outcome::Success ? "completed" : to_string(outcome));
   std::vector<Record> records{endRecord(id, outcome, message)};

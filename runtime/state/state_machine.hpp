@@ -9,9 +9,9 @@
 #include <string_view>
 #include <vector>
 
+#include "devices/common/result.hpp"
 #include "runtime/state/journal.hpp"
 #include "runtime/state/record.hpp"
-#include "runtime/state/result.hpp"
 #include "runtime/state/schema.hpp"
 
 namespace labseq::state {
@@ -47,7 +47,7 @@ class StateMachine {
   // nullopt if every term holds; a term on an unknown attribute never holds.
   std::optional<Refusal> check(std::span<const Condition> required) const;
 
-  // Journals the start and checks REQUIRES. Refused (ErrorCode::refused): journaled as a start plus
+  // Journals the start and checks REQUIRES. Refused (ErrorCode::Refused): journaled as a start plus
   // a `refused` end, nothing else changes.
   Result<InvocationId> begin(std::string_view function, std::string_view arguments,
                              std::span<const Condition> required, std::span<const Condition> changes);

@@ -1,7 +1,7 @@
 #pragma once
 // How a command of the script language is bound to C++: a typed signature plus up to three entry
 // points in the shape of BehaviorTree.CPP's stateful actions:
-//   start   - read the arguments, validate, begin; returns Done, Running or Failed
+//   start   - read the arguments, validate, begin; returns Succeeded, Running or Failed
 //   running - called by the runtime loop while the builtin is Running; returns the same
 //   halted  - the invocation is being aborted while this builtin runs: stop in a controlled way
 // The VM is suspended while a builtin is Running, so no native stack is held across a motion.
@@ -12,13 +12,12 @@
 #include <string_view>
 #include <vector>
 
+#include "devices/common/action_status.hpp"
 #include "runtime/vm/bytecode.hpp"
 #include "runtime/vm/name_map.hpp"
 #include "runtime/vm/signature.hpp"
 
 namespace labseq::vm {
-
-enum class Status : uint8_t { Done, Running, Failed };
 
 class Vm;
 struct Frame;
@@ -88,8 +87,8 @@ struct ActionSlot {
   }
 };
 
-using StartFn = Status (*)(const CallContext&, ActionSlot&);
-using RunningFn = Status (*)(const CallContext&, ActionSlot&);
+using StartFn = ActionStatus (*)(const CallContext&, ActionSlot&);
+using RunningFn = ActionStatus (*)(const CallContext&, ActionSlot&);
 using HaltedFn = void (*)(const CallContext&, ActionSlot&);
 
 struct Builtin {

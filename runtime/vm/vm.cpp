@@ -153,8 +153,8 @@ RunState Vm::run() {
         const Operand* ops = fn.operands.data() + in.c;
         CallContext ctx(*this, fn, ops, in.a, b.self);
         emit(EventKind::BuiltinStart, in.b);
-        Status s = b.start(ctx, action_);
-        if (s == Status::Running) {
+        ActionStatus s = b.start(ctx, action_);
+        if (s == ActionStatus::Running) {
           runningBuiltin_ = in.b;
           runningOps_ = ops;
           runningArgc_ = in.a;
@@ -162,7 +162,7 @@ RunState Vm::run() {
           return state_;
         }
         emit(EventKind::BuiltinEnd, in.b);
-        if (s == Status::Failed) {
+        if (s == ActionStatus::Failed) {
           if (error_.empty()) error_.format("%s failed", b.signature.name.c_str());
           return fail();
         }
@@ -222,10 +222,10 @@ RunState Vm::resume() {
   if (state_ != RunState::Suspended) return state_;
   const Builtin& b = builtins_.at(runningBuiltin_);
   CallContext ctx(*this, *frames_[depth_ - 1].fn, runningOps_, runningArgc_, b.self);
-  Status s = b.running ? b.running(ctx, action_) : Status::Done;
-  if (s == Status::Running) return state_;
+  ActionStatus s = b.running ? b.running(ctx, action_) : ActionStatus::Succeeded;
+  if (s == ActionStatus::Running) return state_;
   emit(EventKind::BuiltinEnd, runningBuiltin_);
-  if (s == Status::Failed) {
+  if (s == ActionStatus::Failed) {
     if (error_.empty()) error_.format("%s failed", b.signature.name.c_str());
     return fail();
   }

@@ -3,8 +3,8 @@
 // loaded); invoking, running, resuming and aborting a function allocate nothing.
 //
 // A function runs until a builtin returns Running (a motion): the VM then suspends and the
-// runtime's loop calls resume() each tick until the builtin is Done or Failed. No native stack is
-// held across a motion, so abort() can stop an invocation at any instruction.
+// runtime's loop calls resume() each tick until the builtin has Succeeded or Failed. No native
+// stack is held across a motion, so abort() can stop an invocation at any instruction.
 #include <cstdint>
 #include <memory>
 #include <span>

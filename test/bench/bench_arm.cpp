@@ -21,6 +21,7 @@
 #include <vector>
 
 using namespace labseq::arm;
+using labseq::ActionStatus;
 using Clock = std::chrono::steady_clock;
 
 namespace {
@@ -158,8 +159,8 @@ void jitterFigures(double seconds, int loadProcs) {
     while (loop.poll(tel)) {
       q = tel.q;
       // Telemetry from before the loop took the command still shows the previous result.
-      seenRunning = seenRunning || tel.state == ActionState::Running;
-      idle = seenRunning && tel.state != ActionState::Running;
+      seenRunning = seenRunning || tel.state == ActionStatus::Running;
+      idle = seenRunning && tel.state != ActionStatus::Running;
     }
   }
   loop.stop();

@@ -14,6 +14,7 @@
 #include "runtime/state/state_machine.hpp"
 
 using namespace labseq::state;
+using labseq::Error;
 using Clock = std::chrono::steady_clock;
 
 namespace {

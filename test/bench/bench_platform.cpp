@@ -15,6 +15,8 @@
 #include <random>
 
 using namespace labseq::platform;
+using labseq::ActionStatus;
+using labseq::Result;
 using Clock = std::chrono::steady_clock;
 
 namespace {
@@ -186,7 +188,7 @@ void benchMissions(const Map& map, const char* svg) {
   std::printf("FIGURE lab_dry_run_20_moves: %d/20 succeeded, %.0f s simulated in %.2f s wall (trajectories recorded)\n", ok,
               dr.platform.time() - sim0, usSince(t0) / 1e6);
   if (svg) {
-    const Status s = writeSvg(svg, scene);
+    const Result<> s = writeSvg(svg, scene);
     std::printf("%s %s\n", s ? "wrote" : "could not write", svg);
   }
 }

@@ -19,6 +19,7 @@
 #include "devices/vision/sim_camera.hpp"
 
 using namespace labseq::vision;
+using labseq::Result;
 
 // Counts heap allocations, to show the per-frame path allocates nothing after warm-up.
 static long gAllocations = 0;

@@ -25,14 +25,14 @@ namespace {
 double sink = 0;
 std::size_t symbolBytes = 0;
 
-vm::Status noop3(const vm::CallContext& c, vm::ActionSlot&) {
+ActionStatus noop3(const vm::CallContext& c, vm::ActionSlot&) {
   // Reads its three operands, as a real builtin would.
   sink += c.number(0) + c.number(1);
   symbolBytes += c.text(2).size();
-  return vm::Status::Done;
+  return ActionStatus::Succeeded;
 }
 
-vm::Status noop0(const vm::CallContext&, vm::ActionSlot&) { return vm::Status::Done; }
+ActionStatus noop0(const vm::CallContext&, vm::ActionSlot&) { return ActionStatus::Succeeded; }
 
 double cpuNs() {
   timespec ts{};

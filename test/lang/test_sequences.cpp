@@ -128,7 +128,7 @@ TEST_CASE("the runtime refuses exactly the calls the simulation says fail, befor
   // Builtins with the standard signatures that only count: anything that would move shows up.
   vm::BuiltinTable base = standardTable(), table;
   for (vm::Builtin b : base.all()) {
-    b.start = [](const vm::CallContext&, vm::ActionSlot&) { return vm::Status::Done; };
+    b.start = [](const vm::CallContext&, vm::ActionSlot&) { return ActionStatus::Succeeded; };
     b.running = nullptr;
     b.halted = nullptr;
     table.add(std::move(b));

@@ -35,56 +35,56 @@ struct PollState {
   int remaining;
 };
 
-inline vm::Status noopStart(const vm::CallContext&, vm::ActionSlot&) {
+inline ActionStatus noopStart(const vm::CallContext&, vm::ActionSlot&) {
   ++rec.noop;
-  return vm::Status::Done;
+  return ActionStatus::Succeeded;
 }
 // poll N: Running for N polls after start.
-inline vm::Status pollStart(const vm::CallContext& c, vm::ActionSlot& slot) {
+inline ActionStatus pollStart(const vm::CallContext& c, vm::ActionSlot& slot) {
   ++rec.starts;
   slot.as<PollState>().remaining = static_cast<int>(c.number(0));
-  return slot.as<PollState>().remaining > 0 ? vm::Status::Running : vm::Status::Done;
+  return slot.as<PollState>().remaining > 0 ? ActionStatus::Running : ActionStatus::Succeeded;
 }
-inline vm::Status pollRunning(const vm::CallContext&, vm::ActionSlot& slot) {
+inline ActionStatus pollRunning(const vm::CallContext&, vm::ActionSlot& slot) {
   ++rec.polls;
-  return --slot.as<PollState>().remaining > 0 ? vm::Status::Running : vm::Status::Done;
+  return --slot.as<PollState>().remaining > 0 ? ActionStatus::Running : ActionStatus::Succeeded;
 }
 inline void pollHalted(const vm::CallContext&, vm::ActionSlot&) { ++rec.halted; }
-inline vm::Status failStart(const vm::CallContext& c, vm::ActionSlot&) {
+inline ActionStatus failStart(const vm::CallContext& c, vm::ActionSlot&) {
   ++rec.failing;
   c.error().format("failing at line %u", c.line());
-  return vm::Status::Failed;
+  return ActionStatus::Failed;
 }
 // setz t d: t.translation().z() = d (writes through the reference).
-inline vm::Status setzStart(const vm::CallContext& c, vm::ActionSlot&) {
+inline ActionStatus setzStart(const vm::CallContext& c, vm::ActionSlot&) {
   c.trsf(0).translation().z() = c.number(1);
-  return vm::Status::Done;
+  return ActionStatus::Succeeded;
 }
-inline vm::Status gettStart(const vm::CallContext& c, vm::ActionSlot&) {
+inline ActionStatus gettStart(const vm::CallContext& c, vm::ActionSlot&) {
   if (rec.trsfCount < 16) rec.trsfs[rec.trsfCount++] = c.trsfValue(0);
-  return vm::Status::Done;
+  return ActionStatus::Succeeded;
 }
-inline vm::Status numStart(const vm::CallContext& c, vm::ActionSlot&) {
+inline ActionStatus numStart(const vm::CallContext& c, vm::ActionSlot&) {
   if (rec.numberCount < 16) rec.numbers[rec.numberCount++] = c.number(0);
-  return vm::Status::Done;
+  return ActionStatus::Succeeded;
 }
-inline vm::Status devStart(const vm::CallContext& c, vm::ActionSlot&) {
+inline ActionStatus devStart(const vm::CallContext& c, vm::ActionSlot&) {
   if (rec.deviceCount < 16) rec.devices[rec.deviceCount++] = c.device(0);
-  return vm::Status::Done;
+  return ActionStatus::Succeeded;
 }
-inline vm::Status poseStart(const vm::CallContext& c, vm::ActionSlot&) {
+inline ActionStatus poseStart(const vm::CallContext& c, vm::ActionSlot&) {
   Eigen::Isometry3d t;
-  if (!c.pose(0, t)) return vm::Status::Failed;
+  if (!c.pose(0, t)) return ActionStatus::Failed;
   if (rec.trsfCount < 16) rec.trsfs[rec.trsfCount++] = t;
-  return vm::Status::Done;
+  return ActionStatus::Succeeded;
 }
 // noop3 scale distance label: the (Number, Length, Symbol) signature of the VM benchmark.
-inline vm::Status noop3Start(const vm::CallContext& c, vm::ActionSlot&) {
+inline ActionStatus noop3Start(const vm::CallContext& c, vm::ActionSlot&) {
   ++rec.noop;
   rec.numbers[0] = c.number(0) + c.number(1);
   std::string_view s = c.text(2);
   std::memcpy(rec.symbol, s.data(), std::min<std::size_t>(s.size(), sizeof rec.symbol - 1));
-  return vm::Status::Done;
+  return ActionStatus::Succeeded;
 }
 
 inline vm::ParamSpec spec(vm::ArgKind k, const char* label) { return vm::ParamSpec{k, label, false, {}}; }

@@ -21,10 +21,10 @@ struct Rig {
   explicit Rig(const Joints& q0 = workQ(), SimConfig sc = {})
       : sim(model, world, q0, sc), arm(sim, model) {}
   // Steps until the action is no longer running (or max_s of simulated time passed).
-  ActionState run(double maxS = 30.0) {
-    ActionState st = ActionState::Running;
+  ActionStatus run(double maxS = 30.0) {
+    ActionStatus st = ActionStatus::Running;
     const double end = arm.time() + maxS;
-    while (st == ActionState::Running && arm.time() < end) st = arm.step();
+    while (st == ActionStatus::Running && arm.time() < end) st = arm.step();
     return st;
   }
   // Pose relative to the current TCP: translation in the base frame, rotation about base axes.

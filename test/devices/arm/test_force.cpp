@@ -5,6 +5,8 @@
 #include <string>
 
 using namespace labseq::arm;
+using labseq::ActionStatus;
+using labseq::Result;
 using labseq::arm::test::Rig;
 
 namespace {
@@ -29,7 +31,7 @@ TEST_CASE("fmove with CTRL fz holds the force setpoint on a surface") {
   f.forceNormLimit = 30.0;
   // Target 10 mm above the table: the force-controlled z yields on until 5 N are reached.
   REQUIRE(r.arm.startFmove(f, r.shifted({0.02, 0, -0.02})).ok());
-  CHECK(r.run() == ActionState::Succeeded);
+  CHECK(r.run() == ActionStatus::Succeeded);
   MESSAGE("contact force " << r.sim.trueWrench()[2] << " N (tool z), measured " << r.arm.wrench()[2]);
   CHECK(r.sim.trueWrench()[2] == doctest::Approx(-5.0).epsilon(0.15));
   // The x motion of the line was still carried out.
@@ -42,7 +44,7 @@ TEST_CASE("fmove guarded by ABORT stops on contact and reports the force") {
   ForceSpec f;
   f.abortAt(kFz, 3.0);
   REQUIRE(r.arm.startFmove(f, r.shifted({0, 0, -0.06})).ok());  // 30 mm into the table
-  CHECK(r.run() == ActionState::Failed);
+  CHECK(r.run() == ActionStatus::Failed);
   const std::string msg = r.arm.message();
   MESSAGE(msg);
   CHECK(msg.find("force limit hit: |fz|") != std::string::npos);
@@ -64,7 +66,7 @@ TEST_CASE("fmove force limit below the setpoint fails with the measured force") 
   f.control(kFz, -8.0);
   f.forceNormLimit = 4.0;
   REQUIRE(r.arm.startFmove(f, r.shifted({0, 0, -0.02})).ok());
-  CHECK(r.run() == ActionState::Failed);
+  CHECK(r.run() == ActionStatus::Failed);
   const std::string msg = r.arm.message();
   MESSAGE(msg);
   CHECK(msg.find("|f| = 4.") != std::string::npos);
@@ -75,7 +77,7 @@ TEST_CASE("fmove without anything to touch fails after the allowed yield") {
   ForceSpec f;
   f.control(kFz, -5.0);
   REQUIRE(r.arm.startFmove(f, r.shifted({0, 0, -0.01})).ok());
-  CHECK(r.run() == ActionState::Failed);
+  CHECK(r.run() == ActionStatus::Failed);
   MESSAGE(std::string(r.arm.message()));
   CHECK(std::string(r.arm.message()).find("setpoint") != std::string::npos);
 }
@@ -87,12 +89,12 @@ TEST_CASE("fmove tares the sensor (bias and drift do not count as contact)") {
   ForceSpec f;
   f.abortAt(kFz, 3.0);
   REQUIRE(r.arm.startFmove(f, r.shifted({0, 0, -0.02})).ok());
-  CHECK(r.run() == ActionState::Succeeded);
+  CHECK(r.run() == ActionStatus::Succeeded);
 }
 
 TEST_CASE("fmove refuses an empty spec") {
   Rig r;
-  CHECK(r.arm.startFmove(ForceSpec{}, r.shifted({0, 0, -0.01})).error.find("neither") != std::string::npos);
+  CHECK(r.arm.startFmove(ForceSpec{}, r.shifted({0, 0, -0.01})).error().message.find("neither") != std::string::npos);
 }
 
 TEST_CASE("fmove: a joint limit reached while yielding stops the motion") {
@@ -103,15 +105,15 @@ TEST_CASE("fmove: a joint limit reached while yielding stops the motion") {
   f.control(kFz, -10.0);  // yield down along tool z: leans the shoulder further; nothing to touch
   // The default planner refuses this (the yield region is out of reach); plan with a planner that
   // only checks 1 mm of yield to exercise the run-time guard behind that check.
-  const Status refused = r.arm.startFmove(f, r.arm.tcp());
-  MESSAGE(refused.error);
-  CHECK(refused.error.find("yield") != std::string::npos);
+  const Result<> refused = r.arm.startFmove(f, r.arm.tcp());
+  MESSAGE(refused.error().message);
+  CHECK(refused.error().message.find("yield") != std::string::npos);
   PlannerConfig pc;
   pc.fmoveMaxYield = 0.001;
   Motion m;
   REQUIRE(Planner(r.model, pc).planFmove(r.arm.commanded(), f, r.arm.tcp(), 1.0, m).ok());
   REQUIRE(r.arm.start(m).ok());
-  CHECK(r.run() == ActionState::Failed);
+  CHECK(r.run() == ActionStatus::Failed);
   const std::string msg = r.arm.message();
   MESSAGE(msg);
   CHECK(msg.find("joint 2 reached its limit") != std::string::npos);

@@ -6,6 +6,8 @@
 #include <string>
 
 using namespace labseq::arm;
+using labseq::ActionStatus;
+using labseq::Result;
 using labseq::arm::test::Rig;
 
 namespace {
@@ -28,13 +30,13 @@ TEST_CASE("move: Cartesian straight line with slerp reaches its goal") {
   // The path stays on the straight line between start and goal.
   double offLine = 0;
   const Eigen::Vector3d a = start.translation(), d = (goal.translation() - a).normalized();
-  ActionState st = ActionState::Running;
-  while (st == ActionState::Running && r.arm.time() < 20) {
+  ActionStatus st = ActionStatus::Running;
+  while (st == ActionStatus::Running && r.arm.time() < 20) {
     st = r.arm.step();
     const Eigen::Vector3d p = forward(r.model, r.arm.commanded()).translation() - a;
     offLine = std::max(offLine, (p - d * d.dot(p)).norm());
   }
-  CHECK(st == ActionState::Succeeded);
+  CHECK(st == ActionStatus::Succeeded);
   CHECK(offLine < 1e-4);
   checkArrived(r, goal, "move");
   CHECK(r.arm.margin().jointMargin > 0);
@@ -53,7 +55,7 @@ TEST_CASE("movej: joint interpolated, all joints arrive together") {
   const Joints cmd = r.arm.commanded();
   for (int i = 0; i < kDof; ++i)
     if (std::abs(q1[i] - q0[i]) > 1e-3) CHECK((cmd[i] - q0[i]) / (q1[i] - q0[i]) == doctest::Approx(0.5).epsilon(0.01));
-  CHECK(r.run() == ActionState::Succeeded);
+  CHECK(r.run() == ActionStatus::Succeeded);
   checkArrived(r, goal, "movej");
 }
 
@@ -64,15 +66,15 @@ TEST_CASE("circle: arc through the via point to the end") {
   const Eigen::Isometry3d end = r.shifted({0.2, 0, 0}, {0, 0, 10 * kDeg});
   REQUIRE(r.arm.startCircle(via, end).ok());
   double closestToVia = 1;
-  ActionState st = ActionState::Running;
-  while (st == ActionState::Running && r.arm.time() < 20) {
+  ActionStatus st = ActionStatus::Running;
+  while (st == ActionStatus::Running && r.arm.time() < 20) {
     st = r.arm.step();
     const Eigen::Vector3d p = forward(r.model, r.arm.commanded()).translation();
     closestToVia = std::min(closestToVia, (p - via.translation()).norm());
     // Radius of the arc through (c, c+(0.1,0.1,0), c+(0.2,0,0)) is 0.1 around c+(0.1,0,0).
     CHECK((p - c - Eigen::Vector3d(0.1, 0, 0)).norm() == doctest::Approx(0.1).epsilon(1e-3));
   }
-  CHECK(st == ActionState::Succeeded);
+  CHECK(st == ActionStatus::Succeeded);
   CHECK(closestToVia < 5e-4);
   checkArrived(r, end, "circle");
 }
@@ -84,7 +86,7 @@ TEST_CASE("approach from park unfolds into a good configuration; retreat returns
   const Eigen::Isometry3d target = forward(r.model, q);
   REQUIRE(r.arm.startApproach(target).ok());
   CHECK(r.arm.motion().count == 2);
-  CHECK(r.run() == ActionState::Succeeded);
+  CHECK(r.run() == ActionStatus::Succeeded);
   checkArrived(r, target, "approach");
   // Best joint scope: at least as far from the limits as the configuration we built the target from.
   const auto scope = [&](const Joints& c) {
@@ -96,13 +98,13 @@ TEST_CASE("approach from park unfolds into a good configuration; retreat returns
   Eigen::Isometry3d up = r.arm.tcp();
   up.translation().z() += 0.1;
   REQUIRE(r.arm.startRetreat(up).ok());
-  CHECK(r.run() == ActionState::Succeeded);
+  CHECK(r.run() == ActionStatus::Succeeded);
   CHECK((r.arm.joints() - r.model.park).cwiseAbs().maxCoeff() < 1e-4);
   // approach refuses unless the arm is in park.
   REQUIRE(r.arm.startMovej(q).ok());
-  CHECK(r.run() == ActionState::Succeeded);
-  const Status st = r.arm.startApproach(target);
-  CHECK(st.error.find("park") != std::string::npos);
+  CHECK(r.run() == ActionStatus::Succeeded);
+  const Result<> st = r.arm.startApproach(target);
+  CHECK(st.error().message.find("park") != std::string::npos);
 }
 
 TEST_CASE("refusals happen before anything moves") {
@@ -114,35 +116,35 @@ TEST_CASE("refusals happen before anything moves") {
     CHECK_FALSE(r.arm.busy());
   };
   SUBCASE("out of reach") {
-    const Status st = r.arm.startMove(r.shifted({1.5, 0, 0}));
-    MESSAGE(st.error);
-    CHECK(st.error.find("out of reach") != std::string::npos);
+    const Result<> st = r.arm.startMove(r.shifted({1.5, 0, 0}));
+    MESSAGE(st.error().message);
+    CHECK(st.error().message.find("out of reach") != std::string::npos);
     nothingMoved();
   }
   SUBCASE("movej past a joint limit") {
     Joints g = q0;
     g[3] = 2.5;
-    const Status st = r.arm.startMovej(g);
-    MESSAGE(st.error);
-    CHECK(st.error.find("joint 4 would reach 2.500 rad") != std::string::npos);
-    CHECK(st.error.find("limit 2.391 rad") != std::string::npos);
+    const Result<> st = r.arm.startMovej(g);
+    MESSAGE(st.error().message);
+    CHECK(st.error().message.find("joint 4 would reach 2.500 rad") != std::string::npos);
+    CHECK(st.error().message.find("limit 2.391 rad") != std::string::npos);
     nothingMoved();
   }
   SUBCASE("Cartesian move that would turn joint 7 past its limit") {
     Rig r7([] { Joints q = labseq::arm::test::workQ(); q[6] = 250 * kDeg; return q; }());
     Eigen::Isometry3d g = r7.arm.tcp();
     g.linear() = g.linear() * Eigen::AngleAxisd(20 * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    const Status st = r7.arm.startMove(g);
-    MESSAGE(st.error);
-    CHECK(st.error.find("joint 7 would reach") != std::string::npos);
-    CHECK(st.error.find("% of the path") != std::string::npos);
+    const Result<> st = r7.arm.startMove(g);
+    MESSAGE(st.error().message);
+    CHECK(st.error().message.find("joint 7 would reach") != std::string::npos);
+    CHECK(st.error().message.find("% of the path") != std::string::npos);
   }
   SUBCASE("through a singularity (arm stretched)") {
     Joints q = q0;
     q[3] = 0.01;  // elbow almost straight: the target is reachable but singular
-    const Status st = r.arm.startMove(forward(r.model, q));
-    MESSAGE(st.error);
-    CHECK(st.error.find("singularity") != std::string::npos);
+    const Result<> st = r.arm.startMove(forward(r.model, q));
+    MESSAGE(st.error().message);
+    CHECK(st.error().message.find("singularity") != std::string::npos);
     nothingMoved();
   }
   SUBCASE("joint speed limit") {
@@ -150,13 +152,13 @@ TEST_CASE("refusals happen before anything moves") {
     slow.qdMax *= 0.05;
     Planner p(slow);
     Motion m;
-    const Status st = p.planMove(q0, r.shifted({0.2, 0, 0}), 1.0, m);
-    MESSAGE(st.error);
-    CHECK(st.error.find("rad/s, limit") != std::string::npos);
+    const Result<> st = p.planMove(q0, r.shifted({0.2, 0, 0}), 1.0, m);
+    MESSAGE(st.error().message);
+    CHECK(st.error().message.find("rad/s, limit") != std::string::npos);
   }
   SUBCASE("circle through collinear points") {
-    const Status st = r.arm.startCircle(r.shifted({0.05, 0, 0}), r.shifted({0.1, 0, 0}));
-    CHECK(st.error.find("collinear") != std::string::npos);
+    const Result<> st = r.arm.startCircle(r.shifted({0.05, 0, 0}), r.shifted({0.1, 0, 0}));
+    CHECK(st.error().message.find("collinear") != std::string::npos);
     nothingMoved();
   }
   SUBCASE("busy") {
@@ -185,19 +187,19 @@ TEST_CASE("speed stack scales motion durations and is bounded") {
   CHECK_FALSE(s.push(0).ok());
   CHECK_FALSE(s.push(1.5).ok());
   for (int i = 0; i < SpeedStack::kMaxDepth; ++i) REQUIRE(s.push(0.99).ok());
-  CHECK(s.push(0.99).error.find("nested") != std::string::npos);
+  CHECK(s.push(0.99).error().message.find("nested") != std::string::npos);
 }
 
 TEST_CASE("gripper reports whether something was grasped") {
   Rig r;
   REQUIRE(r.arm.startGripper(true).ok());
-  CHECK(r.run() == ActionState::Succeeded);
+  CHECK(r.run() == ActionStatus::Succeeded);
   CHECK_FALSE(r.arm.grasped());
   REQUIRE(r.arm.startGripper(false).ok());
-  CHECK(r.run() == ActionState::Succeeded);
+  CHECK(r.run() == ActionStatus::Succeeded);
   r.world.addObject(r.arm.tcp().translation(), 0.016);
   REQUIRE(r.arm.startGripper(true).ok());
-  CHECK(r.run() == ActionState::Succeeded);
+  CHECK(r.run() == ActionStatus::Succeeded);
   CHECK(r.arm.grasped());
   CHECK(r.sim.readGripper().width == doctest::Approx(0.016));
 }

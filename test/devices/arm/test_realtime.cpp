@@ -8,6 +8,7 @@
 #include <thread>
 
 using namespace labseq::arm;
+using labseq::ActionStatus;
 using labseq::arm::test::Rig;
 
 TEST_CASE("SPSC ring: FIFO across two threads, bounded") {
@@ -48,14 +49,14 @@ TEST_CASE("realtime loop runs a motion at 1 kHz and honours an emergency stop") 
   loop.start();  // may warn (no SCHED_FIFO in a container); works either way
   REQUIRE(loop.submit(cmd));
   ArmTelemetry t;
-  ActionState last = ActionState::Idle;
+  ActionStatus last = ActionStatus::Idle;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (last != ActionState::Succeeded && last != ActionState::Failed &&
+  while (last != ActionStatus::Succeeded && last != ActionStatus::Failed &&
          std::chrono::steady_clock::now() < deadline) {
     while (loop.poll(t)) last = t.state;
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  CHECK(last == ActionState::Succeeded);
+  CHECK(last == ActionStatus::Succeeded);
   // Second motion, stopped by an emergency stop from this thread.
   Eigen::Isometry3d next = forward(r.model, t.q);  // from telemetry: the loop owns the controller
   next.translation().y() += 0.1;
@@ -66,7 +67,7 @@ TEST_CASE("realtime loop runs a motion at 1 kHz and honours an emergency stop") 
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
   t = loop.latest();  // the ring is full by now (nobody polled for 220 cycles)
   last = t.state;
-  CHECK(last == ActionState::Failed);
+  CHECK(last == ActionStatus::Failed);
   CHECK(std::string(t.message.data()).find("emergency stop") != std::string::npos);
   loop.stop();
   CHECK(r.arm.estopped());

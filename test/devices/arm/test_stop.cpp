@@ -5,6 +5,7 @@
 #include <string>
 
 using namespace labseq::arm;
+using labseq::ActionStatus;
 using labseq::arm::test::Rig;
 
 TEST_CASE("halt mid-motion: controlled deceleration on the path, then failure") {
@@ -18,7 +19,7 @@ TEST_CASE("halt mid-motion: controlled deceleration on the path, then failure") 
   CHECK(r.arm.busy());
   const double decelTime = vBefore / r.arm.motion().seg[0].profile.a;
   const double t0 = r.arm.time();
-  CHECK(r.run() == ActionState::Failed);
+  CHECK(r.run() == ActionStatus::Failed);
   CHECK(r.arm.time() - t0 <= decelTime + 0.002);
   CHECK(std::string(r.arm.message()).find("halted") != std::string::npos);
   // Stopped short of the goal, on the line (y, z unchanged).
@@ -32,7 +33,7 @@ TEST_CASE("emergency stop mid-motion stops within one control period") {
   REQUIRE(r.arm.startMove(r.shifted({0, 0.3, 0})).ok());
   while (r.arm.time() < 0.5) r.arm.step();
   r.arm.estop();
-  CHECK(r.arm.step() == ActionState::Failed);
+  CHECK(r.arm.step() == ActionStatus::Failed);
   CHECK(r.sim.brakesEngaged());
   CHECK(r.arm.estopped());
   const Joints q = r.arm.joints();
@@ -45,5 +46,5 @@ TEST_CASE("emergency stop mid-motion stops within one control period") {
   CHECK_FALSE(r.arm.startMove(r.shifted({0.01, 0, 0})).ok());
   REQUIRE(r.arm.armStart().ok());
   REQUIRE(r.arm.startMove(r.shifted({0.01, 0, 0})).ok());
-  CHECK(r.run() == ActionState::Succeeded);
+  CHECK(r.run() == ActionStatus::Succeeded);
 }

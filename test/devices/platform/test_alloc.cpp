@@ -38,6 +38,7 @@ void* realloc(void* p, std::size_t n) {
 #endif
 
 using namespace labseq::platform;
+using labseq::ActionStatus;
 
 namespace {
 long countWhile(auto&& body) {

@@ -6,6 +6,8 @@
 #include <doctest/doctest.h>
 
 using namespace labseq::platform;
+using labseq::ActionStatus;
+using labseq::Result;
 
 TEST_CASE("CAN frame layout round-trips with the documented scaling") {
   const CanFrame cmd = can::driveCommand(3.14159, -2.5);
@@ -87,9 +89,9 @@ TEST_CASE("a missing odometry frame is a fault that stops the platform") {
   CHECK(dr.sim.wheelSpeedRight() == 0.0);
   CHECK(dr.sim.wheelSpeedLeft() == 0.0);
   // While the node is silent nothing may start.
-  const Status again = dr.platform.startMove("fridge");
+  const Result<> again = dr.platform.startMove("fridge");
   REQUIRE_FALSE(again.ok());
-  CHECK(again.message().find("CAN fault") == 0);
+  CHECK(again.error().message.find("CAN fault") == 0);
   dr.bus.mute(can::kOdometry, false);
   dr.step(0.01);
   CHECK(dr.platform.startMove("fridge").ok());

@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 using namespace labseq::platform;
+using labseq::Result;
 
 namespace {
 std::string parseError(const std::string& text) {
@@ -44,16 +45,16 @@ TEST_CASE("stations added programmatically detect conflicts and obstacles") {
   auto m = Map::parse("radius 0.4\nobstacle b 0 0 2 0 2 1 0 1\nstation fridge 3 3 0\n", "lab.map");
   REQUIRE(m.ok());
   CHECK(m->addStation("centrifuge", {4.2, 1.35, M_PI / 2}, "main.lsq:12").ok());
-  const Status dup = m->addStation("fridge", {5, 5, 0}, "main.lsq:20");
+  const Result<> dup = m->addStation("fridge", {5, 5, 0}, "main.lsq:20");
   REQUIRE_FALSE(dup.ok());
-  CHECK(dup.message() ==
+  CHECK(dup.error().message ==
         "main.lsq:20: station 'fridge' (5.000 m, 5.000 m, 0.00 deg) conflicts with the one at lab.map:3 (3.000 m, 3.000 m, 0.00 deg)");
   CHECK(m->addStation("fridge", {3.0004, 3, 0}, "main.lsq:21").ok());  // the script repeats the map
   CHECK(m->stations().size() == 2);
   CHECK(m->station("fridge")->origin == "lab.map:3");
-  const Status inside = m->addStation("bad", {1, 0.5, 0}, "main.lsq:30");
+  const Result<> inside = m->addStation("bad", {1, 0.5, 0}, "main.lsq:30");
   REQUIRE_FALSE(inside.ok());
-  CHECK(inside.message().find("inside obstacle 'b'") != std::string::npos);
+  CHECK(inside.error().message.find("inside obstacle 'b'") != std::string::npos);
 }
 
 TEST_CASE("shipped lab.map loads with the required stations") {

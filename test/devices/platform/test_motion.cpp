@@ -6,6 +6,8 @@
 #include <random>
 
 using namespace labseq::platform;
+using labseq::ActionStatus;
+using labseq::Result;
 
 namespace {
 
@@ -54,9 +56,9 @@ TEST_CASE("mobile forward drives straight, backwards too, and refuses to hit a b
   REQUIRE(dr.run(0.01, 30) == ActionStatus::Succeeded);
   CHECK(dr.sim.truth().x - start.x == doctest::Approx(-0.7).epsilon(0.005));
   CHECK(std::abs(dr.trueDeviation().dphi) < 0.3 * M_PI / 180);
-  const Status into = dr.platform.startForward(-3.0);  // through the west wall
+  const Result<> into = dr.platform.startForward(-3.0);  // through the west wall
   REQUIRE_FALSE(into.ok());
-  CHECK(into.message().find("into an obstacle") != std::string::npos);
+  CHECK(into.error().message.find("into an obstacle") != std::string::npos);
   CHECK_FALSE(dr.platform.startForward(9.0).ok());
 }
 
@@ -65,12 +67,12 @@ TEST_CASE("start refuses unknown stations and goals that cannot be reached") {
   DryRun dr(map);
   dr.place(map.station("charger")->pose);
   dr.step(0.01);
-  const Status unknown = dr.platform.startMove("incubator");
+  const Result<> unknown = dr.platform.startMove("incubator");
   REQUIRE_FALSE(unknown.ok());
-  CHECK(unknown.message().find("unknown station 'incubator' (known: charger, sampler") == 0);
-  const Status inside = dr.platform.startMoveTo({3.0, 0.9, 0.0});
+  CHECK(unknown.error().message.find("unknown station 'incubator' (known: charger, sampler") == 0);
+  const Result<> inside = dr.platform.startMoveTo({3.0, 0.9, 0.0});
   REQUIRE_FALSE(inside.ok());
-  CHECK(inside.message().find("inside obstacle 'bench_south'") != std::string::npos);
+  CHECK(inside.error().message.find("inside obstacle 'bench_south'") != std::string::npos);
   CHECK(dr.step(0.01) == ActionStatus::Idle);  // nothing moves
 }
 

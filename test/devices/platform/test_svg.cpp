@@ -8,6 +8,7 @@
 #include <sstream>
 
 using namespace labseq::platform;
+using labseq::ActionStatus;
 
 TEST_CASE("SVG shows obstacles, expansion, tangent graph, path and trajectories") {
   auto map = Map::load("scripts/lab.map");

@@ -8,6 +8,7 @@
 #include "test/devices/vision/support.hpp"
 
 using namespace labseq::vision;
+using labseq::Result;
 
 namespace {
 bool same(const YuvFrame& a, const YuvFrame& b) {
@@ -102,12 +103,12 @@ TEST_CASE("displacements are expressed in the tool frame through the camera moun
 TEST_CASE("the V4L2 camera fails cleanly without a device") {
   V4l2Camera cam;
   YuvFrame f;
-  const Status notOpen = cam.grab(f);
+  const Result<> notOpen = cam.grab(f);
   CHECK_FALSE(notOpen);
-  CHECK(notOpen.message().find("not open") != std::string::npos);
-  const Status open = cam.open(97);
+  CHECK(notOpen.error().message.find("not open") != std::string::npos);
+  const Result<> open = cam.open(97);
   CHECK_FALSE(open);
-  CHECK(open.message().find("/dev/video97") != std::string::npos);
+  CHECK(open.error().message.find("/dev/video97") != std::string::npos);
   CHECK_FALSE(cam.isOpen());
   CHECK_FALSE(cam.grab(f));
 }

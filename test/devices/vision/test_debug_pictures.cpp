@@ -7,6 +7,7 @@
 #include "test/devices/vision/support.hpp"
 
 using namespace labseq::vision;
+using labseq::Result;
 
 TEST_CASE("debug pictures are written and non-empty") {
   VisionEngine engine(test::defaultColors());

@@ -10,6 +10,10 @@
 #include "test/devices/vision/support.hpp"
 
 using namespace labseq::vision;
+using labseq::ActionStatus;
+using labseq::Error;
+using labseq::ErrorCode;
+using labseq::Result;
 
 namespace {
 
@@ -189,7 +193,7 @@ TEST_CASE("centermodel refuses bad starts and fails with the remaining displacem
   CHECK(action.step(0.0) == ActionStatus::Failed);
   CHECK(action.message().find("halted") != std::string::npos);
 
-  REQUIRE(action.start(fx.engine, "centrifuge", [](YuvFrame&) { return Status(Error{"no device"}); }));
+  REQUIRE(action.start(fx.engine, "centrifuge", [](YuvFrame&) { return Result<>(Error{ErrorCode::Io, "no device"}); }));
   CHECK(action.step(0.0) == ActionStatus::Failed);
   CHECK(action.message().find("no device") != std::string::npos);
 }

@@ -10,6 +10,7 @@
 #include "test/devices/vision/support.hpp"
 
 using namespace labseq::vision;
+using labseq::Result;
 
 TEST_CASE("an image file round trip keeps the scene recognisable (teach/vision from files)") {
   const LabData& lab = test::defaultLab();
@@ -59,10 +60,10 @@ TEST_CASE("PNG files: gray and BGR round trips, and what is refused") {
   REQUIRE(again);
   CHECK(again->at<cv::Vec3b>(1, 1) == cv::Vec3b(10, 20, 30));
 
-  const Status floats = writePng(dir + "/labseq_png_float.png", cv::Mat(2, 2, CV_32FC1));
+  const Result<> floats = writePng(dir + "/labseq_png_float.png", cv::Mat(2, 2, CV_32FC1));
   REQUIRE_FALSE(floats);
-  CHECK(floats.message().find("only 8-bit gray or BGR") != std::string::npos);
-  const Status nowhere = writePng("/nonexistent/dir/x.png", gray);
+  CHECK(floats.error().message.find("only 8-bit gray or BGR") != std::string::npos);
+  const Result<> nowhere = writePng("/nonexistent/dir/x.png", gray);
   REQUIRE_FALSE(nowhere);
-  CHECK(nowhere.message().find("/nonexistent/dir/x.png") != std::string::npos);
+  CHECK(nowhere.error().message.find("/nonexistent/dir/x.png") != std::string::npos);
 }

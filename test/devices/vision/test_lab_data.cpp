@@ -4,6 +4,7 @@
 #include "test/devices/vision/support.hpp"
 
 using namespace labseq::vision;
+using labseq::Result;
 
 TEST_CASE("the default lab describes every device the paper names") {
   const LabData& lab = test::defaultLab();

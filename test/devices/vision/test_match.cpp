@@ -7,6 +7,7 @@
 #include "test/devices/vision/support.hpp"
 
 using namespace labseq::vision;
+using labseq::Result;
 
 namespace {
 
@@ -90,9 +91,9 @@ TEST_CASE("a missing color, too large a rotation and degenerate models are rejec
   Model one = m;
   one.device = "one";
   one.points.resize(1);
-  const Status s1 = matcher.addModel(one);
+  const Result<> s1 = matcher.addModel(one);
   CHECK_FALSE(s1);
-  CHECK(s1.message().find("at least 2") != std::string::npos);
+  CHECK(s1.error().message.find("at least 2") != std::string::npos);
   Model same = m;
   same.device = "same";
   for (auto& p : same.points) {

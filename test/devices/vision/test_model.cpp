@@ -10,6 +10,7 @@
 #include "test/devices/vision/support.hpp"
 
 using namespace labseq::vision;
+using labseq::Result;
 
 namespace {
 std::string readFile(const std::string& path) {

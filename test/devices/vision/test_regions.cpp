@@ -6,6 +6,7 @@
 #include "devices/vision/regions.hpp"
 
 using namespace labseq::vision;
+using labseq::Result;
 
 namespace {
 
@@ -106,16 +107,16 @@ TEST_CASE("empty and corrupt frames are refused with a clear error") {
   RegionFinder finder(colors);
   std::vector<Region> regions;
   YuvFrame empty;
-  const Status e = finder.find(empty, regions);
+  const Result<> e = finder.find(empty, regions);
   CHECK_FALSE(e);
-  CHECK(e.message().find("empty") != std::string::npos);
+  CHECK(e.error().message.find("empty") != std::string::npos);
   YuvFrame bad;
   bad.y = cv::Mat(480, 640, CV_8UC1, cv::Scalar(0));
   bad.u = cv::Mat(480, 640, CV_8UC1, cv::Scalar(128));  // 4:4:4 chroma is not what we read
   bad.v = cv::Mat(480, 640, CV_8UC1, cv::Scalar(128));
-  const Status c = finder.find(bad, regions);
+  const Result<> c = finder.find(bad, regions);
   CHECK_FALSE(c);
-  CHECK(c.message().find("4:2:0") != std::string::npos);
+  CHECK(c.error().message.find("4:2:0") != std::string::npos);
   bad.u = cv::Mat(240, 320, CV_16UC1, cv::Scalar(128));
   bad.v = cv::Mat(240, 320, CV_16UC1, cv::Scalar(128));
   CHECK_FALSE(finder.find(bad, regions));

@@ -10,7 +10,6 @@ namespace labseq::test {
 
 using builtins::Displacement;
 using vm::ErrorText;
-using vm::Status;
 
 class FakeRobot final : public builtins::Robot, public vm::Host {
  public:
@@ -20,43 +19,43 @@ class FakeRobot final : public builtins::Robot, public vm::Host {
   int left = 0;
   bool failing = false;
 
-  Status begin() {
+  ActionStatus begin() {
     ++begun;
     left = ticks;
     failing = failNext.exchange(false);
-    return Status::Running;
+    return ActionStatus::Running;
   }
-  Status armStart(ErrorText&) override { return Status::Done; }
-  Status armStop(ErrorText&) override { return Status::Done; }
-  Status beginApproach(const Eigen::Isometry3d&, ErrorText&) override { return begin(); }
-  Status beginRetreat(const Eigen::Isometry3d&, ErrorText&) override { return begin(); }
-  Status beginMove(const Eigen::Isometry3d&, bool, ErrorText&) override { return begin(); }
-  Status beginCircle(const Eigen::Isometry3d&, const Eigen::Isometry3d&, const Eigen::Isometry3d&, ErrorText&) override { return begin(); }
-  Status beginForceMove(const Eigen::Isometry3d&, const vm::ForceSpec*, const vm::ForceSpec*, ErrorText&) override { return begin(); }
-  Status beginGripper(bool, ErrorText&) override { return begin(); }
-  Status pushSpeed(double, ErrorText&) override { return Status::Done; }
-  Status popSpeed(ErrorText&) override { return Status::Done; }
+  ActionStatus armStart(ErrorText&) override { return ActionStatus::Succeeded; }
+  ActionStatus armStop(ErrorText&) override { return ActionStatus::Succeeded; }
+  ActionStatus beginApproach(const Eigen::Isometry3d&, ErrorText&) override { return begin(); }
+  ActionStatus beginRetreat(const Eigen::Isometry3d&, ErrorText&) override { return begin(); }
+  ActionStatus beginMove(const Eigen::Isometry3d&, bool, ErrorText&) override { return begin(); }
+  ActionStatus beginCircle(const Eigen::Isometry3d&, const Eigen::Isometry3d&, const Eigen::Isometry3d&, ErrorText&) override { return begin(); }
+  ActionStatus beginForceMove(const Eigen::Isometry3d&, const vm::ForceSpec*, const vm::ForceSpec*, ErrorText&) override { return begin(); }
+  ActionStatus beginGripper(bool, ErrorText&) override { return begin(); }
+  ActionStatus pushSpeed(double, ErrorText&) override { return ActionStatus::Succeeded; }
+  ActionStatus popSpeed(ErrorText&) override { return ActionStatus::Succeeded; }
   Eigen::Isometry3d toolPose() const override { return Eigen::Isometry3d::Identity(); }
-  Status lookForRegion(uint32_t, Displacement&, ErrorText&) override { return Status::Done; }
-  Status lookForModel(uint32_t, Displacement&, ErrorText&) override { return Status::Done; }
-  Status lookForSlot(uint32_t, bool, Displacement&, ErrorText&) override { return Status::Done; }
+  ActionStatus lookForRegion(uint32_t, Displacement&, ErrorText&) override { return ActionStatus::Succeeded; }
+  ActionStatus lookForModel(uint32_t, Displacement&, ErrorText&) override { return ActionStatus::Succeeded; }
+  ActionStatus lookForSlot(uint32_t, bool, Displacement&, ErrorText&) override { return ActionStatus::Succeeded; }
   double centerTolerance() const override { return 1e-3; }
   double centerToleranceAngle() const override { return 1e-2; }
   int centerMaxTries() const override { return 3; }
-  Status beginDriveTo(uint32_t, ErrorText&) override { return begin(); }
-  Status beginDriveForward(double, ErrorText&) override { return begin(); }
-  Status beginWait(double, ErrorText&) override { return begin(); }
-  Status beginReadBarcode(uint32_t, ErrorText&) override { return begin(); }
+  ActionStatus beginDriveTo(uint32_t, ErrorText&) override { return begin(); }
+  ActionStatus beginDriveForward(double, ErrorText&) override { return begin(); }
+  ActionStatus beginWait(double, ErrorText&) override { return begin(); }
+  ActionStatus beginReadBarcode(uint32_t, ErrorText&) override { return begin(); }
   void message(std::string_view) override {}
-  Status poll(ErrorText& err) override {
+  ActionStatus poll(ErrorText& err) override {
     ++polls;
-    if (left <= 0) return Status::Done;
-    if (--left > 0) return Status::Running;
+    if (left <= 0) return ActionStatus::Succeeded;
+    if (--left > 0) return ActionStatus::Running;
     if (failing) {
       err.set("simulated drive fault: CAN odometry timeout after 0.25 s");
-      return Status::Failed;
+      return ActionStatus::Failed;
     }
-    return Status::Done;
+    return ActionStatus::Succeeded;
   }
   void halt() override {
     ++halts;

@@ -11,6 +11,8 @@
 #include "runtime/state/state_machine.hpp"
 
 using namespace labseq::state;
+using labseq::Error;
+using labseq::ErrorCode;
 
 namespace {
 
@@ -63,7 +65,7 @@ int main(int argc, char** argv) {
     const auto changes = sm.schema().parseConditions(f.changes).value();
     if (auto refusal = sm.check(required)) {
       auto r = sm.begin(f.name, "", required, changes);
-      if (r.ok() || r.error().code != ErrorCode::refused) die(Error{ErrorCode::invalid, "expected a refusal"});
+      if (r.ok() || r.error().code != ErrorCode::Refused) die(Error{ErrorCode::Invalid, "expected a refusal"});
       ack(sm);
       for (const auto& failure : refusal->failures) {
         must(sm.overrideValue(failure.attr, failure.required, "crash test: restore", "crash-child"));

@@ -11,6 +11,8 @@
 #include "test/runtime/state/test_util.hpp"
 
 using namespace labseq::state;
+using labseq::Error;
+using labseq::ErrorCode;
 using testing::TempDir;
 
 namespace {
@@ -84,7 +86,7 @@ TEST_CASE("an invocation without an end is closed as interrupted and its CHANGES
   auto refused = sm->check(conds(sm->schema(), "holding=false"));
   REQUIRE(refused);
   CHECK(refused->failures[0].current == kUnknown);
-  sm = Error{ErrorCode::invalid, "closed"};  // release the writer lock
+  sm = Error{ErrorCode::Invalid, "closed"};  // release the writer lock
   auto third = StateMachine::open(p, testing::labSchema());
   REQUIRE(third.ok());
   CHECK(third->interruptedAtOpen().empty());  // nothing left to close
@@ -97,12 +99,12 @@ TEST_CASE("a journal from a different attribute schema is refused and left untou
   auto specs = testing::labSpecs();
   specs[1].domain.push_back("lid");
   specs.push_back({"door", {"shut", "ajar"}, "shut", false});
-  expectRefusedOpen(p, Schema::create(specs).value(), ErrorCode::schemaMismatch,
+  expectRefusedOpen(p, Schema::create(specs).value(), ErrorCode::SchemaMismatch,
                       "attribute 'gripper': domain {empty,nunc,cedex} in the journal, {empty,nunc,cedex,lid} now; "
                       "attribute 'door' is not in the journal");
   auto fewer = testing::labSpecs();
   fewer.pop_back();
-  expectRefusedOpen(p, Schema::create(fewer).value(), ErrorCode::schemaMismatch,
+  expectRefusedOpen(p, Schema::create(fewer).value(), ErrorCode::SchemaMismatch,
                       "attribute 'fridge' is in the journal but not in the schema");
   CHECK(StateMachine::open(p, testing::labSchema()).ok());  // still a good journal
 }
@@ -120,7 +122,7 @@ TEST_CASE("an explicit migration adds, drops and re-domains attributes in one jo
 
   auto readOnly = Journal::open(p, next, Access::ReadOnly, SchemaChange::Migrate);
   REQUIRE_FALSE(readOnly.ok());
-  CHECK(readOnly.error().code == ErrorCode::schemaMismatch);
+  CHECK(readOnly.error().code == ErrorCode::SchemaMismatch);
 
   auto sm = StateMachine::open(p, next, SchemaChange::Migrate);
   REQUIRE_MESSAGE(sm.ok(), sm.error().message);
@@ -139,7 +141,7 @@ TEST_CASE("an explicit migration adds, drops and re-domains attributes in one jo
   CHECK(first[1].oldValue == "closed");
   CHECK(first[2].attribute == "gripper");
   CHECK(first[3].newValue == "ajar");
-  sm = Error{ErrorCode::invalid, "closed"};
+  sm = Error{ErrorCode::Invalid, "closed"};
 
   auto again = StateMachine::open(p, next);  // the journal now has the new schema
   REQUIRE_MESSAGE(again.ok(), again.error().message);
@@ -147,8 +149,8 @@ TEST_CASE("an explicit migration adds, drops and re-domains attributes in one jo
   const auto raw = testing::readRaw(p, testing::initialByName(testing::labSchema()));
   CHECK(raw.integrity == "ok");
   CHECK(raw.contiguous());
-  again = Error{ErrorCode::invalid, "closed"};
-  CHECK(StateMachine::open(p, testing::labSchema()).error().code == ErrorCode::schemaMismatch);
+  again = Error{ErrorCode::Invalid, "closed"};
+  CHECK(StateMachine::open(p, testing::labSchema()).error().code == ErrorCode::SchemaMismatch);
 }
 
 TEST_CASE("corrupt and foreign files are refused with the reason and never overwritten") {
@@ -160,22 +162,22 @@ TEST_CASE("corrupt and foreign files are refused with the reason and never overw
     std::string bytes(8192, '\0');
     for (char& c : bytes) c = static_cast<char>(rng());
     testing::writeBytes(dir / "r.db", bytes);
-    expectRefusedOpen(dir / "r.db", schema, ErrorCode::corrupt, "file is not a database");
+    expectRefusedOpen(dir / "r.db", schema, ErrorCode::Corrupt, "file is not a database");
   }
   SUBCASE("a text file") {
     testing::writeBytes(dir / "t.db", "barcode,position\nA17,3\n");
-    expectRefusedOpen(dir / "t.db", schema, ErrorCode::corrupt, "file is not a database");
+    expectRefusedOpen(dir / "t.db", schema, ErrorCode::Corrupt, "file is not a database");
   }
   SUBCASE("an empty file") {
     testing::writeBytes(dir / "e.db", "");
-    expectRefusedOpen(dir / "e.db", schema, ErrorCode::corrupt, "not a labseq journal");
+    expectRefusedOpen(dir / "e.db", schema, ErrorCode::Corrupt, "not a labseq journal");
   }
   SUBCASE("another application's SQLite database") {
     sqlite3* db = nullptr;
     REQUIRE(sqlite3_open((dir / "o.db").c_str(), &db) == SQLITE_OK);
     REQUIRE(sqlite3_exec(db, "CREATE TABLE t(x); INSERT INTO t VALUES(1);", nullptr, nullptr, nullptr) == SQLITE_OK);
     sqlite3_close(db);
-    expectRefusedOpen(dir / "o.db", schema, ErrorCode::corrupt, "not a labseq journal");
+    expectRefusedOpen(dir / "o.db", schema, ErrorCode::Corrupt, "not a labseq journal");
   }
   SUBCASE("a truncated journal") {
     const auto p = dir / "cut.db";
@@ -183,7 +185,7 @@ TEST_CASE("corrupt and foreign files are refused with the reason and never overw
     const std::string full = testing::readBytes(p);
     REQUIRE(full.size() > 16 * 4096);
     testing::writeBytes(p, full.substr(0, full.size() / 2));
-    expectRefusedOpen(p, schema, ErrorCode::corrupt, "");
+    expectRefusedOpen(p, schema, ErrorCode::Corrupt, "");
   }
   SUBCASE("a journal with a damaged page") {
     const auto p = dir / "bad.db";
@@ -191,7 +193,7 @@ TEST_CASE("corrupt and foreign files are refused with the reason and never overw
     std::string bytes = testing::readBytes(p);
     for (std::size_t i = 4096 * 3; i < 4096 * 3 + 512; ++i) bytes[i] = static_cast<char>(rng());
     testing::writeBytes(p, bytes);
-    expectRefusedOpen(p, schema, ErrorCode::corrupt, "");
+    expectRefusedOpen(p, schema, ErrorCode::Corrupt, "");
   }
   SUBCASE("a directory") {
     std::filesystem::create_directory(dir / "d.db");
@@ -220,7 +222,7 @@ TEST_CASE("an unreadable journal is refused with the errno reason") {
   if (pid == 0) {
     if (::setgid(65534) != 0 || ::setuid(65534) != 0) ::_exit(3);
     auto sm = StateMachine::open(p, testing::labSchema());
-    const bool ok = !sm.ok() && sm.error().code == ErrorCode::io &&
+    const bool ok = !sm.ok() && sm.error().code == ErrorCode::Io &&
                     sm.error().message == "journal " + p.string() + ": cannot open for reading and writing: Permission denied";
     ::_exit(ok ? 0 : 1);
   }

@@ -3,12 +3,13 @@
 #include "test/runtime/state/lab_schema.hpp"
 
 using namespace labseq::state;
+using labseq::ErrorCode;
 
 namespace {
 std::string createError(std::vector<AttributeSpec> specs) {
   auto s = Schema::create(std::move(specs));
   REQUIRE_FALSE(s.ok());
-  CHECK(s.error().code == ErrorCode::invalid);
+  CHECK(s.error().code == ErrorCode::Invalid);
   return s.error().message;
 }
 }  // namespace

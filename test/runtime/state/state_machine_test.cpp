@@ -5,6 +5,7 @@
 #include "test/runtime/state/test_util.hpp"
 
 using namespace labseq::state;
+using labseq::ErrorCode;
 using testing::TempDir;
 
 namespace {
@@ -43,7 +44,7 @@ TEST_CASE("a refused begin is journaled as start + refused end and changes nothi
   const auto before = testing::stateByName(sm);
   auto id = sm.begin("HoldTubeSampler", "", conds(s, "holding=false, gripper=nunc"), conds(s, "holding=sampler"));
   REQUIRE_FALSE(id.ok());
-  CHECK(id.error().code == ErrorCode::refused);
+  CHECK(id.error().code == ErrorCode::Refused);
   CHECK(id.error().message ==
         "HoldTubeSampler refused: requires holding=false, but holding is charger; requires gripper=nunc, but gripper is empty");
   CHECK(testing::stateByName(sm) == before);
@@ -78,7 +79,7 @@ TEST_CASE("complete applies CHANGES with journaled old/new values") {
   CHECK(recs[3].message == "UnparkCharger completed");
   auto again = sm.complete(*id);
   REQUIRE_FALSE(again.ok());
-  CHECK(again.error().code == ErrorCode::notActive);
+  CHECK(again.error().code == ErrorCode::NotActive);
 }
 
 TEST_CASE("fail and abort mark CHANGES unknown; REQUIRES on unknown is refused until an override") {
@@ -133,7 +134,7 @@ TEST_CASE("the in-memory state is only updated after the commit returned") {
   sqlite3_close(db);
   auto r = a.complete(*id);  // its commit is refused
   REQUIRE_FALSE(r.ok());
-  CHECK(r.error().code == ErrorCode::inUse);
+  CHECK(r.error().code == ErrorCode::InUse);
   CHECK(r.error().message.find("was written by another process (last seq 3, expected 2)") != std::string::npos);
   CHECK(a.value(0) == 1);  // still charger: nothing was committed
 }
@@ -145,14 +146,14 @@ TEST_CASE("a second writer is refused while the first holds the journal") {
   REQUIRE(id.ok());
   auto b = StateMachine::open(dir / "j.db", testing::labSchema());
   REQUIRE_FALSE(b.ok());
-  CHECK(b.error().code == ErrorCode::inUse);
+  CHECK(b.error().code == ErrorCode::InUse);
   CHECK(b.error().message == "journal " + (dir / "j.db").string() + ": is in use by another writer (lock " +
                                  (dir / "j.db.lock").string() + " is held)");
   auto reader = Journal::open(dir / "j.db", testing::labSchema(), Access::ReadOnly);
   REQUIRE_MESSAGE(reader.ok(), reader.error().message);
   CHECK(reader->history({}).value().size() == 2);
   Record r;
-  CHECK(reader->commit(std::span(&r, 1), {}).error().code == ErrorCode::invalid);
+  CHECK(reader->commit(std::span(&r, 1), {}).error().code == ErrorCode::Invalid);
   REQUIRE(a.complete(*id).ok());  // a was not disturbed
   CHECK(a.value(0) == 0);
 }
