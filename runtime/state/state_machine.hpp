@@ -9,9 +9,9 @@
 #include <string_view>
 #include <vector>
 
+#include "devices/common/result.hpp"
 #include "runtime/state/journal.hpp"
 #include "runtime/state/record.hpp"
-#include "runtime/state/result.hpp"
 #include "runtime/state/schema.hpp"
 
 namespace labseq::state {
@@ -34,9 +34,9 @@ class StateMachine {
  public:
   // Opens (or creates) the journal and recovers the last committed state. Invocations that were
   // started but never ended are closed as `interrupted` and their CHANGES attributes become unknown.
-  // A journal of another attribute set is refused unless `change` is SchemaChange::migrate.
+  // A journal of another attribute set is refused unless `change` is SchemaChange::Migrate.
   static Result<StateMachine> open(const std::filesystem::path& journal, const Schema& schema,
-                                   SchemaChange change = SchemaChange::refuse);
+                                   SchemaChange change = SchemaChange::Refuse);
 
   const Schema& schema() const { return journal_.schema(); }
   Value value(AttrIndex a) const { return values_[a]; }
@@ -47,7 +47,7 @@ class StateMachine {
   // nullopt if every term holds; a term on an unknown attribute never holds.
   std::optional<Refusal> check(std::span<const Condition> required) const;
 
-  // Journals the start and checks REQUIRES. Refused (ErrorCode::refused): journaled as a start plus
+  // Journals the start and checks REQUIRES. Refused (ErrorCode::Refused): journaled as a start plus
   // a `refused` end, nothing else changes.
   Result<InvocationId> begin(std::string_view function, std::string_view arguments,
                              std::span<const Condition> required, std::span<const Condition> changes);

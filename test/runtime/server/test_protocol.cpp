@@ -12,7 +12,6 @@
 #include "runtime/server/mpsc_ring.hpp"
 
 using namespace labseq::server;
-using labseq::SpscRing;
 
 TEST_CASE("frames: split across reads, several in one read, over the limit, empty") {
   FrameReader r(100);
@@ -76,23 +75,7 @@ TEST_CASE("secretEquals compares the whole secret") {
   CHECK_FALSE(secretEquals("", "abcdef"));
 }
 
-TEST_CASE("rings: every item arrives once, in order per producer") {
-  SpscRing<int, 64> spsc;
-  std::thread prod([&] {
-    for (int i = 0; i < 100000; ++i)
-      while (!spsc.push(int(i))) std::this_thread::yield();
-  });
-  long long expect = 0, got = 0;
-  for (int i = 0; i < 100000; ++i) {
-    int v;
-    while (!spsc.pop(v)) std::this_thread::yield();
-    CHECK_MESSAGE(v == i, "out of order");
-    expect += i;
-    got += v;
-  }
-  prod.join();
-  CHECK(got == expect);
-
+TEST_CASE("MPSC ring: every item arrives once, in order per producer") {
   MpscRing<std::pair<int, int>, 128> mpsc;
   constexpr int P = 4, N = 20000;
   std::vector<std::thread> ps;

@@ -5,6 +5,7 @@
 #include "test/runtime/state/test_util.hpp"
 
 using namespace labseq::state;
+using labseq::ErrorCode;
 using testing::TempDir;
 
 namespace {
@@ -43,16 +44,16 @@ TEST_CASE("a refused begin is journaled as start + refused end and changes nothi
   const auto before = testing::stateByName(sm);
   auto id = sm.begin("HoldTubeSampler", "", conds(s, "holding=false, gripper=nunc"), conds(s, "holding=sampler"));
   REQUIRE_FALSE(id.ok());
-  CHECK(id.error().code == ErrorCode::refused);
+  CHECK(id.error().code == ErrorCode::Refused);
   CHECK(id.error().message ==
         "HoldTubeSampler refused: requires holding=false, but holding is charger; requires gripper=nunc, but gripper is empty");
   CHECK(testing::stateByName(sm) == before);
   const auto recs = allRecords(sm);
   REQUIRE(recs.size() == 3);  // created, start, end
-  CHECK(recs[1].kind == RecordKind::start);
+  CHECK(recs[1].kind == RecordKind::Start);
   CHECK(recs[1].function == "HoldTubeSampler");
-  CHECK(recs[2].kind == RecordKind::end);
-  CHECK(recs[2].outcome == Outcome::refused);
+  CHECK(recs[2].kind == RecordKind::End);
+  CHECK(recs[2].outcome == Outcome::Refused);
   CHECK(recs[2].invocation == recs[1].seq);
   CHECK(recs[2].message == "requires holding=false, but holding is charger; requires gripper=nunc, but gripper is empty");
 }
@@ -70,15 +71,15 @@ TEST_CASE("complete applies CHANGES with journaled old/new values") {
   REQUIRE(recs.size() == 4);  // created, start, end, one change (gripper was already empty)
   CHECK(recs[1].arguments == "speed=0.5");
   CHECK(recs[1].changes == "holding=false, gripper=empty");
-  CHECK(recs[2].outcome == Outcome::success);
-  CHECK(recs[3].kind == RecordKind::change);
+  CHECK(recs[2].outcome == Outcome::Success);
+  CHECK(recs[3].kind == RecordKind::Change);
   CHECK(recs[3].attribute == "holding");
   CHECK(recs[3].oldValue == "charger");
   CHECK(recs[3].newValue == "false");
   CHECK(recs[3].message == "UnparkCharger completed");
   auto again = sm.complete(*id);
   REQUIRE_FALSE(again.ok());
-  CHECK(again.error().code == ErrorCode::notActive);
+  CHECK(again.error().code == ErrorCode::NotActive);
 }
 
 TEST_CASE("fail and abort mark CHANGES unknown; REQUIRES on unknown is refused until an override") {
@@ -103,7 +104,7 @@ TEST_CASE("fail and abort mark CHANGES unknown; REQUIRES on unknown is refused u
   REQUIRE(sm.overrideValue(1, 0, "gripper inspected, empty", "alice").ok());
   CHECK(sm.value(1) == 0);
   const auto last = allRecords(sm).back();
-  CHECK(last.kind == RecordKind::override_);
+  CHECK(last.kind == RecordKind::Override);
   CHECK(last.attribute == "gripper");
   CHECK(last.oldValue == std::nullopt);
   CHECK(last.newValue == "empty");
@@ -116,7 +117,7 @@ TEST_CASE("fail and abort mark CHANGES unknown; REQUIRES on unknown is refused u
   CHECK(sm.value(1) == kUnknown);
   CHECK(sm.value(4) == kUnknown);
   const auto recs = allRecords(sm);
-  CHECK(recs[recs.size() - 3].outcome == Outcome::aborted);
+  CHECK(recs[recs.size() - 3].outcome == Outcome::Aborted);
   CHECK(recs[recs.size() - 3].message == "operator pressed stop");
   CHECK(recs.back().newValue == std::nullopt);
 }
@@ -133,7 +134,7 @@ TEST_CASE("the in-memory state is only updated after the commit returned") {
   sqlite3_close(db);
   auto r = a.complete(*id);  // its commit is refused
   REQUIRE_FALSE(r.ok());
-  CHECK(r.error().code == ErrorCode::inUse);
+  CHECK(r.error().code == ErrorCode::InUse);
   CHECK(r.error().message.find("was written by another process (last seq 3, expected 2)") != std::string::npos);
   CHECK(a.value(0) == 1);  // still charger: nothing was committed
 }
@@ -145,14 +146,14 @@ TEST_CASE("a second writer is refused while the first holds the journal") {
   REQUIRE(id.ok());
   auto b = StateMachine::open(dir / "j.db", testing::labSchema());
   REQUIRE_FALSE(b.ok());
-  CHECK(b.error().code == ErrorCode::inUse);
+  CHECK(b.error().code == ErrorCode::InUse);
   CHECK(b.error().message == "journal " + (dir / "j.db").string() + ": is in use by another writer (lock " +
                                  (dir / "j.db.lock").string() + " is held)");
-  auto reader = Journal::open(dir / "j.db", testing::labSchema(), Access::readOnly);
+  auto reader = Journal::open(dir / "j.db", testing::labSchema(), Access::ReadOnly);
   REQUIRE_MESSAGE(reader.ok(), reader.error().message);
   CHECK(reader->history({}).value().size() == 2);
   Record r;
-  CHECK(reader->commit(std::span(&r, 1), {}).error().code == ErrorCode::invalid);
+  CHECK(reader->commit(std::span(&r, 1), {}).error().code == ErrorCode::Invalid);
   REQUIRE(a.complete(*id).ok());  // a was not disturbed
   CHECK(a.value(0) == 0);
 }
@@ -180,7 +181,7 @@ TEST_CASE("sample records and history filters") {
   REQUIRE(sm.recordSample("fridge", R"({"slot": 3})").ok());
 
   HistoryFilter samples;
-  samples.kind = RecordKind::sample;
+  samples.kind = RecordKind::Sample;
   auto s = sm.journal().history(samples).value();
   REQUIRE(s.size() == 2);
   CHECK(s[0].key == "barcode");
@@ -190,7 +191,7 @@ TEST_CASE("sample records and history filters") {
   latest.limit = 2;
   auto l = sm.journal().history(latest).value();
   REQUIRE(l.size() == 2);
-  CHECK(l[0].kind == RecordKind::override_);  // oldest first among the latest two
+  CHECK(l[0].kind == RecordKind::Override);  // oldest first among the latest two
   CHECK(l[1].seq == sm.journal().lastSeq());
 
   HistoryFilter future;
