@@ -15,25 +15,6 @@ namespace labseq::cli {
 
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kGlibcHeap = false;  // AddressSanitizer replaces malloc: its heap is not glibc's
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool kGlibcHeap = false;
-#else
-constexpr bool kGlibcHeap = true;
-#endif
-#else
-constexpr bool kGlibcHeap = true;
-#endif
-
-bool transparentHugePagesOn() {
-  std::ifstream in("/sys/kernel/mm/transparent_hugepage/enabled");
-  std::string modes;
-  std::getline(in, modes);
-  return in && modes.find("[never]") == std::string::npos;
-}
-
 std::uintptr_t hugePageSize() {
   std::ifstream in("/sys/kernel/mm/transparent_hugepage/hpage_pmd_size");
   std::uintptr_t size = 0;
@@ -42,6 +23,13 @@ std::uintptr_t hugePageSize() {
 }
 
 }  // namespace
+
+bool transparentHugePagesOn() {
+  std::ifstream in("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string modes;
+  std::getline(in, modes);
+  return in && modes.find("[never]") == std::string::npos;
+}
 
 bool useHugePageHeap(std::size_t bytes) {
   if (!kGlibcHeap || !transparentHugePagesOn()) return false;

@@ -10,6 +10,21 @@
 
 namespace labseq::cli {
 
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kGlibcHeap = false;  // AddressSanitizer replaces malloc: its heap is not glibc's
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+inline constexpr bool kGlibcHeap = false;
+#else
+inline constexpr bool kGlibcHeap = true;
+#endif
+#else
+inline constexpr bool kGlibcHeap = true;
+#endif
+
+// The kernel has transparent huge pages switched on (madvise or always).
+bool transparentHugePagesOn();
+
 // Reserves `bytes` of address space at the top of glibc's main heap (no memory is committed until
 // touched), advises it for huge pages and keeps glibc from trimming it, so that later allocations
 // up to 32 MiB each come from it. False when the kernel has transparent huge pages switched off,

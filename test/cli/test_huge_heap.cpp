@@ -13,25 +13,6 @@
 
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
-#else
-constexpr bool kSanitized = false;
-#endif
-
-bool thpOn() {
-  std::ifstream in("/sys/kernel/mm/transparent_hugepage/enabled");
-  std::string modes;
-  std::getline(in, modes);
-  return in && modes.find("[never]") == std::string::npos;
-}
-
 // The VmFlags line of the mapping that holds `p`, from /proc/self/smaps.
 std::string flagsOfMapping(const void* p) {
   const auto at = reinterpret_cast<std::uintptr_t>(p);
@@ -55,7 +36,7 @@ std::string flagsOfMapping(const void* p) {
 
 TEST_CASE("the program's heap is advised for huge pages and holds large allocations") {
   const bool advised = labseq::cli::useHugePageHeap();
-  if (kSanitized || !thpOn()) {
+  if (!labseq::cli::kGlibcHeap || !labseq::cli::transparentHugePagesOn()) {
     CHECK_FALSE(advised);  // AddressSanitizer's heap, or no transparent huge pages: nothing to do
     return;
   }
