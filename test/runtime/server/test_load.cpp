@@ -13,7 +13,8 @@ using namespace labseq::test;
 
 namespace {
 // Under AddressSanitizer the code runs several times slower and the 10 ms period is no longer the
-// product's deadline: a rare tick over it is tolerated there (the deadline figure is bench_server's).
+// product's deadline: a rare tick over it is tolerated there, and a slower answer when other tests
+// run beside it (p99 53 ms once in a clean-clone CI run, 2-5 ms alone); the figures are bench_server's.
 #if defined(__SANITIZE_ADDRESS__)
 constexpr bool kInstrumented = true;
 #else
@@ -39,5 +40,5 @@ TEST_CASE("load: 50 clients polling status at 20 Hz while a function runs") {
     CHECK(res.misses * 20 <= res.motionTicks);  // at most 5 %
   else
     CHECK(res.misses == 0);
-  CHECK(res.p99 < 0.05);
+  CHECK(res.p99 < (kInstrumented ? 0.25 : 0.05));
 }
