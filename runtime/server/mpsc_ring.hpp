@@ -13,7 +13,7 @@
 #include <optional>
 #include <utility>
 
-#include "devices/common/spsc_ring.hpp"
+#include "devices/common/spsc_ring.hpp"  // kCacheLine
 
 namespace labseq::server {
 
