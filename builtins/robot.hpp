@@ -4,9 +4,15 @@
 // poll() advances the one running action and reports Running / Succeeded / Failed, halt() stops
 // it in a controlled way. Only one action runs at a time, because a script is a sequence.
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <optional>
+#include <string>
 #include <string_view>
 
 #include "runtime/vm/builtin.hpp"
+#include "runtime/vm/bytecode.hpp"
 
 namespace labseq::builtins {
 
@@ -17,9 +23,43 @@ struct Displacement {  // what the vision engine saw, in the tool frame
   double lse = 0;      // least-squares error of the match (pixels)
 };
 
+// What the robot's own sensors tell about the lab, so that the host can re-establish attributes
+// after a failure instead of guessing (docs/host.md). nullopt: this robot cannot tell.
+struct Sensed {
+  std::optional<std::string> gripperHolds;  // "" when the gripper is empty, else the kind held ("nunc")
+  std::optional<bool> dockedAtCharger;
+  std::optional<bool> armParked;            // folded into the park position, brakes on
+};
+
+// Something the operator must be told at once (an obstacle on the platform's path, and that it
+// has gone), as fixed-size text: the robot raises it in the realtime loop.
+struct Notice {
+  std::array<char, 240> text{};  // NUL-terminated, cut at 239 bytes
+  void set(std::string_view s);
+};
+
+inline void Notice::set(std::string_view s) {
+  const std::size_t n = std::min(s.size(), text.size() - 1);
+  std::memcpy(text.data(), s.data(), n);
+  text[n] = '\0';
+}
+
 class Robot {
  public:
   virtual ~Robot() = default;
+
+  // Binds the robot to a program's devices (stations, frames, models) before anything runs.
+  virtual bool bind(const vm::Program& program, std::string& why) {
+    (void)program;
+    (void)why;
+    return true;
+  }
+  virtual Sensed sense() const { return {}; }
+  // The next notice for the operator, if any (the host journals it and tells every front end).
+  virtual bool nextNotice(Notice& out) {
+    (void)out;
+    return false;
+  }
 
   // Arm
   virtual ActionStatus armStart(ErrorText& err) = 0;   // release the brakes

@@ -206,8 +206,8 @@ void registerStandard(vm::BuiltinTable& table, Robot* robot) {
        "set the transform to the displacement of a free or full slot of the device"}, selectslot, nullptr);
   add({"circle", {p(K::Trsf, "start"), p(K::Trsf, "via"), p(K::Trsf, "end"), p(K::Poseq, "reference")}, M,
        "move along the arc from reference*start through reference*via to reference*end"}, circle, poll);
-  add({"mobile move", {p(K::Device, "device")}, M, "drive the platform to the device's station"}, mobileMove, poll);
-  add({"mobile forward", {p(K::Length, "distance")}, M, "drive the platform straight by the distance (negative: backwards)"}, mobileForward, poll);
+  add({"mobile move", {p(K::Device, "device")}, M | vm::kDrives, "drive the platform to the device's station"}, mobileMove, poll);
+  add({"mobile forward", {p(K::Length, "distance")}, M | vm::kDrives, "drive the platform straight by the distance (negative: backwards)"}, mobileForward, poll);
   add({"arm start", {}, M, "start the arm by releasing the brakes"}, armStart, poll);
   add({"arm stop", {}, 0, "stop the arm by engaging the brakes"}, armStop, poll);
   add({"arm approach", {p(K::Poseq, "target")}, M, "unfold from the park position into the best joint configuration for the target"}, armApproach, poll);

@@ -25,13 +25,15 @@ namespace labseq::cli {
 
 namespace {
 
+constexpr double kLockTimeout = 60;  // s without a call before the REPL's control lock lapses
+
 using server::json;
 
 std::atomic<bool> gInterrupted{false};
 void onSigint(int) { gInterrupted = true; }
 
 std::vector<std::string> gFirstWords, gNames;  // completion
-std::vector<std::string> gColon = {":help", ":quit", ":state", ":lint", ":step", ":speed", ":functions", ":invoke",
+std::vector<std::string> gColon = {":help", ":quit", ":state", ":set", ":lint", ":step", ":speed", ":functions", ":invoke",
                                    ":journal", ":estop", ":reset", ":reload", ":pause", ":resume"};
 
 char* generator(const char* text, int state) {
@@ -73,16 +75,35 @@ struct Repl {
   bool stepMode = false;
   std::string error;
 
+  // The control lock is held with a short timeout (kLockTimeout): a REPL left idle, or one that
+  // ended without :quit, does not lock process control out for long. A call refused because the
+  // lock lapsed takes it again and is retried once.
   bool call(const std::string& method, const json& params, json& r) {
     if (!client.call(method, params, r, error, 60)) {
       std::cout << "error: " << error << "\n";
       return false;
+    }
+    if (r.contains("error") && r["error"].value("code", 0) == server::code::kLockRequired && relock()) {
+      if (!client.call(method, params, r, error, 60)) {
+        std::cout << "error: " << error << "\n";
+        return false;
+      }
     }
     if (r.contains("error")) {
       printError(r["error"]);
       return false;
     }
     return true;
+  }
+
+  bool relock() {
+    json r;
+    return client.call("lock.acquire", {{"timeout", kLockTimeout}}, r, error, 10) && !r.contains("error");
+  }
+
+  void releaseLock() {
+    json r;
+    (void)client.call("lock.release", json::object(), r, error, 5);
   }
 
   void loadNames() {
@@ -133,7 +154,7 @@ struct Repl {
   // Waits for the end of an execution; Ctrl-C aborts it (controlled stop), not the REPL.
   void wait(int64_t id, const std::string& typed) {
     uint32_t lastStep = 0;
-    bool resumed = false;  // progress sent before our resume still says paused
+    uint64_t prompted = 0;  // the pause (progress.pause) last prompted: a progress sent before our resume repeats it
     for (;;) {
       if (gInterrupted.exchange(false)) {
         std::cout << "^C: stopping the motion (controlled stop)\n";
@@ -150,9 +171,9 @@ struct Repl {
       if (method == "progress") {
         const json& p = m["params"];
         uint32_t step = p.value("step", 0u), steps = p.value("steps", 0u);
-        if (p.value("status", "") == "running") resumed = false;
-        if (p.value("status", "") == "paused" && stepMode && !resumed) {
-          resumed = true;
+        const uint64_t pause = p.value("pause", uint64_t{0});
+        if (p.value("status", "") == "paused" && stepMode && pause != prompted) {
+          prompted = pause;
           std::cout << "paused at " << p.value("current", "") << " line " << p.value("line", 0) << " (Enter: next statement, c: continue, a: abort)\n";
           char* l = readline("step> ");
           std::string s = l ? l : "a";
@@ -187,6 +208,9 @@ struct Repl {
           if (x.contains("error")) printError(x["error"], typed);
         }
         return;
+      } else if (method == "notice") {
+        const json& n = m["params"];
+        std::cout << (n.value("source", "") == "script" ? "message: " : "NOTICE: ") << n.value("text", "") << "\n";
       } else if (method == "lock.lapsed") {
         std::cout << "note: the control lock lapsed\n";
       }
@@ -196,6 +220,11 @@ struct Repl {
   void runLine(const std::string& line) {
     json r;
     if (!client.call("exec", {{"source", line}, {"speed", speed}}, r, error, 60)) {
+      std::cout << "error: " << error << "\n";
+      return;
+    }
+    if (r.contains("error") && r["error"].value("code", 0) == server::code::kLockRequired && relock() &&
+        !client.call("exec", {{"source", line}, {"speed", speed}}, r, error, 60)) {
       std::cout << "error: " << error << "\n";
       return;
     }
@@ -213,18 +242,34 @@ struct Repl {
     if (cmd == ":help") {
       std::cout << "Type a script statement (mobile forward 0.1m, move tray*grip, call HoldTubePipette, ...): it is checked, then run.\n"
                    ":state             the live state and what runs\n"
+                   ":set A=V reason    set an attribute (operator override, journaled)\n"
                    ":lint [FILE]       check FILE (or the whole database)\n"
                    ":step [on|off]     pause after every statement (Enter runs the next)\n"
                    ":speed [SCALE]     speed scale for typed lines, 0 < SCALE <= 1\n"
                    ":functions         the functions with their REQUIRES and CHANGES\n"
-                   ":invoke F [ARGS]   invoke a function as the process-control system would\n"
+                   ":invoke F [ARGS]   invoke a function (as the operator: functions without a checkstate too)\n"
                    ":journal [N]       the last N journal records\n"
                    ":estop / :reset    emergency stop (latched) / reset it\n"
                    ":reload            re-read the script database\n"
                    ":quit              leave (Ctrl-D too); Ctrl-C stops a motion, not the REPL\n";
     } else if (cmd == ":quit" || cmd == ":q" || cmd == ":exit") {
       throw 0;
+    } else if (cmd == ":set") {
+      // :set ATTR=VALUE reason...
+      const std::size_t eq = args.empty() ? std::string::npos : args[0].find('=');
+      if (eq == std::string::npos || args.size() < 2) {
+        std::cout << "usage: :set ATTRIBUTE=VALUE reason (VALUE may be unknown; the reason is journaled)\n";
+        return;
+      }
+      std::string reason;
+      for (std::size_t i = 1; i < args.size(); ++i) reason += (i > 1 ? " " : "") + args[i];
+      if (!call("state.set", {{"attribute", args[0].substr(0, eq)}, {"value", args[0].substr(eq + 1)}, {"reason", reason}}, r)) return;
+      std::cout << args[0] << " (journaled)\n";
     } else if (cmd == ":state") {
+      if (!args.empty()) {
+        std::cout << "error: :state shows the state; set an attribute with :set ATTRIBUTE=VALUE reason\n";
+        return;
+      }
       if (!call("status", {}, r)) return;
       const json& s = r["result"];
       std::cout << "state: " << s.value("state", "") << (s.value("estop", false) ? " (emergency stop latched)" : "") << "\n";
@@ -279,7 +324,7 @@ struct Repl {
         return;
       }
       std::vector<std::string> rest(args.begin() + 1, args.end());
-      if (!call("invoke", {{"function", args[0]}, {"args", rest}}, r)) return;
+      if (!call("invoke", {{"function", args[0]}, {"args", rest}, {"operator", true}}, r)) return;
       wait(r["result"]["execution"].get<int64_t>(), {});
     } else if (cmd == ":journal") {
       int64_t n = args.empty() ? 20 : std::atoll(args[0].c_str());
@@ -311,10 +356,8 @@ void addRepl(CLI::App& app, int& exitCode) {
     std::string history;
   };
   auto o = std::make_shared<Options>();
-  o->local.journal = defaultJournal();
   CLI::App* sub = app.add_subcommand("repl", "Interactive: type script statements and run them at once (docs/repl.md)");
   sub->add_option("--db", o->local.roots, "Script database roots (default: scripts stdlib)");
-  sub->add_option("--journal", o->local.journal, "The state journal (local mode)");
   sub->add_option("--speed", o->local.speed, "Simulated lab: simulated seconds per wall second (default 1)");
   sub->add_option("--tick", o->local.tick, "Loop period in s (local mode, default 0.01)");
   sub->add_option("--connect", o->connect, "HOST:PORT of a running labseq serve");
@@ -338,6 +381,9 @@ void addRepl(CLI::App& app, int& exitCode) {
       }
       scratch = dir;
       o->local.scratchDir = scratch + "/lines";
+      // The simulated lab starts afresh each time, so its journal does too: the lab's journal is
+      // never written by a simulation.
+      o->local.journal = scratch + "/simulated.journal";
       lab = server::openLocalLab(o->local, why);
       if (!lab) {
         std::cerr << "labseq repl: " << why << "\n";
@@ -349,9 +395,9 @@ void addRepl(CLI::App& app, int& exitCode) {
       so.plain = true;  // in-process, loopback only, random token that never leaves the process
       so.token = token = server::randomToken();
       so.roots = o->local.roots;
-      so.lockTimeout = 3600;
+      so.lockTimeout = kLockTimeout;
       so.log = [](const std::string&) {};
-      srv = std::make_unique<server::Server>(so, *lab->engine, lab->table);
+      srv = std::make_unique<server::Server>(so, *lab->engine, lab->engine->builtins());
       if (!srv->start(why)) {
         std::cerr << "labseq repl: " << why << "\n";
         exitCode = 2;
@@ -359,7 +405,7 @@ void addRepl(CLI::App& app, int& exitCode) {
       }
       lab->engine->start();
       port = srv->port();
-      std::cout << "labseq repl: " << lab->description << ", journal " << o->local.journal << " (:help for help)\n";
+      std::cout << "labseq repl: " << lab->description << ", its own journal for this session (:help for help)\n";
     } else {
       auto colon = o->connect.rfind(':');
       if (colon == std::string::npos) {
@@ -380,7 +426,7 @@ void addRepl(CLI::App& app, int& exitCode) {
     server::ClientTls tls;
     tls.enabled = o->tls;
     tls.caFile = o->caFile;
-    if (!repl.client.connect(host, port, why, tls) || !repl.client.login(token, why, true, 3600)) {
+    if (!repl.client.connect(host, port, why, tls) || !repl.client.login(token, why, true, kLockTimeout)) {
       std::cerr << "labseq repl: " << why << "\n";
       exitCode = 2;
       return;
@@ -424,6 +470,7 @@ void addRepl(CLI::App& app, int& exitCode) {
     } catch (int) {
     }
     write_history(history.c_str());
+    repl.releaseLock();
     repl.client.close();
     if (srv) srv->stop();
     if (lab) lab->engine->stop();

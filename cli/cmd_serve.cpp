@@ -6,7 +6,6 @@
 #include <iostream>
 #include <pthread.h>
 
-#include "builtins/standard.hpp"
 #include "cli/commands.hpp"
 #include "devices/lab/sim_robot.hpp"
 #include "runtime/server/auth.hpp"
@@ -28,17 +27,14 @@ std::unique_ptr<LocalLab> openLocalLab(const LocalOptions& o, std::string& why) 
   lo.chunk = o.tick > 0 ? o.tick * o.speed : 2.0;
   auto robot = std::make_shared<lab::SimRobot>(lo);
   lab->robotOwner = robot;
-  builtins::registerStandard(lab->table, robot.get());
   EngineOptions eo;
   eo.runtime.roots = o.roots;
   eo.runtime.journal = o.journal;
   eo.runtime.keepLastGood = o.keepLastGood;
+  eo.runtime.scratchDir = o.scratchDir;
   eo.tick = o.tick;
-  eo.scratchDir = o.scratchDir;
   eo.realtimePriority = o.realtimePriority;
-  lab::SimRobot* r = robot.get();
-  eo.setup = [r](const vm::Program& p, std::string& w) { return r->setup(p, w); };
-  lab->engine = std::make_unique<Engine>(std::move(eo), lab->table, robot.get(), *robot);
+  lab->engine = std::make_unique<Engine>(std::move(eo), *robot, *robot);
   if (!lab->engine->open(why)) return nullptr;
   lab->description = "simulated lab (seed " + std::to_string(o.seed) + ", " +
                      (o.tick > 0 ? std::to_string(o.speed).substr(0, std::to_string(o.speed).find('.') + 2) + "x real time" : std::string("unpaced")) + ")";
@@ -102,7 +98,7 @@ void addServe(CLI::App& app, int& exitCode) {
       return;
     }
     o->net.roots = o->local.roots;
-    server::Server srv(o->net, *lab->engine, lab->table);
+    server::Server srv(o->net, *lab->engine, lab->engine->builtins());
     if (!srv.start(why)) {
       std::cerr << "labseq serve: " << why << "\n";
       exitCode = 2;

@@ -214,33 +214,32 @@ int main() {
 
   ToyRobot robot;
   Shaker shaker;
-  vm::BuiltinTable table;
-  builtins::registerStandard(table, &robot);  // move, open, close, message, ... bound to the robot
-  registerShake(table, shaker);
-
   LabHost host;
   std::string error;
-  RuntimeOptions options;
+  Runtime::Options options;
   options.roots = {dir.string()};
   options.journal = dir / "lab.journal";
-  auto rt = Runtime::open(options, table, host, error);
+  // The host registers the standard commands (move, open, close, message, ...) over the robot;
+  // a program adds its own devices' commands here.
+  options.moreCommands = [&shaker](vm::BuiltinTable& table) { registerShake(table, shaker); };
+  auto rt = Runtime::open(options, robot, host, error);
   if (!rt) {
     std::fprintf(stderr, "open: %s\n", error.c_str());
     return 1;
   }
   host.runtime = rt.get();
   Trace trace{rt.get()};
-  rt->vm().setObserver(observe, &trace);
+  rt->setObserver(observe, &trace);
 
   // 1. Two invocations that succeed.
   std::printf("LoadPlate\n");
-  EXPECT(rt->start("LoadPlate", {}));
+  EXPECT(!rt->start("LoadPlate"));  // nullopt: started
   EXPECT(runToEnd(*rt) == vm::RunState::Finished);
   EXPECT(robot.lastMessage == "put the plate on the shaker");
   EXPECT(valueOf(*rt, "plate") == "onshaker");
 
   std::printf("ShakePlate shaker 2s\n");
-  EXPECT(rt->start("ShakePlate", {"shaker", "2s"}));
+  EXPECT(!rt->start("ShakePlate", {"shaker", "2s"}));
   EXPECT(runToEnd(*rt) == vm::RunState::Finished);
   EXPECT(shaker.starts == 1);
   EXPECT(shaker.ticks == 4);  // 2 s at 0.5 s a tick
@@ -253,28 +252,26 @@ int main() {
 
   // 2. Refused: the REQUIRES plate=onshaker does not hold any more. Nothing moves.
   int motionsBefore = robot.motions;
-  EXPECT(rt->start("ShakePlate", {"shaker", "2s"}));
+  EXPECT(!rt->start("ShakePlate", {"shaker", "2s"}));
   EXPECT(runToEnd(*rt) == vm::RunState::Failed);
-  std::printf("refused: %.*s\n", static_cast<int>(rt->error().size()), rt->error().data());
-  EXPECT(rt->error().find("requires plate=onshaker, but plate is shaken") != std::string_view::npos);
+  std::printf("refused: %s\n", rt->outcome().message.c_str());
+  EXPECT(rt->outcome().failure == Failure::StateRefused);
+  EXPECT(rt->outcome().message.find("requires plate=onshaker, but plate is shaken") != std::string::npos);
   EXPECT(robot.motions == motionsBefore);
+  EXPECT(valueOf(*rt, "plate") == "shaken");  // a refusal before anything moved changes nothing
 
   // A bad argument is refused by start() itself, before the VM runs.
-  EXPECT(!rt->start("ShakePlate", {"shaker", "2"}));
-  std::printf("bad argument: %.*s\n", static_cast<int>(rt->error().size()), rt->error().data());
+  auto bad = rt->start("ShakePlate", {"shaker", "2"});
+  EXPECT(bad && bad->reason == Refused::BadArguments);
+  if (bad) std::printf("bad argument: %s\n", bad->message.c_str());
 
   // 3. The operator puts the plate back (journaled with a reason), then aborts a long shake halfway.
-  {
-    auto& sm = rt->stateMachine();
-    auto a = sm.schema().findAttribute("plate");
-    auto v = sm.schema().findValue(*a, "onshaker");
-    EXPECT(sm.overrideValue(*a, *v, "plate put back by hand", "example").ok());
-  }
-  EXPECT(rt->start("ShakePlate", {"shaker", "10s"}));
+  EXPECT(rt->setAttribute("plate", "onshaker", "plate put back by hand", "example").ok());
+  EXPECT(!rt->start("ShakePlate", {"shaker", "10s"}));
   vm::RunState s = rt->run();
   for (int i = 0; i < 5 && s == vm::RunState::Suspended; ++i) s = rt->resume();
   EXPECT(s == vm::RunState::Suspended);
-  EXPECT(rt->vm().runningBuiltin() == table.indexOf("shake"));
+  EXPECT(rt->vm().runningBuiltin() == rt->builtins().indexOf("shake"));
   rt->abort("operator pressed stop");
   EXPECT(rt->state() == vm::RunState::Aborted);
   EXPECT(shaker.halts == 1);                   // the running builtin was halted

@@ -134,6 +134,11 @@ void StateChecker::checkFunction(uint32_t i, Diagnostics& diags) {
     guarded_ = true;
     st.values.assign(program_.attributes.size(), kUnknownBit);
     for (auto [a, v] : fn.rule.requires_) st.values[a] = 1ull << v;
+  } else if (fn.name.rfind("__", 0) == 0) {
+    // The host's operator lines (named __*): they run from the live state, which the checker cannot
+    // know; the runtime tests every REQUIRES against it before anything moves.
+    guarded_ = false;
+    st.values.assign(program_.attributes.size(), kUnknownBit);
   } else if (!called_[i]) {
     st.values = initialState();
     guarded_ = false;

@@ -4,7 +4,7 @@
 add_subdirectory(vm)
 add_subdirectory(state)
 
-labseq_add_library(labseq_runtime STATIC database.cpp tree_watch.cpp journaled_gate.cpp arguments.cpp labseq.cpp)
-target_link_libraries(labseq_runtime PUBLIC labseq_common labseq_vm labseq_lang labseq_state)
+labseq_add_library(labseq_runtime STATIC database.cpp tree_watch.cpp journaled_gate.cpp guarded_robot.cpp closest_name.cpp arguments.cpp labseq.cpp)
+target_link_libraries(labseq_runtime PUBLIC labseq_common labseq_vm labseq_lang labseq_state labseq_builtins)
 
 add_subdirectory(server)

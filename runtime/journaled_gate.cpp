@@ -8,34 +8,57 @@ Result<state::Schema> schemaOf(const vm::Program& program) {
   return state::Schema::create(std::move(specs));
 }
 
-std::vector<state::Condition> JournaledGate::conditions(const std::vector<std::pair<uint16_t, uint16_t>>& list) const {
-  std::vector<state::Condition> out;
-  for (auto [a, v] : list) out.push_back({a, v});
-  return out;
+void JournaledGate::beginInvocation(const vm::Program* program, std::string arguments) {
+  program_ = program;
+  arguments_ = std::move(arguments);
+  active_.clear();
+  journalError_.clear();
+  refused_ = false;
+  guardedMotions_ = 0;
+  failures_.clear();
+  aborting = false;
 }
 
 bool JournaledGate::require(uint32_t function, const vm::Rule& rule, vm::ErrorText& why) {
   const std::string& name = program_->functions[function]->name;
-  auto id = machine_.begin(name, arguments_, conditions(rule.requires_), conditions(rule.changes));
+  std::vector<state::Condition> required, changes;
+  for (auto [a, v] : rule.requires_) required.push_back({a, v});
+  for (auto [a, v] : rule.changes) changes.push_back({a, v});
+  auto id = machine_.begin(name, active_.empty() ? std::string_view(arguments_) : std::string_view(), required, changes);
   if (!id) {
     why.set(id.error().message);
+    if (id.error().code == ErrorCode::Refused) {
+      refused_ = true;
+      refusedFunction_ = function;
+      if (auto r = machine_.check(required)) failures_ = r->failures;
+    } else {
+      journalError_ = id.error().message;
+    }
     return false;
   }
-  active_.push_back(*id);
+  if (active_.empty()) outerStart_ = vm_.motions();
+  active_.push_back({*id, vm_.motions()});
   return true;
 }
 
 void JournaledGate::complete(uint32_t, const vm::Rule&) {
   if (active_.empty()) return;
-  auto r = machine_.complete(active_.back());
+  auto r = machine_.complete(active_.back().id);
   active_.pop_back();
+  if (active_.empty()) guardedMotions_ += vm_.motions() - outerStart_;
   if (!r) journalError_ = r.error().message;
 }
 
-void JournaledGate::interrupted(uint32_t, const vm::Rule&, std::string_view why) {
+void JournaledGate::interrupted(uint32_t, const vm::Rule& rule, std::string_view why) {
   if (active_.empty()) return;
-  auto r = aborting ? machine_.abort(active_.back(), why) : machine_.fail(active_.back(), why);
+  const Active a = active_.back();
   active_.pop_back();
+  if (active_.empty()) guardedMotions_ += vm_.motions() - outerStart_;
+  // When nothing moved since this checkstate, nothing it promised can have happened.
+  unknown_.clear();
+  if (vm_.motions() != a.motions)
+    for (auto [attr, v] : rule.changes) unknown_.push_back(attr);
+  auto r = aborting ? machine_.abort(a.id, why, unknown_) : machine_.fail(a.id, why, unknown_);
   if (!r) journalError_ = r.error().message;
 }
 

@@ -118,7 +118,7 @@ bool writeReport(const std::string& dir, World& world, const RunResult& run, std
        << (run.wallSeconds > 0 ? run.simSeconds / run.wallSeconds : 0) << "x).</p>\n";
   if (!run.ok) html << "<p><b>Failed in " << esc(run.where) << ":</b> " << esc(run.error) << "</p>\n";
   html << "<h2>Timeline</h2>\n" << timelineSvg(run);
-  html << "<h2>Final state</h2><pre>" << esc(world.gate().describe()) << "\n\n" << esc(robot.deviceSummary()) << "</pre>\n";
+  html << "<h2>Final state</h2><pre>" << esc(world.describeState()) << "\n\n" << esc(robot.deviceSummary()) << "</pre>\n";
   const auto& s = robot.sample();
   html << "<h2>Sample record</h2><table><tr><th>sample tube</th><td>" << esc(s.sampleTube) << "</td></tr><tr><th>centrifuged</th><td>"
        << s.spunSeconds << " s</td></tr><tr><th>CEDEX</th><td>" << esc(s.cedexTube) << (s.counted ? "" : " (no count)") << " "

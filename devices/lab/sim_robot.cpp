@@ -145,7 +145,7 @@ void SimRobot::note(std::string text) { events_.push_back(fmt("[%8.2f s] ", now_
 
 void SimRobot::message(std::string_view text) { messages_.push_back(fmt("[%8.2f s] ", now_) + std::string(text)); }
 
-bool SimRobot::setup(const vm::Program& program, std::string& why) {
+bool SimRobot::bind(const vm::Program& program, std::string& why) {
   prog_ = &program;
   // --- map and stations
   auto m = platform::Map::load(opt_.mapFile);
@@ -363,7 +363,9 @@ bool SimRobot::setup(const vm::Program& program, std::string& why) {
   // --- platform, at the charger
   platform::SimConfig ps;
   ps.seed = static_cast<uint32_t>(opt_.seed);
-  plat_ = std::make_unique<platform::DryRun>(*map_, ps);
+  platform::PlatformConfig pc;
+  pc.obstacleTimeout = opt_.obstacleTimeout;
+  plat_ = std::make_unique<platform::DryRun>(*map_, ps, pc);
   platform::Pose2 start{1.0, 1.0, 0.0};
   stationDev_ = -1;
   for (std::size_t i = 0; i < devs_.size(); ++i)
@@ -373,8 +375,12 @@ bool SimRobot::setup(const vm::Program& program, std::string& why) {
     }
   plat_->place(start);
   plat_->platform.onObstacle([this](const platform::ObstacleEvent& e) {
-    note(fmt("platform %s at %.2f m %.2f m", e.kind == platform::ObstacleEvent::Blocked ? "stopped for an obstacle" : "resumes: the obstacle is gone,",
-             e.pose.x, e.pose.y));
+    const bool blocked = e.kind == platform::ObstacleEvent::Blocked;
+    std::string text = blocked ? fmt("the platform stopped for an obstacle at %.2f m %.2f m; it waits up to %.0f s for the path to clear", e.pose.x, e.pose.y,
+                                     opt_.obstacleTimeout)
+                               : fmt("the obstacle at %.2f m %.2f m is gone: the platform drives on", e.pose.x, e.pose.y);
+    note(text);
+    notices_.push_back(std::move(text));
   });
   reported_ = truth_ = pose3(start);
   now_ = 0;
@@ -1258,7 +1264,11 @@ ActionStatus SimRobot::poll(ErrorText& err) {
     case Act::Arm: return stepArm(until, err);
     case Act::Platform: return stepPlatform(until, err);
     case Act::Barcode: return stepBarcode(until, err);
-    case Act::Wait:
+    case Act::Wait:  // one chunk per poll: a paced loop paces the wait like any motion
+      if (actEnd_ - now_ > opt_.chunk) {
+        now_ += opt_.chunk;
+        return ActionStatus::Running;
+      }
       now_ = actEnd_;
       act_ = Act::None;
       return ActionStatus::Succeeded;
@@ -1284,6 +1294,26 @@ void SimRobot::halt() {
   act_ = Act::None;
   halting_ = false;
   if (!ctrl_->busy()) (void)ctrl_->armStop();
+}
+
+// The simulated sensors: the gripper's width tells a nunc tube from a CEDEX cup, the charger's
+// contacts tell docking, the arm's joint encoders and brakes tell the park position.
+bool SimRobot::nextNotice(builtins::Notice& out) {
+  if (notices_.empty()) return false;
+  out.set(notices_.front());
+  notices_.pop_front();
+  return true;
+}
+
+builtins::Sensed SimRobot::sense() const {
+  builtins::Sensed s;
+  s.gripperHolds = heldTube_ < 0 ? std::string() : std::string(tubes_[static_cast<std::size_t>(heldTube_)].cedex ? "cedex" : "nunc");
+  bool docked = false;
+  for (const auto& d : devs_)
+    if (d.kind == "charger" && d.docked) docked = true;
+  s.dockedAtCharger = docked;
+  s.armParked = parked() && brakesOn();
+  return s;
 }
 
 std::string SimRobot::deviceSummary() const {

@@ -4,6 +4,7 @@
 // vm::Host that gives position equations the device frames.
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <random>
 #include <string>
@@ -65,6 +66,7 @@ struct LabOptions {
   double armDt = 0.001;          // s per arm control step
   double platformDt = 0.01;      // s per platform control step
   double chunk = 2.0;            // s of simulated time one poll() may advance at most
+  double obstacleTimeout = 300;  // s the platform waits for an obstacle (a person) before it gives up
   bool record = false;           // keep trajectories for a report
   std::string snapshotDir;       // if set: every vision look is saved there as a PNG
   double centerTolerance = 0.4e-3;
@@ -117,9 +119,11 @@ class SimRobot final : public builtins::Robot, public vm::Host {
 
   // Binds to a program's devices: reads the map and models, checks stations against the map and the
   // device frames against the `<device>_<frame>` transforms, stocks the lab. False with why.
-  bool setup(const vm::Program& program, std::string& why);
+  bool bind(const vm::Program& program, std::string& why) override;
 
   // builtins::Robot
+  builtins::Sensed sense() const override;
+  bool nextNotice(builtins::Notice& out) override;
   ActionStatus armStart(ErrorText& err) override;
   ActionStatus armStop(ErrorText& err) override;
   ActionStatus beginApproach(const Eigen::Isometry3d& target, ErrorText& err) override;
@@ -236,6 +240,7 @@ class SimRobot final : public builtins::Robot, public vm::Host {
 
   SampleRecord sample_;
   std::vector<std::string> messages_, events_;
+  std::deque<std::string> notices_;  // for the operator, at once (nextNotice)
   std::vector<ArmMotionRecord> armLog_;
   std::vector<PlatformRecord> driveLog_;
   std::vector<Snapshot> snapshots_;

@@ -1,33 +1,19 @@
 #pragma once
-// A dry run: the script database, the VM and the simulated lab, run on simulated time as fast as
-// the CPU allows, with a timeline of what ran when.
+// A dry run: the one host (labseq::Runtime, the same policy as the server and the REPL) over the
+// simulated lab, on simulated time as fast as the CPU allows, with a timeline of what ran when.
+// Its state journal is a fresh one in a temporary folder: a dry run never touches the lab's.
 #include <chrono>
+#include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "devices/lab/sim_robot.hpp"
-#include "runtime/vm/builtin.hpp"
-#include "runtime/database.hpp"
-#include "runtime/vm/vm.hpp"
+#include "runtime/labseq.hpp"
 
 namespace labseq::lab {
-
-// The live attribute state in memory (a dry run does not touch the lab's journal).
-class MemoryGate final : public vm::StateGate {
- public:
-  void reset(const vm::Program& program);
-  bool require(uint32_t function, const vm::Rule& rule, vm::ErrorText& why) override;
-  void complete(uint32_t function, const vm::Rule& rule) override;
-  void interrupted(uint32_t function, const vm::Rule& rule, std::string_view why) override;
-  std::string describe() const;  // "holding=charger gripper=empty ..."
-  int value(uint16_t attribute) const { return values_[attribute]; }  // -1: unknown
-
- private:
-  const vm::Program* program_ = nullptr;
-  std::vector<int> values_;
-};
 
 struct TimelineEntry {
   std::string function;  // the function whose code ran the command
@@ -47,8 +33,10 @@ struct ActionEntry {  // one call of a high-level function (depth 2 below the in
 
 struct RunResult {
   bool ok = false;
-  std::string error;     // the VM's message
-  std::string where;     // "Function (file:line)" of the failing command
+  std::optional<Refusal> refused;  // refused before anything ran (nothing moved, state unchanged)
+  Outcome outcome;                 // how it ended, when it ran
+  std::string error;               // the refusal's or the VM's message
+  std::string where;               // "Function (file:line)" of the failing command
   double simSeconds = 0;
   double wallSeconds = 0;
   std::vector<TimelineEntry> timeline;
@@ -60,27 +48,29 @@ class World {
   explicit World(LabOptions options = {}, std::vector<std::string> roots = {"scripts", "stdlib"});
   ~World();
 
-  Database& database() { return *db_; }  // install analyses before load()
-  // Reads the scripts, sets up the simulated lab. False with the diagnostics or the reason.
+  // Reads and checks the scripts, sets up the simulated lab, opens the host over a fresh journal.
+  // False with the diagnostics or the reason.
   bool load(std::string& why);
-  // Invokes a function without arguments and runs it to its end on simulated time.
-  // progress (optional) is called after every poll with the VM's current action and time.
-  RunResult run(const std::string& function, const std::function<void(const RunResult&, double simNow)>& progress = {});
+  // The starting state, "ATTR=VALUE" each (journaled as the dry run's operator settings).
+  Result<> setState(const std::vector<std::string>& assignments);
+  // Invokes a function (as the process-control system would) and runs it to its end on simulated
+  // time. progress (optional) is called after every poll with the current simulated time.
+  RunResult run(const std::string& function, const std::vector<std::string>& args = {},
+                const std::function<void(const RunResult&, double simNow)>& progress = {});
 
   SimRobot& robot() { return *robot_; }
-  const vm::Program& program() const { return *program_; }
-  MemoryGate& gate() { return gate_; }
-  vm::BuiltinTable& builtins() { return table_; }
+  const vm::Program& program() const { return *runtime_->program(); }
+  Runtime& runtime() { return *runtime_; }
+  Database& database() { return runtime_->database(); }
+  std::string describeState() const { return runtime_->describeState(); }
 
  private:
   static void observe(void* self, const vm::Event& e);
   LabOptions options_;
+  std::vector<std::string> roots_;
   std::unique_ptr<SimRobot> robot_;
-  vm::BuiltinTable table_;
-  std::unique_ptr<Database> db_;
-  std::shared_ptr<const vm::Program> program_;
-  MemoryGate gate_;
-  std::unique_ptr<vm::Vm> vm_;
+  std::filesystem::path journalDir_;
+  std::unique_ptr<Runtime> runtime_;
   RunResult* current_ = nullptr;
   std::vector<std::size_t> open_;  // timeline entries running, by depth
   std::vector<std::size_t> openActions_;

@@ -38,7 +38,7 @@ struct PlatformConfig {
   MotionConfig motion;
   PlannerOptions planner;
   double sensorTimeout = 0.05;      // s: an odometry or gyro frame older than this is a fault
-  double obstacleTimeout = 30.0;    // s waiting for an obstacle before the action fails
+  double obstacleTimeout = 300.0;   // s waiting for an obstacle (a person passing) before the action fails
   double obstacleClearTime = 0.5;  // s the corridor must stay free before resuming
   double obstacleLookahead = 0.30;  // m checked beyond the footprint and the braking distance
   double settleTime = 0.30;         // s standing still before the deviation is taken

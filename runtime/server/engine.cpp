@@ -20,64 +20,60 @@ namespace labseq::server {
 namespace {
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
-constexpr const char* kExecKey = "server.execution";
-constexpr const char* kReplFunction = "__repl";
-}  // namespace
+constexpr const char* kExecKey = "host.execution";
 
-// The VM's gate: the journaled gate, plus what a refusal was about (for the error's data).
-class Engine::Gate : public vm::StateGate {
- public:
-  explicit Gate(state::StateMachine& m) : inner(m), machine_(m) {}
-  bool require(uint32_t function, const vm::Rule& rule, vm::ErrorText& why) override {
-    if (inner.require(function, rule, why)) return true;
-    refused = true;
-    refusedFunction = function;
-    failures.clear();
-    for (auto [a, v] : rule.requires_) {
-      state::Value cur = machine_.value(a);
-      if (cur != v) failures.push_back({a, cur, v});
-    }
-    return false;
+// The server's error code for how an execution ended (docs/server.md).
+int codeOf(Failure f) {
+  switch (f) {
+    case Failure::StateRefused: return code::kStateRefused;
+    case Failure::DeviceFault: return code::kDeviceFault;
+    case Failure::Aborted: return code::kAborted;
+    default: return code::kExecutionFailed;
   }
-  void complete(uint32_t function, const vm::Rule& rule) override { inner.complete(function, rule); }
-  void interrupted(uint32_t function, const vm::Rule& rule, std::string_view why) override { inner.interrupted(function, rule, why); }
+}
 
-  JournaledGate inner;
-  bool refused = false;
-  uint32_t refusedFunction = 0;
-  struct Failure {
-    uint16_t attr;
-    state::Value current, required;
-  };
-  std::vector<Failure> failures;
+int codeOf(Refused r) {
+  switch (r) {
+    case Refused::Busy: return code::kBusy;
+    case Refused::NoSuchFunction: return code::kNoSuchFunction;
+    case Refused::BadArguments: return code::kInvalidParams;
+    case Refused::CheckFailed:
+    case Refused::SchemaChanged: return code::kCheckRefused;
+    case Refused::OperatorOnly: return code::kOperatorOnly;
+    case Refused::NoLines: return code::kMethodNotFound;
+    case Refused::Journal: return code::kExecutionFailed;
+  }
+  return code::kInternal;
+}
 
- private:
-  state::StateMachine& machine_;
-};
+int codeOf(ErrorCode e) {
+  switch (e) {
+    case ErrorCode::Invalid:
+    case ErrorCode::NotFound: return code::kInvalidParams;
+    case ErrorCode::InUse: return code::kBusy;
+    default: return code::kInternal;
+  }
+}
+}  // namespace
 
 struct Engine::Exec {
   int64_t id = 0;
   std::string function;
   std::vector<std::string> args;
-  bool repl = false;
   uint32_t fn = 0;
   Clock::time_point t0, stepT0;
   std::vector<uint32_t> stepCallee;  // per statement of the invoked function: callee, or UINT32_MAX for a command
   uint32_t step = 0;                 // statements started so far
   double doneSeconds = 0;            // wall time of the completed statements
-  vm::EventKind lastKind = vm::EventKind::Started;
-  uint16_t lastBuiltin = 0;
-  bool failed = false;
-  uint32_t failFunction = 0, failLine = 0;
-  std::string failMessage;
   std::string status = "running";
+  json progress;                     // when it ended: the last progress snapshot
   json error;                        // set when it did not succeed
   std::string abortReason;
   uint64_t ticket = 0;  // of the invoke: the network side learns the invoker from it
 };
 
-Engine::Engine(EngineOptions options, const vm::BuiltinTable& builtins, builtins::Robot* robot, vm::Host& host)
-    : options_(std::move(options)), builtins_(builtins), robot_(robot), host_(host) {
+Engine::Engine(EngineOptions options, builtins::Robot& robot, vm::Host& frames)
+    : options_(std::move(options)), robot_(robot), frames_(frames) {
   eventFd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
 }
 
@@ -87,20 +83,9 @@ Engine::~Engine() {
 }
 
 bool Engine::open(std::string& why) {
-  RuntimeOptions ro = options_.runtime;
-  if (!options_.scratchDir.empty()) {
-    ::mkdir(options_.scratchDir.c_str(), 0700);
-    std::ofstream(options_.scratchDir + "/repl.seq", std::ios::trunc) << "# labseq repl: the line being run is written here\n";
-    ro.roots.push_back(options_.scratchDir);
-  }
-  rt_ = Runtime::open(std::move(ro), builtins_, host_, why);
+  rt_ = Runtime::open(options_.runtime, robot_, frames_, why);
   if (!rt_) return false;
-  auto program = rt_->database().lastGood();
-  setupProgram_ = program;
-  if (options_.setup && !options_.setup(*program, why)) return false;
-  gate_ = std::make_unique<Gate>(rt_->stateMachine());
-  rt_->vm().setGate(gate_.get());
-  rt_->vm().setObserver(&Engine::observe, this);
+  rt_->setObserver(&Engine::observe, this);
   publishProgram();
   recover();
   Event st;  // the first snapshot is there before the first client
@@ -188,18 +173,6 @@ json Engine::attributesJson() const {
   return out;
 }
 
-std::string Engine::deviceOf(uint16_t builtin) const {
-  if (builtin >= builtins_.size()) return "robot";
-  const std::string& name = builtins_.at(builtin).signature.name;
-  std::string word = name.substr(0, name.find(' '));
-  if (word == "mobile") return "platform";
-  if (word == "open" || word == "close") return "gripper";
-  if (word == "centerregion" || word == "centermodel" || word == "confirmmodel" || word == "selectslot") return "camera";
-  if (word == "readbarcode") return "scanner";
-  if (word == "wait" || word == "message" || word == "fail") return "script";
-  return "arm";  // move movej fmove circle arm pushspeed popspeed
-}
-
 std::string Engine::sourceLine(uint32_t function, uint32_t line) const {
   const auto& sources = rt_->database().sources();
   const vm::Program* p = rt_->program();
@@ -246,16 +219,6 @@ void Engine::observe(void* self, const vm::Event& e) {
     x->stepT0 = now;
     eng->statusDirty_ = true;
   }
-  if (e.kind == vm::EventKind::BuiltinStart) x->lastBuiltin = e.builtin;
-  if (e.kind == vm::EventKind::BuiltinEnd && eng->stepMode_) eng->pauseAfterStatement_ = true;
-  if (e.kind == vm::EventKind::Failed) {
-    x->failed = true;
-    x->failFunction = e.function;
-    x->failLine = e.line;
-    x->failMessage = std::string(e.message);
-    if (x->lastKind != vm::EventKind::BuiltinEnd) x->lastBuiltin = UINT16_MAX;
-  }
-  x->lastKind = e.kind;
 }
 
 // ---- the loop ---------------------------------------------------------------------------------
@@ -278,15 +241,22 @@ void Engine::loop() {
     if (estop_.exchange(false, std::memory_order_acq_rel)) doEstop("emergency stop");
     Command c;
     for (int n = 0; n < 64 && commands_.pop(c); ++n) handle(c);
-    const bool running = exec_ && rt_->state() == vm::RunState::Suspended;
+    const bool running = exec_ && rt_->running();
     boundary_ = false;
     if (running && !paused_ && !latched_) {
       if (estop_.load(std::memory_order_acquire)) {
         estop_.store(false);
         doEstop("emergency stop");
       } else {
-        afterStep(rt_->resume());
+        // Ready: stopped at a statement boundary in step mode, and resumed since.
+        afterStep(rt_->state() == vm::RunState::Ready ? rt_->run() : rt_->resume());
       }
+    }
+    for (Runtime::Told t; rt_->nextTold(t);) {
+      Event n;
+      n.kind = EvKind::Notice;
+      n.body = {{"text", std::string(t.notice.text.data())}, {"source", t.fromScript ? "script" : "robot"}, {"execution", exec_ ? json(exec_->id) : json(nullptr)}};
+      emit(std::move(n));
     }
     if (exec_ && (statusDirty_ || seconds(Clock::now() - lastProgress_) >= options_.progressInterval)) {
       lastProgress_ = Clock::now();
@@ -340,21 +310,18 @@ void Engine::handle(Command& c) {
     case CmdKind::Invoke:
     case CmdKind::Exec: {
       if (latched_) return replyError(c.ticket, code::kEmergencyStop, "the emergency stop is latched (" + latchReason_ + "): reset it with estop.reset first");
-      if (exec_) return replyError(c.ticket, code::kBusy, "busy: '" + exec_->function + "' (execution " + std::to_string(exec_->id) + ") is running; one function at a time");
+      RunRequest r;
       if (c.kind == CmdKind::Exec) {
-        if (options_.scratchDir.empty()) return replyError(c.ticket, code::kMethodNotFound, "this server does not run single lines (no scratch directory)");
-        std::ofstream f(options_.scratchDir + "/repl.seq", std::ios::trunc);
-        f << "function " << kReplFunction << "\n";
-        if (c.speed != 1) f << "pushspeed " << c.speed << "\n";
-        f << c.function << "\n";
-        if (c.speed != 1) f << "popspeed\n";
-        f << "end\n";
-        f.close();
-        std::vector<std::string> none;
-        beginInvocation(c.ticket, kReplFunction, none, true);
-        return;
+        r.lines = c.function;
+        r.speed = c.speed;
+        r.caller = Caller::Operator;
+      } else {
+        r.function = c.function;
+        r.args = c.args;
+        r.caller = c.flag ? Caller::Operator : Caller::ProcessControl;
       }
-      beginInvocation(c.ticket, c.function, c.args, false);
+      r.who = c.who.empty() ? std::string("process control") : c.who;
+      beginInvocation(c.ticket, r);
       return;
     }
     case CmdKind::Pause:
@@ -367,22 +334,22 @@ void Engine::handle(Command& c) {
       if (latched_) return replyError(c.ticket, code::kEmergencyStop, "the emergency stop is latched: reset it with estop.reset first");
       if (!exec_) return replyError(c.ticket, code::kNotRunning, "nothing is running");
       paused_ = false;
-      pauseAfterStatement_ = false;
       exec_->status = "running";
       statusDirty_ = true;
       return reply(c.ticket, {{"execution", exec_->id}, {"status", "running"}});
     case CmdKind::Step:
       stepMode_ = c.flag;
+      rt_->vm().setStepping(stepMode_);
       statusDirty_ = true;
       return reply(c.ticket, {{"step", stepMode_}});
     case CmdKind::Abort: {
       if (!exec_) return replyError(c.ticket, code::kNotRunning, "nothing is running");
       int64_t id = exec_->id;
-      abortRunning(c.text.empty() ? "aborted by the operator" : c.text);
+      abortRunning(c.text.empty() ? "aborted by the operator" : c.text, c.who);
       return reply(c.ticket, {{"execution", id}, {"status", "aborted"}});
     }
     case CmdKind::EStop:
-      doEstop(c.text.empty() ? "emergency stop" : "emergency stop: " + c.text);
+      doEstop(c.text.empty() ? "emergency stop" : "emergency stop: " + c.text, c.who);
       return reply(c.ticket, {{"estop", true}, {"reason", latchReason_}});
     case CmdKind::EStopReset:
       if (!latched_) return reply(c.ticket, {{"estop", false}});
@@ -402,18 +369,8 @@ void Engine::handle(Command& c) {
       return reply(c.ticket, d);
     }
     case CmdKind::StateSet: {
-      if (exec_) return replyError(c.ticket, code::kBusy, "busy: the state is set while nothing runs");
-      auto& sm = rt_->stateMachine();
-      auto a = sm.schema().findAttribute(c.text);
-      if (!a) return replyError(c.ticket, code::kInvalidParams, a.error().message);
-      state::Value v = state::kUnknown;
-      if (c.value != "unknown") {
-        auto found = sm.schema().findValue(*a, c.value);
-        if (!found) return replyError(c.ticket, code::kInvalidParams, found.error().message);
-        v = *found;
-      }
-      auto r = sm.overrideValue(*a, v, c.args.empty() ? std::string() : c.args[0], c.who);
-      if (!r) return replyError(c.ticket, code::kInvalidParams, r.error().message);
+      auto r = rt_->setAttribute(c.text, c.value, c.args.empty() ? std::string() : c.args[0], c.who);
+      if (!r) return replyError(c.ticket, codeOf(r.error().code), r.error().code == ErrorCode::Io ? "the journal cannot be written: " + r.error().message : r.error().message);
       statusDirty_ = true;
       return reply(c.ticket, {{"attributes", attributesJson()}});
     }
@@ -426,18 +383,7 @@ void Engine::handle(Command& c) {
       }
       auto rows = rt_->stateMachine().journal().history(filter);
       if (!rows) return replyError(c.ticket, code::kInternal, rows.error().message);
-      json out = json::array();
-      for (const auto& r : *rows) {
-        json j = {{"seq", r.seq}, {"time_ns", r.timeNs}, {"kind", std::string(state::to_string(r.kind))}, {"text", state::formatRecord(r)}};
-        if (!r.function.empty()) j["function"] = r.function;
-        if (r.outcome) j["outcome"] = std::string(state::to_string(*r.outcome));
-        if (r.invocation) j["invocation"] = r.invocation;
-        if (!r.attribute.empty()) j["attribute"] = r.attribute;
-        if (!r.key.empty()) j["key"] = r.key, j["value"] = json::parse(r.value, nullptr, false);
-        if (!r.message.empty()) j["message"] = r.message;
-        out.push_back(std::move(j));
-      }
-      return reply(c.ticket, {{"records", out}});
+      return reply(c.ticket, {{"records", journalJson(*rows)}});
     }
     case CmdKind::Shutdown:
       quit_ = true;
@@ -445,48 +391,45 @@ void Engine::handle(Command& c) {
   }
 }
 
-void Engine::beginInvocation(uint64_t ticket, const std::string& function, const std::vector<std::string>& args, bool repl) {
-  if (!rt_->start(function, args)) {
-    std::string why(rt_->error());
+json journalJson(const std::vector<state::Record>& rows) {
+  json out = json::array();
+  for (const auto& r : rows) {
+    json j = {{"seq", r.seq}, {"time_ns", r.timeNs}, {"kind", std::string(state::to_string(r.kind))}, {"text", state::formatRecord(r)}};
+    if (!r.function.empty()) j["function"] = r.function;
+    if (r.outcome) j["outcome"] = std::string(state::to_string(*r.outcome));
+    if (r.invocation) j["invocation"] = r.invocation;
+    if (!r.attribute.empty()) j["attribute"] = r.attribute;
+    if (!r.key.empty()) j["key"] = r.key, j["value"] = json::parse(r.value, nullptr, false);
+    if (!r.message.empty()) j["message"] = r.message;
+    if (!r.who.empty()) j["who"] = r.who;
+    out.push_back(std::move(j));
+  }
+  return out;
+}
+
+void Engine::beginInvocation(uint64_t ticket, const RunRequest& request) {
+  if (auto refused = rt_->start(request)) {
     publishProgram();
-    if (repl) std::ofstream(options_.scratchDir + "/repl.seq", std::ios::trunc) << "# labseq repl\n";
-    if (!rt_->database().program() && !rt_->database().diagnostics().all().empty() && why.rfind("refused", 0) == 0) {
-      json data = diagnosticsJson();
-      return replyError(ticket, code::kCheckRefused, why, data);
-    }
-    auto p = rt_->database().program();
-    if (p && p->findFunction(function) < 0) return replyError(ticket, code::kNoSuchFunction, why);
-    if (why.rfind("busy", 0) == 0) return replyError(ticket, code::kBusy, why);
-    return replyError(ticket, code::kInvalidParams, why);
+    json data = nullptr;
+    if (refused->reason == Refused::CheckFailed) data = diagnosticsJson();
+    if (refused->reason == Refused::Busy && exec_) data = {{"execution", exec_->id}};
+    const std::string prefix = refused->reason == Refused::Busy ? "busy: " : "";
+    return replyError(ticket, codeOf(refused->reason), prefix + refused->message, data);
   }
   publishProgram();
   const vm::Program& prog = *rt_->program();
   auto x = std::make_unique<Exec>();
-  x->function = repl ? std::string(kReplFunction) : function;
-  x->args = args;
-  x->repl = repl;
-  x->fn = static_cast<uint32_t>(prog.findFunction(function));
+  x->function = rt_->request().function;
+  x->args = request.args;
+  x->fn = static_cast<uint32_t>(prog.findFunction(x->function));
   for (const auto& in : prog.functions[x->fn]->code)
     if (in.op == vm::Op::CALL || in.op == vm::Op::CALLIF) x->stepCallee.push_back(in.b);
     else if (in.op == vm::Op::BUILTIN) x->stepCallee.push_back(UINT32_MAX);
-  json rec = {{"event", "start"}, {"function", x->function}, {"args", args}};
-  auto seq = rt_->stateMachine().recordSample(kExecKey, rec.dump());
-  if (!seq) {
-    rt_->abort("the journal cannot be written: " + seq.error().message);
-    return replyError(ticket, code::kExecutionFailed, "the journal cannot be written: " + seq.error().message);
-  }
-  x->id = *seq;
+  x->id = rt_->execution();
   x->ticket = ticket;
   x->t0 = x->stepT0 = Clock::now();
-  std::string joined;
-  for (auto& a : args) joined += (joined.empty() ? "" : " ") + a;
-  gate_->inner.setProgram(&prog, joined);
-  gate_->inner.aborting = false;
-  gate_->refused = false;
-  rt_->vm().setGate(gate_.get());
   exec_ = std::move(x);
   paused_ = false;
-  pauseAfterStatement_ = false;
   Event e;
   e.kind = EvKind::Execution;
   e.ticket = ticket;
@@ -507,89 +450,70 @@ void Engine::beginInvocation(uint64_t ticket, const std::string& function, const
 
 void Engine::afterStep(vm::RunState st) {
   if (!exec_) return;
-  if (st == vm::RunState::Suspended) {
-    if (!gate_->inner.journalError().empty()) {
-      abortRunning("the journal cannot be written: " + gate_->inner.journalError());
-      return;
-    }
-    if (pauseAfterStatement_) {
-      pauseAfterStatement_ = false;
-      paused_ = true;
-      exec_->status = "paused";
-      statusDirty_ = true;
-    }
+  if (st == vm::RunState::Ready && stepMode_) {  // at a statement boundary: wait for resume
+    paused_ = true;
+    ++pauses_;
+    exec_->status = "paused";
+    statusDirty_ = true;
     return;
   }
+  if (st == vm::RunState::Suspended || st == vm::RunState::Ready) return;
   finish(st);
 }
 
-void Engine::abortRunning(const std::string& reason) {
+void Engine::abortRunning(const std::string& reason, const std::string& who) {
   if (!exec_) return;
-  exec_->abortReason = reason;
-  gate_->inner.aborting = true;
-  rt_->abort(reason);
+  rt_->abort(reason, who.empty() ? "operator" : who);
   finish(rt_->state());
 }
 
-void Engine::doEstop(const std::string& reason) {
+void Engine::doEstop(const std::string& reason, const std::string& who) {
   latched_ = true;
   latchReason_ = reason;
-  if (exec_) abortRunning(reason);
-  else if (robot_) robot_->halt();
+  rt_->emergencyStop(reason, who.empty() ? "operator" : who);
+  if (exec_) finish(rt_->state());
   statusDirty_ = true;
+}
+
+// The error object of an execution that did not succeed (docs/server.md, "Errors").
+json errorJson(const Outcome& o, const std::string& source) {
+  json data = {{"function", o.function}, {"file", o.file}, {"line", o.line}, {"source", source}, {"where", o.where},
+               {"unknown_attributes", o.unknown}, {"reestablished", o.reestablished}};
+  if (o.failure == Failure::StateRefused) {
+    json failures = json::array();
+    for (const auto& f : o.refusal) failures.push_back({{"attribute", f.attribute}, {"value", f.value}, {"required", f.required}});
+    data["failures"] = failures;
+  }
+  if (!o.command.empty()) {
+    data["device"] = o.device;
+    data["command"] = o.command;
+  }
+  return {{"code", codeOf(o.failure)}, {"message", o.message}, {"data", data}};
 }
 
 void Engine::finish(vm::RunState st) {
   Exec& x = *exec_;
-  const vm::Program& prog = *rt_->program();
   x.doneSeconds += seconds(Clock::now() - x.stepT0);
   if (x.step > 0 && x.step - 1 < x.stepCallee.size()) {
     uint32_t callee = x.stepCallee[x.step - 1];
     if (callee != UINT32_MAX && callee < knownStepSeconds_.size() && st == vm::RunState::Finished) knownStepSeconds_[callee] = seconds(Clock::now() - x.stepT0);
   }
-  std::string outcome;
-  if (st == vm::RunState::Finished) {
-    outcome = x.status = "finished";
-  } else if (st == vm::RunState::Aborted) {
-    outcome = x.status = "aborted";
-    x.error = {{"code", code::kAborted}, {"message", x.abortReason.empty() ? std::string(rt_->error()) : x.abortReason}};
-    if (robot_) robot_->halt();
-  } else {
-    outcome = x.status = "failed";
-    if (robot_) robot_->halt();  // whatever moved comes to rest
-    std::string fnName = x.failFunction < prog.functions.size() ? prog.functions[x.failFunction]->name : std::string();
-    std::string file = x.failFunction < prog.functions.size() ? prog.functions[x.failFunction]->file : std::string();
-    json data = {{"function", fnName}, {"file", file}, {"line", x.failLine}, {"source", sourceLine(x.failFunction, x.failLine)}};
-    if (gate_->refused) {
-      const auto& schema = rt_->stateMachine().schema();
-      json failures = json::array();
-      for (const auto& f : gate_->failures)
-        failures.push_back({{"attribute", schema.attribute(f.attr).name},
-                            {"value", f.current == state::kUnknown ? std::string("unknown") : std::string(schema.valueName(f.attr, f.current))},
-                            {"required", std::string(schema.valueName(f.attr, f.required))}});
-      data["failures"] = failures;
-      if (gate_->refusedFunction < prog.functions.size()) data["function"] = prog.functions[gate_->refusedFunction]->name;
-      x.error = {{"code", code::kStateRefused}, {"message", x.failMessage}, {"data", data}};
-    } else if (x.lastBuiltin != UINT16_MAX) {
-      data["device"] = deviceOf(x.lastBuiltin);
-      data["command"] = builtins_.at(x.lastBuiltin).signature.name;
-      x.error = {{"code", code::kDeviceFault}, {"message", x.failMessage}, {"data", data}};
-    } else {
-      x.error = {{"code", code::kExecutionFailed}, {"message", x.failMessage}, {"data", data}};
-    }
+  const Outcome& o = rt_->outcome();
+  x.status = st == vm::RunState::Finished ? "finished" : st == vm::RunState::Aborted ? "aborted" : "failed";
+  if (st != vm::RunState::Finished) {
+    const vm::Program& prog = *rt_->program();
+    uint32_t f = static_cast<uint32_t>(std::max(0, prog.findFunction(o.function)));
+    x.error = errorJson(o, sourceLine(f, o.line));
   }
-  json rec = {{"event", "end"}, {"execution", x.id}, {"outcome", outcome}, {"seconds", x.doneSeconds}};
-  if (!x.error.is_null()) rec["error"] = x.error;
-  (void)rt_->stateMachine().recordSample(kExecKey, rec.dump());
+  x.progress = statusJson()["progress"];
+  x.progress["status"] = x.status;
   Event e;
   e.kind = EvKind::Execution;
   e.ticket = x.ticket;
   e.body = executionJson(x);
   emit(std::move(e));
-  if (x.repl) std::ofstream(options_.scratchDir + "/repl.seq", std::ios::trunc) << "# labseq repl\n";
   exec_.reset();
   paused_ = false;
-  pauseAfterStatement_ = false;
   statusDirty_ = true;
 }
 
@@ -597,6 +521,7 @@ json Engine::executionJson(const Exec& x) const {
   json j = {{"execution", x.id}, {"function", x.function}, {"args", x.args}, {"status", x.status},
             {"elapsed_s", seconds(Clock::now() - x.t0)}, {"steps", x.stepCallee.size()}, {"step", x.step}};
   if (!x.error.is_null()) j["error"] = x.error;
+  if (!x.progress.is_null()) j["progress"] = x.progress;  // the last progress, with the final status
   return j;
 }
 
@@ -622,7 +547,7 @@ json Engine::statusJson() {
   auto now = Clock::now();
   double elapsed = seconds(now - x.t0);
   json p = {{"execution", x.id}, {"function", x.function}, {"status", x.status}, {"step", x.step}, {"steps", x.stepCallee.size()},
-            {"elapsed_s", elapsed}};
+            {"elapsed_s", elapsed}, {"pause", pauses_}};
   uint32_t fn = rt_->vm().depth() ? rt_->vm().currentFunction() : x.fn;
   if (fn < prog.functions.size()) {
     p["current"] = prog.functions[fn]->name;
@@ -650,6 +575,20 @@ json Engine::statusJson() {
   s["execution"] = x.id;
   s["progress"] = p;
   return s;
+}
+
+// An end record's error as the server reports errors: the host's record names the failure kind.
+json storedError(const json& e, const json& unknown) {
+  if (e.contains("code")) return e;
+  static const std::pair<const char*, Failure> kinds[] = {{"state refused", Failure::StateRefused}, {"device fault", Failure::DeviceFault},
+                                                          {"script failed", Failure::ScriptFailed}, {"aborted", Failure::Aborted},
+                                                          {"journal", Failure::Journal}};
+  Failure f = Failure::ScriptFailed;
+  for (const auto& [name, kind] : kinds)
+    if (e.value("failure", "") == name) f = kind;
+  json data = {{"function", e.value("function", "")}, {"file", e.value("file", "")}, {"line", e.value("line", 0)}, {"unknown_attributes", unknown}};
+  if (e.contains("command")) data["command"] = e["command"], data["device"] = e.value("device", "");
+  return {{"code", codeOf(f)}, {"message", e.value("message", "")}, {"data", data}};
 }
 
 void Engine::recover() {
@@ -694,7 +633,7 @@ void Engine::recover() {
       (void)sm.recordSample(kExecKey, rec.dump());
     } else {
       x["status"] = f.end.value("outcome", "finished");
-      if (f.end.contains("error")) x["error"] = f.end["error"];
+      if (f.end.contains("error")) x["error"] = storedError(f.end["error"], f.end.value("unknown", json::array()));
       if (f.end.contains("seconds")) x["elapsed_s"] = f.end["seconds"];
     }
     Event e;

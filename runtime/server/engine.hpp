@@ -1,6 +1,6 @@
 #pragma once
-// The runtime loop of `labseq serve` (docs/server.md, "Threads"): one thread owns the
-// labseq::Runtime (script database, VM, state machine) and steps the robot once per tick. The
+// The runtime loop of `labseq serve` and the REPL (docs/server.md, "Threads"): one thread owns the
+// labseq::Runtime (the one host: its policy is there, not here) and steps the robot once per tick. The
 // network threads talk to it only through two lock-free rings:
 //   commands  network -> loop   MpscRing (any producer; the loop drains at most 64 per tick)
 //   events    loop -> network   SpscRing (replies, status snapshots, progress, execution changes)
@@ -41,7 +41,7 @@ struct Command {
   double speed = 1;               // Exec: speed scale (pushspeed) around the lines
 };
 
-enum class EvKind : uint8_t { Reply, Status, Progress, Execution, Program };
+enum class EvKind : uint8_t { Reply, Status, Progress, Execution, Program, Notice };
 
 struct Event {
   EvKind kind = EvKind::Reply;
@@ -53,12 +53,9 @@ struct Event {
 };
 
 struct EngineOptions {
-  RuntimeOptions runtime;
+  Runtime::Options runtime;         // the host (its scratchDir: where operator lines are written; empty = no exec)
   double tick = 0.01;             // s per loop tick (one robot poll); 0 = unpaced (as fast as possible)
   double progressInterval = 0.1;  // s between progress notifications while running
-  std::string scratchDir;         // directory for REPL lines (added to the database roots); empty = no exec
-  // Called once with the first good program before the loop starts (binds a simulated lab).
-  std::function<bool(const vm::Program&, std::string&)> setup;
   int realtimePriority = 0;       // >0: run the loop thread SCHED_FIFO at this priority (if permitted)
 };
 
@@ -71,9 +68,12 @@ struct LoopStats {
   std::atomic<uint64_t> boundaryTicks{0}, boundaryOverruns{0}, maxBoundaryWorkUs{0};
 };
 
+// The journal records as the server's `journal` method answers them.
+json journalJson(const std::vector<state::Record>& rows);
+
 class Engine {
  public:
-  Engine(EngineOptions options, const vm::BuiltinTable& builtins, builtins::Robot* robot, vm::Host& host);
+  Engine(EngineOptions options, builtins::Robot& robot, vm::Host& frames);
   ~Engine();
 
   // On the caller's thread, before start(): opens the runtime, binds the robot, recovers
@@ -90,13 +90,14 @@ class Engine {
   void requestEstop() { estop_.store(true, std::memory_order_release); }
   int eventFd() const { return eventFd_; }
   const LoopStats& stats() const { return stats_; }
+  // The commands the scripts are checked against (after open()).
+  const vm::BuiltinTable& builtins() const { return rt_->builtins(); }
   double tick() const { return options_.tick; }
   // Whether the loop thread got its real-time priority (false if not asked for or not permitted).
   bool realtime() const { return realtime_.load(); }
 
  private:
   struct Exec;
-  class Gate;
   static void observe(void* self, const vm::Event& e);
   void loop();
   void handle(Command& c);
@@ -104,26 +105,23 @@ class Engine {
   void replyError(uint64_t ticket, int code, std::string message, json data = nullptr);
   void emit(Event&& e);
   void flushEvents();
-  void beginInvocation(uint64_t ticket, const std::string& function, const std::vector<std::string>& args, bool exec);
+  void beginInvocation(uint64_t ticket, const RunRequest& request);
   void afterStep(vm::RunState st);
   void finish(vm::RunState st);
-  void doEstop(const std::string& reason);
-  void abortRunning(const std::string& reason);
+  void doEstop(const std::string& reason, const std::string& who = {});
+  void abortRunning(const std::string& reason, const std::string& who = {});
   json statusJson();
   json executionJson(const Exec& x) const;
   json diagnosticsJson() const;
   json attributesJson() const;
   void publishProgram();
   void recover();
-  std::string deviceOf(uint16_t builtin) const;
   std::string sourceLine(uint32_t function, uint32_t line) const;
 
   EngineOptions options_;
-  const vm::BuiltinTable& builtins_;
-  builtins::Robot* robot_;
-  vm::Host& host_;
+  builtins::Robot& robot_;
+  vm::Host& frames_;
   std::unique_ptr<Runtime> rt_;
-  std::unique_ptr<Gate> gate_;
   MpscRing<Command, 1024> commands_;
   SpscRing<Event, 4096> events_;
   std::deque<Event> overflow_;  // loop side only
@@ -134,14 +132,14 @@ class Engine {
   LoopStats stats_;
 
   std::unique_ptr<Exec> exec_;  // the running execution, if any
-  bool paused_ = false, stepMode_ = false, pauseAfterStatement_ = false;
+  bool paused_ = false, stepMode_ = false;
+  uint64_t pauses_ = 0;  // statement boundaries paused at in step mode (progress.pause): each one is prompted once
   bool latched_ = false;
   std::string latchReason_;
   bool statusDirty_ = true;
   bool boundary_ = false;  // this tick crossed a statement boundary
   std::chrono::steady_clock::time_point lastProgress_{};
   std::shared_ptr<const vm::Program> published_;
-  std::shared_ptr<const vm::Program> setupProgram_;  // the robot was bound to it: kept alive
   std::vector<double> knownStepSeconds_;  // per function index: last measured wall duration (0 = unknown)
 };
 

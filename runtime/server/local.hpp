@@ -1,5 +1,5 @@
 #pragma once
-// A robot, its builtin table and the runtime loop over it, as one object: what `labseq serve`
+// A robot and the runtime loop over it, as one object: what `labseq serve`
 // and the REPL's local mode run. openLocalLab() is defined by the program that links a robot
 // (cli/cmd_serve.cpp binds the simulated lab of devices/lab).
 #include <memory>
@@ -24,13 +24,12 @@ struct LocalOptions {
 };
 
 struct LocalLab {
-  std::shared_ptr<void> robotOwner;  // the robot (and host) object
-  vm::BuiltinTable table;
+  std::shared_ptr<void> robotOwner;  // the robot (and device-frame) object
   std::unique_ptr<Engine> engine;
   std::string description;           // "simulated lab (seed 1, 20x real time)"
 };
 
-// Builds the robot, registers the commands, opens the engine (not started). Null with why.
+// Builds the robot, opens the engine (the host registers the commands) (not started). Null with why.
 std::unique_ptr<LocalLab> openLocalLab(const LocalOptions& options, std::string& why);
 
 }  // namespace labseq::server

@@ -38,6 +38,7 @@ inline constexpr int kAborted = -32012;          // the execution was aborted (b
 inline constexpr int kExecutionFailed = -32013;  // failed for another reason (runaway, journal I/O)
 inline constexpr int kInterrupted = -32014;      // the server stopped while it ran (found in the journal at restart)
 inline constexpr int kNotRunning = -32015;       // pause/resume/abort without an execution
+inline constexpr int kOperatorOnly = -32016;     // an operator action: the state machine cannot vouch for it (docs/host.md)
 }  // namespace code
 
 // Splits a byte stream into frames. feed() consumes what it can; next() yields complete frames.

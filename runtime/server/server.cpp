@@ -119,6 +119,7 @@ struct Server::Impl {
     return it == sessions.end() ? nullptr : it->second.lock();
   }
   void notify(int64_t execution, const std::string& method, const json& params);
+  void notifyAll(const std::string& method, const json& params);
   json lockJson(const Session& s) const;
   bool lockHeldBy(const Session& s) const { return lockHolder == s.id() && Clock::now() < lockExpiry; }
   const json& functions();
@@ -292,6 +293,16 @@ void Server::Impl::notify(int64_t execution, const std::string& method, const js
   }
 }
 
+// Every authenticated client is told (the operator must hear of an obstacle whoever invoked).
+// The targets are collected first: a send may close a session and change the map.
+void Server::Impl::notifyAll(const std::string& method, const json& params) {
+  const std::string msg = makeNotification(method, params);
+  std::vector<std::shared_ptr<Session>> targets;
+  for (auto& [id, weak] : sessions)
+    if (auto s = weak.lock(); s && s->authed) targets.push_back(std::move(s));
+  for (auto& s : targets) s->send(msg);
+}
+
 void Server::Impl::drainEvents() {
   Event e;
   while (engine.poll(e)) {
@@ -336,6 +347,9 @@ void Server::Impl::drainEvents() {
         while (executions.size() > 1000) executions.erase(executions.begin());
         break;
       }
+      case EvKind::Notice:
+        notifyAll("notice", e.body);
+        break;
       case EvKind::Program:
         program = e.program;
         functionsCache = nullptr;
@@ -538,7 +552,8 @@ void Server::Impl::dispatch(Session& s, Request& r) {
     Command c;
     if (m == "invoke") {
       c.kind = CmdKind::Invoke;
-      if (!paramString(r.params, "function", c.function, perr) || !paramStrings(r.params, "args", c.args, perr, false))
+      if (!paramString(r.params, "function", c.function, perr) || !paramStrings(r.params, "args", c.args, perr, false) ||
+          !paramBool(r.params, "operator", c.flag, perr, false))
         return replyErr(perr.code, perr.message);
     } else {
       c.kind = CmdKind::Exec;

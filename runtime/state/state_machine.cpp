@@ -110,7 +110,7 @@ Result<InvocationId> StateMachine::begin(std::string_view function, std::string_
   return Error{ErrorCode::Refused, std::string(function) + " refused: " + why};
 }
 
-Result<void> StateMachine::finish(InvocationId id, Outcome outcome, std::string_view message) {
+Result<void> StateMachine::finish(InvocationId id, Outcome outcome, std::string_view message, const std::span<const AttrIndex>* unknown) {
   auto it = active_.find(id);
   if (it == active_.end())
     return Error{ErrorCode::NotActive, "invocation #" + std::to_string(id) + " is not running"};
@@ -118,11 +118,18 @@ Result<void> StateMachine::finish(InvocationId id, Outcome outcome, std::string_
   const std::string cause = act.function + " " + std::string(outcome == Outcome::Success ? "completed" : to_string(outcome));
   std::vector<Record> records{endRecord(id, outcome, message)};
   std::vector<SnapshotUpdate> updates;
-  for (const Condition& c : act.changes) {
-    const Value to = outcome == Outcome::Success ? c.value : kUnknown;
-    if (values_[c.attr] == to) continue;
-    records.push_back(changeRecord(schema(), id, c.attr, values_[c.attr], to, cause));
-    updates.push_back({c.attr, to});
+  auto change = [&](AttrIndex a, Value to) {
+    if (values_[a] == to) return;
+    for (const SnapshotUpdate& u : updates)
+      if (u.attr == a) return;
+    records.push_back(changeRecord(schema(), id, a, values_[a], to, cause));
+    updates.push_back({a, to});
+  };
+  if (unknown) {
+    for (AttrIndex a : *unknown)
+      if (a < schema().size()) change(a, kUnknown);
+  } else {
+    for (const Condition& c : act.changes) change(c.attr, outcome == Outcome::Success ? c.value : kUnknown);
   }
   if (auto r = journal_.commit(records, updates); !r) return r.error();
   for (const SnapshotUpdate& u : updates) values_[u.attr] = u.value;  // only after the commit returned
@@ -140,6 +147,14 @@ Result<void> StateMachine::fail(InvocationId id, std::string_view reason) {
 
 Result<void> StateMachine::abort(InvocationId id, std::string_view reason) {
   return finish(id, Outcome::Aborted, reason);
+}
+
+Result<void> StateMachine::fail(InvocationId id, std::string_view reason, std::span<const AttrIndex> unknown) {
+  return finish(id, Outcome::Failed, reason, &unknown);
+}
+
+Result<void> StateMachine::abort(InvocationId id, std::string_view reason, std::span<const AttrIndex> unknown) {
+  return finish(id, Outcome::Aborted, reason, &unknown);
 }
 
 Result<void> StateMachine::overrideValue(AttrIndex a, Value v, std::string_view reason, std::string_view who) {

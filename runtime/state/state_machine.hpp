@@ -56,6 +56,10 @@ class StateMachine {
   // The invocation's CHANGES attributes become unknown, with a `failed` / `aborted` end record.
   Result<void> fail(InvocationId id, std::string_view reason);
   Result<void> abort(InvocationId id, std::string_view reason);
+  // The same, but the host says which attributes the failure may have changed (docs/host.md): those
+  // become unknown, whether or not the CHANGES name them; the CHANGES it leaves out keep their value.
+  Result<void> fail(InvocationId id, std::string_view reason, std::span<const AttrIndex> unknown);
+  Result<void> abort(InvocationId id, std::string_view reason, std::span<const AttrIndex> unknown);
   // Operator sets a value (kUnknown allowed); reason and who are required and journaled.
   Result<void> overrideValue(AttrIndex a, Value v, std::string_view reason, std::string_view who);
   // A lab data row (barcode, cell count, fridge position); `json` must be valid JSON text.
@@ -69,7 +73,7 @@ class StateMachine {
     std::vector<Condition> changes;
   };
   StateMachine(Journal journal, std::vector<Value> values);
-  Result<void> finish(InvocationId id, Outcome outcome, std::string_view message);
+  Result<void> finish(InvocationId id, Outcome outcome, std::string_view message, const std::span<const AttrIndex>* unknown = nullptr);
   Result<void> closeInterrupted(const Record& start);
 
   Journal journal_;

@@ -59,6 +59,7 @@ enum CommandFlags : uint8_t {
   kMoves = 1,        // moves the robot or a device: the checker warns (W-unguarded) when no checkstate guards it
   kPushSpeed = 2,    // pushspeed: counted for balance
   kPopSpeed = 4,     // popspeed
+  kDrives = 8,       // drives the platform: what the robot measured where it stood lapses (docs/host.md)
 };
 
 struct Signature {

@@ -37,6 +37,7 @@ bool Vm::load(std::shared_ptr<const Program> program, ErrorText& why) {
   globalCount_ = static_cast<uint32_t>(program_->globalTrsfInit.size());
   params_.assign(std::size_t(limits_.maxDepth) * maxParams + 1, Value{});
   trsfs_.assign(globalCount_ + std::size_t(limits_.maxDepth) * maxLocals + 1, Eigen::Isometry3d::Identity());
+  resetGlobals();
   state_ = RunState::Idle;
   depth_ = 0;
   return true;
@@ -69,6 +70,10 @@ bool Vm::matchesBuiltins(const Program& program, ErrorText& why) const {
     }
   }
   return true;
+}
+
+void Vm::resetGlobals() {
+  for (uint32_t i = 0; i < globalCount_; ++i) trsfs_[i] = program_->globalTrsfInit[i];
 }
 
 uint32_t Vm::currentLine() const {
@@ -135,8 +140,8 @@ bool Vm::invoke(uint32_t function, std::span<const Value> args) {
   error_.clear();
   executed_ = 0;
   depth_ = paramTop_ = localTop_ = 0;
-  // Each invocation starts from the transforms as declared: the scripts are the truth.
-  for (uint32_t i = 0; i < globalCount_; ++i) trsfs_[i] = program_->globalTrsfInit[i];
+  // Global transforms keep their values between invocations (what the robot measured stays valid
+  // until the host says otherwise: resetGlobals()).
   for (std::size_t i = 0; i < args.size(); ++i) params_[i] = args[i];
   const Function* fn = program_->functions[function].get();
   Frame& f = frames_[0];
@@ -184,6 +189,8 @@ RunState Vm::run() {
         CallContext ctx(*this, fn, ops, in.a, b.self);
         emit(EventKind::BuiltinStart, in.b);
         ActionStatus s = b.start(ctx, action_);
+        // begin refuses before anything moves: only a start that did not fail moved anything.
+        if (s != ActionStatus::Failed && (program_->builtinFlags[in.b] & kMoves)) ++motions_;
         if (s == ActionStatus::Running) {
           runningBuiltin_ = in.b;
           runningOps_ = ops;
@@ -196,6 +203,7 @@ RunState Vm::run() {
           if (error_.empty()) error_.format("%s failed", b.signature.name.c_str());
           return fail();
         }
+        if (stepping_) return state_;  // Ready: at the boundary after this statement
         break;
       }
       case Op::CHECKSTATE: {
@@ -260,6 +268,7 @@ RunState Vm::resume() {
     return fail();
   }
   state_ = RunState::Ready;
+  if (stepping_) return state_;
   return run();
 }
 

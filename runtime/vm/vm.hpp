@@ -83,6 +83,10 @@ class Vm {
   const Program& program() const { return *program_; }
 
   void setObserver(Observer observer, void* user) { observer_ = observer; observerUser_ = user; }
+  // Step mode: run() and resume() return Ready after every command that ended (a statement
+  // boundary); run() goes on from there.
+  void setStepping(bool on) { stepping_ = on; }
+  bool stepping() const { return stepping_; }
   void setGate(StateGate* gate) { gate_ = gate; }
 
   // Prepares an invocation; the arguments must match the function's parameters (kinds were
@@ -99,12 +103,21 @@ class Vm {
   std::string_view error() const { return error_.view(); }
   ErrorText& errorText() { return error_; }
   uint64_t instructionsExecuted() const { return executed_; }
+  // Commands that move the robot or a device (flag kMoves) that got under way, since the VM was
+  // made: what the host's failure rules compare (docs/host.md).
+  uint64_t motions() const { return motions_; }
   // Where the invocation is (top frame), for progress and diagnostics.
   uint32_t currentFunction() const { return depth_ ? frames_[depth_ - 1].function : 0; }
   uint32_t currentLine() const;
   uint32_t depth() const { return depth_; }
   const Frame& frame(uint32_t i) const { return frames_[i]; }
   uint16_t runningBuiltin() const { return runningBuiltin_; }
+
+  // The global transforms (program().globalTrsfNames order). They keep their values between
+  // invocations; load() and resetGlobals() set them to their declared values.
+  std::span<const Eigen::Isometry3d> globals() const { return {trsfs_.data(), globalCount_}; }
+  void setGlobal(uint32_t index, const Eigen::Isometry3d& value) { trsfs_[index] = value; }
+  void resetGlobals();
 
   // Used by CallContext.
   Eigen::Isometry3d& trsfSlot(uint32_t absolute) { return trsfs_[absolute]; }
@@ -137,11 +150,13 @@ class Vm {
   uint32_t paramTop_ = 0, localTop_ = 0, globalCount_ = 0;
   RunState state_ = RunState::Idle;
   uint64_t executed_ = 0;
+  uint64_t motions_ = 0;
   ErrorText error_;
   Observer observer_ = nullptr;
   void* observerUser_ = nullptr;
   // The builtin that is Running while suspended.
   uint16_t runningBuiltin_ = 0;
+  bool stepping_ = false;
   const Operand* runningOps_ = nullptr;
   uint8_t runningArgc_ = 0;
   ActionSlot action_;

@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "builtins/standard.hpp"
 #include "devices/lab/sim_robot.hpp"
 #include "test/runtime/server/load.hpp"
 
@@ -20,16 +19,13 @@ int main(int argc, char** argv) {
   lab::LabOptions lo;
   lo.chunk = tick * speed;  // simulated seconds per robot poll
   lab::SimRobot robot(lo);
-  vm::BuiltinTable table;
-  builtins::registerStandard(table, &robot);
   std::string dir = test::tmpDir("bench");
   server::EngineOptions eo;
   eo.runtime.roots = {"scripts", "stdlib"};
   eo.runtime.journal = dir + "/journal";
   eo.tick = tick;
   eo.realtimePriority = 20;  // SCHED_FIFO if permitted (printed)
-  eo.setup = [&](const vm::Program& p, std::string& why) { return robot.setup(p, why); };
-  server::Engine engine(eo, table, &robot, robot);
+  server::Engine engine(eo, robot, robot);
   std::string why;
   if (!engine.open(why)) {
     std::fprintf(stderr, "bench_server: %s\n", why.c_str());
@@ -42,7 +38,7 @@ int main(int argc, char** argv) {
   so.token = server::randomToken();
   so.roots = eo.runtime.roots;
   so.log = [](const std::string&) {};
-  server::Server srv(so, engine, table);
+  server::Server srv(so, engine, engine.builtins());
   if (!srv.start(why)) {
     std::fprintf(stderr, "bench_server: %s\n", why.c_str());
     return 1;

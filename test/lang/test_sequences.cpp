@@ -11,6 +11,7 @@
 #include "runtime/database.hpp"
 #include "runtime/labseq.hpp"
 #include "test/lang/table2.hpp"
+#include "test/runtime/fake_robot.hpp"
 
 namespace fs = std::filesystem;
 using namespace labseq;
@@ -125,23 +126,17 @@ TEST_CASE("the runtime refuses exactly the calls the simulation says fail, befor
   fs::path dir = root / ("labseq-mutations-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  // Builtins with the standard signatures that only count: anything that would move shows up.
-  vm::BuiltinTable base = standardTable(), table;
-  for (vm::Builtin b : base.all()) {
-    b.start = [](const vm::CallContext&, vm::ActionSlot&) { return ActionStatus::Succeeded; };
-    b.running = nullptr;
-    b.halted = nullptr;
-    table.add(std::move(b));
-  }
-  builtins::registerDeviceKeys(table);
-  struct NullHost : vm::Host {
-    Eigen::Isometry3d deviceFrame(uint32_t) override { return Eigen::Isometry3d::Identity(); }
-  } host;
+  // Every motion takes one poll: anything that would move shows up as a command.
+  test::FakeRobot robot;
+  robot.ticks = 1;
   std::string error;
-  auto rt = Runtime::open({{"scripts", "stdlib"}, dir / "journal.db"}, table, host, error);
+  Runtime::Options options;
+  options.roots = {"scripts", "stdlib"};
+  options.journal = dir / "journal.db";
+  auto rt = Runtime::open(options, robot, robot, error);
   REQUIRE_MESSAGE(rt, error);
   int builtinsRun = 0;
-  rt->vm().setObserver([](void* user, const vm::Event& e) {
+  rt->setObserver([](void* user, const vm::Event& e) {
     if (e.kind == vm::EventKind::BuiltinStart) ++*static_cast<int*>(user);
   }, &builtinsRun);
 
@@ -158,12 +153,16 @@ TEST_CASE("the runtime refuses exactly the calls the simulation says fail, befor
     std::size_t refusedAt = 0;
     for (std::size_t i = 0; i < all[k].size() && !refusedAt; ++i) {
       builtinsRun = 0;
-      REQUIRE(rt->start(all[k][i], {}));
+      RunRequest request;
+      request.function = all[k][i];
+      REQUIRE_FALSE(rt->start(request));
       vm::RunState st = rt->run();
+      while (st == vm::RunState::Suspended) st = rt->resume();
       if (st == vm::RunState::Failed) {
         refusedAt = i + 1;
         CHECK(builtinsRun == 0);
-        std::string why(rt->error());
+        CHECK(rt->outcome().failure == Failure::StateRefused);
+        std::string why = rt->outcome().message;
         CHECK(why.find("requires " + attribute + "=") != std::string::npos);
         CHECK(why.find("but " + attribute + " is") != std::string::npos);
       } else {

@@ -83,15 +83,18 @@ TEST_CASE("host arguments bind to the parameters of the invoked function") {
   CHECK_FALSE(w.machine->invoke(fn(*w.program, "Set"), none));
 }
 
-TEST_CASE("each invocation starts from the transforms as declared") {
+TEST_CASE("global transforms keep what an invocation set until the host resets them") {
   World w(std::string(kDecls) + "function Set(x: trsf, d: length)\n  setz x d\nend\n"
                                 "function F\n  gett t\n  call Set t 5mm\n  gett t\nend\n");
   CHECK(w.invoke("F") == RunState::Finished);
+  CHECK(w.invoke("F") == RunState::Finished);  // a Hold and its Take as two invocations
+  w.machine->resetGlobals();                    // the host: the platform drove, the measurement lapsed
   CHECK(w.invoke("F") == RunState::Finished);
-  REQUIRE(rec.trsfCount == 4);
+  REQUIRE(rec.trsfCount == 6);
   CHECK(rec.trsfs[0].translation().z() == 0);
   CHECK(rec.trsfs[1].translation().z() == doctest::Approx(0.005));
-  CHECK(rec.trsfs[2].translation().z() == 0);
+  CHECK(rec.trsfs[2].translation().z() == doctest::Approx(0.005));
+  CHECK(rec.trsfs[4].translation().z() == 0);
 }
 
 TEST_CASE("callif takes both outcomes, on TRANS and ROT, with every comparison") {

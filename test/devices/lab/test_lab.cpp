@@ -29,7 +29,8 @@ Run dryRun(LabOptions o = {}, std::vector<std::string> roots = {"scripts", "stdl
   return r;
 }
 
-// A failed run must end in a safe stop: nothing moves, brakes on, the failed action's CHANGES unknown.
+// A failed run must end in a safe stop: nothing moves, brakes on (what became unknown is the
+// host's rule: docs/host.md, checked case by case).
 void checkSafeStop(Run& r, const char* expect) {
   INFO(r.result.error, " at ", r.result.where);
   CHECK_FALSE(r.result.ok);
@@ -37,7 +38,6 @@ void checkSafeStop(Run& r, const char* expect) {
   CHECK(r.result.where.find(".seq:") != std::string::npos);
   CHECK(r.world->robot().brakesOn());
   CHECK_FALSE(r.world->robot().platformMoving());
-  CHECK(r.world->gate().describe().find("UNKNOWN") != std::string::npos);
 }
 
 }  // namespace
@@ -47,7 +47,7 @@ TEST_CASE("the full SampleManagement dry run succeeds against the simulated lab"
   INFO(r.result.error, " at ", r.result.where);
   REQUIRE(r.result.ok);
   CHECK(r.result.actions.size() == 25);
-  CHECK(r.world->gate().describe() == "holding=charger gripper=empty fridge=closed tubeempty=true centrifugeloaded=false barcode=true");
+  CHECK(r.world->describeState() == "holding=charger gripper=empty fridge=closed tubeempty=true centrifugeloaded=false barcode=true");
   const SampleRecord& s = r.world->robot().sample();
   CHECK(s.sampled);
   CHECK(s.spunSeconds >= 60);
@@ -112,14 +112,22 @@ TEST_CASE("faults end in a safe stop naming the line and device, or in a documen
     CHECK(hasEvent(r.world->robot(), "fault: the scanner failed to read"));
     CHECK(r.world->robot().sample().barcodeRead);
   }
-  SUBCASE("an obstacle on the path: the platform waits, then goes on or stops after its timeout") {
-    for (uint64_t seed : {1, 4}) {  // 17 s: goes on; 38 s: stops after 30 s
+  SUBCASE("an obstacle on the path: the platform waits long enough for a person to pass, then goes on") {
+    for (uint64_t seed : {1, 4}) {  // a person stands 17 s, 38 s: the default limit is 300 s
       Run r = with(FaultKind::Obstacle, seed);
-      CHECK(r.result.ok == (seed == 1));
-      CHECK(hasEvent(r.world->robot(), "platform stopped for an obstacle"));
-      if (r.result.ok) CHECK(hasEvent(r.world->robot(), "platform resumes: the obstacle is gone"));
-      else checkSafeStop(r, "obstacle in the path");
+      CHECK_MESSAGE(r.result.ok, r.result.error);
+      CHECK(hasEvent(r.world->robot(), "the platform stopped for an obstacle"));
+      CHECK(hasEvent(r.world->robot(), "is gone: the platform drives on"));
     }
+  }
+  SUBCASE("an obstacle that stays past the configured limit: a safe stop, and nothing else is unknown") {
+    LabOptions o;
+    o.fault = FaultKind::Obstacle;
+    o.faultSeed = 4;  // 38 s
+    o.obstacleTimeout = 20;
+    Run r = dryRun(o);
+    checkSafeStop(r, "obstacle in the path");
+    CHECK(r.result.outcome.unknown.empty());  // a drive changes no attribute
   }
   SUBCASE("a device moved by hand up to 1 cm / 5 deg: vision compensates") {
     for (uint64_t seed : {1, 2}) {
@@ -143,14 +151,19 @@ TEST_CASE("faults end in a safe stop naming the line and device, or in a documen
     checkSafeStop(r, "does not open");
     CHECK(r.result.error.find("centrifuge") != std::string::npos);
   }
-  SUBCASE("CAN frame timeout") {
+  SUBCASE("CAN frame timeout while driving: the state stays as it was (nothing the arm holds changed)") {
     Run r = with(FaultKind::CanTimeout, 3);
     checkSafeStop(r, "CAN");
     CHECK(r.result.error.find("mobile move") != std::string::npos);
+    CHECK(r.world->describeState().find("gripper=unknown") == std::string::npos);
   }
-  SUBCASE("tube dropped") {
+  SUBCASE("tube dropped: the gripper is re-established as empty from its sensor, holding is unknown") {
     Run r = with(FaultKind::TubeDropped, 3);
     checkSafeStop(r, "slipped out of the gripper");
+    CHECK(r.world->describeState().find("gripper=empty") != std::string::npos);
+    CHECK(r.world->describeState().find("holding=unknown") != std::string::npos);
+    REQUIRE(r.result.outcome.reestablished.size() == 1);
+    CHECK(r.result.outcome.reestablished[0].rfind("gripper=empty", 0) == 0);
   }
 }
 

@@ -7,8 +7,7 @@
 #include <thread>
 #include <unistd.h>
 
-#include "builtins/standard.hpp"
-#include "test/runtime/server/fake_robot.hpp"
+#include "test/runtime/fake_robot.hpp"
 #include "runtime/server/auth.hpp"
 #include "runtime/server/client.hpp"
 #include "runtime/server/engine.hpp"
@@ -27,7 +26,6 @@ inline std::string tmpDir(const std::string& name) {
 
 struct Rig {
   FakeRobot robot;
-  vm::BuiltinTable table;
   std::unique_ptr<server::Engine> engine;
   std::unique_ptr<server::Server> srv;
   std::string dir, token = server::randomToken();
@@ -38,15 +36,14 @@ struct Rig {
                std::string cert = {}, std::string key = {}) {
     dir = tmpDir(name);
     roots = dbRoots;
-    builtins::registerStandard(table, &robot);
     server::EngineOptions eo;
     eo.runtime.roots = roots;
     eo.runtime.journal = dir + "/journal";
     eo.tick = tick;
     eo.progressInterval = 0.02;
-    eo.scratchDir = dir + "/scratch";
+    eo.runtime.scratchDir = dir + "/scratch";
     eo.realtimePriority = 20;
-    engine = std::make_unique<server::Engine>(eo, table, &robot, robot);
+    engine = std::make_unique<server::Engine>(eo, robot, robot);
     std::string why;
     if (!engine->open(why)) throw std::runtime_error("engine: " + why);
     engine->start();
@@ -59,7 +56,7 @@ struct Rig {
     so.roots = roots;
     so.maxFrame = 4096;
     so.log = [this](const std::string& s) { logText += s + "\n"; };
-    srv = std::make_unique<server::Server>(so, *engine, table);
+    srv = std::make_unique<server::Server>(so, *engine, engine->builtins());
     if (!srv->start(why)) throw std::runtime_error("server: " + why);
   }
   ~Rig() {

@@ -186,7 +186,7 @@ TEST_CASE("the REPL under tmux: checked lines, completion, :state, Ctrl-C stops 
   }
   std::string dir = tmpDir("repl");
   std::string session = "labseq_repl_test_" + std::to_string(::getpid());
-  std::string cmd = std::string(LABSEQ_BIN) + " repl --db scripts --db stdlib --journal " + dir + "/lab.journal --history " + dir + "/history --speed 0.5";
+  std::string cmd = std::string(LABSEQ_BIN) + " repl --db scripts --db stdlib --history " + dir + "/history --speed 0.5";
   tmux("new-session -d -s " + session + " -x 160 -y 50 -c " + std::filesystem::current_path().string() + " 'HOME=" + dir + " " + cmd + "; sleep 30'");
   REQUIRE_MESSAGE(waitFor(session, "labseq> ", 60), capture(session));
 

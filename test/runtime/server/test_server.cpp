@@ -65,7 +65,9 @@ TEST_CASE("bad input gets JSON-RPC errors; the server and the robot are unchange
     CHECK(errorCode(call(*c, "frobnicate")) == code::kMethodNotFound);
     CHECK(errorCode(call(*c, "invoke", {{"function", 5}})) == code::kInvalidParams);
     CHECK(errorCode(call(*c, "invoke", {{"function", "Tour"}, {"args", "x"}})) == code::kInvalidParams);
-    CHECK(errorCode(call(*c, "invoke", {{"function", "Jog"}, {"args", {"12"}}})) == code::kInvalidParams);  // 12 is no length
+    CHECK(errorCode(call(*c, "invoke", {{"function", "Jog"}, {"args", {"12"}}, {"operator", true}})) == code::kInvalidParams);
+  // Jog has no checkstate: the process-control interface may not run it (an operator may).
+  CHECK(errorCode(call(*c, "invoke", {{"function", "Jog"}, {"args", {"12mm"}}})) == code::kOperatorOnly);  // 12 is no length
     CHECK(errorCode(call(*c, "invoke", {{"function", "Nope"}})) == code::kNoSuchFunction);
     CHECK(errorCode(call(*c, "execution.get", {{"execution", "x"}})) == code::kInvalidParams);
     CHECK(errorCode(call(*c, "execution.get", {{"execution", 999999}})) == code::kNoSuchExecution);
@@ -338,7 +340,7 @@ TEST_CASE("TLS with the operator's certificate; a plain client cannot talk to it
   server::ServerOptions so;
   so.token = rig.token;
   so.port = 0;
-  server::Server s(so, *rig.engine, rig.table);
+  server::Server s(so, *rig.engine, rig.engine->builtins());
   CHECK_FALSE(s.start(why));
   CHECK(why.find("--plain") != std::string::npos);
 }
