@@ -96,8 +96,28 @@ void addState(CLI::App& app, int& exitCode) {
   set->add_option("--reason", s->reason, "Why the operator knows this (journaled)")->required();
   set->add_option("--who", s->who, "Who sets it (default: $USER)");
   addCommonOptions(set, *o);
+  CLI::App* init = sub->add_subcommand("init", "Create a new journal in the scripts' initial state (refuses an existing file)");
+  addCommonOptions(init, *o);
+  init->callback([o, &exitCode] {
+    std::string error;
+    auto schema = scriptSchema(*o, error);
+    if (!schema) {
+      std::cerr << "labseq state init: " << error << '\n';
+      exitCode = 1;
+      return;
+    }
+    auto sm = state::StateMachine::create(o->journal, *schema);
+    if (!sm) {
+      std::cerr << "labseq state init: " << sm.error().message << '\n';
+      exitCode = 1;
+      return;
+    }
+    std::cout << "created journal " << o->journal << '\n';
+    printState(*sm);
+    exitCode = 0;
+  });
   sub->callback([o, sub, &exitCode] {
-    if (sub->got_subcommand("set")) return;
+    if (sub->got_subcommand("set") || sub->got_subcommand("init")) return;
     std::string error;
     auto sm = openState(*o, error);
     if (!sm) {

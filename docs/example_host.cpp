@@ -223,6 +223,7 @@ int main() {
   RuntimeOptions options;
   options.roots = {dir.string()};
   options.journal = dir / "lab.journal";
+  options.createJournal = true;  // a new lab; a real host opens its existing journal (labseq state init makes one)
   auto rt = Runtime::open(options, table, host, error);
   if (!rt) {
     std::fprintf(stderr, "open: %s\n", error.c_str());

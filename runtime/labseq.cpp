@@ -37,7 +37,8 @@ std::unique_ptr<Runtime> Runtime::open(RuntimeOptions options, const vm::Builtin
     error = schema.error().message;
     return nullptr;
   }
-  auto machine = state::StateMachine::open(rt->options_.journal, *schema);
+  auto machine = rt->options_.createJournal ? state::StateMachine::create(rt->options_.journal, *schema)
+                                            : state::StateMachine::open(rt->options_.journal, *schema);
   if (!machine) {
     error = machine.error().message;
     return nullptr;

@@ -20,10 +20,11 @@ namespace labseq {
 
 struct RuntimeOptions {
   std::vector<std::string> roots;        // script database: directories and files
-  std::filesystem::path journal;         // the durable state journal (SQLite)
+  std::filesystem::path journal;         // the durable state journal (SQLite); must exist unless createJournal
   vm::Limits limits{};
   bool keepLastGood = false;             // run the last good version when an edit breaks the check
   ChangeDetection changes = ChangeDetection::Watch;  // how edits are found before an invocation
+  bool createJournal = false;            // create a new journal (refused if the file exists) instead of opening one
 };
 
 class Runtime {

@@ -212,19 +212,19 @@ struct Journal::Impl {
 Result<Journal> Journal::open(const std::filesystem::path& path, const Schema& schema, Access access,
                               SchemaChange change) {
   const bool readOnly = access == Access::ReadOnly;
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT)
+      return Error{ErrorCode::NotFound, "no journal at " + path.string() + ": create one with labseq state init"};
+    return journalError(ErrorCode::Io, path, std::string("cannot access: ") + std::strerror(errno));
+  } else if (!S_ISREG(st.st_mode)) {
+    return journalError(ErrorCode::Io, path, "is not a regular file");
+  }
   FileLock lock;
   if (!readOnly) {
     auto l = FileLock::acquire(path.string() + ".lock", "journal " + path.string());
     if (!l) return l.error();
     lock = std::move(*l);
-  }
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) {
-    if (errno != ENOENT || readOnly)
-      return journalError(ErrorCode::Io, path, std::string("cannot access: ") + std::strerror(errno));
-    if (auto e = createJournal(path, schema)) return *e;
-  } else if (!S_ISREG(st.st_mode)) {
-    return journalError(ErrorCode::Io, path, "is not a regular file");
   }
   // Probe access ourselves: sqlite reports EACCES only as "unable to open database file". Not by
   // open()+close(): closing any fd of the file would drop this process's POSIX (sqlite) locks on it.
@@ -252,6 +252,14 @@ Result<Journal> Journal::open(const std::filesystem::path& path, const Schema& s
       return journalError(ErrorCode::Io, path, "schema migration failed, nothing changed: " + *e);
   if (auto e = impl->prepareAll()) return *e;
   return Journal(std::move(impl));
+}
+
+Result<Journal> Journal::create(const std::filesystem::path& path, const Schema& schema) {
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) == 0)
+    return journalError(ErrorCode::Invalid, path, "already exists; it is left untouched (open it, or choose another path)");
+  if (auto e = createJournal(path, schema)) return *e;
+  return open(path, schema, Access::Write);
 }
 
 Journal::Journal(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}

@@ -30,7 +30,7 @@ struct SnapshotUpdate {
   Value value;
 };
 
-// Write: one writer per journal, enforced by an flock on "<path>.lock"; creates the journal if missing.
+// Write: one writer per journal, enforced by an flock on "<path>.lock".
 // ReadOnly: for listing the history while a writer runs; never creates, locks or writes.
 enum class Access { Write, ReadOnly };
 // Refuse: a journal written for another attribute set is an error (SchemaMismatch).
@@ -41,12 +41,15 @@ enum class SchemaChange { Refuse, Migrate };
 
 class Journal {
  public:
-  // Opens `path`, or creates it (atomically: built aside, then linked into place) if it does not exist.
-  // Errors: Io (cannot access/open), Corrupt (not SQLite, not a labseq journal, integrity_check fails,
-  // newer format), SchemaMismatch (attribute set differs; lists every difference), InUse (another
-  // writer holds the lock).
+  // Opens the existing journal `path`; it never creates one (a journal that vanished must not come
+  // back as the initial state). Errors: NotFound (no file at `path`), Io (cannot access/open), Corrupt
+  // (not SQLite, not a labseq journal, integrity_check fails, newer format), SchemaMismatch (attribute
+  // set differs; lists every difference), InUse (another writer holds the lock).
   static Result<Journal> open(const std::filesystem::path& path, const Schema& schema, Access access = Access::Write,
                               SchemaChange change = SchemaChange::Refuse);
+  // Creates a new journal (atomically: built aside, then linked into place) and opens it for writing.
+  // Invalid if anything exists at `path`: an existing file is never replaced.
+  static Result<Journal> create(const std::filesystem::path& path, const Schema& schema);
 
   Journal(Journal&&) noexcept;
   Journal& operator=(Journal&&) noexcept;

@@ -54,11 +54,21 @@ Result<StateMachine> StateMachine::open(const std::filesystem::path& path, const
                                         SchemaChange change) {
   auto journal = Journal::open(path, schema, Access::Write, change);
   if (!journal) return journal.error();
-  auto values = journal->loadSnapshot();
+  return recover(std::move(*journal));
+}
+
+Result<StateMachine> StateMachine::create(const std::filesystem::path& path, const Schema& schema) {
+  auto journal = Journal::create(path, schema);
+  if (!journal) return journal.error();
+  return recover(std::move(*journal));
+}
+
+Result<StateMachine> StateMachine::recover(Journal journal) {
+  auto values = journal.loadSnapshot();
   if (!values) return values.error();
-  auto open = journal->openInvocations();
+  auto open = journal.openInvocations();
   if (!open) return open.error();
-  StateMachine sm(std::move(*journal), std::move(*values));
+  StateMachine sm(std::move(journal), std::move(*values));
   for (const Record& start : *open)
     if (auto r = sm.closeInterrupted(start); !r) return r.error();
   return sm;

@@ -32,11 +32,14 @@ struct Refusal {
 
 class StateMachine {
  public:
-  // Opens (or creates) the journal and recovers the last committed state. Invocations that were
+  // Opens the existing journal and recovers the last committed state. Invocations that were
   // started but never ended are closed as `interrupted` and their CHANGES attributes become unknown.
-  // A journal of another attribute set is refused unless `change` is SchemaChange::Migrate.
+  // A journal of another attribute set is refused unless `change` is SchemaChange::Migrate. A missing
+  // journal is refused (ErrorCode::NotFound): only create() makes one.
   static Result<StateMachine> open(const std::filesystem::path& journal, const Schema& schema,
                                    SchemaChange change = SchemaChange::Refuse);
+  // Creates a new journal in the initial state (Journal::create: refuses an existing file) and opens it.
+  static Result<StateMachine> create(const std::filesystem::path& journal, const Schema& schema);
 
   const Schema& schema() const { return journal_.schema(); }
   Value value(AttrIndex a) const { return values_[a]; }
@@ -69,6 +72,7 @@ class StateMachine {
     std::vector<Condition> changes;
   };
   StateMachine(Journal journal, std::vector<Value> values);
+  static Result<StateMachine> recover(Journal journal);
   Result<void> finish(InvocationId id, Outcome outcome, std::string_view message);
   Result<void> closeInterrupted(const Record& start);
 

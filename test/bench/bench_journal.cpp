@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
               fs.f_type == 0x01021994 ? ", tmpfs: NOT a disk figure" : "");
 
   {
-    auto opened = StateMachine::open(path, testing::labSchema());
+    auto opened = StateMachine::create(path, testing::labSchema());
     if (!opened) die(opened.error());
     StateMachine& sm = *opened;
     const AttrIndex fridge = sm.schema().findAttribute("fridge").value();

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   server::EngineOptions eo;
   eo.runtime.roots = {"scripts", "stdlib"};
   eo.runtime.journal = dir + "/journal";
+  eo.runtime.createJournal = true;  // dir is fresh
   eo.tick = tick;
   eo.realtimePriority = 20;  // SCHED_FIFO if permitted (printed)
   eo.setup = [&](const vm::Program& p, std::string& why) { return robot.setup(p, why); };

@@ -138,7 +138,9 @@ TEST_CASE("the runtime refuses exactly the calls the simulation says fail, befor
     Eigen::Isometry3d deviceFrame(uint32_t) override { return Eigen::Isometry3d::Identity(); }
   } host;
   std::string error;
-  auto rt = Runtime::open({{"scripts", "stdlib"}, dir / "journal.db"}, table, host, error);
+  RuntimeOptions options{{"scripts", "stdlib"}, dir / "journal.db"};
+  options.createJournal = true;  // dir is fresh
+  auto rt = Runtime::open(options, table, host, error);
   REQUIRE_MESSAGE(rt, error);
   int builtinsRun = 0;
   rt->vm().setObserver([](void* user, const vm::Event& e) {

@@ -42,6 +42,7 @@ struct Rig {
     server::EngineOptions eo;
     eo.runtime.roots = roots;
     eo.runtime.journal = dir + "/journal";
+    eo.runtime.createJournal = true;  // dir is fresh
     eo.tick = tick;
     eo.progressInterval = 0.02;
     eo.scratchDir = dir + "/scratch";

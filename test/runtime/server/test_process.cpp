@@ -29,8 +29,16 @@ struct Child {
   std::string output;
 };
 
+// `labseq state init` of dir/lab.journal, unless it exists (a restart reuses it).
+void initJournal(const std::string& dir) {
+  if (std::filesystem::exists(dir + "/lab.journal")) return;
+  const std::string cmd = std::string(LABSEQ_BIN) + " state init --db scripts --db stdlib --journal " + dir + "/lab.journal >/dev/null";
+  REQUIRE_MESSAGE(std::system(cmd.c_str()) == 0, cmd);
+}
+
 // Starts `labseq serve --plain --port 0 ...` and reads the port from its first line.
 Child spawnServer(const std::string& dir, const std::vector<std::string>& extra) {
+  initJournal(dir);
   int out[2];
   REQUIRE(::pipe(out) == 0);
   std::vector<std::string> args = {LABSEQ_BIN, "serve", "--plain", "--port", "0", "--db", "scripts", "--db", "stdlib",
@@ -185,6 +193,7 @@ TEST_CASE("the REPL under tmux: checked lines, completion, :state, Ctrl-C stops 
     return;
   }
   std::string dir = tmpDir("repl");
+  initJournal(dir);
   std::string session = "labseq_repl_test_" + std::to_string(::getpid());
   std::string cmd = std::string(LABSEQ_BIN) + " repl --db scripts --db stdlib --journal " + dir + "/lab.journal --history " + dir + "/history --speed 0.5";
   tmux("new-session -d -s " + session + " -x 160 -y 50 -c " + std::filesystem::current_path().string() + " 'HOME=" + dir + " " + cmd + "; sleep 30'");

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+#include <string_view>
 
 #include "test/runtime/state/lab_schema.hpp"
 #include "runtime/state/state_machine.hpp"
@@ -52,10 +53,12 @@ void must(const R& r) {
 
 }  // namespace
 
+// Usage: crash_child JOURNAL SEED open|create
 int main(int argc, char** argv) {
-  if (argc != 3) return 2;
+  if (argc != 4) return 2;
   std::mt19937 rng(static_cast<unsigned>(std::strtoul(argv[2], nullptr, 10)));
-  auto opened = StateMachine::open(argv[1], testing::labSchema());
+  auto opened = std::string_view(argv[3]) == "create" ? StateMachine::create(argv[1], testing::labSchema())
+                                                      : StateMachine::open(argv[1], testing::labSchema());
   if (!opened) die(opened.error());
   StateMachine& sm = *opened;
   ack(sm);

@@ -24,8 +24,9 @@ struct Trial {
 
 // The delay counts from the fork (wait_acks = 0) or from the child's wait_acks-th acknowledgement
 // (1 = journal opened and recovered), so kills also land deep in the sequence on a slow disk.
+// `mode` "create" makes the child create the journal instead of opening it.
 Trial runChild(const std::filesystem::path& journal, unsigned seed, std::chrono::microseconds delay,
-                int waitAcks = 0) {
+                int waitAcks = 0, const char* mode = "open") {
   int fds[2];
   REQUIRE(::pipe2(fds, O_CLOEXEC) == 0);
   const std::string seedText = std::to_string(seed);
@@ -34,7 +35,7 @@ Trial runChild(const std::filesystem::path& journal, unsigned seed, std::chrono:
   if (pid == 0) {
     // fd 3 must survive exec: dup2 clears O_CLOEXEC, but not when the fds are equal.
     if (fds[1] == 3 ? ::fcntl(3, F_SETFD, 0) < 0 : ::dup2(fds[1], 3) < 0) ::_exit(5);
-    ::execl(LABSEQ_CRASH_CHILD, LABSEQ_CRASH_CHILD, journal.c_str(), seedText.c_str(), nullptr);
+    ::execl(LABSEQ_CRASH_CHILD, LABSEQ_CRASH_CHILD, journal.c_str(), seedText.c_str(), mode, nullptr);
     ::_exit(6);
   }
   ::close(fds[1]);
@@ -60,7 +61,7 @@ TEST_CASE("SIGKILL at random points never loses an acknowledged commit or tears 
   const Schema schema = testing::labSchema();
   const auto initial = testing::initialByName(schema);
   {  // killing during creation is covered by its own test; here every child finds the journal
-    auto sm = StateMachine::open(journal, schema);
+    auto sm = StateMachine::create(journal, schema);
     REQUIRE_MESSAGE(sm.ok(), sm.error().message);
   }
   std::mt19937 rng(20261212);
@@ -109,7 +110,7 @@ TEST_CASE("SIGKILL during creation leaves either no journal or a complete one") 
   int created = 0;
   for (int trial = 0; trial < 30; ++trial) {
     const auto journal = dir / ("create-" + std::to_string(trial) + ".db");
-    const Trial t = runChild(journal, 1, std::chrono::microseconds(rng() % 80'000));
+    const Trial t = runChild(journal, 1, std::chrono::microseconds(rng() % 80'000), 0, "create");
     REQUIRE(t.killed);
     if (!std::filesystem::exists(journal)) {
       REQUIRE(t.acked.empty());

@@ -21,7 +21,7 @@ std::vector<Condition> conds(const Schema& s, const char* text) { return s.parse
 
 // A journal with some history: unpark, pick (completed), then a failed hold.
 void makeHistory(const std::filesystem::path& p, int samples = 0) {
-  auto sm = StateMachine::open(p, testing::labSchema());
+  auto sm = StateMachine::create(p, testing::labSchema());
   REQUIRE_MESSAGE(sm.ok(), sm.error().message);
   const Schema& s = sm->schema();
   REQUIRE(sm->complete(*sm->begin("UnparkCharger", "", conds(s, "holding=charger"), conds(s, "holding=false"))).ok());
@@ -66,7 +66,7 @@ TEST_CASE("an invocation without an end is closed as interrupted and its CHANGES
   TempDir dir;
   const auto p = dir / "j.db";
   {
-    auto sm = StateMachine::open(p, testing::labSchema());
+    auto sm = StateMachine::create(p, testing::labSchema());
     const Schema& s = sm->schema();
     REQUIRE(sm->begin("UnparkCharger", "", conds(s, "holding=charger"), conds(s, "holding=false, fridge=open")).ok());
   }  // destroyed mid-function, as if the process died
@@ -232,4 +232,25 @@ TEST_CASE("an unreadable journal is refused with the errno reason") {
   CHECK(WEXITSTATUS(status) == 0);
   ::chmod(p.c_str(), 0644);
   CHECK(StateMachine::open(p, testing::labSchema()).ok());
+}
+
+TEST_CASE("a missing journal is refused, never recreated; create refuses an existing file") {
+  TempDir dir;
+  const auto p = dir / "j.db";
+  auto missing = StateMachine::open(p, testing::labSchema());
+  REQUIRE_FALSE(missing.ok());
+  CHECK(missing.error().code == ErrorCode::NotFound);
+  CHECK(missing.error().message == "no journal at " + p.string() + ": create one with labseq state init");
+  CHECK(Journal::open(p, testing::labSchema(), Access::ReadOnly).error().code == ErrorCode::NotFound);
+  CHECK(std::filesystem::is_empty(dir.path()));  // nothing was created beside it either
+
+  makeHistory(p);
+  auto again = StateMachine::create(p, testing::labSchema());
+  REQUIRE_FALSE(again.ok());
+  CHECK(again.error().code == ErrorCode::Invalid);
+  CHECK(again.error().message.find("already exists") != std::string::npos);
+  CHECK(StateMachine::open(p, testing::labSchema())->value(1) == 1);  // the history is intact (gripper=nunc)
+
+  std::filesystem::remove(p);  // deleted between runs: refused, not reborn in the initial state
+  CHECK(StateMachine::open(p, testing::labSchema()).error().code == ErrorCode::NotFound);
 }

@@ -12,8 +12,9 @@ namespace {
 
 std::vector<Condition> conds(const Schema& s, const char* text) { return s.parseConditions(text).value(); }
 
+// A new journal at `p` (every caller passes a fresh directory).
 StateMachine openLab(const std::filesystem::path& p) {
-  auto sm = StateMachine::open(p, testing::labSchema());
+  auto sm = StateMachine::create(p, testing::labSchema());
   REQUIRE_MESSAGE(sm.ok(), sm.error().message);
   return std::move(*sm);
 }
