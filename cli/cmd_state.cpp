@@ -2,6 +2,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <optional>
+#include <span>
 #include <unistd.h>
 
 #include "builtins/standard.hpp"
@@ -64,14 +65,20 @@ std::unique_ptr<state::StateMachine> openState(const StateOptions& o, std::strin
   return std::make_unique<state::StateMachine>(std::move(*sm));
 }
 
-void printState(const state::StateMachine& sm) {
-  const auto& schema = sm.schema();
+void printState(const state::Schema& schema, std::span<const state::Value> values) {
   for (state::AttrIndex a = 0; a < schema.size(); ++a) {
     const auto& attr = schema.attribute(a);
-    state::Value v = sm.value(a);
+    state::Value v = values[a];
     std::cout << attr.name << '=' << (v == state::kUnknown ? "unknown" : std::string(schema.valueName(a, v)))
               << (attr.reasonability ? "  (reasonability)" : "") << '\n';
   }
+}
+
+// A reader's warning: the journal lost committed records (a writer refuses to open it).
+void warnLoss(const state::Journal& j, const char* command) {
+  std::cerr << command << ": WARNING: journal " << j.path().string() << ": committed records were lost: "
+            << state::escapeText(j.loss())
+            << ". A server refuses to start on it; after checking the lab, run labseq state accept-loss --reason ...\n";
 }
 
 void addCommonOptions(CLI::App* sub, StateOptions& o) {
@@ -83,7 +90,7 @@ void addCommonOptions(CLI::App* sub, StateOptions& o) {
 
 void addState(CLI::App& app, int& exitCode) {
   auto o = std::make_shared<StateOptions>();
-  CLI::App* sub = app.add_subcommand("state", "Show the live state (recovered from the journal); `state set` overrides it");
+  CLI::App* sub = app.add_subcommand("state", "Show the live state (read-only: no lock, no recovery); `state set` overrides it");
   addCommonOptions(sub, *o);
   struct SetOptions {
     std::string assignment, reason, who;
@@ -98,6 +105,11 @@ void addState(CLI::App& app, int& exitCode) {
   addCommonOptions(set, *o);
   CLI::App* init = sub->add_subcommand("init", "Create a new journal in the scripts' initial state (refuses an existing file)");
   addCommonOptions(init, *o);
+  CLI::App* accept = sub->add_subcommand(
+      "accept-loss", "After a detected loss of committed records: continue from what the journal holds (journaled; every attribute becomes unknown)");
+  accept->add_option("--reason", s->reason, "What the operator checked in the lab (journaled)")->required();
+  accept->add_option("--who", s->who, "Who decides (default: $USER)");
+  addCommonOptions(accept, *o);
   init->callback([o, &exitCode] {
     std::string error;
     auto schema = scriptSchema(*o, error);
@@ -113,22 +125,56 @@ void addState(CLI::App& app, int& exitCode) {
       return;
     }
     std::cout << "created journal " << o->journal << '\n';
-    printState(*sm);
+    printState(sm->schema(), sm->values());
+    exitCode = 0;
+  });
+  accept->callback([o, s, &exitCode] {
+    std::string error;
+    auto schema = scriptSchema(*o, error);
+    if (!schema) {
+      std::cerr << "labseq state accept-loss: " << error << '\n';
+      exitCode = 1;
+      return;
+    }
+    auto sm = state::StateMachine::acceptLoss(o->journal, *schema, s->reason, s->who);
+    if (!sm) {
+      std::cerr << "labseq state accept-loss: " << sm.error().message << '\n';
+      exitCode = 1;
+      return;
+    }
+    std::cout << "journaled: " << state::escapeText(sm->journal().loss()) << "; accepted by " << state::escapeText(s->who)
+              << "\nevery attribute is unknown: set each after checking the lab (labseq state set ATTR=VALUE --reason ...)\n";
+    printState(sm->schema(), sm->values());
     exitCode = 0;
   });
   sub->callback([o, sub, &exitCode] {
-    if (sub->got_subcommand("set") || sub->got_subcommand("init")) return;
+    if (sub->got_subcommand("set") || sub->got_subcommand("init") || sub->got_subcommand("accept-loss")) return;
     std::string error;
-    auto sm = openState(*o, error);
-    if (!sm) {
+    // Read-only: works beside a running server, and after a crash leaves the recovery to the next
+    // writer (which journals the interrupted invocations and reports them).
+    auto j = openJournalReadOnly(*o, error);
+    if (!j) {
       std::cerr << "labseq state: " << error << '\n';
       exitCode = 1;
       return;
     }
-    printState(*sm);
-    for (const auto& r : sm->interruptedAtOpen())
-      std::cout << "note: '" << r.function << "' was interrupted (the process stopped while it ran); its changes are unknown\n";
+    auto values = j->loadSnapshot();
+    auto open = values ? j->openInvocations() : Result<std::vector<state::Record>>(values.error());
+    if (!open) {
+      std::cerr << "labseq state: " << open.error().message << '\n';
+      exitCode = 1;
+      return;
+    }
+    printState(j->schema(), *values);
+    for (const auto& r : *open)
+      std::cout << "note: '" << state::escapeText(r.function) << "' (#" << r.seq
+                << ") has no end record: it is running, or its process stopped (then the next start closes it as "
+                   "interrupted and its changes become unknown)\n";
     exitCode = 0;
+    if (!j->loss().empty()) {
+      warnLoss(*j, "labseq state");
+      exitCode = 1;
+    }
   });
   set->callback([o, s, &exitCode] {
     std::string error;
@@ -167,7 +213,7 @@ void addState(CLI::App& app, int& exitCode) {
       exitCode = 1;
       return;
     }
-    std::cout << attr << '=' << value << " (journaled: " << s->reason << ")\n";
+    std::cout << attr << '=' << value << " (journaled: " << state::escapeText(s->reason) << ")\n";
     exitCode = 0;
   });
 }
@@ -207,6 +253,10 @@ void addJournal(CLI::App& app, int& exitCode) {
     }
     for (const auto& r : *rows) std::cout << state::formatRecord(r) << '\n';
     exitCode = 0;
+    if (!sm->loss().empty()) {
+      warnLoss(*sm, "labseq journal");
+      exitCode = 1;
+    }
   });
 }
 

@@ -6,5 +6,6 @@ labseq_add_library(labseq_state STATIC
   record.cpp
   schema.cpp
   sqlite.cpp
-  state_machine.cpp)
+  state_machine.cpp
+  watermark.cpp)
 target_link_libraries(labseq_state PUBLIC labseq_common SQLite::SQLite3 PRIVATE nlohmann_json::nlohmann_json)

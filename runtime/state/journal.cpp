@@ -7,12 +7,16 @@
 
 #include <cerrno>
 #include <chrono>
+#include <climits>
+#include <cstdlib>
 #include <cstring>
+#include <iostream>
 #include <map>
 
 #include "runtime/state/file_lock.hpp"
 #include "runtime/state/journal_format.hpp"
 #include "runtime/state/sqlite.hpp"
+#include "runtime/state/watermark.hpp"
 
 namespace labseq::state {
 namespace {
@@ -87,20 +91,50 @@ void bindRecord(sql::Statement& st, const Record& r) {
   st.bind(16, r.value);
 }
 
+void logToStderr(const std::string& line) { std::cerr << "labseq: " << line << std::endl; }
+
+// The file a journal path names: symbolic links resolved once, so every name of the journal
+// finds the same lock, -wal and watermark. NotFound if nothing (or a dangling link) is there.
+Result<std::filesystem::path> resolve(const std::filesystem::path& path) {
+  char buf[PATH_MAX];
+  if (::realpath(path.c_str(), buf)) return std::filesystem::path(buf);
+  if (errno == ENOENT) {
+    std::string hint;
+    if (::access(Watermark::pathFor(path).c_str(), F_OK) == 0)
+      hint = " (its watermark " + Watermark::pathFor(path).string() + " is still there: the journal was deleted or moved)";
+    return Error{ErrorCode::NotFound, "no journal at " + path.string() + hint + ": create one with labseq state init"};
+  }
+  return journalError(ErrorCode::Io, path, std::string("cannot access: ") + std::strerror(errno));
+}
+
 }  // namespace
 
 struct Journal::Impl {
-  std::filesystem::path path;
+  std::filesystem::path path;  // as given, for messages
+  std::filesystem::path file;  // the resolved file
   Schema schema;
   bool readOnly = false;
   FileLock lock;  // released last, after the connection is closed
+  Watermark watermark;
   sql::Db db;  // declared before the statements: they are finalized first
   sql::Statement begin, commit, rollback, maxSeq, insertEvent, updateSnapshot, selectSnapshot,
-      selectOpen, selectHistory;
+      selectOpen, selectHistory, selectSeq;
   Seq lastSeq = 0;
-  std::string failed;  // set after an I/O failure inside a transaction
+  std::string failed;  // set after a failed write: the journal stops writing
   std::map<std::string, StoredAttribute> stored;  // the attribute schema found in the file
   std::string differences;                        // stored vs. given schema; migrated if non-empty
+  std::string loss;                               // committed records found missing at open
+  bool resetMark = false;  // an accepted loss: the next mark replaces both slots (its seq may be lower)
+  std::function<void(const std::string&)> log = logToStderr;
+
+  // Stops the journal: this and every later commit fail with `e`, logged once.
+  Error stop(Error e) {
+    if (failed.empty()) {
+      failed = e.message;
+      log(e.message + "; the journal refuses further writes");
+    }
+    return e;
+  }
 
   Error error(const std::string& why) const {
     const int rc = sqlite3_extended_errcode(db.get());
@@ -187,7 +221,9 @@ struct Journal::Impl {
     const std::string hist = std::string("SELECT ") + kColumns +
                              " FROM events WHERE time_ns>=?1 AND time_ns<=?2 AND (?3 IS NULL OR kind=?3)"
                              " ORDER BY seq DESC LIMIT ?4";
+    const std::string bySeq = std::string("SELECT ") + kColumns + " FROM events WHERE seq=?1";
     for (auto [st, text] : {std::pair{&begin, "BEGIN IMMEDIATE"}, {&commit, "COMMIT"}, {&rollback, "ROLLBACK"},
+                            {&selectSeq, bySeq.c_str()},
                             {&maxSeq, "SELECT coalesce(max(seq), 0) FROM events"},
                             {&insertEvent, insert.c_str()},
                             {&updateSnapshot, "UPDATE snapshot SET value=?2 WHERE attribute=?1"},
@@ -204,53 +240,129 @@ struct Journal::Impl {
     Error e = error(why);
     rollback.step();
     rollback.reset();
-    failed = e.message;
-    return e;
+    return stop(std::move(e));
+  }
+
+  Result<std::optional<Record>> recordAt(Seq seq) {
+    selectSeq.bind(1, seq);
+    const int rc = selectSeq.step();
+    std::optional<Record> r;
+    if (rc == SQLITE_ROW) r = readRecord(selectSeq);
+    selectSeq.reset();
+    if (rc != SQLITE_ROW && rc != SQLITE_DONE) return error("cannot read record " + std::to_string(seq));
+    return r;
+  }
+
+  // Compares the watermark with the journal; fills `loss` with what is missing.
+  std::optional<Error> checkWatermark(bool present) {
+    const std::string wm = Watermark::pathFor(file).string();
+    if (!present) {
+      loss = "the watermark " + wm + " is missing, so whether committed records were lost cannot be checked";
+      return std::nullopt;
+    }
+    auto mark = watermark.read();
+    if (!mark) return journalError(ErrorCode::Io, path, mark.error().message);
+    if (!*mark) {
+      loss = "the watermark " + wm + " is damaged (no valid entry)";
+      return std::nullopt;
+    }
+    const Mark m = **mark;
+    if (m.seq > lastSeq) {
+      loss = "records " + std::to_string(lastSeq + 1) + ".." + std::to_string(m.seq) +
+             " are missing: the watermark says seq " + std::to_string(m.seq) + " was committed, the journal ends at seq " +
+             std::to_string(lastSeq) + " (its -wal file was damaged, truncated or deleted, or the file was replaced by an older copy)";
+      return std::nullopt;
+    }
+    auto r = recordAt(m.seq);
+    if (!r) return r.error();
+    if (!*r || recordHash(**r) != m.hash)
+      loss = "record " + std::to_string(m.seq) + " is not the one that was committed (the watermark's hash differs): the journal was altered or replaced";
+    return std::nullopt;
+  }
+
+  // Makes the watermark name the journal's last record (after creation, migration, an accepted loss).
+  std::optional<Error> markLast() {
+    auto r = recordAt(lastSeq);
+    if (!r) return r.error();
+    if (!*r) return journalError(ErrorCode::Corrupt, path, "has no record " + std::to_string(lastSeq));
+    if (auto w = watermark.write({lastSeq, recordHash(**r)}); !w) return journalError(ErrorCode::Io, path, w.error().message);
+    return std::nullopt;
   }
 };
 
 Result<Journal> Journal::open(const std::filesystem::path& path, const Schema& schema, Access access,
-                              SchemaChange change) {
+                              SchemaChange change, Loss lossPolicy) {
   const bool readOnly = access == Access::ReadOnly;
+  auto resolved = resolve(path);
+  if (!resolved) return resolved.error();
+  const std::filesystem::path file = *resolved;
   struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) {
-    if (errno == ENOENT)
-      return Error{ErrorCode::NotFound, "no journal at " + path.string() + ": create one with labseq state init"};
+  if (::lstat(file.c_str(), &st) != 0)
     return journalError(ErrorCode::Io, path, std::string("cannot access: ") + std::strerror(errno));
-  } else if (!S_ISREG(st.st_mode)) {
-    return journalError(ErrorCode::Io, path, "is not a regular file");
-  }
-  FileLock lock;
-  if (!readOnly) {
-    auto l = FileLock::acquire(path.string() + ".lock", "journal " + path.string());
-    if (!l) return l.error();
-    lock = std::move(*l);
-  }
-  // Probe access ourselves: sqlite reports EACCES only as "unable to open database file". Not by
-  // open()+close(): closing any fd of the file would drop this process's POSIX (sqlite) locks on it.
-  if (::faccessat(AT_FDCWD, path.c_str(), readOnly ? R_OK : R_OK | W_OK, AT_EACCESS) != 0)
+  if (!S_ISREG(st.st_mode)) return journalError(ErrorCode::Io, path, "is not a regular file");
+  // Probe access ourselves: sqlite reports EACCES only as "unable to open database file". The lock's
+  // descriptor stays open until the connection is closed: closing any descriptor of the file would
+  // drop this process's POSIX (sqlite) locks on it.
+  if (::faccessat(AT_FDCWD, file.c_str(), readOnly ? R_OK : R_OK | W_OK, AT_EACCESS) != 0)
     return journalError(ErrorCode::Io, path,
                          std::string(readOnly ? "cannot open for reading: " : "cannot open for reading and writing: ") +
                              std::strerror(errno));
+  FileLock lock;
+  if (!readOnly) {
+    auto l = FileLock::acquire(file, "journal " + path.string());
+    if (!l) return l.error();
+    lock = std::move(*l);
+    if (::stat(file.c_str(), &st) != 0) return journalError(ErrorCode::Io, path, std::string("cannot access: ") + std::strerror(errno));
+  }
+  // SQLite finds the -wal by name: a second name of the same file would get a -wal of its own.
+  if (st.st_nlink > 1)
+    return journalError(ErrorCode::Invalid, path,
+                         "has " + std::to_string(st.st_nlink) +
+                             " hard links: a journal must have one name (a second name would get its own -wal file "
+                             "and split the history); remove the extra links (a symbolic link is fine)");
   // A rollback journal beside it would be replayed into the file on first read: not ours, don't touch.
-  if (std::filesystem::exists(path.string() + "-journal"))
+  if (std::filesystem::exists(file.string() + "-journal"))
     return journalError(ErrorCode::Corrupt, path, "has a rollback journal (-journal) beside it: not a labseq journal");
+  const bool accept = !readOnly && lossPolicy == Loss::Accept;
+  auto mark = Watermark::open(Watermark::pathFor(file), !readOnly, accept);
+  if (!mark && mark.error().code != ErrorCode::NotFound) return journalError(ErrorCode::Io, path, mark.error().message);
 
   sqlite3* raw = nullptr;
-  const int flags = (readOnly ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE) | SQLITE_OPEN_NOMUTEX;
-  const int rc = sqlite3_open_v2(path.c_str(), &raw, flags, nullptr);
-  auto impl = std::make_unique<Impl>(
-      Impl{path, schema, readOnly, std::move(lock), sql::Db(raw), {}, {}, {}, {}, {}, {}, {}, {}, {}, 0, {}, {}, {}});
+  const int flags = (readOnly ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE) | SQLITE_OPEN_NOMUTEX | SQLITE_OPEN_NOFOLLOW;
+  const int rc = sqlite3_open_v2(file.c_str(), &raw, flags, nullptr);
+  auto impl = std::make_unique<Impl>();
+  impl->path = path;
+  impl->file = file;
+  impl->schema = schema;
+  impl->readOnly = readOnly;
+  impl->lock = std::move(lock);
+  if (mark) impl->watermark = std::move(*mark);
+  impl->db = sql::Db(raw);
   if (rc != SQLITE_OK) return impl->error("cannot open");
   sqlite3_extended_result_codes(raw, 1);
   sqlite3_busy_timeout(raw, 5000);
+  // A reader, and a writer that refuses the journal, leave the files as they found them: no
+  // checkpoint (and no -wal deletion) at close. Only an accepted writer checkpoints.
+  sqlite3_db_config(raw, SQLITE_DBCONFIG_NO_CKPT_ON_CLOSE, 1, nullptr);
   if (auto e = impl->verify(change)) return *e;
   if (!readOnly)
     if (auto e = impl->configure()) return *e;
-  if (!impl->differences.empty())
+  if (auto e = impl->prepareAll()) return *e;
+  if (auto e = impl->checkWatermark(mark.ok())) return *e;
+  if (!impl->loss.empty() && !readOnly && !accept)
+    return journalError(ErrorCode::Corrupt, path,
+                         "committed records were lost: " + impl->loss +
+                             ". Nothing was changed. After checking the lab, an operator continues from what the journal "
+                             "holds with `labseq state accept-loss --reason ...` (journaled; every attribute becomes "
+                             "unknown), or restores the journal and its -wal from a backup");
+  if (!impl->differences.empty()) {
     if (auto e = migrateSchema(impl->db, impl->stored, schema, impl->differences))
       return journalError(ErrorCode::Io, path, "schema migration failed, nothing changed: " + *e);
-  if (auto e = impl->prepareAll()) return *e;
+    if (auto e = impl->prepareAll()) return *e;  // lastSeq moved on
+    if (auto e = impl->markLast()) return *e;
+  }
+  if (!readOnly) sqlite3_db_config(raw, SQLITE_DBCONFIG_NO_CKPT_ON_CLOSE, 0, nullptr);
+  impl->resetMark = accept && !impl->loss.empty();
   return Journal(std::move(impl));
 }
 
@@ -271,12 +383,15 @@ const std::filesystem::path& Journal::path() const { return impl_->path; }
 const Schema& Journal::schema() const { return impl_->schema; }
 Seq Journal::lastSeq() const { return impl_->lastSeq; }
 const std::string& Journal::migrated() const { return impl_->differences; }
+const std::string& Journal::loss() const { return impl_->loss; }
+void Journal::setLog(std::function<void(const std::string&)> log) { impl_->log = std::move(log); }
 
 Result<Seq> Journal::commit(std::span<Record> records, std::span<const SnapshotUpdate> updates) {
   Impl& j = *impl_;
   if (j.readOnly) return journalError(ErrorCode::Invalid, j.path, "was opened read-only");
   if (!j.failed.empty())
     return journalError(ErrorCode::Io, j.path, "refusing to write after an earlier failure (" + j.failed + "); reopen it");
+  if (auto why = j.lock.moved(j.file)) return j.stop(journalError(ErrorCode::Io, j.path, *why + "; nothing was written"));
   const int rc = j.begin.step();
   j.begin.reset();
   if (rc != SQLITE_DONE) return j.error("cannot begin a transaction");
@@ -312,6 +427,16 @@ Result<Seq> Journal::commit(std::span<Record> records, std::span<const SnapshotU
   j.commit.reset();
   if (crc != SQLITE_DONE) return j.abortTransaction("commit failed");
   j.lastSeq = seq;
+  if (auto why = j.lock.moved(j.file))
+    return j.stop(journalError(ErrorCode::Io, j.path, *why + "; records " + std::to_string(j.lastSeq - static_cast<Seq>(records.size()) + 1) +
+                                                          ".." + std::to_string(seq) + " went into the vanished file"));
+  // The commit stands; a watermark that cannot follow stops further writes (it may lag, never lead).
+  for (int slots = j.resetMark ? 2 : 1; slots > 0 && !records.empty(); --slots)
+    if (auto w = j.watermark.write({seq, recordHash(records.back())}); !w) {
+      j.stop(journalError(ErrorCode::Io, j.path, "record " + std::to_string(seq) + " is committed, but " + w.error().message));
+      break;
+    }
+  j.resetMark = false;
   return seq;
 }
 

@@ -11,6 +11,7 @@
 
 #include "runtime/state/journal.hpp"
 #include "runtime/state/sqlite.hpp"
+#include "runtime/state/watermark.hpp"
 
 namespace labseq::state {
 namespace {
@@ -137,10 +138,11 @@ bool migrateRows(const sql::Db& db, const std::map<std::string, StoredAttribute>
   return writeAttributes(db, schema);
 }
 
-// Writes format, tables, attributes, initial snapshot and the `created` record into a fresh file.
-std::optional<std::string> initialize(const std::string& file, const Schema& schema) {
+// Writes format, tables, attributes, initial snapshot and the `created` record into a fresh file;
+// `created` receives that record as stored.
+std::optional<std::string> initialize(const std::string& file, const Schema& schema, Record& created) {
   sqlite3* raw = nullptr;
-  const int rc = sqlite3_open_v2(file.c_str(), &raw, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
+  const int rc = sqlite3_open_v2(file.c_str(), &raw, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOFOLLOW, nullptr);
   sql::Db db(raw);
   if (rc != SQLITE_OK) return db.lastError();
   // synchronous=OFF is safe here: the file is invisible until create_journal fsyncs and links it.
@@ -150,9 +152,9 @@ std::optional<std::string> initialize(const std::string& file, const Schema& sch
   if (auto e = db.exec(pragmas.c_str())) return e;
   if (auto e = db.exec(kTables)) return e;
   auto snap = sql::Statement::prepare(db, "INSERT INTO snapshot(attribute, value) VALUES(?1,?2)");
-  auto created = sql::Statement::prepare(
+  auto insert = sql::Statement::prepare(
       db, "INSERT INTO events(seq, time_ns, kind, message) VALUES(1, ?2, 'created', ?1)");
-  if (!snap || !created) return db.lastError();
+  if (!snap || !insert) return db.lastError();
   if (!writeAttributes(db, schema)) return db.lastError();
   for (const auto& a : schema.attributes()) {
     snap->bind(1, std::string_view(a.name));
@@ -160,9 +162,14 @@ std::optional<std::string> initialize(const std::string& file, const Schema& sch
     if (snap->step() != SQLITE_DONE) return db.lastError();
     snap->reset();
   }
-  created->bind(1, std::string_view("journal created for " + describe(schema)));
-  created->bind(2, nowNs());
-  if (created->step() != SQLITE_DONE) return db.lastError();
+  created = Record{};
+  created.seq = 1;
+  created.timeNs = nowNs();
+  created.kind = RecordKind::Created;
+  created.message = "journal created for " + describe(schema);
+  insert->bind(1, std::string_view(created.message));
+  insert->bind(2, created.timeNs);
+  if (insert->step() != SQLITE_DONE) return db.lastError();
   if (auto e = db.exec("COMMIT")) return e;
   return std::nullopt;  // closing the connection checkpoints the WAL into the file
 }
@@ -170,11 +177,29 @@ std::optional<std::string> initialize(const std::string& file, const Schema& sch
 }  // namespace
 
 std::optional<Error> createJournal(const std::filesystem::path& path, const Schema& schema) {
+  // The watermark comes first and names the `created` record before the journal appears, so a
+  // journal is never visible without it. One left by an earlier journal here keeps its history
+  // from being silently restarted (a mark of seq 1 only is a creation that never finished).
+  const auto markPath = Watermark::pathFor(path);
+  auto mark = Watermark::open(markPath, true, true);
+  if (!mark) return createError(path, mark.error().message);
+  auto old = mark->read();
+  if (!old) return createError(path, old.error().message);
+  if (*old && (*old)->seq > 1)
+    return Error{ErrorCode::Invalid, "journal " + path.string() + ": cannot create: the watermark " + markPath.string() +
+                                         " records seq " + std::to_string((*old)->seq) +
+                                         " of an earlier journal at this path (deleted or moved?): restore that journal, "
+                                         "or remove the watermark to start a new history"};
   const std::string tmp = path.string() + ".creating." + std::to_string(::getpid());
   removeAside(tmp);  // a leftover of an earlier crashed creation by a process with our pid
-  if (auto e = initialize(tmp, schema)) {
+  Record created;
+  if (auto e = initialize(tmp, schema, created)) {
     removeAside(tmp);
     return createError(path, *e);
+  }
+  if (auto w = mark->write({created.seq, recordHash(created)}); !w) {
+    removeAside(tmp);
+    return createError(path, w.error().message);
   }
   if (!fsyncPath(tmp, O_RDONLY)) {
     const std::string why = std::strerror(errno);

@@ -21,7 +21,8 @@ struct StoredAttribute {
   bool reasonability = false;
 };
 
-// Builds a complete journal beside `path` and links it into place; fails if `path` appears meanwhile.
+// Writes the watermark of a new journal, builds the journal beside `path` and links it into place;
+// fails if `path` appears meanwhile, or if the watermark there belongs to an earlier history.
 std::optional<Error> createJournal(const std::filesystem::path& path, const Schema& schema);
 
 // Rewrites the stored schema to `schema` in one transaction (see SchemaChange::Migrate); returns

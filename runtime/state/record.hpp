@@ -10,7 +10,8 @@ namespace labseq::state {
 
 using Seq = std::int64_t;  // journal sequence number, contiguous from 1
 
-enum class RecordKind { Created, Start, End, Change, Override, Sample, Migrated };
+// Loss: an operator accepted that committed records were lost (StateMachine::acceptLoss).
+enum class RecordKind { Created, Start, End, Change, Override, Sample, Migrated, Loss };
 enum class Outcome { Success, Failed, Aborted, Refused, Interrupted };
 
 std::string_view to_string(RecordKind k);
@@ -30,13 +31,19 @@ struct Record {
   // change and override rows; nullopt = unknown
   std::string attribute;
   std::optional<std::string> oldValue, newValue;
-  // override: who and reason (message); end: message; change: cause; created/migrated: schema
+  // override/loss: who and reason (message); end: message; change: cause; created/migrated: schema
   std::string who, message;
   // sample rows: key and JSON text
   std::string key, value;
 };
 
 // One human-readable line, e.g. "42 2026-12-12T16:20:01.123Z end #40 HoldTubePipette failed: gripper slipped".
+// Free text (reasons, names, arguments, sample values) is escaped: it can neither end the line nor
+// carry terminal escapes.
 std::string formatRecord(const Record& r);
+
+// `text` with control characters, C1 controls, invalid UTF-8 and backslashes escaped (\n, \t, \r,
+// \\, \xNN, \u0080..\u009F); printable text, UTF-8 included, passes unchanged. For logs and listings.
+std::string escapeText(std::string_view text);
 
 }  // namespace labseq::state

@@ -63,6 +63,30 @@ Result<StateMachine> StateMachine::create(const std::filesystem::path& path, con
   return recover(std::move(*journal));
 }
 
+Result<StateMachine> StateMachine::acceptLoss(const std::filesystem::path& path, const Schema& schema,
+                                              std::string_view reason, std::string_view who) {
+  if (reason.empty()) return invalid("accepting a loss of journal records needs a reason");
+  if (who.empty()) return invalid("accepting a loss of journal records needs the operator's name");
+  auto journal = Journal::open(path, schema, Access::Write, SchemaChange::Refuse, Loss::Accept);
+  if (!journal) return journal.error();
+  if (journal->loss().empty())
+    return invalid("journal " + path.string() + " shows no loss of committed records: nothing to accept");
+  auto values = journal->loadSnapshot();
+  if (!values) return values.error();
+  std::vector<Record> records(1);
+  records[0].kind = RecordKind::Loss;
+  records[0].who = std::string(who);
+  records[0].message = journal->loss() + "; accepted: " + std::string(reason);
+  std::vector<SnapshotUpdate> updates;
+  for (AttrIndex a = 0; a < schema.size(); ++a) {
+    if ((*values)[a] == kUnknown) continue;
+    records.push_back(changeRecord(schema, 0, a, (*values)[a], kUnknown, "journal records lost"));
+    updates.push_back({a, kUnknown});
+  }
+  if (auto c = journal->commit(records, updates); !c) return c.error();
+  return recover(std::move(*journal));
+}
+
 Result<StateMachine> StateMachine::recover(Journal journal) {
   auto values = journal.loadSnapshot();
   if (!values) return values.error();

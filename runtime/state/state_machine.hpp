@@ -40,6 +40,12 @@ class StateMachine {
                                    SchemaChange change = SchemaChange::Refuse);
   // Creates a new journal in the initial state (Journal::create: refuses an existing file) and opens it.
   static Result<StateMachine> create(const std::filesystem::path& journal, const Schema& schema);
+  // The operator's decision after open() refused a journal that lost committed records: continue
+  // from what the journal holds. One transaction journals a `loss` record (what is missing, who,
+  // why) and makes every attribute unknown (the lost records may have changed any of them); the
+  // watermark then follows the journal again. Invalid if the journal shows no loss.
+  static Result<StateMachine> acceptLoss(const std::filesystem::path& journal, const Schema& schema,
+                                         std::string_view reason, std::string_view who);
 
   const Schema& schema() const { return journal_.schema(); }
   Value value(AttrIndex a) const { return values_[a]; }

@@ -14,6 +14,7 @@
 #include "test/runtime/state/test_util.hpp"
 
 using namespace labseq::state;
+using labseq::ErrorCode;
 
 namespace {
 
@@ -125,4 +126,125 @@ TEST_CASE("SIGKILL during creation leaves either no journal or a complete one") 
     REQUIRE_MESSAGE(sm.ok(), sm.error().message);
   }
   MESSAGE(created << " of 30 children got as far as linking the journal into place");
+}
+
+namespace {
+
+enum class Damage { None, DeleteWal, TruncateWal, CorruptWal, DeleteShm, CorruptShm, TruncateMain, CorruptMain,
+                    DeleteMain, DeleteWatermark, OlderCopy };
+
+void damage(const std::filesystem::path& p, Damage d, const std::string& older, std::mt19937& rng) {
+  const std::string wal = p.string() + "-wal", shm = p.string() + "-shm";
+  auto corrupt = [&](const std::string& f, std::size_t from) {
+    std::string bytes = testing::readBytes(f);
+    REQUIRE(bytes.size() > from + 64);
+    for (std::size_t i = from; i < bytes.size(); i += 97) bytes[i] = static_cast<char>(rng());
+    testing::writeBytes(f, bytes);
+  };
+  switch (d) {
+    case Damage::None: break;
+    case Damage::DeleteWal: std::filesystem::remove(wal); break;
+    case Damage::TruncateWal: std::filesystem::resize_file(wal, std::filesystem::file_size(wal) / 2); break;
+    case Damage::CorruptWal: corrupt(wal, std::filesystem::file_size(wal) / 2); break;
+    case Damage::DeleteShm: std::filesystem::remove(shm); break;
+    case Damage::CorruptShm: corrupt(shm, 0); break;
+    case Damage::TruncateMain: std::filesystem::resize_file(p, std::filesystem::file_size(p) / 2); break;
+    case Damage::CorruptMain: corrupt(p, 4096); break;
+    case Damage::DeleteMain: std::filesystem::remove(p); break;
+    case Damage::DeleteWatermark: std::filesystem::remove(p.string() + ".watermark"); break;
+    case Damage::OlderCopy:
+      std::filesystem::remove(wal);
+      std::filesystem::remove(shm);
+      testing::writeBytes(p, older);
+      break;
+  }
+}
+
+}  // namespace
+
+TEST_CASE("damage to the WAL, the -shm, the main file or the watermark after a SIGKILL is detected, never silent") {
+  testing::TempDir dir;
+  const Schema schema = testing::labSchema();
+  const auto src = dir / "src.db";
+  std::string older;
+  {
+    auto sm = StateMachine::create(src, schema);
+    REQUIRE_MESSAGE(sm.ok(), sm.error().message);
+    for (int i = 0; i < 300; ++i) REQUIRE(sm->recordSample("pad", "{\"pad\": \"" + std::string(300, 'p') + "\"}").ok());
+  }  // closed: checkpointed into the main file, which now has pages to damage
+  older = testing::readBytes(src);
+  const Trial t = runChild(src, 99, std::chrono::microseconds(0), 40);  // killed right after its 40th commit
+  REQUIRE(t.killed);
+  REQUIRE(t.acked.size() >= 40);
+  const Seq acked = t.acked.back();
+  REQUIRE(std::filesystem::file_size(src.string() + "-wal") > 0);
+  std::mt19937 rng(5);
+  const std::pair<Damage, const char*> cases[] = {
+      {Damage::None, "none"},           {Damage::DeleteWal, "-wal deleted"},   {Damage::TruncateWal, "-wal truncated"},
+      {Damage::CorruptWal, "-wal corrupted"}, {Damage::DeleteShm, "-shm deleted"}, {Damage::CorruptShm, "-shm corrupted"},
+      {Damage::TruncateMain, "main file truncated"}, {Damage::CorruptMain, "main file corrupted"},
+      {Damage::DeleteMain, "main file deleted"}, {Damage::DeleteWatermark, "watermark deleted"},
+      {Damage::OlderCopy, "replaced by an older copy"}};
+  for (const auto& [d, name] : cases) {
+    INFO(name);
+    const auto p = dir / (std::string("case-") + std::to_string(static_cast<int>(d)) + ".db");
+    for (const char* suffix : {"", "-wal", "-shm", ".watermark"})
+      std::filesystem::copy_file(src.string() + suffix, p.string() + suffix);
+    damage(p, d, older, rng);
+    const std::string before = testing::readBytes(p);
+    auto sm = StateMachine::open(p, schema);
+    if (sm.ok()) {
+      // Opened: then nothing acknowledged may be missing.
+      CHECK(sm->journal().lastSeq() >= acked);
+      CHECK(sm->journal().loss().empty());
+      const bool harmless = d == Damage::None || d == Damage::DeleteShm || d == Damage::CorruptShm;
+      CHECK_MESSAGE(harmless, "opened after damage that loses records");
+      continue;
+    }
+    const std::string& why = sm.error().message;
+    if (d == Damage::DeleteMain) {
+      CHECK(sm.error().code == ErrorCode::NotFound);
+      continue;
+    }
+    CHECK(sm.error().code == ErrorCode::Corrupt);
+    if (std::filesystem::exists(p)) CHECK(testing::readBytes(p) == before);  // refused without writing
+    if (d == Damage::DeleteWal || d == Damage::TruncateWal || d == Damage::CorruptWal || d == Damage::OlderCopy) {
+      CHECK_MESSAGE(why.find("committed records were lost: records ") != std::string::npos, why);
+      CHECK_MESSAGE(why.find(".." + std::to_string(acked) + " are missing") != std::string::npos, why);
+      auto reader = Journal::open(p, schema, Access::ReadOnly);  // a reader shows the loss and what is left
+      REQUIRE_MESSAGE(reader.ok(), reader.error().message);
+      CHECK(reader->loss().find("are missing") != std::string::npos);
+    }
+    if (d == Damage::DeleteWatermark) CHECK_MESSAGE(why.find("is missing, so whether committed records") != std::string::npos, why);
+  }
+}
+
+TEST_CASE("after a detected loss the operator's accept-loss is journaled and every attribute becomes unknown") {
+  testing::TempDir dir;
+  const Schema schema = testing::labSchema();
+  const auto p = dir / "j.db";
+  { REQUIRE(StateMachine::create(p, schema).ok()); }
+  const Trial t = runChild(p, 3, std::chrono::microseconds(0), 12);
+  REQUIRE(t.killed);
+  std::filesystem::remove(p.string() + "-wal");
+  REQUIRE(StateMachine::open(p, schema).error().code == ErrorCode::Corrupt);
+  CHECK(StateMachine::acceptLoss(p, schema, "", "op").error().code == ErrorCode::Invalid);  // a reason is required
+  {
+    auto sm = StateMachine::acceptLoss(p, schema, "checked the bench: tube in the rack", "op");
+    REQUIRE_MESSAGE(sm.ok(), sm.error().message);
+    for (AttrIndex a = 0; a < schema.size(); ++a) CHECK(sm->value(a) == kUnknown);
+    HistoryFilter f;
+    f.kind = RecordKind::Loss;
+    const auto loss = sm->journal().history(f).value();
+    REQUIRE(loss.size() == 1);
+    CHECK(loss[0].who == "op");
+    CHECK(loss[0].message.find("are missing") != std::string::npos);
+    CHECK(loss[0].message.find("; accepted: checked the bench: tube in the rack") != std::string::npos);
+    CHECK(formatRecord(loss[0]).find(" loss by op: records ") != std::string::npos);
+  }
+  auto sm = StateMachine::open(p, schema);  // the watermark follows the journal again
+  REQUIRE_MESSAGE(sm.ok(), sm.error().message);
+  CHECK(sm->value(0) == kUnknown);
+  sm = labseq::Error{ErrorCode::Invalid, "closed"};
+  CHECK(StateMachine::acceptLoss(p, schema, "again", "op").error().code == ErrorCode::Invalid);  // nothing to accept
 }

@@ -148,8 +148,8 @@ TEST_CASE("a second writer is refused while the first holds the journal") {
   auto b = StateMachine::open(dir / "j.db", testing::labSchema());
   REQUIRE_FALSE(b.ok());
   CHECK(b.error().code == ErrorCode::InUse);
-  CHECK(b.error().message == "journal " + (dir / "j.db").string() + ": is in use by another writer (lock " +
-                                 (dir / "j.db.lock").string() + " is held)");
+  CHECK(b.error().message == "journal " + (dir / "j.db").string() + ": is in use by another writer (the file " +
+                                 (dir / "j.db").string() + " is locked, under this or another name)");
   auto reader = Journal::open(dir / "j.db", testing::labSchema(), Access::ReadOnly);
   REQUIRE_MESSAGE(reader.ok(), reader.error().message);
   CHECK(reader->history({}).value().size() == 2);
@@ -225,4 +225,23 @@ TEST_CASE("format_record gives one readable line per kind for `labseq journal`")
   CHECK(tail(lines[3]) == "change #2 holding: charger -> unknown (UnparkCharger failed)");
   CHECK(tail(lines[4]) == "override holding: unknown -> false by dana: checked by hand");
   CHECK(tail(lines[5]) == R"(sample barcode = {"code": "A17"})");
+}
+
+TEST_CASE("reasons, names and sample values are escaped in the listing: no forged lines, no terminal escapes") {
+  TempDir dir;
+  StateMachine sm = openLab(dir / "j.db");
+  const std::string forged = "ok\n42 2026-01-01T00:00:00.000Z override holding: x -> y by admin: fake\r\t";
+  REQUIRE(sm.overrideValue(0, 0, forged, "dana\x1b[2J\x1b]0;title\x07").ok());
+  REQUIRE(sm.recordSample("bar\\code\xff", "\"\xc2\x9b" "31m caf\xc3\xa9\"").ok());
+  HistoryFilter all;
+  all.limit = -1;
+  const auto recs = sm.journal().history(all).value();
+  REQUIRE(recs.size() == 3);
+  const std::string over = formatRecord(recs[1]), sample = formatRecord(recs[2]);
+  for (const std::string& line : {over, sample})
+    for (char c : line) CHECK_MESSAGE((static_cast<unsigned char>(c) >= 0x20 && c != 0x7f), line);
+  CHECK(over.substr(over.find(" by ")) ==
+        " by dana\\x1B[2J\\x1B]0;title\\x07: ok\\n42 2026-01-01T00:00:00.000Z override holding: x -> y by admin: fake\\r\\t");
+  CHECK(sample.substr(sample.find("sample")) == "sample bar\\\\code\\xFF = \"\\u009B31m caf\xc3\xa9\"");
+  CHECK(recs[1].message == forged);  // stored as given; only the listing escapes
 }
