@@ -73,12 +73,13 @@ class StateMachine {
   const Journal& journal() const { return journal_; }
 
  private:
+  // Loads the snapshot and closes the invocations left open (open, create and acceptLoss end here).
+  static Result<StateMachine> recover(Journal journal);
   struct Active {
     std::string function;
     std::vector<Condition> changes;
   };
   StateMachine(Journal journal, std::vector<Value> values);
-  static Result<StateMachine> recover(Journal journal);
   Result<void> finish(InvocationId id, Outcome outcome, std::string_view message);
   Result<void> closeInterrupted(const Record& start);
 

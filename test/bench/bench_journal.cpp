@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
   const int n = argc > 2 ? std::atoi(argv[2]) : 2000;
   std::filesystem::create_directories(base);
   const auto path = base / "bench_journal.db";
-  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path.string() + suffix);
+  for (const char* suffix : {"", "-wal", "-shm", ".watermark"}) std::filesystem::remove(path.string() + suffix);
   struct statfs fs {};
   statfs(base.c_str(), &fs);
   std::printf("journal %s (filesystem magic 0x%lx%s)\n", path.c_str(), static_cast<unsigned long>(fs.f_type),

@@ -16,3 +16,10 @@ labseq_add_bench(bench_journal SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_jour
 if(TARGET bench_journal)
   target_compile_definitions(bench_journal PRIVATE LABSEQ_BENCH_TMP="${CMAKE_BINARY_DIR}/tmp/bench")
 endif()
+
+# 1,000 SIGKILLs at random points of SampleManagement (test/bench/bench_journal_crash.cpp).
+labseq_add_bench(bench_journal_crash SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_journal_crash.cpp raw_journal.cpp
+  LIBS labseq_state SQLite::SQLite3)
+if(TARGET bench_journal_crash)
+  target_compile_definitions(bench_journal_crash PRIVATE LABSEQ_BENCH_TMP="${CMAKE_BINARY_DIR}/tmp/bench")
+endif()
