@@ -170,7 +170,11 @@ void trial(const std::filesystem::path& journal, std::mt19937& rng, const char* 
   ::kill(pid, SIGKILL);
   int status = 0;
   ::waitpid(pid, &status, 0);
-  if (!(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)) ++t.selfExits;
+  if (!(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)) {
+    ++t.selfExits;  // 2: the harness hit an error (printed), 5/6: it could not start
+    std::fprintf(stderr, "kill %d: the child exited by itself (status %d)\n", t.kills + 1,
+                 WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+  }
   ++t.kills;
   while (::read(fds[0], &seq, sizeof seq) == sizeof seq) acked.push_back(seq);
   ::close(fds[0]);

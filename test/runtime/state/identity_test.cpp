@@ -173,3 +173,17 @@ TEST_CASE("a FIFO or a directory in place of the journal or its watermark is ref
   REQUIRE_FALSE(w.ok());
   CHECK_MESSAGE(contains(w.error().message, "is not a regular file"), w.error().message);
 }
+
+TEST_CASE("planted -wal and -shm symlinks are not followed") {
+  TempDir dir;
+  { created(dir / "j.db"); }  // closed: its -wal and -shm are gone
+  const auto victim = dir / "victim";
+  std::filesystem::create_symlink(victim, dir / "j.db-wal");
+  std::filesystem::create_symlink(dir / "victim-shm", dir / "j.db-shm");
+  {
+    auto sm = StateMachine::open(dir / "j.db", testing::labSchema());  // refused, or writes beside
+    if (sm.ok()) (void)sm->overrideValue(0, 0, "x", "test");
+  }
+  CHECK_FALSE(std::filesystem::exists(victim));
+  CHECK_FALSE(std::filesystem::exists(dir / "victim-shm"));
+}
