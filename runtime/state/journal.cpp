@@ -267,9 +267,17 @@ struct Journal::Impl {
       return std::nullopt;
     }
     const Mark m = **mark;
+    // Read the end of the journal after the mark: a reader beside a live writer may have seen the
+    // journal before a commit whose mark it has now read (the mark is written after the commit).
+    const int rc = maxSeq.step();
+    if (rc == SQLITE_ROW) lastSeq = maxSeq.columnInt(0);
+    maxSeq.reset();
+    if (rc != SQLITE_ROW) return error("cannot read the last sequence number");
     if (m.seq > lastSeq) {
-      loss = "records " + std::to_string(lastSeq + 1) + ".." + std::to_string(m.seq) +
-             " are missing: the watermark says seq " + std::to_string(m.seq) + " was committed, the journal ends at seq " +
+      const std::string missing = m.seq == lastSeq + 1 ? "record " + std::to_string(m.seq) + " is missing"
+                                                       : "records " + std::to_string(lastSeq + 1) + ".." +
+                                                             std::to_string(m.seq) + " are missing";
+      loss = missing + ": the watermark says seq " + std::to_string(m.seq) + " was committed, the journal ends at seq " +
              std::to_string(lastSeq) + " (its -wal file was damaged, truncated or deleted, or the file was replaced by an older copy)";
       return std::nullopt;
     }

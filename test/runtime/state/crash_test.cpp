@@ -248,3 +248,29 @@ TEST_CASE("after a detected loss the operator's accept-loss is journaled and eve
   sm = labseq::Error{ErrorCode::Invalid, "closed"};
   CHECK(StateMachine::acceptLoss(p, schema, "again", "op").error().code == ErrorCode::Invalid);  // nothing to accept
 }
+
+TEST_CASE("readers beside a writer process that keeps committing never report a false loss") {
+  testing::TempDir dir;
+  const Schema schema = testing::labSchema();
+  const auto p = dir / "j.db";
+  { REQUIRE(StateMachine::create(p, schema).ok()); }
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    const int sink = ::open("/dev/null", O_WRONLY);  // the child's acknowledgements are not needed here
+    if (sink < 0 || ::dup2(sink, 3) < 0) ::_exit(5);
+    ::execl(LABSEQ_CRASH_CHILD, LABSEQ_CRASH_CHILD, p.c_str(), "11", "open", nullptr);
+    ::_exit(6);
+  }
+  Seq seen = 0;
+  for (int i = 0; i < 300; ++i) {
+    auto reader = Journal::open(p, schema, Access::ReadOnly);
+    if (!reader && reader.error().code == ErrorCode::InUse) continue;  // busy for a moment
+    REQUIRE_MESSAGE(reader.ok(), reader.error().message);
+    CHECK_MESSAGE(reader->loss().empty(), reader->loss());
+    seen = std::max(seen, reader->lastSeq());
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+  CHECK(seen > 10);  // the writer really committed meanwhile
+}
