@@ -439,8 +439,13 @@ Result<Seq> Journal::commit(std::span<Record> records, std::span<const SnapshotU
     return j.stop(journalError(ErrorCode::Io, j.path, *why + "; records " + std::to_string(j.lastSeq - static_cast<Seq>(records.size()) + 1) +
                                                           ".." + std::to_string(seq) + " went into the vanished file"));
   // The commit stands; a watermark that cannot follow stops further writes (it may lag, never lead).
+  // It is fdatasync'ed at an execution's end, an override and an accepted loss; in between it is in
+  // the page cache, which a process crash does not lose (a power cut may leave it at the last end).
+  bool sync = j.resetMark;
+  for (const Record& r : records)
+    sync = sync || r.kind == RecordKind::End || r.kind == RecordKind::Override || r.kind == RecordKind::Loss;
   for (int slots = j.resetMark ? 2 : 1; slots > 0 && !records.empty(); --slots)
-    if (auto w = j.watermark.write({seq, recordHash(records.back())}); !w) {
+    if (auto w = j.watermark.write({seq, recordHash(records.back())}, sync); !w) {
       j.stop(journalError(ErrorCode::Io, j.path, "record " + std::to_string(seq) + " is committed, but " + w.error().message));
       break;
     }

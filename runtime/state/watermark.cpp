@@ -131,10 +131,10 @@ Result<std::optional<Mark>> Watermark::read() {
   return best;
 }
 
-Result<void> Watermark::write(Mark m) {
+Result<void> Watermark::write(Mark m, bool sync) {
   const auto b = encode(m);
   if (::pwrite(fd_, b.data(), b.size(), static_cast<off_t>(next_ * kSlotSize)) != static_cast<ssize_t>(b.size()) ||
-      ::fdatasync(fd_) != 0)
+      (sync && ::fdatasync(fd_) != 0))
     return Error{ErrorCode::Io, std::string("watermark: cannot write: ") + std::strerror(errno ? errno : ENOSPC)};
   next_ = 1 - next_;
   return {};

@@ -1,5 +1,6 @@
 // The durable watermark: the seq and hash of the last committed record, kept outside the SQLite
-// files ("<journal>.watermark") and fdatasync'ed after every commit. The next open compares it with
+// files ("<journal>.watermark"), written after every commit and fdatasync'ed at each execution's end
+// (see Journal::commit). The next open compares it with
 // the journal: a journal that ends before it, or whose record at that seq differs, lost committed
 // records (a damaged or deleted -wal, a truncated main file) and is refused instead of starting as
 // if nothing happened. The file has two checksummed slots written in turn, so a torn write leaves
@@ -40,8 +41,9 @@ class Watermark {
 
   // The newest valid slot; nullopt if none is valid (never written, or both slots damaged).
   Result<std::optional<Mark>> read();
-  // Writes `m` over the older slot and fdatasyncs it.
-  Result<void> write(Mark m);
+  // Writes `m` over the older slot; `sync`: and fdatasyncs it (else it is in the page cache, which
+  // a process crash does not lose).
+  Result<void> write(Mark m, bool sync = true);
 
  private:
   explicit Watermark(int fd) : fd_(fd) {}
