@@ -384,6 +384,7 @@ void addRepl(CLI::App& app, int& exitCode) {
       // The simulated lab starts afresh each time, so its journal does too: the lab's journal is
       // never written by a simulation.
       o->local.journal = scratch + "/simulated.journal";
+      o->local.createJournal = true;
       lab = server::openLocalLab(o->local, why);
       if (!lab) {
         std::cerr << "labseq repl: " << why << "\n";

@@ -30,6 +30,7 @@ std::unique_ptr<LocalLab> openLocalLab(const LocalOptions& o, std::string& why) 
   EngineOptions eo;
   eo.runtime.roots = o.roots;
   eo.runtime.journal = o.journal;
+  eo.runtime.createJournal = o.createJournal;
   eo.runtime.keepLastGood = o.keepLastGood;
   eo.runtime.scratchDir = o.scratchDir;
   eo.tick = o.tick;

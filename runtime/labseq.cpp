@@ -176,7 +176,8 @@ std::unique_ptr<Runtime> Runtime::open(Options options, builtins::Robot& robot, 
     why = schema.error().message;
     return nullptr;
   }
-  auto machine = state::StateMachine::open(rt->options_.journal, *schema);
+  auto machine = rt->options_.createJournal ? state::StateMachine::create(rt->options_.journal, *schema)
+                                            : state::StateMachine::open(rt->options_.journal, *schema);
   if (!machine) {
     why = machine.error().message;
     return nullptr;

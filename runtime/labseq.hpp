@@ -97,7 +97,8 @@ class Runtime {
  public:
   struct Options {
     std::vector<std::string> roots;        // script database: directories and files
-    std::filesystem::path journal;         // the durable state journal (SQLite)
+    std::filesystem::path journal;         // the durable state journal (SQLite); must exist unless createJournal
+    bool createJournal = false;            // make a new journal there (refused if one exists: labseq state init)
     vm::Limits limits{};
     bool keepLastGood = false;             // run the last good version when an edit breaks the check
     ChangeDetection changes = ChangeDetection::Watch;

@@ -13,6 +13,7 @@ namespace labseq::server {
 struct LocalOptions {
   std::vector<std::string> roots;   // script database
   std::string journal;
+  bool createJournal = false;       // a new journal (the REPL's simulated lab); else it must exist
   double tick = 0.01;               // s per loop tick; 0 = unpaced (as fast as possible)
   double speed = 1;                 // simulated seconds per wall second (the simulated lab)
   std::string scratchDir;           // REPL lines; empty = none

@@ -32,11 +32,20 @@ struct Refusal {
 
 class StateMachine {
  public:
-  // Opens (or creates) the journal and recovers the last committed state. Invocations that were
+  // Opens the existing journal and recovers the last committed state. Invocations that were
   // started but never ended are closed as `interrupted` and their CHANGES attributes become unknown.
-  // A journal of another attribute set is refused unless `change` is SchemaChange::Migrate.
+  // A journal of another attribute set is refused unless `change` is SchemaChange::Migrate. A missing
+  // journal is refused (ErrorCode::NotFound): only create() makes one.
   static Result<StateMachine> open(const std::filesystem::path& journal, const Schema& schema,
                                    SchemaChange change = SchemaChange::Refuse);
+  // Creates a new journal in the initial state (Journal::create: refuses an existing file) and opens it.
+  static Result<StateMachine> create(const std::filesystem::path& journal, const Schema& schema);
+  // The operator's decision after open() refused a journal that lost committed records: continue
+  // from what the journal holds. One transaction journals a `loss` record (what is missing, who,
+  // why) and makes every attribute unknown (the lost records may have changed any of them); the
+  // watermark then follows the journal again. Invalid if the journal shows no loss.
+  static Result<StateMachine> acceptLoss(const std::filesystem::path& journal, const Schema& schema,
+                                         std::string_view reason, std::string_view who);
 
   const Schema& schema() const { return journal_.schema(); }
   Value value(AttrIndex a) const { return values_[a]; }
@@ -68,6 +77,8 @@ class StateMachine {
   const Journal& journal() const { return journal_; }
 
  private:
+  // Loads the snapshot and closes the invocations left open (open, create and acceptLoss end here).
+  static Result<StateMachine> recover(Journal journal);
   struct Active {
     std::string function;
     std::vector<Condition> changes;
