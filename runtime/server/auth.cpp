@@ -49,13 +49,17 @@ bool loadOrCreateToken(const std::string& path, std::string& token, std::string&
     if (created) *created = true;
     return true;
   }
+  // O_CREAT|O_EXCL does not follow a symbolic link: one planted there fails with EEXIST and is
+  // refused below by O_NOFOLLOW.
   if (errno != EEXIST) {
     why = "cannot create the token file '" + path + "': " + std::strerror(errno);
     return false;
   }
-  fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+  // O_NONBLOCK: a FIFO (or a device) planted in its place must not hang the start in open().
+  fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK | O_NOCTTY);
   if (fd < 0) {
-    why = "cannot open the token file '" + path + "': " + std::strerror(errno);
+    if (errno == ELOOP) why = "the token file '" + path + "' is a symbolic link; refused (give the real file's path)";
+    else why = "cannot open the token file '" + path + "': " + std::strerror(errno);
     return false;
   }
   struct stat st {};

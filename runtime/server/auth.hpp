@@ -1,7 +1,8 @@
 #pragma once
 // The server's access token: 32 random bytes (64 hex digits) generated at the first start into a
 // file readable only by its owner (mode 0600, created with O_EXCL). A token file that others can
-// read, or that is not a regular file, is refused.
+// read, that is a symbolic link or not a regular file (a FIFO does not block the start), or that
+// belongs to another user, is refused.
 #include <string>
 
 namespace labseq::server {

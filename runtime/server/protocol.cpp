@@ -2,9 +2,20 @@
 
 namespace labseq::server {
 
+void FrameReader::compact() {
+  if (pos_ == buf_.size()) {
+    if (buf_.capacity() > kKeptCapacity) std::string().swap(buf_);
+    else buf_.clear();
+    pos_ = 0;
+  } else if (pos_ > (1u << 16)) {
+    buf_.erase(0, pos_);
+    pos_ = 0;
+  }
+}
+
 FrameReader::Result FrameReader::next(std::string& out) {
   if (buf_.size() - pos_ < 4) {
-    if (pos_ > 0 && pos_ == buf_.size()) buf_.clear(), pos_ = 0;
+    compact();
     return Result::NeedMore;
   }
   const auto* p = reinterpret_cast<const unsigned char*>(buf_.data() + pos_);
@@ -14,10 +25,7 @@ FrameReader::Result FrameReader::next(std::string& out) {
   if (buf_.size() - pos_ - 4 < announced_) return Result::NeedMore;
   out.assign(buf_, pos_ + 4, announced_);
   pos_ += 4 + announced_;
-  if (pos_ > (1u << 16) || pos_ == buf_.size()) {  // compact now and then
-    buf_.erase(0, pos_);
-    pos_ = 0;
-  }
+  compact();
   return Result::Frame;
 }
 

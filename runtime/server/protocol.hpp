@@ -41,8 +41,10 @@ inline constexpr int kNotRunning = -32015;       // pause/resume/abort without a
 }  // namespace code
 
 // Splits a byte stream into frames. feed() consumes what it can; next() yields complete frames.
+// Once the buffer is empty again, a buffer grown past kKeptCapacity by a large frame is given back.
 class FrameReader {
  public:
+  static constexpr std::size_t kKeptCapacity = 64u << 10;
   explicit FrameReader(std::size_t maxFrame = kDefaultMaxFrame) : max_(maxFrame) {}
   enum class Result { Frame, NeedMore, TooLarge, Empty };
   // Appends bytes to the internal buffer.
@@ -50,10 +52,16 @@ class FrameReader {
   // Frame: `out` holds one message. TooLarge/Empty: the stream cannot continue (the announced
   // length is over the limit or zero); the connection is closed after the error reply.
   Result next(std::string& out);
+  // The largest frame accepted from now on (the server raises it after auth).
+  void setLimit(std::size_t maxFrame) { max_ = maxFrame; }
+  std::size_t limit() const { return max_; }
+  // Bytes of a frame not yet complete (0 between frames).
   std::size_t buffered() const { return buf_.size() - pos_; }
+  std::size_t capacity() const { return buf_.capacity(); }
   uint32_t announced() const { return announced_; }
 
  private:
+  void compact();
   std::size_t max_;
   std::string buf_;
   std::size_t pos_ = 0;

@@ -13,11 +13,16 @@
 #include <sstream>
 #include <thread>
 #include <unistd.h>
+#include <vector>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "lang/statecheck.hpp"
 #include "runtime/database.hpp"
 #include "runtime/server/auth.hpp"
 #include "runtime/server/engine.hpp"
+#include "runtime/server/log_limit.hpp"
 
 namespace labseq::server {
 
@@ -33,13 +38,32 @@ bool needsLock(const std::string& m) {
     if (m == s) return true;
   return false;
 }
+
+// Text a client chose (reasons, values) as it may appear in the log: one line, no control
+// characters or escape sequences (shown as \xNN), at most 200 bytes.
+std::string logText(std::string_view text) {
+  constexpr std::size_t kMax = 200;
+  std::string out = lang::printableLine(text.substr(0, kMax));
+  if (text.size() > kMax) out += "...";
+  return out;
+}
+
+constexpr std::size_t kPreAuthRead = 1024;  // read buffer of a connection until it authenticates
+constexpr std::size_t kAuthedRead = 16384;
+constexpr auto kHousekeeping = std::chrono::milliseconds(100);
+constexpr auto kTrimQuiet = std::chrono::milliseconds(250);  // a burst of closes is over
+// TLS 1.2: forward-secret (ECDHE) AEAD suites only; TLS 1.3's suites are all of that kind.
+constexpr const char* kTls12Ciphers =
+    "ECDHE-ECDSA-AES128-GCM-SHA256:ECDHE-RSA-AES128-GCM-SHA256:ECDHE-ECDSA-AES256-GCM-SHA384:ECDHE-RSA-AES256-GCM-SHA384:"
+    "ECDHE-ECDSA-CHACHA20-POLY1305:ECDHE-RSA-CHACHA20-POLY1305";
+constexpr const char* kTls13Suites = "TLS_AES_128_GCM_SHA256:TLS_AES_256_GCM_SHA384:TLS_CHACHA20_POLY1305_SHA256";
 }  // namespace
 
 // ---- sessions ---------------------------------------------------------------------------------
 
 class Session : public std::enable_shared_from_this<Session> {
  public:
-  explicit Session(Server::Impl& server, uint64_t id) : server_(server), id_(id) {}
+  explicit Session(Server::Impl& server, uint64_t id) : server_(server), id_(id), buf_(kPreAuthRead) {}
   virtual ~Session() = default;
   virtual void start() = 0;
   virtual void close() = 0;
@@ -50,9 +74,25 @@ class Session : public std::enable_shared_from_this<Session> {
     send(std::move(payload));
   }
   uint64_t id() const { return id_; }
+  // After a successful auth: the full frame limit and read buffer.
+  void authenticate(std::size_t maxFrame) {
+    authed = true;
+    if (reader_) reader_->setLimit(maxFrame);
+    buf_.resize(kAuthedRead);
+  }
+  // The deadline this connection missed at `now` (handshake, auth, a frame), or null.
+  const char* expired(Clock::time_point now, const ServerOptions& o) const {
+    auto over = [&](Clock::time_point since, double limit) { return now - since > std::chrono::duration<double>(limit); };
+    if (handshaking && over(opened, o.handshakeTimeout)) return "TLS handshake not done in time";
+    if (!authed && over(opened, o.authTimeout)) return "no successful auth in time";
+    if (frameStarted != Clock::time_point::max() && over(frameStarted, o.frameTimeout)) return "a frame not complete in time";
+    return nullptr;
+  }
   bool authed = false;
   bool subscribed = false;
   bool closed = false;
+  bool handshaking = false;
+  const Clock::time_point opened = Clock::now();
 
  protected:
   void onBytes(const char* data, std::size_t n);
@@ -63,17 +103,21 @@ class Session : public std::enable_shared_from_this<Session> {
   std::size_t queued_ = 0;
   bool writing_ = false, closeAfterWrite_ = false;
   std::unique_ptr<FrameReader> reader_;
+  std::vector<char> buf_;  // small until auth: an unauthenticated connection costs little
+  Clock::time_point frameStarted = Clock::time_point::max();  // first byte of the frame being read
 };
 
 struct Server::Impl {
-  Impl(ServerOptions o, Engine& e, const vm::BuiltinTable& b) : options(std::move(o)), engine(e), builtins(b), acceptor(io), lockTimer(io), wake(io), ssl(asio::ssl::context::tls_server) {}
+  Impl(ServerOptions o, Engine& e, const vm::BuiltinTable& b)
+      : options(std::move(o)), engine(e), builtins(b), acceptor(io), lockTimer(io), acceptRetry(io), wake(io), ssl(asio::ssl::context::tls_server) {}
 
   ServerOptions options;
   Engine& engine;
   const vm::BuiltinTable& builtins;
   asio::io_context io;
   tcp::acceptor acceptor;
-  asio::steady_timer lockTimer;
+  asio::steady_timer lockTimer;    // housekeeping: the lock's lapse, deadlines, log summaries, trim
+  asio::steady_timer acceptRetry;  // after a failed accept (out of descriptors)
   asio::posix::stream_descriptor wake;
   uint64_t wakeBuf = 0;
   asio::ssl::context ssl;
@@ -103,17 +147,35 @@ struct Server::Impl {
   std::string lockId, lockPeer;
   double lockTimeoutS = 0;
   Clock::time_point lockExpiry{};
+  // Log lines a remote peer can cause, each kind rate-limited (log_limit.hpp).
+  struct Limited {
+    const char* what;
+    LogLimiter limit{5, std::chrono::seconds(10)};
+  };
+  Limited wrongToken{"wrong-token attempts"}, dropped{"dropped or refused connections"}, handshakeFailed{"failed TLS handshakes"};
+  std::size_t closedSinceTrim = 0;
+  Clock::time_point lastClose{};
 
   void log(const std::string& s) {
     if (options.log) options.log(s);
     else std::cerr << "labseq serve: " << s << std::endl;
   }
+  void logLimited(Limited& l, const std::string& peer, const std::string& line) {
+    if (l.limit.allow(Clock::now(), peer)) log(line);
+  }
   void accept();
+  void makeRoomForUnauthenticated();
+  std::size_t authenticatedCount() const;
   void armWake();
   void drainEvents();
   void armLockTimer();
+  void housekeeping();
   void dispatch(Session& s, Request& r);
-  void forget(uint64_t session) { sessions.erase(session); }
+  void forget(uint64_t session) {
+    sessions.erase(session);
+    ++closedSinceTrim;
+    lastClose = Clock::now();
+  }
   std::shared_ptr<Session> session(uint64_t id) {
     auto it = sessions.find(id);
     return it == sessions.end() ? nullptr : it->second.lock();
@@ -140,22 +202,29 @@ void Session::send(std::string payload) {
 }
 
 void Session::onBytes(const char* data, std::size_t n) {
-  if (!reader_) reader_ = std::make_unique<FrameReader>(server_.options.maxFrame);
+  if (!reader_) reader_ = std::make_unique<FrameReader>(authed ? server_.options.maxFrame : std::min(server_.options.maxFrame, server_.options.maxPreAuthFrame));
+  if (reader_->buffered() == 0) frameStarted = Clock::now();
   reader_->feed(data, n);
   std::string msg;
   for (;;) {
     if (closed || closeAfterWrite_) return;
     auto res = reader_->next(msg);
-    if (res == FrameReader::Result::NeedMore) return;
+    if (res == FrameReader::Result::NeedMore) {
+      if (reader_->buffered() == 0) frameStarted = Clock::time_point::max();
+      return;
+    }
     if (res == FrameReader::Result::TooLarge) {
-      server_.log(peer() + ": frame of " + std::to_string(reader_->announced()) + " bytes is over the limit; closing");
-      sendThenClose(makeError(nullptr, {code::kFrameTooLarge, "frame too large: " + std::to_string(reader_->announced()) + " bytes announced, the limit is " + std::to_string(server_.options.maxFrame), nullptr}));
+      const std::string limit = std::to_string(reader_->limit()) + (authed ? "" : " before auth");
+      server_.logLimited(server_.dropped, peer(), peer() + ": frame of " + std::to_string(reader_->announced()) + " bytes is over the limit (" + limit + "); closing");
+      sendThenClose(makeError(nullptr, {code::kFrameTooLarge, "frame too large: " + std::to_string(reader_->announced()) + " bytes announced, the limit is " + limit, nullptr}));
       return;
     }
     if (res == FrameReader::Result::Empty) {
       sendThenClose(makeError(nullptr, {code::kInvalidRequest, "invalid request: empty frame", nullptr}));
       return;
     }
+    // The next frame, if its bytes are here already, began now.
+    frameStarted = reader_->buffered() ? Clock::now() : Clock::time_point::max();
     Request req;
     RpcError err;
     json id;
@@ -188,9 +257,12 @@ class StreamSession final : public Session {
       read();
     } else {
       auto self = shared_from_this();
+      handshaking = true;
       stream_.async_handshake(asio::ssl::stream_base::server, [this, self](const asio::error_code& ec) {
+        handshaking = false;
+        if (closed) return;  // dropped meanwhile (deadline, a newer connection, stop)
         if (ec) {
-          server_.log(peer_ + ": TLS handshake failed: " + ec.message());
+          server_.logLimited(server_.handshakeFailed, peer_, peer_ + ": TLS handshake failed: " + ec.message());
           close();
           return;
         }
@@ -215,7 +287,7 @@ class StreamSession final : public Session {
         close();
         return;
       }
-      onBytes(buf_, n);
+      onBytes(buf_.data(), n);
       if (!closed) read();
     });
   }
@@ -240,7 +312,6 @@ class StreamSession final : public Session {
 
   Stream stream_;
   std::string peer_;
-  char buf_[16384];
 };
 
 using PlainSession = StreamSession<tcp::socket>;
@@ -250,25 +321,50 @@ using TlsSession = StreamSession<asio::ssl::stream<tcp::socket>>;
 
 void Server::Impl::accept() {
   acceptor.async_accept([this](const asio::error_code& ec, tcp::socket socket) {
-    if (ec) {
-      if (ec != asio::error::operation_aborted) accept();
+    if (ec == asio::error::operation_aborted) return;
+    if (ec) {  // out of descriptors and the like: retry shortly instead of spinning
+      logLimited(dropped, "", "cannot accept a connection: " + ec.message());
+      acceptRetry.expires_after(std::chrono::milliseconds(100));
+      acceptRetry.async_wait([this](const asio::error_code& e) {
+        if (!e) accept();
+      });
       return;
     }
-    if (sessions.size() >= options.maxClients) {
-      log("refusing a connection: " + std::to_string(sessions.size()) + " clients already");
-      asio::error_code ignore;
-      socket.close(ignore);
-    } else {
-      socket.set_option(tcp::no_delay(true));
-      uint64_t id = nextSession++;
-      std::shared_ptr<Session> s;
-      if (options.plain) s = std::make_shared<PlainSession>(*this, id, std::move(socket));
-      else s = std::make_shared<TlsSession>(*this, id, std::move(socket), ssl);
-      sessions[id] = s;
-      s->start();
-    }
+    makeRoomForUnauthenticated();
+    asio::error_code ignore;
+    socket.set_option(tcp::no_delay(true), ignore);
+    uint64_t id = nextSession++;
+    std::shared_ptr<Session> s;
+    if (options.plain) s = std::make_shared<PlainSession>(*this, id, std::move(socket));
+    else s = std::make_shared<TlsSession>(*this, id, std::move(socket), ssl);
+    sessions[id] = s;
+    s->start();
     accept();
   });
+}
+
+// A new connection always gets in: if the unauthenticated pool is full, its oldest member (the
+// one that had the longest time to authenticate) is dropped. Authenticated slots are not touched.
+void Server::Impl::makeRoomForUnauthenticated() {
+  std::size_t waiting = 0;
+  std::shared_ptr<Session> oldest;
+  for (auto& [id, weak] : sessions) {
+    auto s = weak.lock();
+    if (!s || s->authed || s->closed) continue;
+    if (!oldest) oldest = s;  // ids grow with time
+    ++waiting;
+  }
+  if (waiting < std::max<std::size_t>(options.maxUnauthenticated, 1) || !oldest) return;
+  logLimited(dropped, oldest->peer(), "dropping " + oldest->peer() + ": not authenticated, and " + std::to_string(waiting) +
+                                          " connections are waiting for auth (the limit)");
+  oldest->close();
+}
+
+std::size_t Server::Impl::authenticatedCount() const {
+  std::size_t n = 0;
+  for (auto& [id, weak] : sessions)
+    if (auto s = weak.lock(); s && s->authed && !s->closed) ++n;
+  return n;
 }
 
 void Server::Impl::armWake() {
@@ -280,16 +376,19 @@ void Server::Impl::armWake() {
 }
 
 void Server::Impl::notify(int64_t execution, const std::string& method, const json& params) {
-  std::string msg;
   auto inv = invoker.find(execution);
   uint64_t invSession = inv == invoker.end() ? 0 : inv->second;
+  // The recipients first: a send may close its session, which erases it from `sessions`.
+  std::vector<std::shared_ptr<Session>> to;
   for (auto& [id, weak] : sessions) {
     auto s = weak.lock();
     if (!s || !s->authed) continue;
     if (id != invSession && !s->subscribed) continue;
-    if (msg.empty()) msg = makeNotification(method, params);
-    s->send(msg);
+    to.push_back(std::move(s));
   }
+  if (to.empty()) return;
+  const std::string msg = makeNotification(method, params);
+  for (auto& s : to) s->send(msg);
 }
 
 void Server::Impl::drainEvents() {
@@ -346,17 +445,42 @@ void Server::Impl::drainEvents() {
 }
 
 void Server::Impl::armLockTimer() {
-  lockTimer.expires_after(std::chrono::milliseconds(250));
+  lockTimer.expires_after(kHousekeeping);
   lockTimer.async_wait([this](const asio::error_code& ec) {
     if (ec) return;
-    if (lockHolder && Clock::now() >= lockExpiry) {
-      log("the control lock of " + lockPeer + " lapsed after " + std::to_string(lockTimeoutS) + " s without a call");
-      if (auto s = session(lockHolder)) s->send(makeNotification("lock.lapsed", {{"lock_id", lockId}}));
-      lockHolder = 0;
-      lockId.clear();
-    }
+    housekeeping();
     armLockTimer();
   });
+}
+
+void Server::Impl::housekeeping() {
+  const auto now = Clock::now();
+  if (lockHolder && now >= lockExpiry) {
+    log("the control lock of " + lockPeer + " lapsed after " + std::to_string(lockTimeoutS) + " s without a call");
+    if (auto s = session(lockHolder)) s->send(makeNotification("lock.lapsed", {{"lock_id", lockId}}));
+    lockHolder = 0;
+    lockId.clear();
+  }
+  std::vector<std::pair<std::shared_ptr<Session>, const char*>> late;
+  for (auto& [id, weak] : sessions)
+    if (auto s = weak.lock(); s && !s->closed)
+      if (const char* why = s->expired(now, options)) late.emplace_back(std::move(s), why);
+  for (auto& [s, why] : late) {
+    logLimited(dropped, s->peer(), "dropping " + s->peer() + ": " + why);
+    s->close();
+  }
+  for (Limited* l : {&wrongToken, &dropped, &handshakeFailed}) {
+    std::string latest;
+    if (std::size_t n = l->limit.takeSuppressed(now, latest))
+      log(std::to_string(n) + " more " + l->what + " not logged in the last 10 s" + (latest.empty() ? "" : " (the latest from " + latest + ")"));
+  }
+  // After a burst of closed connections, give the freed memory back to the system.
+  if (closedSinceTrim && now - lastClose > kTrimQuiet) {
+    closedSinceTrim = 0;
+#if defined(__GLIBC__)
+    ::malloc_trim(0);
+#endif
+  }
 }
 
 // ---- methods ----------------------------------------------------------------------------------
@@ -440,11 +564,16 @@ void Server::Impl::dispatch(Session& s, Request& r) {
     std::string token;
     if (!paramString(r.params, "token", token, perr)) return replyErr(perr.code, perr.message);
     if (!secretEquals(token, options.token)) {
-      log(s.peer() + ": wrong token; closing");
+      logLimited(wrongToken, s.peer(), s.peer() + ": wrong token; closing");
       s.sendThenClose(makeError(r.id, {code::kUnauthenticated, "unauthenticated: wrong token", nullptr}));
       return;
     }
-    s.authed = true;
+    if (!s.authed && authenticatedCount() >= options.maxClients) {
+      logLimited(dropped, s.peer(), "refusing " + s.peer() + ": " + std::to_string(options.maxClients) + " authenticated clients already (the limit)");
+      s.sendThenClose(makeError(r.id, {code::kOverloaded, "overloaded: " + std::to_string(options.maxClients) + " authenticated clients already (--max-clients)", nullptr}));
+      return;
+    }
+    s.authenticate(options.maxFrame);
     return replyOk({{"server", "labseq"}, {"protocol", 1}, {"tls", !options.plain}, {"session", s.id()}});
   }
   if (!s.authed) return replyErr(code::kUnauthenticated, "unauthenticated: call auth with the token first");
@@ -511,8 +640,9 @@ void Server::Impl::dispatch(Session& s, Request& r) {
     return replyOk({{"released", true}});
   }
   if (m == "lint") {
-    std::string source, path;
+    std::string source, path, why;
     if (!paramString(r.params, "source", source, perr) || !paramString(r.params, "path", path, perr, false)) return replyErr(perr.code, perr.message);
+    if (!path.empty() && !insideRoots(options.roots, path, why)) return replyErr(code::kInvalidParams, "invalid params: 'path': " + why);
     auto weak = s.weak_from_this();
     json id = r.id;
     bool note = r.notification;
@@ -528,7 +658,7 @@ void Server::Impl::dispatch(Session& s, Request& r) {
     std::string reason;
     if (!paramString(r.params, "reason", reason, perr, false)) return replyErr(perr.code, perr.message);
     engine.requestEstop();  // taken by the loop before its next robot poll, even if the queue is full
-    log("EMERGENCY STOP from " + s.peer() + (reason.empty() ? "" : ": " + reason));
+    log("EMERGENCY STOP from " + s.peer() + (reason.empty() ? "" : ": " + logText(reason)));
     Command c;
     c.kind = CmdKind::EStop;
     c.text = reason;
@@ -576,6 +706,7 @@ void Server::Impl::dispatch(Session& s, Request& r) {
     if (!paramString(r.params, "attribute", c.text, perr) || !paramString(r.params, "value", c.value, perr) ||
         !paramString(r.params, "reason", reason, perr))
       return replyErr(perr.code, perr.message);
+    log("state.set " + logText(c.text) + "=" + logText(c.value) + " asked by " + s.peer() + ": " + logText(reason));
     c.args.push_back(reason);
   } else if (m == "journal") {
     c.kind = CmdKind::Journal;
@@ -591,10 +722,35 @@ void Server::Impl::dispatch(Session& s, Request& r) {
 
 // ---- lint ------------------------------------------------------------------------------------
 
+bool insideRoots(const std::vector<std::string>& roots, const std::string& path, std::string& why) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path p = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  if (ec || p.extension() != ".seq" || p.filename().string().starts_with(".")) {
+    why = "'" + logText(path) + "' is not the name of a .seq file";
+    return false;
+  }
+  std::string list;
+  for (const auto& root : roots) {
+    std::error_code e2;
+    const fs::path r = fs::weakly_canonical(fs::absolute(root, e2), e2);
+    list += (list.empty() ? "" : ", ") + root;
+    if (e2) continue;
+    if (p == r) return true;
+    if (!fs::is_directory(r, e2)) continue;
+    const fs::path rel = p.lexically_relative(r);
+    if (!rel.empty() && *rel.begin() != ".." && *rel.begin() != ".") return true;
+  }
+  why = "'" + logText(path) + "' is outside the script database (roots: " + logText(list) + ")";
+  return false;
+}
+
 json lintSource(const std::vector<std::string>& roots, const vm::BuiltinTable& builtins, const std::string& source, const std::string& replaces) {
   namespace fs = std::filesystem;
   std::vector<std::string> files;
   std::error_code ec;
+  if (std::string why; !replaces.empty() && !insideRoots(roots, replaces, why))
+    return {{"ok", false}, {"errors", 1}, {"warnings", 0}, {"diagnostics", json::array()}, {"error", why}};
   fs::path replaced = replaces.empty() ? fs::path() : fs::weakly_canonical(replaces, ec);
   for (const auto& root : roots) {
     if (fs::is_directory(root, ec)) {
@@ -673,6 +829,13 @@ bool Server::start(std::string& why) {
     asio::error_code ec;
     s.ssl.set_options(asio::ssl::context::default_workarounds | asio::ssl::context::no_sslv2 | asio::ssl::context::no_sslv3 |
                       asio::ssl::context::no_tlsv1 | asio::ssl::context::no_tlsv1_1 | asio::ssl::context::single_dh_use, ec);
+    SSL_CTX* ctx = s.ssl.native_handle();
+    SSL_CTX_set_options(ctx, SSL_OP_NO_RENEGOTIATION | SSL_OP_NO_COMPRESSION);
+    if (SSL_CTX_set_min_proto_version(ctx, TLS1_2_VERSION) != 1 || SSL_CTX_set_cipher_list(ctx, kTls12Ciphers) != 1 ||
+        SSL_CTX_set_ciphersuites(ctx, kTls13Suites) != 1 || SSL_CTX_set1_groups_list(ctx, "X25519:P-256:P-384") != 1) {
+      why = "the TLS library does not accept the cipher policy (TLS 1.3, TLS 1.2 with ECDHE AEAD suites)";
+      return false;
+    }
     s.ssl.use_certificate_chain_file(s.options.certFile, ec);
     if (ec) {
       why = "cannot read the TLS certificate '" + s.options.certFile + "': " + ec.message();
@@ -722,6 +885,7 @@ void Server::stop() {
       asio::error_code ec;
       s.acceptor.close(ec);
       s.lockTimer.cancel();
+      s.acceptRetry.cancel();
       s.wake.cancel();
       for (auto& [id, w] : std::map<uint64_t, std::weak_ptr<Session>>(s.sessions))
         if (auto sp = w.lock()) sp->close();

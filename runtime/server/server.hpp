@@ -24,7 +24,14 @@ struct ServerOptions {
   std::size_t maxFrame = kDefaultMaxFrame;
   double lockTimeout = 60;              // s without a call from the holder before the lock lapses (default)
   double lockMaxTimeout = 3600;
-  std::size_t maxClients = 128;
+  std::size_t maxClients = 128;         // authenticated connections at a time
+  // Connections that have not authenticated yet have their own, smaller pool, so that they never
+  // take an authenticated client's slot; when it is full the oldest of them is dropped.
+  std::size_t maxUnauthenticated = 32;
+  std::size_t maxPreAuthFrame = 4096;   // largest frame before auth (an auth request is ~100 bytes)
+  double handshakeTimeout = 5;          // s for the TLS handshake
+  double authTimeout = 10;              // s from the connection to a successful auth (TLS included)
+  double frameTimeout = 10;             // s from a frame's first byte to its last
   std::size_t maxQueuedBytes = 8u << 20;  // per connection; a client that does not read is dropped
   std::vector<std::string> roots;       // the script database (for lint)
   std::function<void(const std::string&)> log;  // one line per event worth logging (stderr by default)
@@ -45,8 +52,13 @@ class Server {
   std::unique_ptr<Impl> impl_;
 };
 
+// Whether `path` names a .seq file of the database: a file root itself or a file below a folder
+// root, after resolving ".", ".." and symbolic links. False with `why`.
+bool insideRoots(const std::vector<std::string>& roots, const std::string& path, std::string& why);
+
 // Lints `source` against the database `roots` (replacing the file `replaces` if given) and returns
-// the diagnostics JSON of `labseq lint --format json` plus "ok". Used by the lint method; pure.
+// the diagnostics JSON of `labseq lint --format json` plus "ok" ("ok": false and "error" when
+// `replaces` is not inside the roots). Used by the lint method; pure.
 json lintSource(const std::vector<std::string>& roots, const vm::BuiltinTable& builtins, const std::string& source,
                 const std::string& replaces);
 

@@ -9,6 +9,15 @@ labseq_add_test(labseq_test_server
   LIBS labseq_server labseq_builtins)
 target_compile_definitions(labseq_test_server PRIVATE LABSEQ_SERVER_TEST_TMP="${server_tmp}")
 
+# Hostile clients and the transport's limits: slow readers, idle and slow connections, deadlines,
+# pre-auth buffers, log flooding, the TLS cipher policy (openssl s_client), the token file, lint's
+# path. MALLOC_PERTURB_ makes a use-after-free in the server crash instead of passing unnoticed.
+labseq_add_test(labseq_test_server_hostile
+  SOURCES test_sessions.cpp test_tls_policy.cpp test_token_file.cpp test_limits.cpp
+  LIBS labseq_server labseq_builtins)
+target_compile_definitions(labseq_test_server_hostile PRIVATE LABSEQ_SERVER_TEST_TMP="${server_tmp}")
+set_tests_properties(labseq_test_server_hostile PROPERTIES ENVIRONMENT "MALLOC_PERTURB_=165")
+
 if(TARGET labseq_lab AND TARGET labseq)
   labseq_add_test(labseq_test_server_process
     SOURCES test_process.cpp
@@ -26,6 +35,13 @@ endif()
 if(TARGET bench_server)
   target_compile_definitions(bench_server PRIVATE LABSEQ_SERVER_TEST_TMP="${server_tmp}")
 endif()
+# Hostile connections (auth + estop latency past them) and the long status soak (RSS, latency).
+foreach(b bench_server_hostile bench_server_soak)
+  labseq_add_bench(${b} SOURCES ${CMAKE_SOURCE_DIR}/test/bench/${b}.cpp LIBS labseq_server labseq_builtins)
+  if(TARGET ${b})
+    target_compile_definitions(${b} PRIVATE LABSEQ_SERVER_TEST_TMP="${server_tmp}")
+  endif()
+endforeach()
 
 if(LABSEQ_FUZZ)
   add_executable(fuzz_protocol ${CMAKE_SOURCE_DIR}/test/fuzz/fuzz_protocol.cpp)

@@ -2,6 +2,7 @@
 // An in-process server over the fake robot and test/runtime/server/scripts, on a free loopback port.
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -35,7 +36,7 @@ struct Rig {
   std::string logText;
 
   explicit Rig(const std::string& name, double tick = 0.002, std::vector<std::string> dbRoots = {"test/runtime/server/scripts"}, bool plain = true,
-               std::string cert = {}, std::string key = {}) {
+               std::string cert = {}, std::string key = {}, const std::function<void(server::ServerOptions&)>& tune = {}) {
     dir = tmpDir(name);
     roots = dbRoots;
     builtins::registerStandard(table, &robot);
@@ -59,6 +60,7 @@ struct Rig {
     so.roots = roots;
     so.maxFrame = 4096;
     so.log = [this](const std::string& s) { logText += s + "\n"; };
+    if (tune) tune(so);
     srv = std::make_unique<server::Server>(so, *engine, table);
     if (!srv->start(why)) throw std::runtime_error("server: " + why);
   }
