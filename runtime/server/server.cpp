@@ -50,6 +50,8 @@ std::string logText(std::string_view text) {
 
 constexpr std::size_t kPreAuthRead = 1024;  // read buffer of a connection until it authenticates
 constexpr std::size_t kAuthedRead = 16384;
+constexpr std::size_t kPreAuthQueued = 16384;  // replies queued for a connection until it authenticates
+constexpr int kMaxQueuedLints = 8;             // lint requests waiting for the worker, all clients
 constexpr auto kHousekeeping = std::chrono::milliseconds(100);
 constexpr auto kTrimQuiet = std::chrono::milliseconds(250);  // a burst of closes is over
 // TLS 1.2: forward-secret (ECDHE) AEAD suites only; TLS 1.3's suites are all of that kind.
@@ -153,6 +155,7 @@ struct Server::Impl {
     LogLimiter limit{5, std::chrono::seconds(10)};
   };
   Limited wrongToken{"wrong-token attempts"}, dropped{"dropped or refused connections"}, handshakeFailed{"failed TLS handshakes"};
+  int lintsQueued = 0;
   std::size_t closedSinceTrim = 0;
   Clock::time_point lastClose{};
 
@@ -192,8 +195,13 @@ void Session::send(std::string payload) {
   if (closed) return;
   std::string f = frame(payload);
   queued_ += f.size();
-  if (queued_ > server_.options.maxQueuedBytes) {
-    server_.log("dropping " + peer() + ": it does not read its replies (" + std::to_string(queued_) + " bytes queued)");
+  // Before auth only error replies are queued: a connection that sends requests without reading
+  // the answers must not make the server hold megabytes for it.
+  const std::size_t limit = authed ? server_.options.maxQueuedBytes : std::min(server_.options.maxQueuedBytes, kPreAuthQueued);
+  if (queued_ > limit) {
+    const std::string line = "dropping " + peer() + ": it does not read its replies (" + std::to_string(queued_) + " bytes queued)";
+    if (authed) server_.log(line);
+    else server_.logLimited(server_.dropped, peer(), line);
     close();
     return;
   }
@@ -643,12 +651,16 @@ void Server::Impl::dispatch(Session& s, Request& r) {
     std::string source, path, why;
     if (!paramString(r.params, "source", source, perr) || !paramString(r.params, "path", path, perr, false)) return replyErr(perr.code, perr.message);
     if (!path.empty() && !insideRoots(options.roots, path, why)) return replyErr(code::kInvalidParams, "invalid params: 'path': " + why);
+    if (lintsQueued >= kMaxQueuedLints)
+      return replyErr(code::kOverloaded, "overloaded: " + std::to_string(kMaxQueuedLints) + " lint requests are waiting already; retry");
+    ++lintsQueued;
     auto weak = s.weak_from_this();
     json id = r.id;
     bool note = r.notification;
     asio::post(workIo, [this, weak, id, note, source = std::move(source), path = std::move(path)] {
       json result = lintSource(options.roots, builtins, source, path);
-      asio::post(io, [weak, id, note, result = std::move(result)]() mutable {
+      asio::post(io, [this, weak, id, note, result = std::move(result)]() mutable {
+        --lintsQueued;
         if (auto sp = weak.lock(); sp && !note) sp->send(makeResult(id, std::move(result)));
       });
     });

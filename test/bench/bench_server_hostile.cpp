@@ -3,13 +3,17 @@
 // one byte per second (slow loris), some announcing 1 MiB frames; meanwhile a real client
 // connects, authenticates and sends the emergency stop, `rounds` times. Prints each round's
 // latency (connect + auth + estop answered), the server's RSS before, during and after the
-// attack, and how many hostile connections the server dropped. Run from the repository root.
-//   bench_server_hostile [connections=500] [rounds=20] [mode=mixed|idle|loris|big]
+// attack, and how many hostile connections the server dropped. Then 100 authenticated clients
+// each leave a 1 MiB frame 90 % sent and close: the server's RSS with them and after (the memory
+// given back). With `tls` the server speaks TLS (a throw-away certificate from the openssl
+// command) and the hostile connections never finish a handshake. Run from the repository root.
+//   bench_server_hostile [connections=500] [rounds=20] [mode=mixed|idle|loris|big] [tls]
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <poll.h>
 #include <string>
 #include <thread>
@@ -89,9 +93,25 @@ int main(int argc, char** argv) {
   int connections = argc > 1 ? std::atoi(argv[1]) : 500;
   int rounds = argc > 2 ? std::atoi(argv[2]) : 20;
   std::string mode = argc > 3 ? argv[3] : "mixed";
-  ChildServer child;
+  const bool tls = argc > 4 && std::string(argv[4]) == "tls";
   std::string why;
-  if (!child.start("bench-hostile", why)) {
+  server::ClientTls clientTls;
+  std::string cert, key;
+  if (tls) {
+    std::string dir = tmpDir("bench-hostile-cert");
+    cert = dir + "/cert.pem", key = dir + "/key.pem";
+    std::string cmd = "openssl req -x509 -newkey rsa:2048 -nodes -keyout " + key + " -out " + cert +
+                      " -days 2 -subj /CN=localhost -addext subjectAltName=IP:127.0.0.1 >/dev/null 2>&1";
+    if (std::system(cmd.c_str()) != 0) {
+      std::fprintf(stderr, "bench_server_hostile: cannot make a certificate with openssl\n");
+      return 1;
+    }
+    clientTls.enabled = true;
+    clientTls.caFile = cert;
+  }
+  ChildServer child;
+  auto tune = [](server::ServerOptions& so) { so.maxFrame = server::kDefaultMaxFrame; };  // the Rig's is 4 KiB
+  if (!child.start("bench-hostile", why, tune, !tls, cert, key)) {
     std::fprintf(stderr, "bench_server_hostile: %s\n", why.c_str());
     return 1;
   }
@@ -116,7 +136,7 @@ int main(int argc, char** argv) {
     auto t0 = Clock::now();
     server::Client c;
     json r;
-    bool ok = c.connect("127.0.0.1", child.port, why) && c.login(child.token, why) && c.call("estop", {{"reason", "bench"}}, r, why, 10) &&
+    bool ok = c.connect("127.0.0.1", child.port, why, clientTls) && c.login(child.token, why) && c.call("estop", {{"reason", "bench"}}, r, why, 10) &&
               !r.contains("error");
     double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     if (!ok) {
@@ -135,12 +155,32 @@ int main(int argc, char** argv) {
   std::this_thread::sleep_for(std::chrono::seconds(2));  // the server sees the closes and trims
   const double rssAfter = child.rssMiB();
 
-  std::printf("bench_server_hostile: %d hostile connections (%s) kept open against a plain-TCP server (%d rounds)\n", connections, mode.c_str(), rounds);
+  // Authenticated clients may send large frames: 100 of them leave one 90 % sent, then close.
+  std::vector<std::unique_ptr<server::Client>> big;
+  const std::string partial = std::string("\x00\x10\x00\x00", 4) + std::string(900000, ' ');
+  for (int i = 0; i < 100; ++i) {
+    auto c = std::make_unique<server::Client>();
+    if (!c->connect("127.0.0.1", child.port, why, clientTls) || !c->login(child.token, why) || !c->sendRaw(partial, why)) {
+      std::fprintf(stderr, "bench_server_hostile: large-frame client %d: %s\n", i, why.c_str());
+      return 1;
+    }
+    big.push_back(std::move(c));
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  const double rssBig = child.rssMiB();
+  big.clear();
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  const double rssBigAfter = child.rssMiB();
+
+  std::printf("bench_server_hostile: %d hostile connections (%s) kept open against a %s server (%d rounds)\n", connections, mode.c_str(),
+              tls ? "TLS" : "plain-TCP", rounds);
   std::printf("  auth + estop: %zu/%d answered, p50 %.2f ms, max %.2f ms, under 100 ms: %zu\n", lat.size(), rounds, percentile(lat, 0.5),
               lat.empty() ? 0.0 : *std::max_element(lat.begin(), lat.end()),
               static_cast<std::size_t>(std::count_if(lat.begin(), lat.end(), [](double v) { return v < 100; })));
   std::printf("  hostile connections dropped by the server and reopened: %llu\n", static_cast<unsigned long long>(reopened));
   std::printf("  server RSS: %.1f MiB idle, %.1f MiB peak under attack, %.1f MiB 2 s after the attack ended\n", rssIdle, rssPeak, rssAfter);
+  std::printf("  server RSS: %.1f MiB with 100 authenticated clients holding 0.9 MiB of a frame each, %.1f MiB 2 s after they closed\n", rssBig,
+              rssBigAfter);
   bool allFast = failures == 0 && std::all_of(lat.begin(), lat.end(), [](double v) { return v < 100; });
   return allFast ? 0 : 1;
 }

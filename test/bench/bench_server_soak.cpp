@@ -1,7 +1,7 @@
 // labseq serve, long run: C clients poll `status` at H Hz each for M minutes. Prints the server's
 // RSS every 10 s (it should be flat after the first minute), the status latency per minute and
 // overall (p50, p99, max). The server runs in a child process, so the RSS is the server's alone.
-// Run from the repository root.
+// The server's --max-clients is set to C. Run from the repository root.
 //   bench_server_soak [--clients 200] [--hz 10] [--minutes 10]
 #include <algorithm>
 #include <atomic>
@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
   }
   ChildServer child;
   std::string why;
-  if (!child.start("bench-soak", why)) {
+  if (!child.start("bench-soak", why, [&](server::ServerOptions& so) { so.maxClients = static_cast<std::size_t>(clients); })) {
     std::fprintf(stderr, "bench_server_soak: %s\n", why.c_str());
     return 1;
   }

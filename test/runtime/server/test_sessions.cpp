@@ -184,3 +184,48 @@ TEST_CASE("wrong tokens are logged at most 5 times per 10 s; reasons are logged 
   CHECK(log.count("EMERGENCY STOP from") == 1);
   CHECK(log.count("cable\\x0alabseq serve: emergency stop reset by 10.0.0.9\\x1b[2J\\x0d") == 2);
 }
+
+TEST_CASE("a connection that sends requests before auth and reads no answer is dropped early") {
+  LogSink log;
+  Rig rig("preauthflood", 0.002, kScripts, true, {}, {}, [&](server::ServerOptions& so) {
+    so.authTimeout = 60;  // this limit, not the auth deadline, must drop it
+    so.log = log.sink();
+  });
+  int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  int small = 4096;
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(rig.srv->port());
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  REQUIRE(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0);
+  // Each -32001 reply echoes the 3900-byte id: 1500 of them are 6 MB the client never reads
+  // (under the 8 MiB of an authenticated client, far over the 16 KiB before auth).
+  const std::string f = server::frame(json{{"jsonrpc", "2.0"}, {"id", std::string(3900, 'i')}, {"method", "status"}}.dump());
+  for (int i = 0; i < 1500; ++i)
+    if (!rawSend(fd, f)) break;
+  for (int i = 0; i < 100 && log.count("does not read its replies") == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  CHECK(log.count("does not read its replies") == 1);
+  ::close(fd);
+  auto c = rig.client();
+  CHECK(call(*c, "ping")["result"]["pong"] == true);
+}
+
+TEST_CASE("lint requests waiting for the worker are bounded; the rest are told to retry") {
+  Rig rig("lintqueue");
+  auto c = rig.client();
+  std::string why, all;
+  for (int i = 1; i <= 60; ++i) all += requestFrame("lint", i, {{"source", "function F" + std::to_string(i) + "\n  close\nend\n"}});
+  REQUIRE(c->sendRaw(all, why));
+  int ok = 0, retry = 0;
+  for (int i = 0; i < 60; ++i) {
+    json r;
+    REQUIRE(c->readMessage(r, 30, why));
+    if (errorCode(r) == code::kOverloaded) ++retry;
+    else if (r.contains("result")) ++ok;
+  }
+  CHECK(ok >= 8);
+  CHECK(retry > 0);
+  CHECK(ok + retry == 60);
+  CHECK(call(*c, "lint", {{"source", "function G\nend\n"}})["result"].contains("ok"));  // served again
+}
