@@ -52,6 +52,7 @@ constexpr std::size_t kPreAuthRead = 1024;  // read buffer of a connection until
 constexpr std::size_t kAuthedRead = 16384;
 constexpr std::size_t kPreAuthQueued = 16384;  // replies queued for a connection until it authenticates
 constexpr int kMaxQueuedLints = 8;             // lint requests waiting for the worker, all clients
+constexpr std::size_t kEstopOnlySlots = 4;     // token holders admitted past --max-clients
 constexpr auto kHousekeeping = std::chrono::milliseconds(100);
 constexpr auto kTrimQuiet = std::chrono::milliseconds(250);  // a burst of closes is over
 // TLS 1.2: forward-secret (ECDHE) AEAD suites only; TLS 1.3's suites are all of that kind.
@@ -86,7 +87,7 @@ class Session : public std::enable_shared_from_this<Session> {
   const char* expired(Clock::time_point now, const ServerOptions& o) const {
     auto over = [&](Clock::time_point since, double limit) { return now - since > std::chrono::duration<double>(limit); };
     if (handshaking && over(opened, o.handshakeTimeout)) return "TLS handshake not done in time";
-    if (!authed && over(opened, o.authTimeout)) return "no successful auth in time";
+    if ((!authed || estopOnly) && over(opened, o.authTimeout)) return authed ? "estop-only connection over its time" : "no successful auth in time";
     if (frameStarted != Clock::time_point::max() && over(frameStarted, o.frameTimeout)) return "a frame not complete in time";
     return nullptr;
   }
@@ -94,6 +95,7 @@ class Session : public std::enable_shared_from_this<Session> {
   bool subscribed = false;
   bool closed = false;
   bool handshaking = false;
+  bool estopOnly = false;  // admitted past --max-clients: estop, status, ping, until the auth deadline
   const Clock::time_point opened = Clock::now();
 
  protected:
@@ -169,6 +171,7 @@ struct Server::Impl {
   void accept();
   void makeRoomForUnauthenticated();
   std::size_t authenticatedCount() const;
+  void admitEstopOnly(Session& s);
   void armWake();
   void drainEvents();
   void armLockTimer();
@@ -371,8 +374,24 @@ void Server::Impl::makeRoomForUnauthenticated() {
 std::size_t Server::Impl::authenticatedCount() const {
   std::size_t n = 0;
   for (auto& [id, weak] : sessions)
-    if (auto s = weak.lock(); s && s->authed && !s->closed) ++n;
+    if (auto s = weak.lock(); s && s->authed && !s->estopOnly && !s->closed) ++n;
   return n;
+}
+
+// A token holder always gets the emergency stop through: past --max-clients it is admitted to a
+// small pool of its own (the oldest there makes room) for estop, status and ping only.
+void Server::Impl::admitEstopOnly(Session& s) {
+  std::size_t n = 0;
+  std::shared_ptr<Session> oldest;
+  for (auto& [id, weak] : sessions) {
+    auto o = weak.lock();
+    if (!o || !o->estopOnly || o->closed) continue;
+    if (!oldest) oldest = o;
+    ++n;
+  }
+  if (n >= kEstopOnlySlots && oldest) oldest->close();
+  s.estopOnly = true;
+  s.authenticate(options.maxPreAuthFrame);
 }
 
 void Server::Impl::armWake() {
@@ -576,15 +595,19 @@ void Server::Impl::dispatch(Session& s, Request& r) {
       s.sendThenClose(makeError(r.id, {code::kUnauthenticated, "unauthenticated: wrong token", nullptr}));
       return;
     }
-    if (!s.authed && authenticatedCount() >= options.maxClients) {
-      logLimited(dropped, s.peer(), "refusing " + s.peer() + ": " + std::to_string(options.maxClients) + " authenticated clients already (the limit)");
-      s.sendThenClose(makeError(r.id, {code::kOverloaded, "overloaded: " + std::to_string(options.maxClients) + " authenticated clients already (--max-clients)", nullptr}));
-      return;
+    if (s.authed) return replyOk({{"server", "labseq"}, {"protocol", 1}, {"tls", !options.plain}, {"session", s.id()}, {"estop_only", s.estopOnly}});
+    if (authenticatedCount() >= options.maxClients) {
+      logLimited(dropped, s.peer(), s.peer() + ": " + std::to_string(options.maxClients) + " authenticated clients already (the limit); admitted for estop only");
+      admitEstopOnly(s);
+    } else {
+      s.authenticate(options.maxFrame);
     }
-    s.authenticate(options.maxFrame);
-    return replyOk({{"server", "labseq"}, {"protocol", 1}, {"tls", !options.plain}, {"session", s.id()}});
+    return replyOk({{"server", "labseq"}, {"protocol", 1}, {"tls", !options.plain}, {"session", s.id()}, {"estop_only", s.estopOnly}});
   }
   if (!s.authed) return replyErr(code::kUnauthenticated, "unauthenticated: call auth with the token first");
+  if (s.estopOnly && m != "estop" && m != "status" && m != "ping")
+    return replyErr(code::kOverloaded, "overloaded: " + std::to_string(options.maxClients) +
+                                           " authenticated clients already (--max-clients); this connection may send estop, status and ping only");
 
   // The holder's every call renews the lock.
   if (lockHeldBy(s)) lockExpiry = Clock::now() + std::chrono::milliseconds(static_cast<int64_t>(lockTimeoutS * 1000));

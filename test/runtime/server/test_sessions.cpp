@@ -31,7 +31,7 @@ std::string requestFrame(const std::string& method, int id, json params = json::
 TEST_CASE("subscribers dropped for not reading their notifications do not crash the server") {
   LogSink log;
   Rig rig("slowreader", 0.002, kScripts, true, {}, {}, [&](server::ServerOptions& so) {
-    so.maxQueuedBytes = 110;  // the replies below fit; an execution notification does not
+    so.maxQueuedBytes = 130;  // the replies below (auth: 120 bytes) fit; an execution notification does not
     so.log = log.sink();
   });
   rig.robot.ticks = 20;
@@ -81,21 +81,37 @@ TEST_CASE("unauthenticated connections do not take an authenticated client's slo
     for (int fd : idle) dropped += closedWithin(fd, 0.05);
     CHECK(dropped >= 40 - 3);
   }
-  SUBCASE("authenticated clients beyond --max-clients are refused with -32011") {
+  SUBCASE("past --max-clients a token holder may still send the emergency stop, and nothing else") {
     std::vector<std::unique_ptr<server::Client>> in;
     for (int i = 0; i < 4; ++i) in.push_back(rig.client());
     auto extra = rig.client(false);
     json r = call(*extra, "auth", {{"token", rig.token}});
-    CHECK(errorCode(r) == code::kOverloaded);
-    for (auto& c : in) CHECK(call(*c, "ping")["result"]["pong"] == true);
-    in.pop_back();  // a slot is free again, once the server has seen the close
-    bool admitted = false;
-    for (int i = 0; i < 40 && !admitted; ++i) {
-      auto again = rig.client(false);
-      admitted = !call(*again, "auth", {{"token", rig.token}}).contains("error");
-      if (!admitted) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    REQUIRE_MESSAGE(!r.contains("error"), r.dump());
+    CHECK(r["result"]["estop_only"] == true);
+    CHECK(errorCode(call(*extra, "subscribe")) == code::kOverloaded);
+    CHECK(errorCode(call(*extra, "lock.acquire")) == code::kOverloaded);
+    CHECK(call(*extra, "status")["result"]["estop"] == false);
+    CHECK(!call(*extra, "estop", {{"reason", "full house"}}).contains("error"));
+    CHECK(call(*in[0], "status")["result"]["estop"] == true);
+    // More of them: the oldest estop-only connection makes room, the newest always gets in.
+    std::vector<std::unique_ptr<server::Client>> more;
+    for (int i = 0; i < 6; ++i) {
+      more.push_back(rig.client(false));
+      CHECK(call(*more.back(), "auth", {{"token", rig.token}})["result"]["estop_only"] == true);
+      CHECK(!call(*more.back(), "estop").contains("error"));
     }
-    CHECK(admitted);
+    json gone;
+    std::string why;
+    CHECK_FALSE(extra->call("ping", {}, gone, why, 2));
+    for (auto& c : in) CHECK(call(*c, "ping")["result"]["pong"] == true);
+    in.pop_back();  // a full slot is free again, once the server has seen the close
+    bool full = false;
+    for (int i = 0; i < 40 && !full; ++i) {
+      auto again = rig.client(false);
+      full = call(*again, "auth", {{"token", rig.token}})["result"]["estop_only"] == false;
+      if (!full) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    CHECK(full);
   }
   for (int fd : idle) ::close(fd);
 }
