@@ -11,6 +11,7 @@
 #include <iostream>
 #include <map>
 #include <sstream>
+#include <sys/resource.h>
 #include <thread>
 #include <unistd.h>
 #include <vector>
@@ -113,14 +114,14 @@ class Session : public std::enable_shared_from_this<Session> {
 
 struct Server::Impl {
   Impl(ServerOptions o, Engine& e, const vm::BuiltinTable& b)
-      : options(std::move(o)), engine(e), builtins(b), acceptor(io), lockTimer(io), acceptRetry(io), wake(io), ssl(asio::ssl::context::tls_server) {}
+      : options(std::move(o)), engine(e), builtins(b), acceptor(io), housekeepingTimer(io), acceptRetry(io), wake(io), ssl(asio::ssl::context::tls_server) {}
 
   ServerOptions options;
   Engine& engine;
   const vm::BuiltinTable& builtins;
   asio::io_context io;
   tcp::acceptor acceptor;
-  asio::steady_timer lockTimer;    // housekeeping: the lock's lapse, deadlines, log summaries, trim
+  asio::steady_timer housekeepingTimer;  // the lock's lapse, deadlines, log summaries, trim
   asio::steady_timer acceptRetry;  // after a failed accept (out of descriptors)
   asio::posix::stream_descriptor wake;
   uint64_t wakeBuf = 0;
@@ -158,6 +159,8 @@ struct Server::Impl {
   };
   Limited wrongToken{"wrong-token attempts"}, dropped{"dropped or refused connections"}, handshakeFailed{"failed TLS handshakes"};
   int lintsQueued = 0;
+  std::size_t waitingAuth = 0;     // connections not closed that have not authenticated
+  std::size_t maxWaitingAuth = 1;  // options.maxUnauthenticated, fitted to the descriptor limit at start
   std::size_t closedSinceTrim = 0;
   Clock::time_point lastClose{};
 
@@ -174,11 +177,12 @@ struct Server::Impl {
   void admitEstopOnly(Session& s);
   void armWake();
   void drainEvents();
-  void armLockTimer();
+  void armHousekeeping();
   void housekeeping();
   void dispatch(Session& s, Request& r);
-  void forget(uint64_t session) {
+  void forget(uint64_t session, bool wasWaitingAuth) {
     sessions.erase(session);
+    if (wasWaitingAuth) --waitingAuth;
     ++closedSinceTrim;
     lastClose = Clock::now();
   }
@@ -200,10 +204,11 @@ void Session::send(std::string payload) {
   queued_ += f.size();
   // Before auth only error replies are queued: a connection that sends requests without reading
   // the answers must not make the server hold megabytes for it.
-  const std::size_t limit = authed ? server_.options.maxQueuedBytes : std::min(server_.options.maxQueuedBytes, kPreAuthQueued);
+  const bool full = authed && !estopOnly;
+  const std::size_t limit = full ? server_.options.maxQueuedBytes : std::min(server_.options.maxQueuedBytes, kPreAuthQueued);
   if (queued_ > limit) {
     const std::string line = "dropping " + peer() + ": it does not read its replies (" + std::to_string(queued_) + " bytes queued)";
-    if (authed) server_.log(line);
+    if (full) server_.log(line);
     else server_.logLimited(server_.dropped, peer(), line);
     close();
     return;
@@ -287,7 +292,7 @@ class StreamSession final : public Session {
     asio::error_code ec;
     stream_.lowest_layer().shutdown(tcp::socket::shutdown_both, ec);
     stream_.lowest_layer().close(ec);
-    server_.forget(id_);
+    server_.forget(id_, !authed);
   }
 
  private:
@@ -349,6 +354,7 @@ void Server::Impl::accept() {
     if (options.plain) s = std::make_shared<PlainSession>(*this, id, std::move(socket));
     else s = std::make_shared<TlsSession>(*this, id, std::move(socket), ssl);
     sessions[id] = s;
+    ++waitingAuth;
     s->start();
     accept();
   });
@@ -357,18 +363,15 @@ void Server::Impl::accept() {
 // A new connection always gets in: if the unauthenticated pool is full, its oldest member (the
 // one that had the longest time to authenticate) is dropped. Authenticated slots are not touched.
 void Server::Impl::makeRoomForUnauthenticated() {
-  std::size_t waiting = 0;
-  std::shared_ptr<Session> oldest;
-  for (auto& [id, weak] : sessions) {
+  if (waitingAuth < maxWaitingAuth) return;
+  for (auto& [id, weak] : sessions) {  // ids grow with time: the first one waiting is the oldest
     auto s = weak.lock();
     if (!s || s->authed || s->closed) continue;
-    if (!oldest) oldest = s;  // ids grow with time
-    ++waiting;
+    logLimited(dropped, s->peer(), "dropping " + s->peer() + ": not authenticated, and " + std::to_string(waitingAuth) +
+                                       " connections are waiting for auth (the limit)");
+    s->close();
+    return;
   }
-  if (waiting < std::max<std::size_t>(options.maxUnauthenticated, 1) || !oldest) return;
-  logLimited(dropped, oldest->peer(), "dropping " + oldest->peer() + ": not authenticated, and " + std::to_string(waiting) +
-                                          " connections are waiting for auth (the limit)");
-  oldest->close();
 }
 
 std::size_t Server::Impl::authenticatedCount() const {
@@ -471,12 +474,12 @@ void Server::Impl::drainEvents() {
   }
 }
 
-void Server::Impl::armLockTimer() {
-  lockTimer.expires_after(kHousekeeping);
-  lockTimer.async_wait([this](const asio::error_code& ec) {
+void Server::Impl::armHousekeeping() {
+  housekeepingTimer.expires_after(kHousekeeping);
+  housekeepingTimer.async_wait([this](const asio::error_code& ec) {
     if (ec) return;
     housekeeping();
-    armLockTimer();
+    armHousekeeping();
   });
 }
 
@@ -602,6 +605,7 @@ void Server::Impl::dispatch(Session& s, Request& r) {
     } else {
       s.authenticate(options.maxFrame);
     }
+    --waitingAuth;
     return replyOk({{"server", "labseq"}, {"protocol", 1}, {"tls", !options.plain}, {"session", s.id()}, {"estop_only", s.estopOnly}});
   }
   if (!s.authed) return replyErr(code::kUnauthenticated, "unauthenticated: call auth with the token first");
@@ -897,12 +901,24 @@ bool Server::start(std::string& why) {
     why = "cannot listen on " + s.options.address + ":" + std::to_string(s.options.port) + ": " + ec.message();
     return false;
   }
+  s.maxWaitingAuth = std::max<std::size_t>(1, s.options.maxUnauthenticated);
+  if (rlimit nofile{}; ::getrlimit(RLIMIT_NOFILE, &nofile) == 0 && nofile.rlim_cur != RLIM_INFINITY) {
+    // Every connection is a descriptor: keep room for the authenticated ones, the estop-only
+    // ones and the rest of the process (journal, robot, ...), so that accept never fails on them.
+    const std::size_t reserved = s.options.maxClients + kEstopOnlySlots + 64;
+    const std::size_t fit = nofile.rlim_cur > reserved + 8 ? static_cast<std::size_t>(nofile.rlim_cur) - reserved : 8;
+    if (fit < s.maxWaitingAuth) {
+      s.log("at most " + std::to_string(fit) + " connections may wait for auth at a time (the descriptor limit is " +
+            std::to_string(nofile.rlim_cur) + "; ulimit -n raises it)");
+      s.maxWaitingAuth = fit;
+    }
+  }
   if (s.options.plain) s.log("WARNING: plain TCP without TLS on " + s.options.address + ":" + std::to_string(port()) + " (--plain): the token and all traffic are readable on the network");
   if (!addr.is_loopback()) s.log("listening on a non-loopback address " + s.options.address);
   int fd = ::dup(s.engine.eventFd());
   s.wake.assign(fd);
   s.armWake();
-  s.armLockTimer();
+  s.armHousekeeping();
   s.accept();
   s.workGuard = std::make_unique<asio::executor_work_guard<asio::io_context::executor_type>>(s.workIo.get_executor());
   s.worker = std::thread([&s] { s.workIo.run(); });
@@ -919,7 +935,7 @@ void Server::stop() {
     asio::post(s.io, [&s] {
       asio::error_code ec;
       s.acceptor.close(ec);
-      s.lockTimer.cancel();
+      s.housekeepingTimer.cancel();
       s.acceptRetry.cancel();
       s.wake.cancel();
       for (auto& [id, w] : std::map<uint64_t, std::weak_ptr<Session>>(s.sessions))

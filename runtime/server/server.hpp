@@ -25,9 +25,11 @@ struct ServerOptions {
   double lockTimeout = 60;              // s without a call from the holder before the lock lapses (default)
   double lockMaxTimeout = 3600;
   std::size_t maxClients = 128;         // authenticated connections at a time
-  // Connections that have not authenticated yet have their own, smaller pool, so that they never
-  // take an authenticated client's slot; when it is full the oldest of them is dropped.
-  std::size_t maxUnauthenticated = 32;
+  // Connections that have not authenticated yet have a pool of their own, so that they never take
+  // an authenticated client's slot; when it is full the oldest of them is dropped. Large enough to
+  // hold an attacker's idle sockets without churn (each costs ~3 KiB, ~40 KiB with TLS); lowered
+  // at start to fit the descriptor limit (RLIMIT_NOFILE).
+  std::size_t maxUnauthenticated = 1024;
   std::size_t maxPreAuthFrame = 4096;   // largest frame before auth (an auth request is ~100 bytes)
   double handshakeTimeout = 5;          // s for the TLS handshake
   double authTimeout = 10;              // s from the connection to a successful auth (TLS included)

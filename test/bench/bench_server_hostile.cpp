@@ -1,13 +1,15 @@
 // labseq serve under hostile connections: N raw connections that never authenticate are kept
-// open (each one the server drops is reopened at once), some idle, some sending an auth frame at
-// one byte per second (slow loris), some announcing 1 MiB frames; meanwhile a real client
+// open (each one the server drops is reopened at once): idle, sending an auth frame at one byte
+// per second (slow loris), or announcing 1 MiB frames (refused at once, so reopened in a tight
+// loop: a connection flood). Modes: idle, loris, big, mixed (half idle, half loris), all (a
+// third of each). Meanwhile a real client
 // connects, authenticates and sends the emergency stop, `rounds` times. Prints each round's
 // latency (connect + auth + estop answered), the server's RSS before, during and after the
 // attack, and how many hostile connections the server dropped. Then 100 authenticated clients
 // each leave a 1 MiB frame 90 % sent and close: the server's RSS with them and after (the memory
 // given back). With `tls` the server speaks TLS (a throw-away certificate from the openssl
 // command) and the hostile connections never finish a handshake. Run from the repository root.
-//   bench_server_hostile [connections=500] [rounds=20] [mode=mixed|idle|loris|big] [tls]
+//   bench_server_hostile [connections=500] [rounds=20] [mode=mixed|idle|loris|big|all] [tls]
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -123,7 +125,8 @@ int main(int argc, char** argv) {
   att.frame = server::frame(R"({"jsonrpc":"2.0","id":1,"method":"auth","params":{"token":")" + std::string(64, '0') + R"("}})");
   for (int i = 0; i < connections; ++i) {
     Attacker::Kind k = mode == "idle" ? Attacker::Idle : mode == "loris" ? Attacker::Loris : mode == "big" ? Attacker::Big
-                                                                                          : static_cast<Attacker::Kind>(i % 3);
+                       : mode == "all"                                                                   ? static_cast<Attacker::Kind>(i % 3)
+                                                                                                         : static_cast<Attacker::Kind>(i % 2);
     att.conns.push_back({-1, k, 0});
   }
   std::thread t([&] { att.run(); });

@@ -103,8 +103,9 @@ int main(int argc, char** argv) {
   double lo = 1e9, hi = 0;
   for (auto& [s, mib] : rss)
     if (s >= 60) lo = std::min(lo, mib), hi = std::max(hi, mib);
+  const double p50 = percentile(all, 0.5), p99 = percentile(all, 0.99);  // sorts `all`
   std::printf("  requests %llu, failed %llu; status latency overall p50 %.3f ms, p99 %.3f ms, max %.2f ms\n", static_cast<unsigned long long>(sent.load()),
-              static_cast<unsigned long long>(failed.load()), percentile(all, 0.5), percentile(all, 0.99), all.empty() ? 0.0 : all.back());
+              static_cast<unsigned long long>(failed.load()), p50, p99, all.empty() ? 0.0 : all.back());
   if (hi > 0) std::printf("  server RSS after the first minute: min %.2f MiB, max %.2f MiB (spread %.2f MiB)\n", lo, hi, hi - lo);
   return failed == 0 ? 0 : 1;
 }
