@@ -64,3 +64,26 @@ TEST_CASE("TLS policy: 1.3 and ECDHE AEAD 1.2 suites only, verified with openssl
   CHECK(log.count("TLS handshake failed") >= failedBefore + 5);
   CHECK(log.count("no shared cipher") >= 5);
 }
+
+TEST_CASE("TLS: a connection that never finishes its handshake is dropped at the handshake deadline") {
+  std::string dir = tmpDir("tlsdeadline");
+  std::string cmd = "openssl req -x509 -newkey rsa:2048 -nodes -keyout " + dir + "/key.pem -out " + dir +
+                    "/cert.pem -days 2 -subj /CN=localhost >/dev/null 2>&1";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  LogSink log;
+  Rig rig("tlsdeadlinerig", 0.002, {"test/runtime/server/scripts"}, false, dir + "/cert.pem", dir + "/key.pem", [&](server::ServerOptions& so) {
+    so.handshakeTimeout = 0.5;
+    so.authTimeout = 60;  // the handshake deadline, not the auth one, must drop them
+    so.log = log.sink();
+  });
+  int silent = rawConnect(rig.srv->port());
+  int partial = rawConnect(rig.srv->port());
+  REQUIRE(silent >= 0);
+  REQUIRE(partial >= 0);
+  REQUIRE(rawSend(partial, std::string("\x16\x03\x01\x02\x00\x01", 6)));  // the start of a ClientHello, then nothing
+  CHECK(closedWithin(silent, 5));
+  CHECK(closedWithin(partial, 5));
+  CHECK(log.count("TLS handshake not done in time") == 2);
+  ::close(silent);
+  ::close(partial);
+}
