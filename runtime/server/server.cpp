@@ -870,7 +870,7 @@ bool Server::start(std::string& why) {
                       asio::ssl::context::no_tlsv1 | asio::ssl::context::no_tlsv1_1 | asio::ssl::context::single_dh_use, ec);
     SSL_CTX* ctx = s.ssl.native_handle();
     SSL_CTX_set_options(ctx, SSL_OP_NO_RENEGOTIATION | SSL_OP_NO_COMPRESSION);
-    SSL_CTX_set_mode(ctx, SSL_MODE_RELEASE_BUFFERS);  // an idle connection holds no record buffers
+    SSL_CTX_set_mode(ctx, SSL_MODE_RELEASE_BUFFERS);  // OpenSSL frees its record buffers between records
     if (SSL_CTX_set_min_proto_version(ctx, TLS1_2_VERSION) != 1 || SSL_CTX_set_cipher_list(ctx, kTls12Ciphers) != 1 ||
         SSL_CTX_set_ciphersuites(ctx, kTls13Suites) != 1 || SSL_CTX_set1_groups_list(ctx, "X25519:P-256:P-384") != 1) {
       why = "the TLS library does not accept the cipher policy (TLS 1.3, TLS 1.2 with ECDHE AEAD suites)";
