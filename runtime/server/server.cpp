@@ -11,13 +11,19 @@
 #include <iostream>
 #include <map>
 #include <sstream>
+#include <sys/resource.h>
 #include <thread>
 #include <unistd.h>
+#include <vector>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "lang/statecheck.hpp"
 #include "runtime/database.hpp"
 #include "runtime/server/auth.hpp"
 #include "runtime/server/engine.hpp"
+#include "runtime/server/log_limit.hpp"
 
 namespace labseq::server {
 
@@ -33,13 +39,35 @@ bool needsLock(const std::string& m) {
     if (m == s) return true;
   return false;
 }
+
+// Text a client chose (reasons, values) as it may appear in the log: one line, no control
+// characters or escape sequences (shown as \xNN), at most 200 bytes.
+std::string logText(std::string_view text) {
+  constexpr std::size_t kMax = 200;
+  std::string out = lang::printableLine(text.substr(0, kMax));
+  if (text.size() > kMax) out += "...";
+  return out;
+}
+
+constexpr std::size_t kPreAuthRead = 1024;  // read buffer of a connection until it authenticates
+constexpr std::size_t kAuthedRead = 16384;
+constexpr std::size_t kPreAuthQueued = 16384;  // replies queued for a connection until it authenticates
+constexpr int kMaxQueuedLints = 8;             // lint requests waiting for the worker, all clients
+constexpr std::size_t kEstopOnlySlots = 4;     // token holders admitted past --max-clients
+constexpr auto kHousekeeping = std::chrono::milliseconds(100);
+constexpr auto kTrimQuiet = std::chrono::milliseconds(250);  // a burst of closes is over
+// TLS 1.2: forward-secret (ECDHE) AEAD suites only; TLS 1.3's suites are all of that kind.
+constexpr const char* kTls12Ciphers =
+    "ECDHE-ECDSA-AES128-GCM-SHA256:ECDHE-RSA-AES128-GCM-SHA256:ECDHE-ECDSA-AES256-GCM-SHA384:ECDHE-RSA-AES256-GCM-SHA384:"
+    "ECDHE-ECDSA-CHACHA20-POLY1305:ECDHE-RSA-CHACHA20-POLY1305";
+constexpr const char* kTls13Suites = "TLS_AES_128_GCM_SHA256:TLS_AES_256_GCM_SHA384:TLS_CHACHA20_POLY1305_SHA256";
 }  // namespace
 
 // ---- sessions ---------------------------------------------------------------------------------
 
 class Session : public std::enable_shared_from_this<Session> {
  public:
-  explicit Session(Server::Impl& server, uint64_t id) : server_(server), id_(id) {}
+  explicit Session(Server::Impl& server, uint64_t id) : server_(server), id_(id), buf_(kPreAuthRead) {}
   virtual ~Session() = default;
   virtual void start() = 0;
   virtual void close() = 0;
@@ -50,9 +78,26 @@ class Session : public std::enable_shared_from_this<Session> {
     send(std::move(payload));
   }
   uint64_t id() const { return id_; }
+  // After a successful auth: the full frame limit and read buffer.
+  void authenticate(std::size_t maxFrame) {
+    authed = true;
+    if (reader_) reader_->setLimit(maxFrame);
+    buf_.resize(kAuthedRead);
+  }
+  // The deadline this connection missed at `now` (handshake, auth, a frame), or null.
+  const char* expired(Clock::time_point now, const ServerOptions& o) const {
+    auto over = [&](Clock::time_point since, double limit) { return now - since > std::chrono::duration<double>(limit); };
+    if (handshaking && over(opened, o.handshakeTimeout)) return "TLS handshake not done in time";
+    if ((!authed || estopOnly) && over(opened, o.authTimeout)) return authed ? "estop-only connection over its time" : "no successful auth in time";
+    if (frameStarted != Clock::time_point::max() && over(frameStarted, o.frameTimeout)) return "a frame not complete in time";
+    return nullptr;
+  }
   bool authed = false;
   bool subscribed = false;
   bool closed = false;
+  bool handshaking = false;
+  bool estopOnly = false;  // admitted past --max-clients: estop, status, ping, until the auth deadline
+  const Clock::time_point opened = Clock::now();
 
  protected:
   void onBytes(const char* data, std::size_t n);
@@ -63,17 +108,21 @@ class Session : public std::enable_shared_from_this<Session> {
   std::size_t queued_ = 0;
   bool writing_ = false, closeAfterWrite_ = false;
   std::unique_ptr<FrameReader> reader_;
+  std::vector<char> buf_;  // small until auth: an unauthenticated connection costs little
+  Clock::time_point frameStarted = Clock::time_point::max();  // first byte of the frame being read
 };
 
 struct Server::Impl {
-  Impl(ServerOptions o, Engine& e, const vm::BuiltinTable& b) : options(std::move(o)), engine(e), builtins(b), acceptor(io), lockTimer(io), wake(io), ssl(asio::ssl::context::tls_server) {}
+  Impl(ServerOptions o, Engine& e, const vm::BuiltinTable& b)
+      : options(std::move(o)), engine(e), builtins(b), acceptor(io), housekeepingTimer(io), acceptRetry(io), wake(io), ssl(asio::ssl::context::tls_server) {}
 
   ServerOptions options;
   Engine& engine;
   const vm::BuiltinTable& builtins;
   asio::io_context io;
   tcp::acceptor acceptor;
-  asio::steady_timer lockTimer;
+  asio::steady_timer housekeepingTimer;  // the lock's lapse, deadlines, log summaries, trim
+  asio::steady_timer acceptRetry;  // after a failed accept (out of descriptors)
   asio::posix::stream_descriptor wake;
   uint64_t wakeBuf = 0;
   asio::ssl::context ssl;
@@ -103,17 +152,40 @@ struct Server::Impl {
   std::string lockId, lockPeer;
   double lockTimeoutS = 0;
   Clock::time_point lockExpiry{};
+  // Log lines a remote peer can cause, each kind rate-limited (log_limit.hpp).
+  struct Limited {
+    const char* what;
+    LogLimiter limit{5, std::chrono::seconds(10)};
+  };
+  Limited wrongToken{"wrong-token attempts"}, dropped{"dropped or refused connections"}, handshakeFailed{"failed TLS handshakes"};
+  int lintsQueued = 0;
+  std::size_t waitingAuth = 0;     // connections not closed that have not authenticated
+  std::size_t maxWaitingAuth = 1;  // options.maxUnauthenticated, fitted to the descriptor limit at start
+  std::size_t closedSinceTrim = 0;
+  Clock::time_point lastClose{};
 
   void log(const std::string& s) {
     if (options.log) options.log(s);
     else std::cerr << "labseq serve: " << s << std::endl;
   }
+  void logLimited(Limited& l, const std::string& peer, const std::string& line) {
+    if (l.limit.allow(Clock::now(), peer)) log(line);
+  }
   void accept();
+  void makeRoomForUnauthenticated();
+  std::size_t authenticatedCount() const;
+  void admitEstopOnly(Session& s);
   void armWake();
   void drainEvents();
-  void armLockTimer();
+  void armHousekeeping();
+  void housekeeping();
   void dispatch(Session& s, Request& r);
-  void forget(uint64_t session) { sessions.erase(session); }
+  void forget(uint64_t session, bool wasWaitingAuth) {
+    sessions.erase(session);
+    if (wasWaitingAuth) --waitingAuth;
+    ++closedSinceTrim;
+    lastClose = Clock::now();
+  }
   std::shared_ptr<Session> session(uint64_t id) {
     auto it = sessions.find(id);
     return it == sessions.end() ? nullptr : it->second.lock();
@@ -131,8 +203,14 @@ void Session::send(std::string payload) {
   if (closed) return;
   std::string f = frame(payload);
   queued_ += f.size();
-  if (queued_ > server_.options.maxQueuedBytes) {
-    server_.log("dropping " + peer() + ": it does not read its replies (" + std::to_string(queued_) + " bytes queued)");
+  // Before auth only error replies are queued: a connection that sends requests without reading
+  // the answers must not make the server hold megabytes for it.
+  const bool full = authed && !estopOnly;
+  const std::size_t limit = full ? server_.options.maxQueuedBytes : std::min(server_.options.maxQueuedBytes, kPreAuthQueued);
+  if (queued_ > limit) {
+    const std::string line = "dropping " + peer() + ": it does not read its replies (" + std::to_string(queued_) + " bytes queued)";
+    if (full) server_.log(line);
+    else server_.logLimited(server_.dropped, peer(), line);
     close();
     return;
   }
@@ -141,22 +219,29 @@ void Session::send(std::string payload) {
 }
 
 void Session::onBytes(const char* data, std::size_t n) {
-  if (!reader_) reader_ = std::make_unique<FrameReader>(server_.options.maxFrame);
+  if (!reader_) reader_ = std::make_unique<FrameReader>(authed ? server_.options.maxFrame : std::min(server_.options.maxFrame, server_.options.maxPreAuthFrame));
+  if (reader_->buffered() == 0) frameStarted = Clock::now();
   reader_->feed(data, n);
   std::string msg;
   for (;;) {
     if (closed || closeAfterWrite_) return;
     auto res = reader_->next(msg);
-    if (res == FrameReader::Result::NeedMore) return;
+    if (res == FrameReader::Result::NeedMore) {
+      if (reader_->buffered() == 0) frameStarted = Clock::time_point::max();
+      return;
+    }
     if (res == FrameReader::Result::TooLarge) {
-      server_.log(peer() + ": frame of " + std::to_string(reader_->announced()) + " bytes is over the limit; closing");
-      sendThenClose(makeError(nullptr, {code::kFrameTooLarge, "frame too large: " + std::to_string(reader_->announced()) + " bytes announced, the limit is " + std::to_string(server_.options.maxFrame), nullptr}));
+      const std::string limit = std::to_string(reader_->limit()) + (authed ? "" : " before auth");
+      server_.logLimited(server_.dropped, peer(), peer() + ": frame of " + std::to_string(reader_->announced()) + " bytes is over the limit (" + limit + "); closing");
+      sendThenClose(makeError(nullptr, {code::kFrameTooLarge, "frame too large: " + std::to_string(reader_->announced()) + " bytes announced, the limit is " + limit, nullptr}));
       return;
     }
     if (res == FrameReader::Result::Empty) {
       sendThenClose(makeError(nullptr, {code::kInvalidRequest, "invalid request: empty frame", nullptr}));
       return;
     }
+    // The next frame, if its bytes are here already, began now.
+    frameStarted = reader_->buffered() ? Clock::now() : Clock::time_point::max();
     Request req;
     RpcError err;
     json id;
@@ -189,9 +274,12 @@ class StreamSession final : public Session {
       read();
     } else {
       auto self = shared_from_this();
+      handshaking = true;
       stream_.async_handshake(asio::ssl::stream_base::server, [this, self](const asio::error_code& ec) {
+        handshaking = false;
+        if (closed) return;  // dropped meanwhile (deadline, a newer connection, stop)
         if (ec) {
-          server_.log(peer_ + ": TLS handshake failed: " + ec.message());
+          server_.logLimited(server_.handshakeFailed, peer_, peer_ + ": TLS handshake failed: " + ec.message());
           close();
           return;
         }
@@ -205,7 +293,7 @@ class StreamSession final : public Session {
     asio::error_code ec;
     stream_.lowest_layer().shutdown(tcp::socket::shutdown_both, ec);
     stream_.lowest_layer().close(ec);
-    server_.forget(id_);
+    server_.forget(id_, !authed);
   }
 
  private:
@@ -216,7 +304,7 @@ class StreamSession final : public Session {
         close();
         return;
       }
-      onBytes(buf_, n);
+      onBytes(buf_.data(), n);
       if (!closed) read();
     });
   }
@@ -241,7 +329,6 @@ class StreamSession final : public Session {
 
   Stream stream_;
   std::string peer_;
-  char buf_[16384];
 };
 
 using PlainSession = StreamSession<tcp::socket>;
@@ -251,25 +338,64 @@ using TlsSession = StreamSession<asio::ssl::stream<tcp::socket>>;
 
 void Server::Impl::accept() {
   acceptor.async_accept([this](const asio::error_code& ec, tcp::socket socket) {
-    if (ec) {
-      if (ec != asio::error::operation_aborted) accept();
+    if (ec == asio::error::operation_aborted) return;
+    if (ec) {  // out of descriptors and the like: retry shortly instead of spinning
+      logLimited(dropped, "", "cannot accept a connection: " + ec.message());
+      acceptRetry.expires_after(std::chrono::milliseconds(100));
+      acceptRetry.async_wait([this](const asio::error_code& e) {
+        if (!e) accept();
+      });
       return;
     }
-    if (sessions.size() >= options.maxClients) {
-      log("refusing a connection: " + std::to_string(sessions.size()) + " clients already");
-      asio::error_code ignore;
-      socket.close(ignore);
-    } else {
-      socket.set_option(tcp::no_delay(true));
-      uint64_t id = nextSession++;
-      std::shared_ptr<Session> s;
-      if (options.plain) s = std::make_shared<PlainSession>(*this, id, std::move(socket));
-      else s = std::make_shared<TlsSession>(*this, id, std::move(socket), ssl);
-      sessions[id] = s;
-      s->start();
-    }
+    makeRoomForUnauthenticated();
+    asio::error_code ignore;
+    socket.set_option(tcp::no_delay(true), ignore);
+    uint64_t id = nextSession++;
+    std::shared_ptr<Session> s;
+    if (options.plain) s = std::make_shared<PlainSession>(*this, id, std::move(socket));
+    else s = std::make_shared<TlsSession>(*this, id, std::move(socket), ssl);
+    sessions[id] = s;
+    ++waitingAuth;
+    s->start();
     accept();
   });
+}
+
+// A new connection always gets in: if the unauthenticated pool is full, its oldest member (the
+// one that had the longest time to authenticate) is dropped. Authenticated slots are not touched.
+void Server::Impl::makeRoomForUnauthenticated() {
+  if (waitingAuth < maxWaitingAuth) return;
+  for (auto& [id, weak] : sessions) {  // ids grow with time: the first one waiting is the oldest
+    auto s = weak.lock();
+    if (!s || s->authed || s->closed) continue;
+    logLimited(dropped, s->peer(), "dropping " + s->peer() + ": not authenticated, and " + std::to_string(waitingAuth) +
+                                       " connections are waiting for auth (the limit)");
+    s->close();
+    return;
+  }
+}
+
+std::size_t Server::Impl::authenticatedCount() const {
+  std::size_t n = 0;
+  for (auto& [id, weak] : sessions)
+    if (auto s = weak.lock(); s && s->authed && !s->estopOnly && !s->closed) ++n;
+  return n;
+}
+
+// A token holder always gets the emergency stop through: past --max-clients it is admitted to a
+// small pool of its own (the oldest there makes room) for estop, status and ping only.
+void Server::Impl::admitEstopOnly(Session& s) {
+  std::size_t n = 0;
+  std::shared_ptr<Session> oldest;
+  for (auto& [id, weak] : sessions) {
+    auto o = weak.lock();
+    if (!o || !o->estopOnly || o->closed) continue;
+    if (!oldest) oldest = o;
+    ++n;
+  }
+  if (n >= kEstopOnlySlots && oldest) oldest->close();
+  s.estopOnly = true;
+  s.authenticate(options.maxPreAuthFrame);
 }
 
 void Server::Impl::armWake() {
@@ -281,16 +407,19 @@ void Server::Impl::armWake() {
 }
 
 void Server::Impl::notify(int64_t execution, const std::string& method, const json& params) {
-  std::string msg;
   auto inv = invoker.find(execution);
   uint64_t invSession = inv == invoker.end() ? 0 : inv->second;
+  // The recipients first: a send may close its session, which erases it from `sessions`.
+  std::vector<std::shared_ptr<Session>> to;
   for (auto& [id, weak] : sessions) {
     auto s = weak.lock();
     if (!s || !s->authed) continue;
     if (id != invSession && !s->subscribed) continue;
-    if (msg.empty()) msg = makeNotification(method, params);
-    s->send(msg);
+    to.push_back(std::move(s));
   }
+  if (to.empty()) return;
+  const std::string msg = makeNotification(method, params);
+  for (auto& s : to) s->send(msg);
 }
 
 // Every authenticated client is told (the operator must hear of an obstacle whoever invoked).
@@ -359,18 +488,43 @@ void Server::Impl::drainEvents() {
   }
 }
 
-void Server::Impl::armLockTimer() {
-  lockTimer.expires_after(std::chrono::milliseconds(250));
-  lockTimer.async_wait([this](const asio::error_code& ec) {
+void Server::Impl::armHousekeeping() {
+  housekeepingTimer.expires_after(kHousekeeping);
+  housekeepingTimer.async_wait([this](const asio::error_code& ec) {
     if (ec) return;
-    if (lockHolder && Clock::now() >= lockExpiry) {
-      log("the control lock of " + lockPeer + " lapsed after " + std::to_string(lockTimeoutS) + " s without a call");
-      if (auto s = session(lockHolder)) s->send(makeNotification("lock.lapsed", {{"lock_id", lockId}}));
-      lockHolder = 0;
-      lockId.clear();
-    }
-    armLockTimer();
+    housekeeping();
+    armHousekeeping();
   });
+}
+
+void Server::Impl::housekeeping() {
+  const auto now = Clock::now();
+  if (lockHolder && now >= lockExpiry) {
+    log("the control lock of " + lockPeer + " lapsed after " + std::to_string(lockTimeoutS) + " s without a call");
+    if (auto s = session(lockHolder)) s->send(makeNotification("lock.lapsed", {{"lock_id", lockId}}));
+    lockHolder = 0;
+    lockId.clear();
+  }
+  std::vector<std::pair<std::shared_ptr<Session>, const char*>> late;
+  for (auto& [id, weak] : sessions)
+    if (auto s = weak.lock(); s && !s->closed)
+      if (const char* why = s->expired(now, options)) late.emplace_back(std::move(s), why);
+  for (auto& [s, why] : late) {
+    logLimited(dropped, s->peer(), "dropping " + s->peer() + ": " + why);
+    s->close();
+  }
+  for (Limited* l : {&wrongToken, &dropped, &handshakeFailed}) {
+    std::string latest;
+    if (std::size_t n = l->limit.takeSuppressed(now, latest))
+      log(std::to_string(n) + " more " + l->what + " not logged in the last 10 s" + (latest.empty() ? "" : " (the latest from " + latest + ")"));
+  }
+  // After a burst of closed connections, give the freed memory back to the system.
+  if (closedSinceTrim && now - lastClose > kTrimQuiet) {
+    closedSinceTrim = 0;
+#if defined(__GLIBC__)
+    ::malloc_trim(0);
+#endif
+  }
 }
 
 // ---- methods ----------------------------------------------------------------------------------
@@ -454,14 +608,24 @@ void Server::Impl::dispatch(Session& s, Request& r) {
     std::string token;
     if (!paramString(r.params, "token", token, perr)) return replyErr(perr.code, perr.message);
     if (!secretEquals(token, options.token)) {
-      log(s.peer() + ": wrong token; closing");
+      logLimited(wrongToken, s.peer(), s.peer() + ": wrong token; closing");
       s.sendThenClose(makeError(r.id, {code::kUnauthenticated, "unauthenticated: wrong token", nullptr}));
       return;
     }
-    s.authed = true;
-    return replyOk({{"server", "labseq"}, {"protocol", 1}, {"tls", !options.plain}, {"session", s.id()}});
+    if (s.authed) return replyOk({{"server", "labseq"}, {"protocol", 1}, {"tls", !options.plain}, {"session", s.id()}, {"estop_only", s.estopOnly}});
+    if (authenticatedCount() >= options.maxClients) {
+      logLimited(dropped, s.peer(), s.peer() + ": " + std::to_string(options.maxClients) + " authenticated clients already (the limit); admitted for estop only");
+      admitEstopOnly(s);
+    } else {
+      s.authenticate(options.maxFrame);
+    }
+    --waitingAuth;
+    return replyOk({{"server", "labseq"}, {"protocol", 1}, {"tls", !options.plain}, {"session", s.id()}, {"estop_only", s.estopOnly}});
   }
   if (!s.authed) return replyErr(code::kUnauthenticated, "unauthenticated: call auth with the token first");
+  if (s.estopOnly && m != "estop" && m != "status" && m != "ping")
+    return replyErr(code::kOverloaded, "overloaded: " + std::to_string(options.maxClients) +
+                                           " authenticated clients already (--max-clients); this connection may send estop, status and ping only");
 
   // The holder's every call renews the lock.
   if (lockHeldBy(s)) lockExpiry = Clock::now() + std::chrono::milliseconds(static_cast<int64_t>(lockTimeoutS * 1000));
@@ -525,14 +689,19 @@ void Server::Impl::dispatch(Session& s, Request& r) {
     return replyOk({{"released", true}});
   }
   if (m == "lint") {
-    std::string source, path;
+    std::string source, path, why;
     if (!paramString(r.params, "source", source, perr) || !paramString(r.params, "path", path, perr, false)) return replyErr(perr.code, perr.message);
+    if (!path.empty() && !insideRoots(options.roots, path, why)) return replyErr(code::kInvalidParams, "invalid params: 'path': " + why);
+    if (lintsQueued >= kMaxQueuedLints)
+      return replyErr(code::kOverloaded, "overloaded: " + std::to_string(kMaxQueuedLints) + " lint requests are waiting already; retry");
+    ++lintsQueued;
     auto weak = s.weak_from_this();
     json id = r.id;
     bool note = r.notification;
     asio::post(workIo, [this, weak, id, note, source = std::move(source), path = std::move(path)] {
       json result = lintSource(options.roots, builtins, source, path);
-      asio::post(io, [weak, id, note, result = std::move(result)]() mutable {
+      asio::post(io, [this, weak, id, note, result = std::move(result)]() mutable {
+        --lintsQueued;
         if (auto sp = weak.lock(); sp && !note) sp->send(makeResult(id, std::move(result)));
       });
     });
@@ -542,7 +711,7 @@ void Server::Impl::dispatch(Session& s, Request& r) {
     std::string reason;
     if (!paramString(r.params, "reason", reason, perr, false)) return replyErr(perr.code, perr.message);
     engine.requestEstop();  // taken by the loop before its next robot poll, even if the queue is full
-    log("EMERGENCY STOP from " + s.peer() + (reason.empty() ? "" : ": " + reason));
+    log("EMERGENCY STOP from " + s.peer() + (reason.empty() ? "" : ": " + logText(reason)));
     Command c;
     c.kind = CmdKind::EStop;
     c.text = reason;
@@ -591,6 +760,7 @@ void Server::Impl::dispatch(Session& s, Request& r) {
     if (!paramString(r.params, "attribute", c.text, perr) || !paramString(r.params, "value", c.value, perr) ||
         !paramString(r.params, "reason", reason, perr))
       return replyErr(perr.code, perr.message);
+    log("state.set " + logText(c.text) + "=" + logText(c.value) + " asked by " + s.peer() + ": " + logText(reason));
     c.args.push_back(reason);
   } else if (m == "journal") {
     c.kind = CmdKind::Journal;
@@ -606,10 +776,35 @@ void Server::Impl::dispatch(Session& s, Request& r) {
 
 // ---- lint ------------------------------------------------------------------------------------
 
+bool insideRoots(const std::vector<std::string>& roots, const std::string& path, std::string& why) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path p = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  if (ec || p.extension() != ".seq" || p.filename().string().starts_with(".")) {
+    why = "'" + logText(path) + "' is not the name of a .seq file";
+    return false;
+  }
+  std::string list;
+  for (const auto& root : roots) {
+    std::error_code e2;
+    const fs::path r = fs::weakly_canonical(fs::absolute(root, e2), e2);
+    list += (list.empty() ? "" : ", ") + root;
+    if (e2) continue;
+    if (p == r) return true;
+    if (!fs::is_directory(r, e2)) continue;
+    const fs::path rel = p.lexically_relative(r);
+    if (!rel.empty() && *rel.begin() != ".." && *rel.begin() != ".") return true;
+  }
+  why = "'" + logText(path) + "' is outside the script database (roots: " + logText(list) + ")";
+  return false;
+}
+
 json lintSource(const std::vector<std::string>& roots, const vm::BuiltinTable& builtins, const std::string& source, const std::string& replaces) {
   namespace fs = std::filesystem;
   std::vector<std::string> files;
   std::error_code ec;
+  if (std::string why; !replaces.empty() && !insideRoots(roots, replaces, why))
+    return {{"ok", false}, {"errors", 1}, {"warnings", 0}, {"diagnostics", json::array()}, {"error", why}};
   fs::path replaced = replaces.empty() ? fs::path() : fs::weakly_canonical(replaces, ec);
   for (const auto& root : roots) {
     if (fs::is_directory(root, ec)) {
@@ -688,6 +883,14 @@ bool Server::start(std::string& why) {
     asio::error_code ec;
     s.ssl.set_options(asio::ssl::context::default_workarounds | asio::ssl::context::no_sslv2 | asio::ssl::context::no_sslv3 |
                       asio::ssl::context::no_tlsv1 | asio::ssl::context::no_tlsv1_1 | asio::ssl::context::single_dh_use, ec);
+    SSL_CTX* ctx = s.ssl.native_handle();
+    SSL_CTX_set_options(ctx, SSL_OP_NO_RENEGOTIATION | SSL_OP_NO_COMPRESSION);
+    SSL_CTX_set_mode(ctx, SSL_MODE_RELEASE_BUFFERS);  // OpenSSL frees its record buffers between records
+    if (SSL_CTX_set_min_proto_version(ctx, TLS1_2_VERSION) != 1 || SSL_CTX_set_cipher_list(ctx, kTls12Ciphers) != 1 ||
+        SSL_CTX_set_ciphersuites(ctx, kTls13Suites) != 1 || SSL_CTX_set1_groups_list(ctx, "X25519:P-256:P-384") != 1) {
+      why = "the TLS library does not accept the cipher policy (TLS 1.3, TLS 1.2 with ECDHE AEAD suites)";
+      return false;
+    }
     s.ssl.use_certificate_chain_file(s.options.certFile, ec);
     if (ec) {
       why = "cannot read the TLS certificate '" + s.options.certFile + "': " + ec.message();
@@ -714,12 +917,24 @@ bool Server::start(std::string& why) {
     why = "cannot listen on " + s.options.address + ":" + std::to_string(s.options.port) + ": " + ec.message();
     return false;
   }
+  s.maxWaitingAuth = std::max<std::size_t>(1, s.options.maxUnauthenticated);
+  if (rlimit nofile{}; ::getrlimit(RLIMIT_NOFILE, &nofile) == 0 && nofile.rlim_cur != RLIM_INFINITY) {
+    // Every connection is a descriptor: keep room for the authenticated ones, the estop-only
+    // ones and the rest of the process (journal, robot, ...), so that accept never fails on them.
+    const std::size_t reserved = s.options.maxClients + kEstopOnlySlots + 64;
+    const std::size_t fit = nofile.rlim_cur > reserved + 8 ? static_cast<std::size_t>(nofile.rlim_cur) - reserved : 8;
+    if (fit < s.maxWaitingAuth) {
+      s.log("at most " + std::to_string(fit) + " connections may wait for auth at a time (the descriptor limit is " +
+            std::to_string(nofile.rlim_cur) + "; ulimit -n raises it)");
+      s.maxWaitingAuth = fit;
+    }
+  }
   if (s.options.plain) s.log("WARNING: plain TCP without TLS on " + s.options.address + ":" + std::to_string(port()) + " (--plain): the token and all traffic are readable on the network");
   if (!addr.is_loopback()) s.log("listening on a non-loopback address " + s.options.address);
   int fd = ::dup(s.engine.eventFd());
   s.wake.assign(fd);
   s.armWake();
-  s.armLockTimer();
+  s.armHousekeeping();
   s.accept();
   s.workGuard = std::make_unique<asio::executor_work_guard<asio::io_context::executor_type>>(s.workIo.get_executor());
   s.worker = std::thread([&s] { s.workIo.run(); });
@@ -736,7 +951,8 @@ void Server::stop() {
     asio::post(s.io, [&s] {
       asio::error_code ec;
       s.acceptor.close(ec);
-      s.lockTimer.cancel();
+      s.housekeepingTimer.cancel();
+      s.acceptRetry.cancel();
       s.wake.cancel();
       for (auto& [id, w] : std::map<uint64_t, std::weak_ptr<Session>>(s.sessions))
         if (auto sp = w.lock()) sp->close();

@@ -2,6 +2,7 @@
 // An in-process server over the fake robot and test/runtime/server/scripts, on a free loopback port.
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -33,7 +34,7 @@ struct Rig {
   std::string logText;
 
   explicit Rig(const std::string& name, double tick = 0.002, std::vector<std::string> dbRoots = {"test/runtime/server/scripts"}, bool plain = true,
-               std::string cert = {}, std::string key = {}) {
+               std::string cert = {}, std::string key = {}, const std::function<void(server::ServerOptions&)>& tune = {}) {
     dir = tmpDir(name);
     roots = dbRoots;
     server::EngineOptions eo;
@@ -57,6 +58,7 @@ struct Rig {
     so.roots = roots;
     so.maxFrame = 4096;
     so.log = [this](const std::string& s) { logText += s + "\n"; };
+    if (tune) tune(so);
     srv = std::make_unique<server::Server>(so, *engine, engine->builtins());
     if (!srv->start(why)) throw std::runtime_error("server: " + why);
   }
