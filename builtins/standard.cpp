@@ -216,11 +216,21 @@ void registerStandard(vm::BuiltinTable& table, Robot* robot) {
   add({"message", {p(K::String, "text")}, 0, "tell the operator something; the journal keeps it"}, message, nullptr);
   add({"fail", {p(K::String, "reason")}, 0, "stop the invocation with a reason"}, failCommand, nullptr);
   add({"readbarcode", {p(K::Device, "scanner")}, M, "read the barcode of the held tube at the scanner, moving it a little if needed"}, readbarcode, poll);
+  // What pushspeed and wait refuse at run time, for the checker to refuse first.
+  table.setRange("pushspeed", 0, vm::Range::overAtMost(0, 1));
+  table.setRange("wait", 0, vm::Range::atLeast(0));
   registerDeviceKeys(table);
 }
 
 void registerDeviceKeys(vm::BuiltinTable& table) {
-  for (const char* key : {"kind", "model", "slots", "clearance", "runtime", "capacity", "surface", "window"}) table.addDeviceKey(key);
+  using units::Dimension;
+  // The kinds the simulated lab gives a behaviour (docs/lab.md); the quantities SimRobot::setup reads.
+  table.addDeviceKey({"kind", false, Dimension::None, {"rack", "sampler", "pipette", "centrifuge", "cedex", "fridge", "scanner", "waste", "charger"}});
+  for (const char* key : {"model", "slots"}) table.addDeviceKey(key);
+  table.addDeviceKey({"clearance", true, Dimension::Length, {}});
+  table.addDeviceKey({"runtime", true, Dimension::Time, {}});
+  for (const char* key : {"capacity", "surface"}) table.addDeviceKey(key);
+  table.addDeviceKey({"window", true, Dimension::Length, {}});
 }
 
 }  // namespace labseq::builtins

@@ -128,6 +128,7 @@ struct FunctionDecl {
   std::span<const Statement> body;
   Loc endLoc;
   uint32_t firstStatement = 0, statementCount = 0;
+  bool headerBroken = false;  // a syntax error in its header (reported): declared, its body not compiled
 };
 
 struct File {

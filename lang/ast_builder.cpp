@@ -34,20 +34,20 @@ void AstBuilder::beginDevice(const ast::Name& name) {
 void AstBuilder::endDevice(Loc endLoc) {
   device_.endLoc = endLoc;
   device_.lineCount = static_cast<uint32_t>(out_.statements.size()) - device_.firstLine;
-  out_.devices.push_back(std::move(device_));
+  if (!device_.name.text.empty()) out_.devices.push_back(std::move(device_));  // a nameless one: only its syntax is checked
   device_ = {};
   block_ = Block::None;
 }
 
-void AstBuilder::beginFunction(const ast::Name& name) {
-  function_ = ast::FunctionDecl{name, params_, {}, {}, static_cast<uint32_t>(out_.statements.size()), 0};
+void AstBuilder::beginFunction(const ast::Name& name, bool headerBroken) {
+  function_ = ast::FunctionDecl{name, params_, {}, {}, static_cast<uint32_t>(out_.statements.size()), 0, headerBroken};
   block_ = Block::Function;
 }
 
 void AstBuilder::endFunction(Loc endLoc) {
   function_.endLoc = endLoc;
   function_.statementCount = static_cast<uint32_t>(out_.statements.size()) - function_.firstStatement;
-  out_.functions.push_back(std::move(function_));
+  if (!function_.name.text.empty()) out_.functions.push_back(std::move(function_));
   function_ = {};
   block_ = Block::None;
 }

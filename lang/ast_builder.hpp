@@ -23,8 +23,15 @@ class AstBuilder {
   void trsf(const ast::Name& name, Loc loc);
   void beginDevice(const ast::Name& name);
   void endDevice(Loc endLoc);
-  void beginFunction(const ast::Name& name);
+  // A header with a syntax error still opens its block, so that the body is checked for syntax
+  // and the rest of the file parses; such a function is declared but not compiled.
+  void beginFunction(const ast::Name& name, bool headerBroken = false);
   void endFunction(Loc endLoc);
+  // The device or function block being parsed, for the lexer to close one left open. A block
+  // whose header had no name (`function (x)`) has a name with empty text at its keyword.
+  bool inBlock() const { return block_ != Block::None; }
+  const char* openBlockKind() const { return block_ == Block::Device ? "device" : "function"; }
+  const ast::Name& openBlockName() const { return block_ == Block::Device ? device_.name : function_.name; }
 
   // Statements: the arguments parsed since the last one ended belong to this one.
   void statement(const ast::Name& command);    // a line of the open device or function block

@@ -1,6 +1,8 @@
 #include "lang/compiler.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 
 namespace labseq::lang {
@@ -13,29 +15,26 @@ using vm::Source;
 
 std::string str(std::string_view s) { return std::string(s); }
 
-// Edit distance for "did you mean" hints; small inputs only.
-std::size_t distance(std::string_view a, std::string_view b) {
-  if (a.size() > 40 || b.size() > 40) return 99;
-  std::size_t d[41][41];
-  for (std::size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
-  for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i)
-    for (std::size_t j = 1; j <= b.size(); ++j)
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
-  return d[a.size()][b.size()];
+// A value in SI units as a technician reads it: "2", "-5 s".
+std::string quantityText(double v, ArgKind kind) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  const char* unit = "";
+  switch (kind) {
+    case ArgKind::Length: unit = " m"; break;
+    case ArgKind::Angle: unit = " rad"; break;
+    case ArgKind::Time: unit = " s"; break;
+    case ArgKind::Force: unit = " N"; break;
+    case ArgKind::Torque: unit = " Nm"; break;
+    default: break;
+  }
+  return buf + std::string(unit);
 }
 
-std::string suggest(std::string_view name, const std::vector<std::string>& candidates) {
-  std::string best;
-  std::size_t bestD = name.size() <= 3 ? 1 : 2;
-  for (const auto& c : candidates) {
-    std::size_t dd = distance(name, c);
-    if (dd <= bestD && (best.empty() || dd < bestD)) {
-      best = c;
-      bestD = dd;
-    }
-  }
-  return best.empty() ? std::string() : " (did you mean '" + best + "'?)";
+std::string rangeText(const vm::Range& r, ArgKind kind) {
+  std::string low = std::isinf(r.min) ? "" : (r.minOpen ? "greater than " : "at least ") + quantityText(r.min, kind);
+  std::string high = std::isinf(r.max) ? "" : "at most " + quantityText(r.max, kind);
+  return low.empty() ? high : high.empty() ? low : low + " and " + high;
 }
 
 class FunctionCompiler {
@@ -58,9 +57,15 @@ class FunctionCompiler {
     Source source = Source::Const;
     uint32_t index = 0;
     ArgKind paramKind = ArgKind::Number;  // for parameters
+    bool duplicated = false;              // an E-duplicate name: what is wrong with this use is not reported
   };
 
   void error(Loc loc, const char* code, std::string msg) { diags_.error(loc, code, std::move(msg)); ok_ = false; }
+  // A use that does not fit a name defined twice: the E-duplicate stands for it.
+  bool quietly() {
+    ok_ = false;
+    return false;
+  }
   void statement(const ast::Statement& s, std::size_t index);
   void checkstate(const ast::Statement& s, std::size_t index);
   // Parses REQUIRES/CHANGES lists into `rule` (from a checkstate, or a `restrict` declaration).
@@ -77,6 +82,7 @@ class FunctionCompiler {
     std::string_view label;
     bool optional = false;
     std::span<const std::string> keywords = {};
+    vm::Range range = {};
     explicit Expect(const vm::ParamSpec& p) : kind(p.kind), label(p.label), optional(p.optional), keywords(p.keywords) {}
     Expect(ArgKind k, std::string_view l) : kind(k), label(l) {}
   };
@@ -145,6 +151,7 @@ std::shared_ptr<vm::Function> FunctionCompiler::run() {
   fn_->line = decl_.name.loc.line;
   fn_->params = sig_.params;
   ok_ = sig_.paramsOk;
+  if (decl_.headerBroken) return nullptr;  // its syntax error is reported; its parameters are not known
   bool ownCheckstate = !decl_.body.empty() && decl_.body[0].command.text == "checkstate";
   if (!ownCheckstate && !decls_.restrictionsOf(sig_.index).empty()) {
     // Restrictions on a function without checkstate give it one, tested before its first statement.
@@ -183,14 +190,15 @@ FunctionCompiler::Resolved FunctionCompiler::resolve(const ast::Name& n) const {
       return r;
     }
   for (const auto& l : locals_)
-    if (l.name == n.text) return {NameKind::Trsf, Source::LocalTrsf, l.slot, ArgKind::Trsf};
+    if (l.name == n.text) return {NameKind::Trsf, Source::LocalTrsf, l.slot, ArgKind::Trsf, false};
   if (const Symbol* s = decls_.find(n.text)) {
+    const bool dup = s->duplicated;
     switch (s->kind) {
-      case SymbolKind::Trsf: return {NameKind::Trsf, Source::GlobalTrsf, s->index, ArgKind::Trsf};
-      case SymbolKind::Device: return {NameKind::Device, Source::Const, s->index, ArgKind::Device};
-      case SymbolKind::Color: return {NameKind::Color, Source::Const, s->index, ArgKind::Color};
-      case SymbolKind::Function: return {NameKind::Function, Source::Const, s->index, ArgKind::Number};
-      case SymbolKind::Attribute: return {NameKind::Attribute, Source::Const, s->index, ArgKind::Number};
+      case SymbolKind::Trsf: return {NameKind::Trsf, Source::GlobalTrsf, s->index, ArgKind::Trsf, dup};
+      case SymbolKind::Device: return {NameKind::Device, Source::Const, s->index, ArgKind::Device, dup};
+      case SymbolKind::Color: return {NameKind::Color, Source::Const, s->index, ArgKind::Color, dup};
+      case SymbolKind::Function: return {NameKind::Function, Source::Const, s->index, ArgKind::Number, dup};
+      case SymbolKind::Attribute: return {NameKind::Attribute, Source::Const, s->index, ArgKind::Number, dup};
     }
   }
   return r;
@@ -259,6 +267,10 @@ void FunctionCompiler::conditions(const ast::Statement& s, vm::Rule& rule, bool 
     }
     const Symbol* sym = decls_.find(assign.key.text);
     if (sym && sym->kind != SymbolKind::Attribute) {
+      if (sym->duplicated) {
+        quietly();
+        continue;
+      }
       error(assign.key.loc, "E-kind", "'" + str(assign.key.text) + "' is a " + symbolKindName(sym->kind) + ", not an attribute");
       continue;
     }
@@ -272,6 +284,10 @@ void FunctionCompiler::conditions(const ast::Statement& s, vm::Rule& rule, bool 
     const vm::Attribute& attr = program_.attributes[sym->index];
     auto v = std::find(attr.values.begin(), attr.values.end(), assign.valueName.text);
     if (v == attr.values.end()) {
+      if (sym->duplicated) {
+        quietly();
+        continue;
+      }
       std::string domain;
       for (auto& x : attr.values) domain += (domain.empty() ? "" : ", ") + x;
       error(assign.valueName.loc, "E-unknown-value",
@@ -293,9 +309,8 @@ void FunctionCompiler::conditions(const ast::Statement& s, vm::Rule& rule, bool 
     }
     list.push_back(pair);
   }
-  if (!restriction && (!sawRequires || !sawChanges))
-    error(s.command.loc, "E-checkstate", std::string("checkstate needs both REQUIRES and CHANGES (missing ") + (sawRequires ? "CHANGES" : sawChanges ? "REQUIRES" : "REQUIRES and CHANGES") + ")");
-  if (restriction && !sawRequires && !sawChanges) error(s.command.loc, "E-checkstate", std::string(what) + " needs REQUIRES and/or CHANGES");
+  // Either list may be left out (Table I): no REQUIRES is no requirement, no CHANGES no change.
+  if (!sawRequires && !sawChanges) error(s.command.loc, "E-checkstate", std::string(what) + " needs REQUIRES and/or CHANGES");
 }
 
 void FunctionCompiler::call(const ast::Statement& s, bool conditional) {
@@ -333,6 +348,10 @@ void FunctionCompiler::call(const ast::Statement& s, bool conditional) {
   }
   const ast::Name& target = args[pos].plainName();
   const Symbol* sym = decls_.find(target.text);
+  if (sym && sym->kind != SymbolKind::Function && sym->duplicated) {
+    quietly();
+    return;
+  }
   if (!sym || sym->kind != SymbolKind::Function) {
     std::vector<std::string> names;
     for (auto& f : decls_.functions()) names.emplace_back(f.decl->name.text);
@@ -342,9 +361,17 @@ void FunctionCompiler::call(const ast::Statement& s, bool conditional) {
     return;
   }
   const FunctionSignature& callee = decls_.functions()[sym->index];
+  if (callee.decl->headerBroken) {
+    ok_ = false;  // its parameters are not known: its header's syntax error says enough
+    return;
+  }
   ++pos;
   std::size_t given = args.size() - pos;
   if (given != callee.params.size()) {
+    if (sym->duplicated) {
+      quietly();
+      return;
+    }
     error(given ? args[pos].loc : target.loc, "E-arity",
           "function '" + str(target.text) + "' takes " + std::to_string(callee.params.size()) + " argument" +
               (callee.params.size() == 1 ? "" : "s") + ", given " + std::to_string(given));
@@ -432,7 +459,12 @@ void FunctionCompiler::builtin(const ast::Statement& s) {
     pos = 1;
   }
   if (index < 0) {
-    std::vector<std::string> names{"checkstate", "call", "callif", "settrsf", "newtrsf", "multtrsf"};
+    if (const Symbol* sym = decls_.find(word); sym && sym->kind == SymbolKind::Function) {
+      error(s.command.loc, "E-unknown-command", "unknown command '" + str(word) + "' (did you mean 'call " + str(word) + "'?)");
+      return;
+    }
+    // `end` is here for `End`: a keyword written with a capital is a command word to the parser.
+    std::vector<std::string> names{"checkstate", "call", "callif", "settrsf", "newtrsf", "multtrsf", "end"};
     for (const auto& b : builtins_.all()) names.push_back(b.signature.name.substr(0, b.signature.name.find(' ')));
     error(s.command.loc, "E-unknown-command", "unknown command '" + str(word) + "'" + suggest(word, names));
     return;
@@ -453,8 +485,11 @@ void FunctionCompiler::builtin(const ast::Statement& s) {
     pushes_.pop_back();
   }
   std::string_view name = b.signature.name;
-  for (const auto& spec : b.signature.params)
-    if (!lower(s.args, pos, Expect(spec), s.command.loc, name)) return;
+  for (std::size_t i = 0; i < b.signature.params.size(); ++i) {
+    Expect spec(b.signature.params[i]);
+    if (const vm::Range* range = builtins_.range(static_cast<uint16_t>(index), i)) spec.range = *range;
+    if (!lower(s.args, pos, spec, s.command.loc, name)) return;
+  }
   if (pos < s.args.size()) {
     std::size_t required = static_cast<std::size_t>(std::count_if(b.signature.params.begin(), b.signature.params.end(), [](auto& p) { return !p.optional; }));
     error(s.args[pos].loc, "E-arity", "too many arguments: " + str(name) + " takes " + std::to_string(required) +
@@ -540,7 +575,14 @@ bool FunctionCompiler::lower(std::span<const ast::Arg> args, std::size_t& pos, c
     default:
       if (spec.optional && a.type != ast::ArgType::Quantity) return true;
       ++pos;
-      return lowerScalar(a, spec.kind, spec.label);
+      if (!lowerScalar(a, spec.kind, spec.label)) return false;
+      // A constant the builtin would refuse whatever the state is refused here, before anything moves.
+      if (a.type == ast::ArgType::Quantity && !spec.range.contains(a.number)) {
+        error(a.loc, "E-range", str(command) + ": the " + str(spec.label) + " must be " + rangeText(spec.range, spec.kind) +
+                                    ", found " + quantityText(a.number, spec.kind));
+        return false;
+      }
+      return true;
   }
 }
 
@@ -564,6 +606,7 @@ bool FunctionCompiler::lowerScalar(const ast::Arg& a, ArgKind kind, std::string_
       error(a.loc, "E-unknown-name", "unknown name '" + str(a.plainName().text) + "' where " + str(what) + " (" + withArticle(argKindName(kind)) + ") is expected");
       return false;
     }
+    if (r.duplicated) return quietly();
     error(a.loc, "E-kind", "'" + str(a.plainName().text) + "' is " + describe(r) + ", but " + str(what) + " must be " + withArticle(argKindName(kind)));
     return false;
   }
@@ -593,6 +636,7 @@ bool FunctionCompiler::lowerName(const ast::Arg& a, ArgKind kind, std::string_vi
     error(n.loc, code, std::string("unknown ") + (want == NameKind::Trsf ? "transform" : argKindName(kind)) + " '" + str(n.text) + "'" + suggest(n.text, names));
     return false;
   }
+  if (r.duplicated) return quietly();
   error(n.loc, "E-kind", "'" + str(n.text) + "' is " + describe(r) + ", but " + str(what) + " must be " + withArticle(argKindName(kind)));
   return false;
 }
@@ -614,6 +658,7 @@ bool FunctionCompiler::lowerPoseq(const ast::Arg& a) {
     pf.index = r.index;
     if (!f.member.text.empty()) {
       if (r.kind != NameKind::Device) {
+        if (r.duplicated) return quietly();
         error(f.name.loc, "E-kind", "'" + str(f.name.text) + "." + str(f.member.text) + "': only a device has named frames");
         return false;
       }
@@ -622,6 +667,7 @@ bool FunctionCompiler::lowerPoseq(const ast::Arg& a) {
         const vm::Device& dev = program_.devices[r.index];
         auto it = std::find_if(dev.frames.begin(), dev.frames.end(), [&](auto& fr) { return fr.name == f.member.text; });
         if (it == dev.frames.end()) {
+          if (r.duplicated) return quietly();
           std::vector<std::string> names;
           for (auto& fr : dev.frames) names.push_back(fr.name);
           error(f.member.loc, "E-unknown-frame", "device '" + dev.name + "' has no frame '" + str(f.member.text) + "'" + suggest(f.member.text, names));
@@ -636,9 +682,16 @@ bool FunctionCompiler::lowerPoseq(const ast::Arg& a) {
     } else if (r.kind == NameKind::Trsf) {
       pf.kind = vm::PoseFactor::Kind::Trsf;
     } else if (r.kind == NameKind::None) {
-      error(f.name.loc, "E-unknown-name", "unknown name '" + str(f.name.text) + "' in a position equation (expected a transform or a device)");
+      std::vector<std::string> names = program_.globalTrsfNames;
+      for (auto& l : locals_) names.emplace_back(l.name);
+      for (auto& d : program_.devices) names.push_back(d.name);
+      for (auto& p : sig_.params)
+        if (p.kind == ArgKind::Trsf || p.kind == ArgKind::Device) names.push_back(p.name);
+      error(f.name.loc, "E-unknown-name", "unknown name '" + str(f.name.text) + "' in a position equation (expected a transform or a device)" +
+                                              suggest(f.name.text, names));
       return false;
     } else {
+      if (r.duplicated) return quietly();
       error(f.name.loc, "E-kind", "'" + str(f.name.text) + "' is " + describe(r) + "; a position equation multiplies transforms and devices");
       return false;
     }

@@ -24,6 +24,35 @@ std::string str(std::string_view s) { return std::string(s); }
 
 }  // namespace
 
+// Edit distance for "did you mean" hints; small inputs only.
+namespace {
+
+std::size_t distance(std::string_view a, std::string_view b) {
+  if (a.size() > 40 || b.size() > 40) return 99;
+  std::size_t d[41][41];
+  for (std::size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i)
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+  return d[a.size()][b.size()];
+}
+
+}  // namespace
+
+std::string suggest(std::string_view name, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t bestD = name.size() <= 3 ? 1 : 2;
+  for (const auto& c : candidates) {
+    std::size_t dd = distance(name, c);
+    if (dd <= bestD && (best.empty() || dd < bestD)) {
+      best = c;
+      bestD = dd;
+    }
+  }
+  return best.empty() ? std::string() : " (did you mean '" + best + "'?)";
+}
+
 const char* symbolKindName(SymbolKind k) {
   switch (k) {
     case SymbolKind::Attribute: return "attribute";
@@ -90,15 +119,30 @@ bool paramKindFromName(std::string_view n, vm::ArgKind& kind) {
 
 const Symbol* Declarations::find(std::string_view name) const { return symbols_.find(name); }
 
-bool Declarations::define(std::string_view name, SymbolKind kind, uint32_t index, Loc loc, Diagnostics& diags) {
-  auto [first, inserted] = symbols_.insert(name, Symbol{kind, index, loc});
-  if (!inserted) {
-    auto& d = diags.add(Severity::Error, loc, "E-duplicate",
-                        "'" + str(name) + "' is already defined as " + withArticle(symbolKindName(first->kind)));
-    d.notes.push_back({first->loc, "first defined here"});
-    return false;
-  }
-  return true;
+bool Declarations::newer(const Loc& a, const Loc& b) const {
+  int64_t ma = a.file < modified_.size() ? modified_[a.file] : 0, mb = b.file < modified_.size() ? modified_[b.file] : 0;
+  if (ma != mb) return ma > mb;
+  return a.file != b.file ? a.file > b.file : a.line > b.line;
+}
+
+std::optional<uint32_t> Declarations::define(std::string_view name, SymbolKind kind, uint32_t tableSize, Loc loc, Diagnostics& diags) {
+  auto [first, inserted] = symbols_.insert(name, Symbol{kind, tableSize, loc, false});
+  if (inserted) return tableSize;
+  // Two definitions: the newer one is the mistake (a file added beside shipped ones) and is
+  // reported, the older one is the note, and the name keeps meaning the older one.
+  const bool keep = newer(loc, first->loc);
+  const Loc error = keep ? loc : first->loc, note = keep ? first->loc : loc;
+  const SymbolKind kept = keep ? first->kind : kind;
+  auto& d = diags.add(Severity::Error, error, "E-duplicate", "'" + str(name) + "' is already defined as " + withArticle(symbolKindName(kept)));
+  d.notes.push_back({note, "first defined here"});
+  first->duplicated = true;
+  if (keep) return std::nullopt;
+  // This one is older: it takes the other's slot if they are of one kind (the other one is
+  // dropped), or a slot of its own (the other one stays in its table, unnamed).
+  uint32_t slot = kind == first->kind ? first->index : tableSize;
+  *first = Symbol{kind, slot, loc, true};
+  symbols_.rekey(name);  // the key views the text of the file that now defines it
+  return slot;
 }
 
 void Declarations::addAttribute(const ast::AttributeDecl& d, Diagnostics& diags) {
@@ -128,8 +172,8 @@ void Declarations::addAttribute(const ast::AttributeDecl& d, Diagnostics& diags)
     attr.initial = static_cast<uint16_t>(init - attr.values.begin());
   }
   // A declaration with errors is still entered, so that its uses don't cascade into more errors.
-  if (!define(d.name.text, SymbolKind::Attribute, static_cast<uint32_t>(program_.attributes.size()), d.name.loc, diags)) return;
-  program_.attributes.push_back(std::move(attr));
+  if (auto slot = define(d.name.text, SymbolKind::Attribute, static_cast<uint32_t>(program_.attributes.size()), d.name.loc, diags))
+    put(program_.attributes, *slot, std::move(attr));
 }
 
 void Declarations::addColor(const ast::ColorDecl& d, Diagnostics& diags) {
@@ -138,17 +182,47 @@ void Declarations::addColor(const ast::ColorDecl& d, Diagnostics& diags) {
   } else if (!quantityFits(d.angle, Dimension::Angle)) {
     diags.error(d.angle.loc, "E-unit", quantityMismatch(d.angle, Dimension::Angle, "the color's angle"));
   }
-  if (!define(d.name.text, SymbolKind::Color, static_cast<uint32_t>(program_.colors.size()), d.name.loc, diags)) return;
-  program_.colors.push_back({str(d.name.text), d.angle.value});
+  if (auto slot = define(d.name.text, SymbolKind::Color, static_cast<uint32_t>(program_.colors.size()), d.name.loc, diags))
+    put(program_.colors, *slot, vm::Color{str(d.name.text), d.angle.value});
 }
 
 void Declarations::addTrsf(const ast::TrsfDecl& d, Diagnostics& diags) {
   Eigen::Isometry3d pose;
   if (!coordspecToIsometry(d.coords, d.name.loc, pose, diags)) pose.setIdentity();
-  if (!define(d.name.text, SymbolKind::Trsf, static_cast<uint32_t>(program_.globalTrsfNames.size()), d.name.loc, diags)) return;
-  program_.globalTrsfNames.push_back(str(d.name.text));
-  program_.globalTrsfInit.push_back(pose);
+  if (auto slot = define(d.name.text, SymbolKind::Trsf, static_cast<uint32_t>(program_.globalTrsfNames.size()), d.name.loc, diags)) {
+    put(program_.globalTrsfNames, *slot, str(d.name.text));
+    put(program_.globalTrsfInit, *slot, pose);
+  }
 }
+
+namespace {
+
+// What the lab reads from a property line, checked before it does: a quantity of the key's
+// dimension, or one of its words.
+void checkDeviceValue(const vm::DeviceKey& spec, const ast::Statement& line, Diagnostics& diags) {
+  const std::string key = str(spec.name);
+  if (spec.quantity) {
+    const char* dim = dimensionName(spec.dim);
+    if (line.args.empty() || line.args[0].type != ast::ArgType::Quantity) {
+      diags.error(line.args.empty() ? line.command.loc : line.args[0].loc, "E-device", key + " takes " + withArticle(dim));
+    } else if (!quantityFits(line.args[0].quantity(), spec.dim)) {
+      diags.error(line.args[0].loc, "E-unit", quantityMismatch(line.args[0].quantity(), spec.dim, "the " + key));
+    }
+    return;
+  }
+  if (spec.words.empty()) return;
+  std::string known;
+  for (auto& w : spec.words) known += (known.empty() ? "" : ", ") + w;
+  if (line.args.empty() || !line.args[0].isPlainName()) {
+    diags.error(line.args.empty() ? line.command.loc : line.args[0].loc, "E-device", key + " takes one of: " + known);
+    return;
+  }
+  std::string_view word = line.args[0].plainName().text;
+  if (std::find(spec.words.begin(), spec.words.end(), word) == spec.words.end())
+    diags.error(line.args[0].loc, "E-device", "unknown device " + key + " '" + str(word) + "' (known: " + known + ")" + suggest(word, spec.words));
+}
+
+}  // namespace
 
 void Declarations::addDevice(const ast::DeviceDecl& d, const SourceFile& src, const vm::BuiltinTable& builtins, Diagnostics& diags) {
   vm::Device dev;
@@ -201,13 +275,18 @@ void Declarations::addDevice(const ast::DeviceDecl& d, const SourceFile& src, co
         }
       dev.frames.push_back({fname, pose});
     } else {
-      auto& keys = builtins.deviceKeys();
-      if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
+      const vm::DeviceKey* spec = builtins.deviceKey(key);
+      if (!spec) {
+        auto& keys = builtins.deviceKeys();
         std::string known = "station, base, frame";
         for (auto& k : keys) known += ", " + k;
-        diags.error(line.command.loc, "E-device", "unknown device property '" + str(key) + "' (known: " + known + ")");
+        // `end` is a candidate for `End`: a keyword written with a capital is a property to the parser.
+        std::vector<std::string> candidates{"station", "base", "frame", "end"};
+        candidates.insert(candidates.end(), keys.begin(), keys.end());
+        diags.error(line.command.loc, "E-device", "unknown device property '" + str(key) + "' (known: " + known + ")" + suggest(key, candidates));
         continue;
       }
+      checkDeviceValue(*spec, line, diags);
       // The rest of the line, as written, for the lab engine that owns this key.
       std::string_view text = src.lineText(line.command.loc.line);
       std::size_t at = line.command.loc.col - 1 + key.size();
@@ -219,8 +298,8 @@ void Declarations::addDevice(const ast::DeviceDecl& d, const SourceFile& src, co
     }
     seenKeys.push_back(key);
   }
-  if (!define(d.name.text, SymbolKind::Device, static_cast<uint32_t>(program_.devices.size()), d.name.loc, diags)) return;
-  program_.devices.push_back(std::move(dev));
+  if (auto slot = define(d.name.text, SymbolKind::Device, static_cast<uint32_t>(program_.devices.size()), d.name.loc, diags))
+    put(program_.devices, *slot, std::move(dev));
 }
 
 void Declarations::addFunction(const ast::FunctionDecl& d, uint32_t fileIndex, const std::string& file, Diagnostics& diags) {
@@ -248,8 +327,10 @@ void Declarations::addFunction(const ast::FunctionDecl& d, uint32_t fileIndex, c
     diags.error(d.name.loc, "E-param", "a function takes at most 16 parameters");
     sig.paramsOk = false;
   }
-  if (!define(d.name.text, SymbolKind::Function, static_cast<uint32_t>(functions_.size()), d.name.loc, diags)) return;
-  functions_.push_back(std::move(sig));
+  if (auto slot = define(d.name.text, SymbolKind::Function, static_cast<uint32_t>(functions_.size()), d.name.loc, diags)) {
+    sig.index = *slot;
+    put(functions_, *slot, std::move(sig));
+  }
 }
 
 std::vector<std::vector<uint32_t>> Declarations::callGraph() const {
@@ -339,6 +420,11 @@ void Declarations::build(const std::vector<ParsedFile>& files, const vm::Builtin
   symbols_.clear();
   functions_.clear();
   program_ = vm::Program{};
+  modified_.clear();
+  for (const auto& f : files) {
+    if (f.fileIndex >= modified_.size()) modified_.resize(f.fileIndex + 1, 0);
+    modified_[f.fileIndex] = f.source->modified();
+  }
   for (const auto& f : files) {
     for (const auto& d : f.tree->attributes) addAttribute(d, diags);
     for (const auto& d : f.tree->colors) addColor(d, diags);

@@ -1,6 +1,7 @@
 #pragma once
 // The database-wide namespace: every top-level declaration of every file, resolved into the
 // Program's tables (attributes, colors, transforms, devices) and the functions' signatures.
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -18,6 +19,9 @@ struct Symbol {
   SymbolKind kind;
   uint32_t index;  // into the Program table of that kind (functions: Declarations::functions)
   Loc loc;
+  // Defined more than once (E-duplicate): the name means the oldest definition, and what a use
+  // finds wrong with it is not reported again (it may have meant the other one).
+  bool duplicated = false;
 };
 
 struct FunctionSignature {
@@ -55,7 +59,16 @@ class Declarations {
   void rebind(const std::vector<ParsedFile>& files, uint32_t fileIndex, const ast::File& tree);
 
  private:
-  bool define(std::string_view name, SymbolKind kind, uint32_t index, Loc loc, Diagnostics& diags);
+  // Enters a definition whose table has `tableSize` entries. Returns the slot it takes: the table's
+  // end, or the slot of a same-kind definition it replaces, or nothing (a newer duplicate: dropped).
+  std::optional<uint32_t> define(std::string_view name, SymbolKind kind, uint32_t tableSize, Loc loc, Diagnostics& diags);
+  // Is the definition at `a` newer than the one at `b` (by file modification time, then place)?
+  bool newer(const Loc& a, const Loc& b) const;
+  template <class T>
+  static void put(std::vector<T>& table, uint32_t slot, T value) {
+    if (slot == table.size()) table.push_back(std::move(value));
+    else table[slot] = std::move(value);
+  }
   void addAttribute(const ast::AttributeDecl& d, Diagnostics& diags);
   void addColor(const ast::ColorDecl& d, Diagnostics& diags);
   void addTrsf(const ast::TrsfDecl& d, Diagnostics& diags);
@@ -64,6 +77,7 @@ class Declarations {
   void collectRestrictions(const std::vector<ParsedFile>& files, Diagnostics* diags);
 
   vm::NameMap<std::string_view, Symbol> symbols_;  // keys view the declaring file's text
+  std::vector<int64_t> modified_;                   // by file index, for newer()
   std::vector<FunctionSignature> functions_;
   std::vector<std::vector<const ast::Statement*>> restrictions_;
   vm::Program program_;
@@ -75,6 +89,8 @@ std::string quantityMismatch(const ast::Quantity& q, Dimension want, std::string
 // Six quantities x y z rx ry rz (fixed axes: R = Rz * Ry * Rx); false with a diagnostic if they don't fit.
 bool coordspecToIsometry(std::span<const ast::Quantity> q, Loc where, Eigen::Isometry3d& out, Diagnostics& diags);
 std::string withArticle(std::string_view noun);
+// " (did you mean 'x'?)" for the candidate nearest to `name` in edit distance, if one is near.
+std::string suggest(std::string_view name, const std::vector<std::string>& candidates);
 // A hash of everything a file declares (names, kinds, values, device data, signatures,
 // restrictions) and nothing of its function bodies.
 uint64_t declarationFingerprint(const ast::File& file);

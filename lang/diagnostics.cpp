@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 #include <ostream>
+#include <span>
 
 namespace labseq::lang {
 
@@ -15,10 +16,6 @@ Diagnostic& Diagnostics::add(Severity sev, Loc loc, std::string code, std::strin
   }
   if (sev == Severity::Error) ++errors_;
   if (sev == Severity::Warning) ++warnings_;
-  if (list_.size() >= kMaxRecorded) {
-    overflow_ = {};
-    return overflow_;
-  }
   list_.push_back({sev, loc, std::move(code), std::move(message), {}});
   return list_.back();
 }
@@ -37,10 +34,9 @@ void Diagnostics::clear() {
 }
 
 void Diagnostics::append(const Diagnostics& other) {
-  for (const auto& d : other.list_) add(d.severity, d.loc, d.code, d.message).notes = d.notes;
-  // Counts beyond what was recorded still count.
-  errors_ += other.errors_ - static_cast<std::size_t>(std::count_if(other.list_.begin(), other.list_.end(), [](auto& d) { return d.severity == Severity::Error; }));
-  warnings_ += other.warnings_ - static_cast<std::size_t>(std::count_if(other.list_.begin(), other.list_.end(), [](auto& d) { return d.severity == Severity::Warning; }));
+  list_.insert(list_.end(), other.list_.begin(), other.list_.end());
+  errors_ += other.errors_;
+  warnings_ += other.warnings_;
 }
 
 void Diagnostics::sortByLocation() {
@@ -136,7 +132,30 @@ nlohmann::json locJson(const SourceSet& sources, const Loc& loc) {
   return {{"file", pathOf(sources, loc)}, {"line", loc.line}, {"column", loc.col}, {"length", loc.len}};
 }
 
-nlohmann::json sarif(const SourceSet& sources, const Diagnostics& diags) {
+// What a cap of maxErrors leaves out: the diagnostics from the first error past the cap on.
+struct Shown {
+  std::span<const Diagnostic> list;
+  std::size_t errorsLeft = 0, warningsLeft = 0;
+};
+
+Shown shownPart(const Diagnostics& diags, std::size_t maxErrors) {
+  const auto& all = diags.all();
+  std::size_t n = 0, errors = 0;
+  for (; n < all.size(); ++n)
+    if (all[n].severity == Severity::Error && maxErrors && ++errors > maxErrors) break;
+  Shown s{std::span<const Diagnostic>(all.data(), n)};
+  for (std::size_t i = n; i < all.size(); ++i) {
+    if (all[i].severity == Severity::Error) ++s.errorsLeft;
+    if (all[i].severity == Severity::Warning) ++s.warningsLeft;
+  }
+  return s;
+}
+
+std::string plural(std::size_t n, const char* word) { return std::to_string(n) + " " + word + (n == 1 ? "" : "s"); }
+
+nlohmann::json notShownJson(const Shown& s) { return {{"errors", s.errorsLeft}, {"warnings", s.warningsLeft}}; }
+
+nlohmann::json sarif(const SourceSet& sources, const Shown& shown) {
   using nlohmann::json;
   json rules = json::array();
   std::vector<std::string> seen;
@@ -147,7 +166,7 @@ nlohmann::json sarif(const SourceSet& sources, const Diagnostics& diags) {
                   {"region", {{"startLine", std::max<uint32_t>(loc.line, 1)}, {"startColumn", std::max<uint32_t>(loc.col, 1)},
                               {"endColumn", std::max<uint32_t>(loc.col, 1) + loc.len}}}}}};
   };
-  for (const auto& d : diags.all()) {
+  for (const auto& d : shown.list) {
     if (std::find(seen.begin(), seen.end(), d.code) == seen.end()) {
       seen.push_back(d.code);
       rules.push_back({{"id", d.code}, {"helpUri", "docs/diagnostics.md#" + d.code}});
@@ -167,29 +186,33 @@ nlohmann::json sarif(const SourceSet& sources, const Diagnostics& diags) {
     if (!related.empty()) r["relatedLocations"] = related;
     results.push_back(r);
   }
-  return {{"$schema", "https://json.schemastore.org/sarif-2.1.0.json"},
-          {"version", "2.1.0"},
-          {"runs", json::array({{{"tool", {{"driver", {{"name", "labseq"}, {"informationUri", "docs/language.md"}, {"rules", rules}}}}},
-                                 {"results", results}}})}};
+  json run = {{"tool", {{"driver", {{"name", "labseq"}, {"informationUri", "docs/language.md"}, {"rules", rules}}}}},
+              {"results", results}};
+  if (shown.errorsLeft || shown.warningsLeft) run["properties"] = {{"not_shown", notShownJson(shown)}};
+  return {{"$schema", "https://json.schemastore.org/sarif-2.1.0.json"}, {"version", "2.1.0"}, {"runs", json::array({run})}};
 }
 
 }  // namespace
 
 void printDiagnostics(std::ostream& out, const SourceSet& sources, const Diagnostics& diags,
-                      DiagnosticFormat format, bool color) {
+                      DiagnosticFormat format, bool color, std::size_t maxErrors) {
+  const Shown shown = shownPart(diags, maxErrors);
   if (format == DiagnosticFormat::Text) {
-    for (const auto& d : diags.all()) {
+    for (const auto& d : shown.list) {
       printOneText(out, sources, d.severity, d.loc, d.message, d.code, color);
       for (const auto& [loc, text] : d.notes) printOneText(out, sources, Severity::Note, loc, text, "", color);
     }
+    if (shown.errorsLeft)
+      out << plural(shown.errorsLeft, "more error") << (shown.warningsLeft ? " and " + plural(shown.warningsLeft, "warning") : "")
+          << " not shown (--max-errors " << maxErrors << ")\n";
     return;
   }
   if (format == DiagnosticFormat::Sarif) {
-    out << sarif(sources, diags).dump(2) << '\n';
+    out << sarif(sources, shown).dump(2) << '\n';
     return;
   }
   nlohmann::json arr = nlohmann::json::array();
-  for (const auto& d : diags.all()) {
+  for (const auto& d : shown.list) {
     nlohmann::json j = locJson(sources, d.loc);
     j["severity"] = severityName(d.severity);
     j["code"] = d.code;
@@ -203,7 +226,9 @@ void printDiagnostics(std::ostream& out, const SourceSet& sources, const Diagnos
     if (!notes.empty()) j["notes"] = notes;
     arr.push_back(j);
   }
-  out << nlohmann::json{{"diagnostics", arr}, {"errors", diags.errorCount()}, {"warnings", diags.warningCount()}}.dump(2) << '\n';
+  nlohmann::json doc{{"diagnostics", arr}, {"errors", diags.errorCount()}, {"warnings", diags.warningCount()}};
+  if (shown.errorsLeft) doc["not_shown"] = notShownJson(shown);
+  out << doc.dump(2) << '\n';
 }
 
 }  // namespace labseq::lang

@@ -22,11 +22,10 @@ struct Diagnostic {
 
 class SourceSet;
 
+// Every diagnostic is recorded, as GCC reports every error: a file yields at most a few a line,
+// so memory stays proportional to the input. Printing may cap them (printDiagnostics).
 class Diagnostics {
  public:
-  // Stops recording after this many so that a hostile input cannot use unbounded memory.
-  static constexpr std::size_t kMaxRecorded = 1000;
-
   void error(Loc loc, std::string code, std::string message);
   void warning(Loc loc, std::string code, std::string message);
   Diagnostic& add(Severity sev, Loc loc, std::string code, std::string message);
@@ -41,7 +40,6 @@ class Diagnostics {
 
  private:
   std::vector<Diagnostic> list_;
-  Diagnostic overflow_;  // sink once kMaxRecorded is reached
   std::size_t errors_ = 0, warnings_ = 0;
 };
 
@@ -62,8 +60,10 @@ class SourceSet {
 
 enum class DiagnosticFormat { Text, Json, Sarif };
 
+// maxErrors > 0 stops after that many errors (warnings in between are shown); what is left out
+// is counted on a last line (text) or in "not_shown" (JSON, and the SARIF run's properties).
 void printDiagnostics(std::ostream& out, const SourceSet& sources, const Diagnostics& diags,
-                      DiagnosticFormat format, bool color = false);
+                      DiagnosticFormat format, bool color = false, std::size_t maxErrors = 0);
 // Bytes that are not printable UTF-8 are shown as \xNN so that any input echoes safely.
 std::string printableLine(std::string_view line);
 

@@ -11,8 +11,28 @@
 
 namespace labseq::lang {
 
-Lexer::Lexer(const SourceFile& file, uint32_t fileIndex, Diagnostics& diags)
-    : cursor_(file.begin()), limit_(file.end()), lineStart_(file.begin()), fileIndex_(fileIndex), diags_(diags) {}
+Lexer::Lexer(const SourceFile& file, uint32_t fileIndex, Diagnostics& diags, const AstBuilder* blocks)
+    : cursor_(file.begin()), limit_(file.end()), lineStart_(file.begin()), fileIndex_(fileIndex), diags_(diags), blocks_(blocks) {}
+
+int Lexer::unclosedBlock(const char* resume, Loc& loc) {
+  const ast::Name& name = blocks_->openBlockName();
+  std::string block = std::string(blocks_->openBlockKind()) + (name.text.empty() ? "" : " '" + printableLine(name.text) + "'");
+  auto& d = diags_.add(Severity::Error, loc, "E-syntax",
+                       block + " (opened at line " + std::to_string(name.loc.line) + ") is missing its 'end' " +
+                           (resume ? "before this line" : "at the end of the file"));
+  d.notes.push_back({name.loc, block + " opens here"});
+  if (resume) cursor_ = resume;
+  lastWasNewline_ = true;  // the word read again starts its line
+  pendingNewline_ = true;
+  return Tok::KW_END;
+}
+
+int Lexer::closingNewline(Loc& loc) {
+  pendingNewline_ = false;
+  loc = here(cursor_);
+  loc.len = 0;
+  return Tok::NEWLINE;
+}
 
 int Lexer::tooDeep(const Loc& loc) {
   if (nestingReportedLine_ != line_)  // once a line: the rest of the line is the same problem
@@ -96,6 +116,7 @@ int Lexer::number(const char* start, SemValue& q) {
     }
   }
   std::string_view suffix(unitStart, static_cast<std::size_t>(cursor_ - unitStart));
+  if (suffix.empty()) suffix = spacedUnit(start);
   if (suffix.empty()) {
     q.number = value;
     q.plainZero = value == 0.0;
@@ -103,11 +124,39 @@ int Lexer::number(const char* start, SemValue& q) {
     q.number = value * unit->toSI;
     q.dim = unit->dim;
   } else {
-    diags_.error(here(start), "E-unit",
-                 "unknown unit '" + printableLine(suffix) + "' (known: " + std::string(units::knownSuffixes()) + ")");
+    diags_.error(here(start), "E-unit", unknownUnit(std::string_view(start, static_cast<std::size_t>(unitStart - start)), value, suffix));
     q.plainZero = true;  // reported: not reported again as a unit mismatch
   }
   return Tok::QUANTITY;
+}
+
+// `-300 mm`: a plain number, a space and a unit word. Reported once, and read as the quantity
+// meant (the unit word is consumed), so that nothing follows from it. Returns the unit, if so.
+std::string_view Lexer::spacedUnit(const char* start) {
+  const char* p = cursor_;
+  if (*p != ' ' && *p != '\t') return {};
+  while (*p == ' ' || *p == '\t') ++p;
+  const char* word = p;
+  while ((*p >= 'a' && *p <= 'z') || (*p >= 'A' && *p <= 'Z')) ++p;
+  std::string_view unit(word, static_cast<std::size_t>(p - word));
+  bool identChar = (*p >= '0' && *p <= '9') || *p == '_';
+  if (unit.empty() || identChar || !units::find(unit)) return {};
+  std::string number(start, static_cast<std::size_t>(cursor_ - start));
+  cursor_ = p;
+  diags_.error(here(start), "E-unit", "no space between the number and its unit: write " + number + std::string(unit));
+  return unit;
+}
+
+// An unknown unit, with the spelling to use where the mistake is a common one.
+std::string Lexer::unknownUnit(std::string_view number, double value, std::string_view suffix) {
+  std::string shown = "unknown unit '" + printableLine(suffix) + "'";
+  if (suffix == "\u00b0" || suffix == "\u00ba") return shown + ": write " + std::string(number) + "deg";
+  if (suffix == "\u00b5m" || suffix == "\u03bcm") {
+    char mm[32];
+    auto end = std::to_chars(mm, mm + sizeof mm, value / 1000).ptr;
+    return shown + ": write " + std::string(mm, end) + "mm";
+  }
+  return shown + " (known: " + std::string(units::knownSuffixes()) + ")";
 }
 
 }  // namespace labseq::lang

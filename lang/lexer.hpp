@@ -1,9 +1,15 @@
 #pragma once
-// The re2c lexer. It never fails: bad bytes become diagnostics and an INVALID token.
+// The re2c lexer. It never fails: bad bytes become diagnostics and an INVALID token. It also
+// closes a block left open: a declaration word at the start of a line (or the end of the file)
+// inside a device or function block is reported and preceded by the `end` the block lacks, so
+// that the rest of the file parses as written.
 // next() is the automaton of lexer.re, generated into lexer_next.hpp (included at the end) so
 // that the parser inlines it; the rest is in lexer.cpp.
 #include <cstdint>
+#include <string>
+#include <string_view>
 
+#include "lang/ast_builder.hpp"
 #include "lang/parser.hpp"
 
 namespace labseq::lang {
@@ -15,7 +21,8 @@ class Lexer {
   // Nesting of ( and [ beyond this is refused, which bounds the parser's stack on any input.
   static constexpr int kMaxNesting = 32;
 
-  Lexer(const SourceFile& file, uint32_t fileIndex, Diagnostics& diags);
+  // `blocks` tells which block the parser is in; without it, no block is ever closed.
+  Lexer(const SourceFile& file, uint32_t fileIndex, Diagnostics& diags, const AstBuilder* blocks = nullptr);
   // The next token's kind; fills its value and location.
   int next(SemValue& value, Loc& loc);
   // True once after the lexer returned INVALID (already reported): the parser's own syntax error
@@ -32,6 +39,20 @@ class Lexer {
     return Loc{fileIndex_, line_, static_cast<uint32_t>(tokenStart - lineStart_ + 1), static_cast<uint32_t>(cursor_ - tokenStart)};
   }
   int number(const char* start, SemValue& value);
+  std::string_view spacedUnit(const char* start);
+  std::string unknownUnit(std::string_view number, double value, std::string_view suffix);
+  // attribute, color, trsf, device, function, restrict: only ever at the top level.
+  int declarationWord(const char* start, Loc& loc, int kind) {
+    bool lineStart = lastWasNewline_;
+    lastWasNewline_ = false;
+    loc = here(start);
+    if (lineStart && blocks_ && blocks_->inBlock()) [[unlikely]] return unclosedBlock(start, loc);
+    return kind;
+  }
+  // Reports the open block and returns the `end` it lacks, then (closingNewline) the end of
+  // its line; the word at `resume` (null: the end of the file) is read again after them.
+  int unclosedBlock(const char* resume, Loc& loc);
+  int closingNewline(Loc& loc);
   int open(int kind, const Loc& loc) { return ++nesting_ > kMaxNesting ? tooDeep(loc) : kind; }
   int close(int kind) {
     if (nesting_ > 0) --nesting_;
@@ -52,8 +73,10 @@ class Lexer {
   int nesting_ = 0;
   bool lastWasNewline_ = true;
   bool invalidPending_ = false;
+  bool pendingNewline_ = false;
   uint32_t nestingReportedLine_ = 0;
   Diagnostics& diags_;
+  const AstBuilder* blocks_;
 };
 
 }  // namespace labseq::lang

@@ -9,6 +9,7 @@ namespace labseq::lang {
 
 // Always inlined: the parser calls it once a token, from one place.
 [[gnu::always_inline]] inline int Lexer::next(SemValue& value, Loc& loc) {
+  if (pendingNewline_) [[unlikely]] return closingNewline(loc);
   for (;;) {
     while (*cursor_ == ' ' || *cursor_ == '\t') ++cursor_;  // the usual separators, without restarting the automaton
     const char* start = cursor_;
@@ -31,6 +32,7 @@ namespace labseq::lang {
           loc = Loc{fileIndex_, line_, static_cast<uint32_t>(start - lineStart_ + 1), 0};
           // The last statement needs no final newline.
           if (!lastWasNewline_) { lastWasNewline_ = true; return Tok::NEWLINE; }
+          if (blocks_ && blocks_->inBlock()) return unclosedBlock(nullptr, loc);
           return Tok::END_OF_FILE;
         }
         reportNul(start);
@@ -38,7 +40,7 @@ namespace labseq::lang {
       }
       [ \t\r\f\v]+ { continue; }
       "#" [^\n\x00]* { continue; }
-      "\\" [ \t\r]* "\n" { ++line_; lineStart_ = cursor_; continue; }
+      "\\" [ \t\r]* ("#" [^\n\x00]*)? "\n" { ++line_; lineStart_ = cursor_; continue; }
       "\n" {
         loc = here(start);
         ++line_;
@@ -68,16 +70,17 @@ namespace labseq::lang {
         value.setText(std::string_view(start + 1, static_cast<std::size_t>(cursor_ - start - 1)));
         return Tok::STRING;
       }
-      number [A-Za-z]* { lastWasNewline_ = false; loc = here(start); return number(start, value); }
-      "attribute" { lastWasNewline_ = false; loc = here(start); return Tok::KW_ATTRIBUTE; }
+      // A unit is letters; other bytes after a number (90°, 5µm) are a mistaken unit, reported as one.
+      number ([A-Za-z] | [\x80-\xff])* { lastWasNewline_ = false; loc = here(start); return number(start, value); }
+      "attribute" { return declarationWord(start, loc, Tok::KW_ATTRIBUTE); }
       "in" { lastWasNewline_ = false; loc = here(start); return Tok::KW_IN; }
       "reasonability" { lastWasNewline_ = false; loc = here(start); return Tok::KW_REASONABILITY; }
-      "color" { lastWasNewline_ = false; loc = here(start); return Tok::KW_COLOR; }
-      "trsf" { lastWasNewline_ = false; loc = here(start); return Tok::KW_TRSF; }
-      "device" { lastWasNewline_ = false; loc = here(start); return Tok::KW_DEVICE; }
-      "function" { lastWasNewline_ = false; loc = here(start); return Tok::KW_FUNCTION; }
+      "color" { return declarationWord(start, loc, Tok::KW_COLOR); }
+      "trsf" { return declarationWord(start, loc, Tok::KW_TRSF); }
+      "device" { return declarationWord(start, loc, Tok::KW_DEVICE); }
+      "function" { return declarationWord(start, loc, Tok::KW_FUNCTION); }
       "end" { lastWasNewline_ = false; loc = here(start); return Tok::KW_END; }
-      "restrict" { lastWasNewline_ = false; loc = here(start); return Tok::KW_RESTRICT; }
+      "restrict" { return declarationWord(start, loc, Tok::KW_RESTRICT); }
       ident {
         lastWasNewline_ = false;
         loc = here(start);

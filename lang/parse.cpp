@@ -14,7 +14,7 @@ ast::File parseFile(const SourceFile& file, uint32_t fileIndex, Diagnostics& dia
   out.statements.reserve(file.size() / 16);
   out.assigns.reserve(file.size() / 64);
   AstBuilder builder(out);
-  Lexer lexer(file, fileIndex, diags);
+  Lexer lexer(file, fileIndex, diags, &builder);
   Parser parser(lexer, builder, diags);
   parser.parse();
   builder.finish();

@@ -1,5 +1,6 @@
 // The .seq grammar. One statement a line; a statement is a command word and typed arguments.
-// Error recovery is per line: a bad line is reported and parsing goes on with the next one.
+// Error recovery is per line: a bad line is reported and parsing goes on with the next one; a
+// block left open is closed by the lexer at the next declaration (lang/lexer.hpp).
 %require "3.8"
 %language "c++"
 %skeleton "lalr1.cc"
@@ -113,10 +114,19 @@ trsf_decl: KW_TRSF NAME EQUALS { b.beginList(); } quantities NEWLINE { b.trsf(N(
 quantities: QUANTITY { b.quantity(Q($1, @1)); }
           | quantities QUANTITY { b.quantity(Q($2, @2)); } ;
 
-device_decl: KW_DEVICE NAME NEWLINE { b.beginDevice(N($2, @2)); } statements KW_END NEWLINE { b.endDevice(@6); } ;
+// A header with a syntax error still opens its block (error recovery at the end of its line):
+// the body is checked, and the lexer can tell the block is open.
+device_decl: device_head statements KW_END NEWLINE { b.endDevice(@3); } ;
 
-function_decl: KW_FUNCTION NAME { b.beginList(); } opt_params NEWLINE { b.beginFunction(N($2, @2)); } statements KW_END NEWLINE
-  { b.endFunction(@8); } ;
+device_head: KW_DEVICE NAME NEWLINE { b.beginDevice(N($2, @2)); }
+           | KW_DEVICE NAME error NEWLINE { b.beginDevice(N($2, @2)); yyerrok; }
+           | KW_DEVICE error NEWLINE { b.beginDevice(ast::Name{{}, @1}); yyerrok; } ;
+
+function_decl: function_head statements KW_END NEWLINE { b.endFunction(@3); } ;
+
+function_head: KW_FUNCTION NAME { b.beginList(); } opt_params NEWLINE { b.beginFunction(N($2, @2)); }
+             | KW_FUNCTION NAME error NEWLINE { b.beginList(); b.beginFunction(N($2, @2), true); yyerrok; }
+             | KW_FUNCTION error NEWLINE { b.beginList(); b.beginFunction(ast::Name{{}, @1}, true); yyerrok; } ;
 
 opt_params: %empty | LPAREN RPAREN | LPAREN params RPAREN ;
 
@@ -180,9 +190,5 @@ clause_items: %empty
 
 void labseq::lang::Parser::error(const location_type& loc, const std::string& message) {
   if (lexer.takeInvalid()) return;
-  if (message.find("unexpected end of file") != std::string::npos) {
-    diags.error(loc, "E-syntax", message + " (a function or device block is missing its 'end')");
-    return;
-  }
   diags.error(loc, "E-syntax", message);
 }

@@ -66,7 +66,9 @@ std::unique_ptr<SourceFile> readSourceFile(const std::string& path, std::string&
   }
   text.resize(used);  // keeps the capacity: the sentinel appended by SourceFile needs no copy
   ::close(fd);
-  return std::make_unique<SourceFile>(path, std::move(text));
+  auto file = std::make_unique<SourceFile>(path, std::move(text));
+  file->setModified(static_cast<int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec);
+  return file;
 }
 
 }  // namespace labseq::lang

@@ -26,11 +26,16 @@ class SourceFile {
   std::string_view text() const { return {text_.data(), size_}; }
   // The line `line` (1-based) without its newline; empty if out of range.
   std::string_view lineText(uint32_t line) const;
+  // When the file was last modified (ns since the epoch; 0 if not read from disk): of two
+  // definitions of one name, the newer is the one reported.
+  int64_t modified() const { return modified_; }
+  void setModified(int64_t ns) { modified_ = ns; }
 
  private:
   std::string path_;
   std::string text_;
   std::size_t size_;
+  int64_t modified_ = 0;
   mutable std::vector<uint32_t> lineStarts_;  // built on first use (only diagnostics need it)
 };
 

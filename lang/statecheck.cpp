@@ -21,9 +21,21 @@ std::string valueList(const vm::Attribute& a, ValueSet set) {
 
 StateChecker::StateChecker(const vm::Program& program, const Declarations* decls)
     : program_(program), decls_(decls), called_(program.functions.size(), false) {
-  for (const auto& f : program_.functions)
+  // A function that failed to compile is null (the database then analyzes only functions whose
+  // calls all compiled); what it calls, read from its statements, is still not a root.
+  bool failed = false;
+  for (const auto& f : program_.functions) {
+    if (!f) {
+      failed = true;
+      continue;
+    }
     for (const auto& in : f->code)
       if (in.op == vm::Op::CALL || in.op == vm::Op::CALLIF) called_[in.b] = true;
+  }
+  if (failed && decls_)
+    for (const auto& callees : decls_->callGraph())
+      for (uint32_t c : callees)
+        if (c < called_.size()) called_[c] = true;
 }
 
 std::vector<ValueSet> StateChecker::initialState() const {
@@ -126,6 +138,7 @@ void StateChecker::checkAll(Diagnostics& diags) {
 }
 
 void StateChecker::checkFunction(uint32_t i, Diagnostics& diags) {
+  if (!program_.functions[i]) return;
   const vm::Function& fn = *program_.functions[i];
   State st;
   st.setBy.assign(program_.attributes.size(), Setter{});

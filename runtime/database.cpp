@@ -277,18 +277,18 @@ bool Database::refresh() {
     lang::checkCallGraph(decls_, graph, recursionDiags_);
   }
   diags_.append(recursionDiags_);
-  if (allCompiled && !diags_.hasErrors() && analysis_) {
+  if (analysis_) {
+    // With errors elsewhere, the functions whose calls all compiled are still analyzed, so that
+    // one run shows everything to fix; the next clean refresh analyzes everything again.
+    const bool complete = allCompiled && !diags_.hasErrors();
     analysis_->prepare(prog, decls_);
-    std::vector<bool> redo = toReanalyze(recompiled, callsOrRulesChanged || previousAnalysisIncomplete_);
-    for (uint32_t i = 0; i < sigs.size(); ++i)
-      if (redo[i]) {
-        analysisDiags_[i].clear();
-        analysis_->analyze(i, analysisDiags_[i]);
-      }
+    std::vector<bool> redo = complete ? toReanalyze(recompiled, callsOrRulesChanged || previousAnalysisIncomplete_) : analyzable();
+    for (uint32_t i = 0; i < sigs.size(); ++i) {
+      if (!complete || redo[i]) analysisDiags_[i].clear();
+      if (redo[i]) analysis_->analyze(i, analysisDiags_[i]);
+    }
     for (auto& d : analysisDiags_) diags_.append(d);
-    previousAnalysisIncomplete_ = false;
-  } else {
-    previousAnalysisIncomplete_ = true;
+    previousAnalysisIncomplete_ = !complete;
   }
   diags_.sortByLocation();
   first_ = false;
@@ -297,6 +297,37 @@ bool Database::refresh() {
   program_ = snapshot;
   if (ok_) lastGood_ = snapshot;
   return ok_;
+}
+
+std::vector<bool> Database::analyzable() const {
+  // 0 = not yet known, 1 = being visited (a cycle, reported by the recursion check), 2 = yes, 3 = no.
+  std::vector<uint8_t> state(compiled_.size(), 0);
+  std::vector<std::pair<uint32_t, std::size_t>> stack;
+  for (uint32_t root = 0; root < compiled_.size(); ++root) {
+    if (state[root]) continue;
+    stack.push_back({root, 0});
+    state[root] = compiled_[root] ? 1 : 3;
+    while (!stack.empty()) {
+      auto& [fn, next] = stack.back();
+      if (state[fn] == 1 && next < compiled_[fn]->callees.size()) {
+        uint32_t c = compiled_[fn]->callees[next++];
+        if (state[c] == 0) {
+          state[c] = compiled_[c] ? 1 : 3;
+          stack.push_back({c, 0});
+        } else if (state[c] != 2) {
+          state[fn] = 3;
+        }
+        continue;
+      }
+      uint8_t done = state[fn] == 1 ? 2 : 3;
+      state[fn] = done;
+      stack.pop_back();
+      if (!stack.empty() && done == 3) state[stack.back().first] = 3;
+    }
+  }
+  std::vector<bool> out(compiled_.size());
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = state[i] == 2;
+  return out;
 }
 
 std::vector<bool> Database::toReanalyze(const std::vector<bool>& recompiled, bool everything) const {

@@ -60,6 +60,8 @@ class Database {
   bool reload(Unit& unit, bool trustStat);
   // Which functions an edit can affect, given which were recompiled and how their rules and calls changed.
   std::vector<bool> toReanalyze(const std::vector<bool>& recompiled, bool callsOrRulesChanged) const;
+  // The functions that compiled and whose callees, transitively, all compiled.
+  std::vector<bool> analyzable() const;
 
   std::vector<std::string> roots_;
   const vm::BuiltinTable& builtins_;

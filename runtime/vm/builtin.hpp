@@ -7,6 +7,7 @@
 // The VM is suspended while a builtin is Running, so no native stack is held across a motion.
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -99,6 +100,34 @@ struct Builtin {
   void* self = nullptr;         // the engine this builtin drives
 };
 
+// The values a scalar parameter accepts.
+struct Range {
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+  bool minOpen = false;  // min itself is refused
+  bool contains(double v) const { return (minOpen ? v > min : v >= min) && v <= max; }
+  static Range atLeast(double low) {
+    Range r;
+    r.min = low;
+    return r;
+  }
+  static Range overAtMost(double low, double high) {  // low < v <= high
+    Range r;
+    r.min = low;
+    r.max = high;
+    r.minOpen = true;
+    return r;
+  }
+};
+
+// A device-block key and what its value (the line after the key) must be.
+struct DeviceKey {
+  std::string name;
+  bool quantity = false;                          // a number of dimension `dim` (None: a plain number)
+  units::Dimension dim = units::Dimension::None;
+  std::vector<std::string> words;                 // one of these words (empty: any text)
+};
+
 // The registry of commands. Names are unique; a registration with a wrong signature is a
 // programming error reported at registration, not at run time.
 class BuiltinTable {
@@ -114,9 +143,23 @@ class BuiltinTable {
   // Command words that take a sub-command (`mobile move`): the first word is looked up here.
   // A word is either a command or takes sub-commands, never both.
   bool hasSubcommands(std::string_view word) const;
-  // Device-block keys the lab's engines understand, besides station/base/frame.
-  void addDeviceKey(std::string key) { deviceKeys_.push_back(std::move(key)); }
+  // Device-block keys the lab's engines understand, besides station/base/frame; a key may say
+  // what its value must be, for the checker to tell before the lab reads it.
+  void addDeviceKey(std::string key) { addDeviceKey(DeviceKey{std::move(key), false, units::Dimension::None, {}}); }
+  void addDeviceKey(DeviceKey key) {
+    deviceKeys_.push_back(key.name);
+    deviceKeySpecs_.push_back(std::move(key));
+  }
   const std::vector<std::string>& deviceKeys() const { return deviceKeys_; }
+  const DeviceKey* deviceKey(std::string_view name) const {
+    for (const auto& k : deviceKeySpecs_)
+      if (k.name == name) return &k;
+    return nullptr;
+  }
+  // The values a scalar parameter takes when the builtin refuses the others whatever the state
+  // (pushspeed's scale, wait's time): the checker refuses a constant outside it before anything runs.
+  void setRange(std::string_view command, std::size_t param, Range range);
+  const Range* range(uint16_t builtin, std::size_t param) const;
   // Rebinds the engine pointer of every builtin (the same table over another simulated world).
   void setSelf(std::string_view name, void* self);
 
@@ -127,6 +170,13 @@ class BuiltinTable {
   static constexpr uint16_t kSubcommandWord = 0xFFFF;
   NameMap<std::string, uint16_t> byName_;
   std::vector<std::string> deviceKeys_;
+  std::vector<DeviceKey> deviceKeySpecs_;
+  struct ParamRange {
+    uint16_t builtin;
+    std::size_t param;
+    Range range;
+  };
+  std::vector<ParamRange> ranges_;
 };
 
 }  // namespace labseq::vm

@@ -24,3 +24,9 @@ labseq_add_test(labseq_test_statecheck SOURCES table2.cpp test_sequences.cpp tes
   LIBS labseq_runtime labseq_builtins)
 labseq_add_bench(bench_statecheck SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_statecheck.cpp table2.cpp
   LIBS labseq_runtime labseq_builtins)
+
+# `labseq lint` as a process: every diagnostic by default, --max-errors, linting nothing.
+labseq_add_test(labseq_test_lint_cli SOURCES test_lint_cli.cpp
+  LIBS labseq_runtime labseq_builtins nlohmann_json::nlohmann_json)
+target_compile_definitions(labseq_test_lint_cli PRIVATE LABSEQ_BINARY="$<TARGET_FILE:labseq>")
+add_dependencies(labseq_test_lint_cli labseq)

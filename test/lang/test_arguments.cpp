@@ -106,3 +106,12 @@ TEST_CASE("keywords and strings") {
                "t.seq:4:3: error: fail is missing its reason (string) [E-arity]"});
   CHECK(lintBody("  selectslot centrifuge FREE disp\n  message \"hello \\\"you\\\"\"\n").ok);
 }
+
+// What pushspeed and wait refuse at run time whatever the state, lint refuses first.
+TEST_CASE("constant arguments outside what the command accepts") {
+  CHECK_DIAGS(lintBody("  pushspeed 2\n  popspeed\n  pushspeed 0\n  popspeed\n  wait -5s\n"),
+              {"t.seq:2:13: error: pushspeed: the scale must be greater than 0 and at most 1, found 2 [E-range]",
+               "t.seq:4:13: error: pushspeed: the scale must be greater than 0 and at most 1, found 0 [E-range]",
+               "t.seq:6:8: error: wait: the time must be at least 0 s, found -5 s [E-range]"});
+  CHECK(lintBody("  pushspeed 1\n  pushspeed 0.25\n  popspeed\n  popspeed\n  wait 0s\n  wait 2min\n").ok);
+}

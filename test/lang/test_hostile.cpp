@@ -108,7 +108,8 @@ TEST_CASE("unterminated strings") {
                "t.seq:3:11: error: unterminated string: a string ends on its own line with \" [E-string]",
                "t.seq:4:8: error: unterminated string: a string ends on its own line with \" [E-string]"});
   CHECK_DIAGS(lint("function F\n  message \"abc"), {"t.seq:2:11: error: unterminated string: a string ends on its own line with \" [E-string]",
-               "t.seq:2:15: error: syntax error, unexpected end of file, expecting end of line or name or end (a function or device block is missing its 'end') [E-syntax]"});
+               "t.seq:2:15: error: function 'F' (opened at line 1) is missing its 'end' at the end of the file [E-syntax]",
+               "t.seq:1:10: note: function 'F' opens here"});
 }
 
 TEST_CASE("empty and whitespace-only files") {
@@ -180,13 +181,14 @@ TEST_CASE("a directory given as a single file root") {
   CHECK(db.diagnostics().errorCount() == 0);
 }
 
-TEST_CASE("many errors are counted but recording is bounded") {
+// Every one is recorded (a file gives at most a few a line, so memory follows the input's size).
+TEST_CASE("many errors are all counted and recorded") {
   std::string s = "function F\n";
   for (int i = 0; i < 5000; ++i) s += "  opne\n";
   s += "end\n";
   auto r = lint(s);
   CHECK(r.errors == 5000);
-  CHECK(r.lines.size() == labseq::lang::Diagnostics::kMaxRecorded);
+  CHECK(r.lines.size() == 5000);
 }
 
 TEST_CASE("the lexer reaches end of file on every prefix of a script") {
@@ -232,9 +234,9 @@ TEST_CASE("fuzz: a bad parameter kind, NUL bytes and a broken device block") {
   REQUIRE_NOTHROW(r = lintFiles({{"t.seq", text}}));
   CHECK_DIAGS(r, {"t.seq:4:14: error: non-ASCII byte \\xeb outside a string or comment [E-utf8]",
                "t.seq:4:15: error: syntax error, unexpected name, expecting end of line [E-syntax]",
-               "t.seq:5:3: error: syntax error, unexpected name [E-syntax]",
-               "t.seq:6:3: error: syntax error, unexpected name [E-syntax]",
-               "t.seq:7:1: error: syntax error, unexpected name [E-syntax]",
+               "t.seq:7:1: error: unknown device property 'enstationd' (known: station, base, frame, kind, model, slots, clearance, runtime, capacity, surface, window) [E-device]",
+               "t.seq:8:1: error: device 'centri' (opened at line 4) is missing its 'end' before this line [E-syntax]",
+               "t.seq:4:8: note: device 'centri' opens here",
                "t.seq:8:19: error: unknown parameter kind 'detice' (known: trsf device color length angle time force torque number) [E-param]",
                "t.seq:9:3: error: NUL byte in the script [E-char]",
                "t.seq:9:4: error: NUL byte in the script [E-char]",

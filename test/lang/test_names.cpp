@@ -1,4 +1,6 @@
 // Names: unknown command, function, transform, device, color, attribute, value, frame; duplicates.
+#include <chrono>
+
 #include "test/lang/lint_helper.hpp"
 
 using namespace labseq::test;
@@ -70,4 +72,46 @@ TEST_CASE("parameter errors") {
                "decl.seq:6:6: note: defined here",
                "t.seq:3:15: error: unknown parameter kind 'speed' (known: trsf device color length angle time force torque number) [E-param]",
                "t.seq:3:22: error: parameter 'a' appears twice [E-duplicate]"});
+}
+
+TEST_CASE("a function used as a command") {
+  CHECK_DIAGS(lint("function UnparkCharger\n  open\nend\nfunction F\n  UnparkCharger\nend\n"),
+              {"t.seq:5:3: error: unknown command 'UnparkCharger' (did you mean 'call UnparkCharger'?) [E-unknown-command]"});
+}
+
+TEST_CASE("a transform typo in a position equation gets a did you mean") {
+  CHECK_DIAGS(lint("trsf scanner_window = 0 0 0 0 0 0\nfunction F\n  move scanner * scanner_windw\nend\n"),
+              {"t.seq:3:18: error: unknown name 'scanner_windw' in a position equation (expected a transform or a device) (did you mean 'scanner_window'?) [E-unknown-name]"});
+}
+
+// A file added beside shipped ones redefines a name: the newer definition is the error, the
+// older one the note, and the shipped uses of the name (the older meaning) give no follow-on errors.
+TEST_CASE("a duplicate across files blames the newer definition, without follow-on errors") {
+  TempDir dir;
+  dir.write("scripts/state.seq", "attribute fridge in {closed, open} = closed\n");
+  dir.write("scripts/actions/OpenFridge.seq",
+            "function OpenFridge\n  checkstate REQUIRES fridge=closed CHANGES fridge=open\nend\n"
+            "function CloseFridge\n  checkstate REQUIRES fridge=open CHANGES fridge=closed\nend\n");
+  dir.write("scripts/mine/fridge.seq", "device fridge\n  station 1m 2m 0deg\n  frame door 0 0 0 0 0 0\nend\n"
+                                       "function Mine\n  move fridge.door\nend\n");
+  namespace fs = std::filesystem;
+  const auto now = fs::file_time_type::clock::now();
+  fs::last_write_time(dir.file("scripts/state.seq"), now - std::chrono::hours(48));
+  fs::last_write_time(dir.file("scripts/actions/OpenFridge.seq"), now - std::chrono::hours(48));
+  fs::last_write_time(dir.file("scripts/mine/fridge.seq"), now);
+  labseq::Database db({dir.path() + "/scripts"}, standardTable());
+  db.refresh();
+  CHECK(headerLines(stripDir(formatDiags(db), dir.path())) ==
+        std::vector<std::string>{"scripts/mine/fridge.seq:1:8: error: 'fridge' is already defined as an attribute [E-duplicate]",
+                                 "scripts/state.seq:1:11: note: first defined here"});
+  CHECK(db.diagnostics().errorCount() == 1);
+
+  // Made older than the shipped file, the added one is the first definition.
+  fs::last_write_time(dir.file("scripts/mine/fridge.seq"), now - std::chrono::hours(72));
+  labseq::Database older({dir.path() + "/scripts"}, standardTable());
+  older.refresh();
+  CHECK(headerLines(stripDir(formatDiags(older), dir.path())) ==
+        std::vector<std::string>{"scripts/state.seq:1:11: error: 'fridge' is already defined as a device [E-duplicate]",
+                                 "scripts/mine/fridge.seq:1:8: note: first defined here"});
+  CHECK(older.diagnostics().errorCount() == 1);
 }

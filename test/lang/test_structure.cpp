@@ -47,18 +47,40 @@ TEST_CASE("checkstate placement and duplicates") {
 }
 
 TEST_CASE("checkstate clause errors") {
-  CHECK_DIAGS(lintBody("  checkstate holding=false\n"), {"t.seq:2:3: error: checkstate needs both REQUIRES and CHANGES (missing REQUIRES and CHANGES) [E-checkstate]",
+  CHECK_DIAGS(lintBody("  checkstate holding=false\n"), {"t.seq:2:3: error: checkstate needs REQUIRES and/or CHANGES [E-checkstate]",
                "t.seq:2:14: error: write REQUIRES or CHANGES before the attribute list [E-checkstate]"});
-  CHECK_DIAGS(lintBody("  checkstate\n"), {"t.seq:2:3: error: checkstate needs both REQUIRES and CHANGES (missing REQUIRES and CHANGES) [E-checkstate]"});
+  CHECK_DIAGS(lintBody("  checkstate\n"), {"t.seq:2:3: error: checkstate needs REQUIRES and/or CHANGES [E-checkstate]"});
   CHECK_DIAGS(lintBody("  checkstate CHANGES holding=false REQUIRES gripper=empty\n"), {"t.seq:2:36: error: REQUIRES comes before CHANGES [E-checkstate]"});
-  CHECK_DIAGS(lintBody("  checkstate REQUIRES holding=false REQUIRES gripper=empty\n"), {"t.seq:2:3: error: checkstate needs both REQUIRES and CHANGES (missing CHANGES) [E-checkstate]",
-               "t.seq:2:37: error: REQUIRES appears twice [E-checkstate]"});
+  CHECK_DIAGS(lintBody("  checkstate REQUIRES holding=false REQUIRES gripper=empty\n"), {"t.seq:2:37: error: REQUIRES appears twice [E-checkstate]"});
   CHECK_DIAGS(lintBody("  checkstate REQUIRES holding=false, holding=charger CHANGES gripper=5mm\n"), {"t.seq:2:38: error: attribute 'holding' is listed twice in REQUIRES [E-checkstate]",
                "t.seq:2:62: error: expected attribute=value after REQUIRES or CHANGES [E-checkstate]"});
 }
 
 TEST_CASE("a valid checkstate") {
   CHECK(lintBody("  checkstate REQUIRES holding=false, gripper=nunc CHANGES gripper=empty\n  open\n").ok);
+}
+
+// Table I: either list is optional (no REQUIRES: no requirement; no CHANGES: no change).
+TEST_CASE("a checkstate with one list") {
+  auto requiresOnly = lintBody("  checkstate REQUIRES holding=false\n  open\n");
+  CHECK_DIAGS(requiresOnly, {});
+  CHECK(requiresOnly.ok);
+  auto changesOnly = lintBody("  checkstate CHANGES gripper=empty\n  open\n");
+  CHECK_DIAGS(changesOnly, {});
+  CHECK(changesOnly.ok);
+}
+
+// Values the lab would refuse or ignore, found before anything runs, with file:line.
+TEST_CASE("device property values") {
+  CHECK_DIAGS(lintFiles({{"a.seq", "device d\n  kind incubator\n  clearance 2\n  runtime 90mm\n  window\n  kind\n  model anything 5\nend\n"
+                                   "device e\n  kind rack\n  clearance 1.5mm\n  runtime 2min\n  window 20mm\n  capacity 6\nend\n"}}),
+              {"a.seq:2:8: error: unknown device kind 'incubator' (known: rack, sampler, pipette, centrifuge, cedex, fridge, scanner, waste, charger) [E-device]",
+               "a.seq:3:13: error: a plain number where the clearance (a length) is expected: write it with a unit [E-unit]",
+               "a.seq:4:11: error: a length where the runtime (a time) is expected [E-unit]",
+               "a.seq:5:3: error: window takes a length [E-device]",
+               "a.seq:6:3: error: kind takes one of: rack, sampler, pipette, centrifuge, cedex, fridge, scanner, waste, charger [E-device]"});
+  CHECK_DIAGS(lintFiles({{"a.seq", "device d\n  kind centrifgue\nend\n"}}),
+              {"a.seq:2:8: error: unknown device kind 'centrifgue' (known: rack, sampler, pipette, centrifuge, cedex, fridge, scanner, waste, charger) (did you mean 'centrifuge'?) [E-device]"});
 }
 
 TEST_CASE("device block errors") {
