@@ -122,9 +122,14 @@ void printOneText(std::ostream& out, const SourceSet& sources, Severity sev, con
   std::string_view shown = raw.substr(std::min(from, raw.size()), kMaxShown);
   out << "  " << printableLine(shown) << '\n' << "  ";
   std::size_t caret = loc.col > from ? loc.col - 1 - from : 0;
-  for (std::size_t i = 0; i < caret && i < shown.size(); ++i) out << (shown[i] == '\t' ? '\t' : ' ');
+  // One column a character: the continuation bytes of UTF-8 take none (well-formed text is shown
+  // as is, see printableLine; other bytes are shown as \xNN and keep one column each, near enough).
+  auto continuation = [](char c) { return (static_cast<unsigned char>(c) & 0xc0) == 0x80; };
+  for (std::size_t i = 0; i < caret && i < shown.size(); ++i)
+    if (!continuation(shown[i])) out << (shown[i] == '\t' ? '\t' : ' ');
   out << hue << '^';
-  for (uint32_t i = 1; i < loc.len && i < 80; ++i) out << '~';
+  for (uint32_t i = 1; i < loc.len && i < 80; ++i)
+    if (caret + i >= shown.size() || !continuation(shown[caret + i])) out << '~';
   out << reset << '\n';
 }
 
