@@ -2,6 +2,7 @@
 // methods, the one-at-a-time policy, the lock, the defined errors, reconnecting, TLS.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -288,7 +289,11 @@ TEST_CASE("refused by the checker: an edit that breaks the check refuses the inv
   json r = call(*c, "invoke", {{"function", "Drive"}});
   CHECK(errorCode(r) == code::kCheckRefused);
   REQUIRE(r["error"]["data"]["diagnostics"].size() >= 1);
-  CHECK(r["error"]["data"]["diagnostics"][0]["file"].get<std::string>().find("broken.seq") != std::string::npos);
+  // The state machine is checked beside the error, so a warning of another file may come first.
+  const json& diags = r["error"]["data"]["diagnostics"];
+  CHECK(std::any_of(diags.begin(), diags.end(), [](const json& d) {
+    return d["severity"] == "error" && d["file"].get<std::string>().find("broken.seq") != std::string::npos;
+  }));
   std::filesystem::remove(db + "/broken.seq");
   r = call(*c, "reload");
   CHECK(r["result"]["ok"] == true);
