@@ -82,7 +82,8 @@ class FunctionCompiler {
     std::string_view label;
     bool optional = false;
     std::span<const std::string> keywords = {};
-    vm::Range range = {};
+    int builtin = -1;    // a builtin's parameter (for its range): which builtin, which parameter
+    std::size_t param = 0;
     explicit Expect(const vm::ParamSpec& p) : kind(p.kind), label(p.label), optional(p.optional), keywords(p.keywords) {}
     Expect(ArgKind k, std::string_view l) : kind(k), label(l) {}
   };
@@ -487,7 +488,8 @@ void FunctionCompiler::builtin(const ast::Statement& s) {
   std::string_view name = b.signature.name;
   for (std::size_t i = 0; i < b.signature.params.size(); ++i) {
     Expect spec(b.signature.params[i]);
-    if (const vm::Range* range = builtins_.range(static_cast<uint16_t>(index), i)) spec.range = *range;
+    spec.builtin = index;
+    spec.param = i;
     if (!lower(s.args, pos, spec, s.command.loc, name)) return;
   }
   if (pos < s.args.size()) {
@@ -577,8 +579,9 @@ bool FunctionCompiler::lower(std::span<const ast::Arg> args, std::size_t& pos, c
       ++pos;
       if (!lowerScalar(a, spec.kind, spec.label)) return false;
       // A constant the builtin would refuse whatever the state is refused here, before anything moves.
-      if (a.type == ast::ArgType::Quantity && !spec.range.contains(a.number)) {
-        error(a.loc, "E-range", str(command) + ": the " + str(spec.label) + " must be " + rangeText(spec.range, spec.kind) +
+      if (a.type != ast::ArgType::Quantity || spec.builtin < 0) return true;
+      if (const vm::Range* range = builtins_.range(static_cast<uint16_t>(spec.builtin), spec.param); range && !range->contains(a.number)) {
+        error(a.loc, "E-range", str(command) + ": the " + str(spec.label) + " must be " + rangeText(*range, spec.kind) +
                                     ", found " + quantityText(a.number, spec.kind));
         return false;
       }

@@ -23,15 +23,7 @@ int Lexer::unclosedBlock(const char* resume, Loc& loc) {
   d.notes.push_back({name.loc, block + " opens here"});
   if (resume) cursor_ = resume;
   lastWasNewline_ = true;  // the word read again starts its line
-  pendingNewline_ = true;
-  return Tok::KW_END;
-}
-
-int Lexer::closingNewline(Loc& loc) {
-  pendingNewline_ = false;
-  loc = here(cursor_);
-  loc.len = 0;
-  return Tok::NEWLINE;
+  return Tok::UNCLOSED;
 }
 
 int Lexer::tooDeep(const Loc& loc) {
@@ -116,7 +108,11 @@ int Lexer::number(const char* start, SemValue& q) {
     }
   }
   std::string_view suffix(unitStart, static_cast<std::size_t>(cursor_ - unitStart));
-  if (suffix.empty()) suffix = spacedUnit(start);
+  if (suffix.empty() && (*cursor_ == ' ' || *cursor_ == '\t')) {
+    const char* next = cursor_ + 1;
+    while (*next == ' ' || *next == '\t') ++next;
+    if ((*next >= 'a' && *next <= 'z') || (*next >= 'A' && *next <= 'Z')) suffix = spacedUnit(start, next);
+  }
   if (suffix.empty()) {
     q.number = value;
     q.plainZero = value == 0.0;
@@ -130,13 +126,10 @@ int Lexer::number(const char* start, SemValue& q) {
   return Tok::QUANTITY;
 }
 
-// `-300 mm`: a plain number, a space and a unit word. Reported once, and read as the quantity
+// `-300 mm`: a plain number, blanks and a word (at `word`) that is a unit. Reported once, and read as the quantity
 // meant (the unit word is consumed), so that nothing follows from it. Returns the unit, if so.
-std::string_view Lexer::spacedUnit(const char* start) {
-  const char* p = cursor_;
-  if (*p != ' ' && *p != '\t') return {};
-  while (*p == ' ' || *p == '\t') ++p;
-  const char* word = p;
+std::string_view Lexer::spacedUnit(const char* start, const char* word) {
+  const char* p = word;
   while ((*p >= 'a' && *p <= 'z') || (*p >= 'A' && *p <= 'Z')) ++p;
   std::string_view unit(word, static_cast<std::size_t>(p - word));
   bool identChar = (*p >= '0' && *p <= '9') || *p == '_';

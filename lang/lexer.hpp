@@ -1,8 +1,8 @@
 #pragma once
 // The re2c lexer. It never fails: bad bytes become diagnostics and an INVALID token. It also
 // closes a block left open: a declaration word at the start of a line (or the end of the file)
-// inside a device or function block is reported and preceded by the `end` the block lacks, so
-// that the rest of the file parses as written.
+// inside a device or function block is reported and preceded by an UNCLOSED token, which the
+// grammar takes for the block's `end`, so that the rest of the file parses as written.
 // next() is the automaton of lexer.re, generated into lexer_next.hpp (included at the end) so
 // that the parser inlines it; the rest is in lexer.cpp.
 #include <cstdint>
@@ -39,7 +39,7 @@ class Lexer {
     return Loc{fileIndex_, line_, static_cast<uint32_t>(tokenStart - lineStart_ + 1), static_cast<uint32_t>(cursor_ - tokenStart)};
   }
   int number(const char* start, SemValue& value);
-  std::string_view spacedUnit(const char* start);
+  std::string_view spacedUnit(const char* start, const char* word);
   std::string unknownUnit(std::string_view number, double value, std::string_view suffix);
   // attribute, color, trsf, device, function, restrict: only ever at the top level.
   int declarationWord(const char* start, Loc& loc, int kind) {
@@ -49,10 +49,9 @@ class Lexer {
     if (lineStart && blocks_ && blocks_->inBlock()) [[unlikely]] return unclosedBlock(start, loc);
     return kind;
   }
-  // Reports the open block and returns the `end` it lacks, then (closingNewline) the end of
-  // its line; the word at `resume` (null: the end of the file) is read again after them.
+  // Reports the open block and returns UNCLOSED; the word at `resume` (null: the end of the
+  // file) is read again after it, once the parser has closed the block.
   int unclosedBlock(const char* resume, Loc& loc);
-  int closingNewline(Loc& loc);
   int open(int kind, const Loc& loc) { return ++nesting_ > kMaxNesting ? tooDeep(loc) : kind; }
   int close(int kind) {
     if (nesting_ > 0) --nesting_;
@@ -73,7 +72,6 @@ class Lexer {
   int nesting_ = 0;
   bool lastWasNewline_ = true;
   bool invalidPending_ = false;
-  bool pendingNewline_ = false;
   uint32_t nestingReportedLine_ = 0;
   Diagnostics& diags_;
   const AstBuilder* blocks_;

@@ -9,7 +9,6 @@ namespace labseq::lang {
 
 // Always inlined: the parser calls it once a token, from one place.
 [[gnu::always_inline]] inline int Lexer::next(SemValue& value, Loc& loc) {
-  if (pendingNewline_) [[unlikely]] return closingNewline(loc);
   for (;;) {
     while (*cursor_ == ' ' || *cursor_ == '\t') ++cursor_;  // the usual separators, without restarting the automaton
     const char* start = cursor_;

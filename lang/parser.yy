@@ -83,6 +83,7 @@ ast::Quantity Q(const SemValue& v, const Loc& loc) { return ast::Quantity{v.numb
 %token LBRACE "{" RBRACE "}" LPAREN "(" RPAREN ")" LBRACKET "[" RBRACKET "]" COMMA ","
 %token EQUALS "=" STAR "*" DOT "." COLON ":" LT "<" LE "<=" GT ">" GE ">="
 %token INVALID "invalid input"
+%token UNCLOSED "unclosed block"  // from the lexer: the `end` a block lacks (already reported)
 
 
 %%
@@ -116,13 +117,15 @@ quantities: QUANTITY { b.quantity(Q($1, @1)); }
 
 // A header with a syntax error still opens its block (error recovery at the end of its line):
 // the body is checked, and the lexer can tell the block is open.
-device_decl: device_head statements KW_END NEWLINE { b.endDevice(@3); } ;
+device_decl: device_head statements KW_END NEWLINE { b.endDevice(@3); }
+           | device_head statements UNCLOSED { b.endDevice(@3); } ;
 
 device_head: KW_DEVICE NAME NEWLINE { b.beginDevice(N($2, @2)); }
            | KW_DEVICE NAME error NEWLINE { b.beginDevice(N($2, @2)); yyerrok; }
            | KW_DEVICE error NEWLINE { b.beginDevice(ast::Name{{}, @1}); yyerrok; } ;
 
-function_decl: function_head statements KW_END NEWLINE { b.endFunction(@3); } ;
+function_decl: function_head statements KW_END NEWLINE { b.endFunction(@3); }
+             | function_head statements UNCLOSED { b.endFunction(@3); } ;
 
 function_head: KW_FUNCTION NAME { b.beginList(); } opt_params NEWLINE { b.beginFunction(N($2, @2)); }
              | KW_FUNCTION NAME error NEWLINE { b.beginList(); b.beginFunction(N($2, @2), true); yyerrok; }

@@ -184,12 +184,6 @@ void BuiltinTable::setRange(std::string_view command, std::size_t param, Range r
   ranges_.push_back({static_cast<uint16_t>(i), param, range});
 }
 
-const Range* BuiltinTable::range(uint16_t builtin, std::size_t param) const {
-  for (const auto& r : ranges_)
-    if (r.builtin == builtin && r.param == param) return &r.range;
-  return nullptr;
-}
-
 void BuiltinTable::setSelf(std::string_view name, void* self) {
   int i = indexOf(name);
   if (i >= 0) entries_[static_cast<std::size_t>(i)].self = self;

@@ -159,7 +159,11 @@ class BuiltinTable {
   // The values a scalar parameter takes when the builtin refuses the others whatever the state
   // (pushspeed's scale, wait's time): the checker refuses a constant outside it before anything runs.
   void setRange(std::string_view command, std::size_t param, Range range);
-  const Range* range(uint16_t builtin, std::size_t param) const;
+  const Range* range(uint16_t builtin, std::size_t param) const {
+    for (const auto& r : ranges_)  // a handful
+      if (r.builtin == builtin && r.param == param) return &r.range;
+    return nullptr;
+  }
   // Rebinds the engine pointer of every builtin (the same table over another simulated world).
   void setSelf(std::string_view name, void* self);
 
