@@ -193,5 +193,9 @@ clause_items: %empty
 
 void labseq::lang::Parser::error(const location_type& loc, const std::string& message) {
   if (lexer.takeInvalid()) return;
-  diags.error(loc, "E-syntax", message);
+  // UNCLOSED is the lexer's (the last token declared, so the last one listed): nothing to write.
+  static constexpr std::string_view kInternal = " or unclosed block";
+  std::string text = message;
+  if (auto at = text.find(kInternal); at != std::string::npos) text.erase(at, kInternal.size());
+  diags.error(loc, "E-syntax", text);
 }

@@ -52,6 +52,11 @@ TEST_CASE("End with a capital gets a did you mean") {
                "t.seq:1:8: note: device 'd' opens here"});
 }
 
+// The token the lexer uses to close a block is not among the expected ones.
+TEST_CASE("a statement that does not start with a command word") {
+  CHECK_DIAGS(lintBody("  5mm\n"), {"t.seq:2:3: error: syntax error, unexpected number, expecting end of line or name or end [E-syntax]"});
+}
+
 TEST_CASE("top-level garbage is skipped to the next line") {
   auto r = lint("foo bar\nfunction F\n  opne\nend\n");
   CHECK_DIAGS(r, {"t.seq:1:1: error: syntax error, unexpected name [E-syntax]",
