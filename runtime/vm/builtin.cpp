@@ -177,6 +177,13 @@ bool BuiltinTable::hasSubcommands(std::string_view word) const {
   return i && *i == kSubcommandWord;
 }
 
+void BuiltinTable::setRange(std::string_view command, std::size_t param, Range range) {
+  int i = indexOf(command);
+  if (i < 0 || param >= entries_[static_cast<std::size_t>(i)].signature.params.size())
+    throw std::logic_error("setRange: no parameter " + std::to_string(param) + " of '" + std::string(command) + "'");
+  ranges_.push_back({static_cast<uint16_t>(i), param, range});
+}
+
 void BuiltinTable::setSelf(std::string_view name, void* self) {
   int i = indexOf(name);
   if (i >= 0) entries_[static_cast<std::size_t>(i)].self = self;
