@@ -6,3 +6,6 @@ set_target_properties(labseq PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_
 # labseq serve / labseq repl (runtime/server, the simulated lab, libedit).
 target_sources(labseq PRIVATE cmd_serve.cpp cmd_repl.cpp)
 target_link_libraries(labseq PRIVATE labseq_server labseq_lab edit)
+# labseq lsp: the language server (JSON-RPC over stdio).
+target_sources(labseq PRIVATE cmd_lsp.cpp lsp_protocol.cpp lsp_text.cpp lsp_context.cpp lsp_complete.cpp lsp_navigate.cpp lsp_server.cpp)
+target_link_libraries(labseq PRIVATE nlohmann_json::nlohmann_json)

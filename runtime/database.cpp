@@ -104,9 +104,10 @@ bool Database::reload(Unit& u, bool trustStat) {
   const std::string& path = u.path;
   struct stat st {};
   bool statOk = ::stat(path.c_str(), &st) == 0;
-  if (trustStat && u.source && statOk && sameStat(st, u.st)) return false;
+  auto overlay = overlays_.find(path);
+  if (trustStat && u.source && statOk && sameStat(st, u.st) && overlay == overlays_.end()) return false;
   std::string why;
-  auto source = lang::readSourceFile(path, why);
+  auto source = overlay != overlays_.end() ? std::make_unique<lang::SourceFile>(path, overlay->second) : lang::readSourceFile(path, why);
   if (!source) {
     u.oldSource = std::move(u.source);
     u.oldTree = std::move(u.tree);
@@ -188,6 +189,10 @@ bool Database::updateEdited() {
     if (it == unitByPath_.end() || !units_[it->second]->present) return rescan();  // not a file we listed
     named.push_back(it->second);
   }
+  for (const auto& path : overlaysEdited_) {
+    auto it = unitByPath_.find(path);
+    if (it != unitByPath_.end() && units_[it->second]->present) named.push_back(it->second);
+  }
   stats_.fromEvents = true;
   std::sort(named.begin(), named.end());
   named.erase(std::unique(named.begin(), named.end()), named.end());
@@ -201,16 +206,27 @@ bool Database::updateEdited() {
   return full;
 }
 
+void Database::setOverlay(const std::string& path, std::string text) {
+  overlays_[path] = std::move(text);
+  overlaysEdited_.push_back(path);
+}
+
+void Database::clearOverlay(const std::string& path) {
+  if (overlays_.erase(path)) overlaysEdited_.push_back(path);
+}
+
 bool Database::refresh() {
   stats_ = {};
   for (auto& u : units_) u->changed = false;
   watch_.poll(changes_);
   bool full = first_;
+
   if (first_ || changes_.rescan) {
     if (rescan()) full = true;
   } else if (updateEdited()) {
     full = true;
   }
+  overlaysEdited_.clear();  // a rescan reads every overlay anyway
   bool anyChange = full || std::any_of(units_.begin(), units_.end(), [](auto& u) { return u->changed; });
   stats_.changed = anyChange;
   if (!anyChange) return ok_;

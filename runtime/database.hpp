@@ -43,6 +43,12 @@ class Database {
   // invocation is refused with the diagnostics.
   bool refresh();
   void setAnalysis(AnalysisFactory make) { analysis_ = make(); }
+  // An editor's unsaved text for one file of the database (its path as the scan names it): while
+  // the overlay is set, refresh() reads this text instead of the file on disk. Both take effect at
+  // the next refresh(), which re-checks as for an edit on disk. A path that is not a file of the
+  // database is kept but not read.
+  void setOverlay(const std::string& path, std::string text);
+  void clearOverlay(const std::string& path);
 
   std::shared_ptr<const vm::Program> program() const { return ok_ ? program_ : nullptr; }
   std::shared_ptr<const vm::Program> lastGood() const { return lastGood_; }
@@ -68,6 +74,8 @@ class Database {
   std::unordered_map<std::string, uint32_t> unitByPath_;
   TreeWatch watch_;
   TreeWatch::Changes changes_;
+  std::unordered_map<std::string, std::string> overlays_;
+  std::vector<std::string> overlaysEdited_;  // since the last refresh: re-read like files the watch named
   lang::SourceSet sources_;
   lang::Declarations decls_;
   lang::Diagnostics diags_;

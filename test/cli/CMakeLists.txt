@@ -1,2 +1,20 @@
 # The labseq program's huge-page heap, in a process of its own.
 labseq_add_test(labseq_test_heap SOURCES test_huge_heap.cpp ${CMAKE_SOURCE_DIR}/cli/huge_heap.cpp)
+
+# labseq lsp, as a child process spoken to over pipes (protocol level).
+if(TARGET labseq)
+  labseq_add_test(labseq_test_lsp SOURCES test_lsp.cpp LIBS labseq_runtime labseq_builtins nlohmann_json::nlohmann_json)
+  add_dependencies(labseq_test_lsp labseq)
+  target_compile_definitions(labseq_test_lsp PRIVATE LABSEQ_BIN="$<TARGET_FILE:labseq>" LABSEQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()
+# The same server under Neovim's built-in LSP client (nvim --headless), through editors/nvim.
+if(TARGET labseq)
+  add_test(NAME labseq_test_lsp_nvim COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lsp_nvim.sh $<TARGET_FILE:labseq> ${CMAKE_SOURCE_DIR})
+endif()
+if(TARGET labseq)
+  labseq_add_bench(bench_lsp SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_lsp.cpp LIBS nlohmann_json::nlohmann_json)
+endif()
+if(TARGET bench_lsp)
+  target_compile_definitions(bench_lsp PRIVATE LABSEQ_BINARY="$<TARGET_FILE:labseq>")
+  add_dependencies(bench_lsp labseq)
+endif()

@@ -146,3 +146,37 @@ TEST_CASE("an edit of the same size right after a refresh is seen (content hash,
   }
   CHECK(missed == 0);
 }
+
+TEST_CASE("an overlay replaces the file's text until it is cleared, re-checked like an edit") {
+  Fixture f;
+  const std::string b = f.dir.file("b.seq");
+  f.db.setOverlay(b, "function B1\n  move tb\nend\nfunction B2\n  call A1\nend\nfunction B3\n  opne\nend\n");
+  CHECK_FALSE(f.db.refresh());
+  CHECK(f.db.stats().filesReparsed == 1);
+  CHECK_FALSE(f.db.stats().fullRecheck);
+  CHECK(stripDir(formatDiags(f.db), f.dir.path()).find("b.seq:8:3: error: unknown command 'opne'") != std::string::npos);
+  // The file on disk is untouched, and an edit on disk does not replace the overlay.
+  f.dir.write("b.seq", std::string(kB) + "# saved\n");
+  CHECK_FALSE(f.db.refresh());
+  // A new overlay text is seen without any change on disk.
+  f.db.setOverlay(b, kB);
+  CHECK(f.db.refresh());
+  CHECK(f.db.stats().filesReparsed == 1);
+  f.db.setOverlay(b, std::string(kB) + "function B4\n  close\nend\n");
+  CHECK(f.db.refresh());
+  CHECK(f.db.stats().fullRecheck);
+  CHECK(f.db.program()->findFunction("B4") >= 0);
+  // Cleared: the disk's text again.
+  f.db.clearOverlay(b);
+  CHECK(f.db.refresh());
+  CHECK(f.db.program()->findFunction("B4") < 0);
+  CHECK(f.db.sources().file(1)->text() == std::string(kB) + "# saved\n");
+}
+
+TEST_CASE("an overlay for a path outside the database is not read") {
+  Fixture f;
+  f.db.setOverlay(f.dir.path() + "/elsewhere.txt", "function X\n  opne\nend\n");
+  CHECK(f.db.refresh());
+  CHECK(f.db.stats().filesReparsed == 0);
+  CHECK(f.db.program()->findFunction("X") < 0);
+}

@@ -1,0 +1,55 @@
+#pragma once
+// `labseq lsp`: a Language Server Protocol server over one script database. Open documents are
+// overlays over the files on disk; after every change the database is refreshed (incrementally,
+// as for an edit on disk) and the diagnostics of every file whose findings changed are published,
+// and always those of the edited document. Requests are answered from the same database.
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "cli/lsp_context.hpp"
+#include "cli/lsp_protocol.hpp"
+#include "runtime/database.hpp"
+
+namespace labseq::cli::lsp {
+
+class Server {
+ public:
+  // roots: the database (--db); empty: scripts/ and stdlib/ of the client's workspace folder.
+  Server(std::vector<std::string> roots, const vm::BuiltinTable& builtins, int in, int out);
+  ~Server();
+  // Serves until `exit`: 0 after a shutdown request, 1 otherwise (the protocol's rule) or if the
+  // client closed the stream.
+  int run();
+
+ private:
+  struct Document {
+    std::string uri;
+    std::string text;
+  };
+  void dispatch(const json& message);
+  json request(const std::string& method, const json& params);
+  void notification(const std::string& method, const json& params);
+  json initialize(const json& params);
+  void refreshAndPublish(const std::string& edited);
+  void publishAll(const std::string& edited);
+  void publish(const std::string& path, const std::string& uri, json diagnostics, bool always);
+  Context context(const json& params);
+  std::string pathOf(const std::string& uri) const;
+  std::string uriOf(uint32_t file) const;
+  void send(const json& message);
+  void logError(const std::string& text);
+
+  std::vector<std::string> roots_;
+  const vm::BuiltinTable& builtins_;
+  int in_, out_;
+  std::unique_ptr<Database> db_;
+  std::unordered_map<std::string, Document> documents_;  // by path
+  std::unordered_map<std::string, uint32_t> fileByPath_;  // after each refresh
+  std::unordered_map<std::string, std::string> published_;  // path -> diagnostics as last sent
+  bool shutdown_ = false, exited_ = false;
+  int exitCode_ = 1;
+};
+
+}  // namespace labseq::cli::lsp
