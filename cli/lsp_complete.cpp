@@ -1,6 +1,6 @@
 #include "cli/lsp_complete.hpp"
 
-#include <set>
+#include <unordered_set>
 
 #include "cli/lsp_text.hpp"
 #include "devices/common/units.hpp"
@@ -15,19 +15,46 @@ using vm::ArgKind;
 // LSP CompletionItemKind values.
 enum ItemKind { kFunction = 3, kVariable = 6, kModule = 9, kProperty = 10, kUnit = 11, kKeyword = 14, kColor = 16, kEnumMember = 20, kOperator = 24 };
 
+// The candidates, collected as views (the database's names outlive the request) and turned into
+// CompletionItems at the end: a long list is cut to the ones that start with what is typed, at
+// most kMaxItems, and marked incomplete so that the editor asks again as the word grows.
 class Items {
  public:
-  void add(std::string_view label, int kind, std::string_view detail = {}) {
-    if (!seen_.insert(std::string(label)).second) return;
-    json item = {{"label", label}, {"kind", kind}};
-    if (!detail.empty()) item["detail"] = detail;
-    list_.push_back(std::move(item));
+  static constexpr std::size_t kMaxItems = 200;
+
+  void add(std::string_view label, int kind, std::string_view detail = {}, const lang::FunctionSignature* function = nullptr) {
+    if (!seen_.insert(label).second) return;
+    list_.push_back({label, kind, std::string(detail), function});
   }
-  json take() { return std::move(list_); }
+  json take(std::string_view prefix) {
+    bool cut = list_.size() > kMaxItems;
+    json items = json::array();
+    for (const auto& item : list_) {
+      if (cut && (item.label.substr(0, prefix.size()) != prefix)) continue;
+      if (items.size() == kMaxItems) break;
+      json j = {{"label", item.label}, {"kind", item.kind}};
+      if (item.function) j["detail"] = functionDetail(*item.function);
+      else if (!item.detail.empty()) j["detail"] = item.detail;
+      items.push_back(std::move(j));
+    }
+    return {{"isIncomplete", cut}, {"items", std::move(items)}};
+  }
 
  private:
-  json list_ = json::array();
-  std::set<std::string> seen_;
+  struct Item {
+    std::string_view label;
+    int kind;
+    std::string detail;
+    const lang::FunctionSignature* function;  // its detail is made only if it is shown
+  };
+  static std::string functionDetail(const lang::FunctionSignature& sig) {
+    std::string detail = "function";
+    for (std::size_t i = 0; i < sig.params.size(); ++i)
+      detail += (i ? ", " : " (") + sig.params[i].name + ": " + vm::argKindName(sig.params[i].kind) + (i + 1 == sig.params.size() ? ")" : "");
+    return detail;
+  }
+  std::vector<Item> list_;
+  std::unordered_set<std::string_view> seen_;
 };
 
 struct Names {
@@ -45,12 +72,7 @@ struct Names {
     }
   }
   void functions(Items& items) const {
-    for (const auto& sig : ctx.db.declarations().functions()) {
-      std::string detail = "function";
-      for (std::size_t i = 0; i < sig.params.size(); ++i)
-        detail += (i ? ", " : " (") + sig.params[i].name + ": " + vm::argKindName(sig.params[i].kind) + (i + 1 == sig.params.size() ? ")" : "");
-      items.add(sig.decl->name.text, kFunction, detail);
-    }
+    for (const auto& sig : ctx.db.declarations().functions()) items.add(sig.decl->name.text, kFunction, {}, &sig);
   }
   void devices(Items& items) const {
     for (const auto& d : program.devices) items.add(d.name, kModule, "device");
@@ -257,23 +279,26 @@ json complete(const Context& ctx, uint32_t line0, uint32_t character) {
   std::string_view line = lineAt(ctx.text, line0);
   Cursor c = cursorAt(ctx.text, line0, byteColumn(line, character));
   Items items;
-  if (c.inComment) return items.take();
+  if (c.inComment) return items.take({});
   Names names{ctx, ctx.db.declarations().program(), functionAt(ctx, c.line1)};
   // The word being typed joins the argument before it when one of them has a `*` at the seam.
   bool typingJoins = (!c.typing.empty() && c.typing.front() == '*') || (!c.words.empty() && c.words.back().back() == '*');
-  if (!c.typing.empty() && c.typing.back() == '*') return items.take();
+  if (!c.typing.empty() && c.typing.back() == '*') return items.take({});
   switch (c.block) {
     case Block::Function: inFunction(names, items, c, typingJoins); break;
     case Block::Device: inDevice(names, items, c); break;
     case Block::Top: topLevel(names, items, c); break;
   }
-  json list = items.take();
-  if (isNumberStart(c.typing)) {
-    // A unit is written onto its number: the item replaces only the letters after the digits.
-    std::size_t letters = c.typing.size();
-    while (letters > 0 && ((c.typing[letters - 1] >= 'a' && c.typing[letters - 1] <= 'z') || (c.typing[letters - 1] >= 'A' && c.typing[letters - 1] <= 'Z'))) --letters;
-    json range = {{"start", position(line0, utf16Column(line, c.typingColumn + letters))}, {"end", position(line0, character)}};
-    for (auto& item : list) item["textEdit"] = {{"range", range}, {"newText", item["label"]}};
+  // The part of the word that an item replaces: the name after any `=`, `.`, `*` or `(`; after a
+  // number, only its unit's letters.
+  std::size_t from = c.typing.size();
+  bool number = isNumberStart(c.typing);
+  auto isLetter = [](char ch) { return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z'); };
+  while (from > 0 && (number ? isLetter(c.typing[from - 1]) : isNameChar(c.typing[from - 1]))) --from;
+  json list = items.take(c.typing.substr(from));
+  if (number) {
+    json range = {{"start", position(line0, utf16Column(line, c.typingColumn + from))}, {"end", position(line0, character)}};
+    for (auto& item : list["items"]) item["textEdit"] = {{"range", range}, {"newText", item["label"]}};
   }
   return list;
 }

@@ -7,7 +7,7 @@
 
 namespace labseq::cli::lsp {
 
-// The CompletionItem array for the position (0-based line, UTF-16 character).
+// A CompletionList for the position (0-based line, UTF-16 character).
 nlohmann::json complete(const Context& ctx, uint32_t line0, uint32_t character);
 
 }  // namespace labseq::cli::lsp

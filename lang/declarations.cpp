@@ -254,14 +254,19 @@ void Declarations::addFunction(const ast::FunctionDecl& d, uint32_t fileIndex, c
 
 std::vector<std::vector<uint32_t>> Declarations::callGraph() const {
   std::vector<std::vector<uint32_t>> graph(functions_.size());
-  for (std::size_t i = 0; i < functions_.size(); ++i)
-    for (const auto& st : functions_[i].decl->body) {
-      std::size_t at = st.command.text == "call" ? 0 : st.command.text == "callif" ? 4 : SIZE_MAX;
-      if (at == SIZE_MAX || at >= st.args.size() || !st.args[at].isPlainName()) continue;
-      const Symbol* s = find(st.args[at].plainName().text);
-      if (s && s->kind == SymbolKind::Function) graph[i].push_back(s->index);
-    }
+  for (uint32_t i = 0; i < functions_.size(); ++i) graph[i] = calleesOf(i);
   return graph;
+}
+
+std::vector<uint32_t> Declarations::calleesOf(uint32_t function) const {
+  std::vector<uint32_t> callees;
+  for (const auto& st : functions_[function].decl->body) {
+    std::size_t at = st.command.text == "call" ? 0 : st.command.text == "callif" ? 4 : SIZE_MAX;
+    if (at == SIZE_MAX || at >= st.args.size() || !st.args[at].isPlainName()) continue;
+    const Symbol* s = find(st.args[at].plainName().text);
+    if (s && s->kind == SymbolKind::Function) callees.push_back(s->index);
+  }
+  return callees;
 }
 
 void Declarations::collectRestrictions(const std::vector<ParsedFile>& files, Diagnostics* diags) {

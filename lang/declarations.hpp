@@ -47,6 +47,7 @@ class Declarations {
   // Who calls whom, read from the call/callif statements (so it exists even for functions that
   // failed to compile): the basis of the recursion check.
   std::vector<std::vector<uint32_t>> callGraph() const;
+  std::vector<uint32_t> calleesOf(uint32_t function) const;  // one function's row of it
   // The `restrict F REQUIRES ... CHANGES ...` declarations that tighten function F's rule.
   const std::vector<const ast::Statement*>& restrictionsOf(uint32_t function) const { return restrictions_[function]; }
   // After an edit that left a file's declarations as they were (same declarationFingerprint):

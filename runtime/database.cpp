@@ -251,29 +251,30 @@ bool Database::refresh() {
   vm::Program& prog = decls_.program();
   const auto& sigs = decls_.functions();
   stats_.fullRecheck = full;
-  std::vector<std::shared_ptr<const vm::Function>> previous;
   if (full) {
     compiled_.assign(sigs.size(), nullptr);
+    lastCompiled_.assign(sigs.size(), nullptr);
+    analysisStale_.assign(sigs.size(), true);
+    analysisShapeChanged_ = true;
     compileDiags_.assign(sigs.size(), {});
     analysisDiags_.assign(sigs.size(), {});
-  } else {
-    previous = compiled_;
   }
-  std::vector<bool> recompiled(sigs.size(), false);
-  bool callsOrRulesChanged = full;
+  // Calls or rules compared with the last version that compiled, so that an edit that breaks a
+  // function and the one that repairs it cost no more than any other edit of its body.
+  bool callsChanged = full;
   for (std::size_t i = 0; i < sigs.size(); ++i) {
     if (!full && !units_[sigs[i].fileIndex]->changed) continue;
     compileDiags_[i].clear();
     compiled_[i] = lang::compileFunction(sigs[i], decls_, prog, builtins_, compileDiags_[i]);
-    recompiled[i] = true;
+    analysisStale_[i] = true;
     ++stats_.functionsCompiled;
-    if (!full) {
-      const auto& before = previous[i];
-      const auto& after = compiled_[i];
-      if (!before || !after || before->callees != after->callees || before->hasRule != after->hasRule ||
-          before->rule.requires_ != after->rule.requires_ || before->rule.changes != after->rule.changes)
-        callsOrRulesChanged = true;
-    }
+    const auto& before = lastCompiled_[i];
+    const auto& after = compiled_[i];
+    if (!after) continue;
+    if (!before || before->callees != after->callees || before->hasRule != after->hasRule ||
+        before->rule.requires_ != after->rule.requires_ || before->rule.changes != after->rule.changes)
+      callsChanged = analysisShapeChanged_ = true;
+    lastCompiled_[i] = after;
   }
   prog.functions.assign(compiled_.begin(), compiled_.end());
   diags_.clear();
@@ -282,29 +283,28 @@ bool Database::refresh() {
   diags_.append(declDiags_);
   for (auto& d : compileDiags_) diags_.append(d);
   bool allCompiled = std::all_of(compiled_.begin(), compiled_.end(), [](auto& f) { return f != nullptr; });
-  // Recursion can only appear where calls changed.
-  if (callsOrRulesChanged || !allCompiled) {
+  // Recursion can only appear where calls changed; a function that does not compile has its calls
+  // read from its tree, and the next check after that one looks at every function again.
+  if (callsChanged || !allCompiled || !recursionFromCode_) {
     recursionDiags_.clear();
-    std::vector<std::vector<uint32_t>> graph;
-    if (allCompiled)
-      for (const auto& f : compiled_) graph.push_back(f->callees);
-    else
-      graph = decls_.callGraph();
+    std::vector<std::vector<uint32_t>> graph(compiled_.size());
+    for (uint32_t i = 0; i < compiled_.size(); ++i) graph[i] = compiled_[i] ? compiled_[i]->callees : decls_.calleesOf(i);
     lang::checkCallGraph(decls_, graph, recursionDiags_);
+    recursionFromCode_ = allCompiled;
   }
   diags_.append(recursionDiags_);
   if (allCompiled && !diags_.hasErrors() && analysis_) {
+    // What changed since the analysis last ran: the functions recompiled since, and their callers.
     analysis_->prepare(prog, decls_);
-    std::vector<bool> redo = toReanalyze(recompiled, callsOrRulesChanged || previousAnalysisIncomplete_);
+    std::vector<bool> redo = toReanalyze(analysisStale_, analysisShapeChanged_);
     for (uint32_t i = 0; i < sigs.size(); ++i)
       if (redo[i]) {
         analysisDiags_[i].clear();
         analysis_->analyze(i, analysisDiags_[i]);
       }
     for (auto& d : analysisDiags_) diags_.append(d);
-    previousAnalysisIncomplete_ = false;
-  } else {
-    previousAnalysisIncomplete_ = true;
+    analysisStale_.assign(sigs.size(), false);
+    analysisShapeChanged_ = false;
   }
   diags_.sortByLocation();
   first_ = false;
@@ -315,7 +315,7 @@ bool Database::refresh() {
   return ok_;
 }
 
-std::vector<bool> Database::toReanalyze(const std::vector<bool>& recompiled, bool everything) const {
+std::vector<bool> Database::toReanalyze(const std::vector<bool>& stale, bool everything) const {
   const auto& fns = decls_.program().functions;
   std::vector<bool> redo(fns.size(), everything);
   if (everything) return redo;
@@ -325,7 +325,7 @@ std::vector<bool> Database::toReanalyze(const std::vector<bool>& recompiled, boo
     for (uint32_t c : fns[i]->callees) callers[c].push_back(i);
   std::vector<uint32_t> work;
   for (uint32_t i = 0; i < fns.size(); ++i)
-    if (recompiled[i]) redo[i] = true, work.push_back(i);
+    if (stale[i]) redo[i] = true, work.push_back(i);
   while (!work.empty()) {
     uint32_t f = work.back();
     work.pop_back();

@@ -64,8 +64,9 @@ class Database {
   bool updateEdited();
   bool update(uint32_t fileIndex, bool named);
   bool reload(Unit& unit, bool trustStat);
-  // Which functions an edit can affect, given which were recompiled and how their rules and calls changed.
-  std::vector<bool> toReanalyze(const std::vector<bool>& recompiled, bool callsOrRulesChanged) const;
+  // Which functions an edit can affect, given which were recompiled since the analysis last ran
+  // and whether their rules or calls changed.
+  std::vector<bool> toReanalyze(const std::vector<bool>& stale, bool callsOrRulesChanged) const;
 
   std::vector<std::string> roots_;
   const vm::BuiltinTable& builtins_;
@@ -80,10 +81,13 @@ class Database {
   lang::Declarations decls_;
   lang::Diagnostics diags_;
   std::vector<std::shared_ptr<const vm::Function>> compiled_;
+  std::vector<std::shared_ptr<const vm::Function>> lastCompiled_;  // per function, its last version that compiled
+  std::vector<bool> analysisStale_;  // recompiled since the analysis last ran (it runs only on a program without errors)
+  bool analysisShapeChanged_ = true;  // calls or rules changed since then
+  bool recursionFromCode_ = false;    // the last recursion check saw every function compiled
   std::vector<lang::Diagnostics> compileDiags_;  // per function
   std::vector<lang::Diagnostics> analysisDiags_;  // per function
   lang::Diagnostics declDiags_, recursionDiags_;
-  bool previousAnalysisIncomplete_ = true;
   std::shared_ptr<const vm::Program> program_, lastGood_;
   bool ok_ = false, first_ = true;
   std::unique_ptr<lang::Analysis> analysis_;

@@ -101,7 +101,7 @@ int main(int argc, char** argv) {
   if (first.is_null() || !first["diagnostics"].empty()) return std::fprintf(stderr, "the generated database is not clean\n"), 1;
 
   // 1. `open` <-> `opan`: an unknown command appears and goes, one character each time.
-  std::vector<double> edits;
+  std::vector<double> edits, breaking, fixing;
   for (int i = 0; i < runs + 10; ++i) {
     bool broken = i % 2 == 0;
     json change = {{"range", {{"start", {{"line", openLine}, {"character", 4}}}, {"end", {{"line", openLine}, {"character", 5}}}}}, {"text", broken ? "a" : "e"}};
@@ -110,9 +110,11 @@ int main(int argc, char** argv) {
     json d = lsp.diagnosticsFor(uri);
     auto took = Clock::now() - start;
     if (d.is_null() || d["diagnostics"].size() != (broken ? 1u : 0u)) return std::fprintf(stderr, "edit %d: wrong diagnostics %s\n", i, d.dump().c_str()), 1;
-    if (i >= 10) edits.push_back(ms(took));
+    if (i >= 10) edits.push_back(ms(took)), (broken ? breaking : fixing).push_back(ms(took));
   }
   report("diagnostics after a one-character edit (500 files)", edits, 5);
+  report("  of which the edits that break the file (open -> opan)", breaking, 5);
+  report("  of which the edits that fix it (opan -> open)", fixing, 5);
 
   // 2. Completion.
   auto timeCompletion = [&](const char* what, int line, int character, std::size_t atLeast) {
@@ -121,14 +123,20 @@ int main(int argc, char** argv) {
       auto start = Clock::now();
       json r = lsp.call("textDocument/completion", {{"textDocument", {{"uri", uri}}}, {"position", {{"line", line}, {"character", character}}}});
       auto took = Clock::now() - start;
-      if (!r.contains("result") || r["result"].size() < atLeast) return std::fprintf(stderr, "%s: %s\n", what, r.dump().substr(0, 200).c_str()), false;
+      if (!r.contains("result") || r["result"]["items"].size() < atLeast) return std::fprintf(stderr, "%s: %s\n", what, r.dump().substr(0, 200).c_str()), false;
       if (i >= 10) v.push_back(ms(took));
     }
     report(what, v, 2);
     return true;
   };
   if (!timeCompletion("completion: commands at a statement's start", openLine, 2, 20)) return 1;
-  if (!timeCompletion("completion: functions after `call ` (2,001 items)", callLine, 7, 2001)) return 1;
+  // After `call `: 2,001 functions, cut to the first 200 (isIncomplete: the editor asks again as the
+  // name is typed); after `call Action19`: the 111 functions whose names start so.
+  if (!timeCompletion("completion: `call ` (2,001 functions, 200 sent)", callLine, 7, 200)) return 1;
+  lsp.notify("textDocument/didChange", {{"textDocument", {{"uri", uri}, {"version", runs + 100}}},
+                                        {"contentChanges", {{{"range", {{"start", {{"line", callLine}, {"character", 7}}}, {"end", {{"line", callLine}, {"character", 11}}}}}, {"text", "Action19"}}}}});
+  lsp.diagnosticsFor(uri);
+  if (!timeCompletion("completion: `call Action19` (111 functions)", callLine, 15, 111)) return 1;
 
   lsp.call("shutdown", nullptr);
   lsp.notify("exit", nullptr);

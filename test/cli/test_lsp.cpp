@@ -49,7 +49,9 @@ struct Session {
   }
   std::vector<std::string> labels(int line, int character, const std::string& name = "use.seq") {
     std::vector<std::string> out;
-    for (const auto& item : result("textDocument/completion", at(name, line, character))) out.push_back(item["label"]);
+    json list = result("textDocument/completion", at(name, line, character));
+    CHECK(list["isIncomplete"] == false);
+    for (const auto& item : list["items"]) out.push_back(item["label"]);
     std::sort(out.begin(), out.end());
     return out;
   }
@@ -210,13 +212,13 @@ TEST_CASE("completion: commands, sub-commands, functions, devices, transforms, c
   n = edit("  checkstate REQUIRES gripper=");
   CHECK(s.labels(7, n) == std::vector<std::string>{"cedex", "empty", "nunc"});
   n = edit("  mobile forward 12");
-  json units = s.result("textDocument/completion", s.at("use.seq", 7, n));
+  json units = s.result("textDocument/completion", s.at("use.seq", 7, n))["items"];
   std::vector<std::string> unitLabels;
   for (const auto& u : units) unitLabels.push_back(u["label"]);
   CHECK(unitLabels == std::vector<std::string>{"m", "cm", "mm"});
   CHECK(units[2]["textEdit"]["range"]["start"]["character"] == n);
   n = edit("  wait 3m");
-  json times = s.result("textDocument/completion", s.at("use.seq", 7, n));
+  json times = s.result("textDocument/completion", s.at("use.seq", 7, n))["items"];
   REQUIRE(times.size() == 3);
   CHECK(times[2]["label"] == "min");
   CHECK(times[2]["textEdit"]["range"]["start"]["character"] == n - 1);
