@@ -5,6 +5,7 @@
 
 #include <thread>
 
+#include "lang/statecheck.hpp"
 #include "test/lang/lint_helper.hpp"
 
 using namespace labseq::test;
@@ -179,4 +180,61 @@ TEST_CASE("an overlay for a path outside the database is not read") {
   CHECK(f.db.refresh());
   CHECK(f.db.stats().filesReparsed == 0);
   CHECK(f.db.program()->findFunction("X") < 0);
+}
+
+TEST_CASE("a broken edit and its repair: the state checker's findings are those of a fresh check") {
+  const std::string decls = std::string(kDecls);
+  const std::string pick = "function Pick\n  checkstate REQUIRES gripper=empty CHANGES gripper=nunc\n  close\nend\n";
+  const std::string place = "function Place\n  checkstate REQUIRES gripper=nunc CHANGES gripper=empty\n  open\nend\n";
+  TempDir dir;
+  dir.write("decl.seq", decls);
+  dir.write("pick.seq", pick);
+  dir.write("place.seq", place);
+  dir.write("seq.seq", "function Seq\n  call Pick\n  call Place\nend\n");
+  labseq::Database db({dir.path()}, standardTable());
+  db.setAnalysis(labseq::lang::checkStateMachine);
+  REQUIRE(db.refresh());
+  auto fresh = [&] {
+    labseq::Database other({dir.path()}, standardTable());
+    other.setAnalysis(labseq::lang::checkStateMachine);
+    other.refresh();
+    return stripDir(formatDiags(other), dir.path());
+  };
+  // Break Pick, then repair it with another rule: Seq's second call now fails.
+  dir.write("pick.seq", "function Pick\n  checkstate REQUIRES gripper=empty CHANGES gripper=nunc\n  clsoe\nend\n");
+  CHECK_FALSE(db.refresh());
+  CHECK_FALSE(db.stats().fullRecheck);
+  dir.write("place.seq", "function Place\n  checkstate REQUIRES gripper=nunc CHANGES gripper=empty\n  open\n  open\nend\n");
+  CHECK_FALSE(db.refresh());  // another file edited while Pick is still broken
+  dir.write("pick.seq", "function Pick\n  checkstate REQUIRES gripper=empty CHANGES gripper=cedex\n  close\nend\n");
+  CHECK_FALSE(db.refresh());
+  CHECK_FALSE(db.stats().fullRecheck);
+  std::string text = stripDir(formatDiags(db), dir.path());
+  CHECK(text.find("seq.seq:3:3: error:") != std::string::npos);
+  CHECK(text == fresh());
+  // Broken again, and repaired as it was: the finding stays, as a fresh check finds it.
+  dir.write("pick.seq", "function Pick\n  checkstate REQUIRES gripper=empty CHANGES gripper=cedex\n  clsoe\nend\n");
+  CHECK_FALSE(db.refresh());
+  dir.write("pick.seq", "function Pick\n  checkstate REQUIRES gripper=empty CHANGES gripper=cedex\n  close\nend\n");
+  CHECK_FALSE(db.refresh());
+  CHECK(stripDir(formatDiags(db), dir.path()) == fresh());
+  // The first rule again: clean.
+  dir.write("pick.seq", pick);
+  CHECK(db.refresh());
+  CHECK(stripDir(formatDiags(db), dir.path()) == fresh());
+}
+
+TEST_CASE("a call that a broken function adds is seen by the recursion check") {
+  TempDir dir;
+  dir.write("a.seq", "function A\n  call B\nend\n");
+  dir.write("b.seq", "function B\n  open\nend\n");
+  labseq::Database db({dir.path()}, standardTable());
+  REQUIRE(db.refresh());
+  dir.write("b.seq", "function B\n  call A\n  opne\nend\n");
+  CHECK_FALSE(db.refresh());
+  std::string text = stripDir(formatDiags(db), dir.path());
+  CHECK(text.find("E-recursion") != std::string::npos);
+  dir.write("b.seq", "function B\n  open\nend\n");
+  CHECK(db.refresh());
+  CHECK(db.diagnostics().all().empty());
 }
