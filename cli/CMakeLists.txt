@@ -1,5 +1,5 @@
 # The one command-line program, labseq.
-add_executable(labseq main.cpp huge_heap.cpp cmd_lint.cpp cmd_disasm.cpp cmd_state.cpp cmd_dryrun.cpp cmd_vision.cpp lint_support.cpp)
+add_executable(labseq main.cpp huge_heap.cpp cmd_lint.cpp cmd_disasm.cpp cmd_state.cpp cmd_dryrun.cpp cmd_vision.cpp cmd_fmt.cpp lint_support.cpp)
 target_link_libraries(labseq PRIVATE labseq_runtime labseq_builtins labseq_lab labseq_vision CLI11::CLI11)
 labseq_target_defaults(labseq)
 set_target_properties(labseq PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -16,6 +16,7 @@ void addTeach(CLI::App& app, int& exitCode);
 void addVision(CLI::App& app, int& exitCode);
 void addServe(CLI::App& app, int& exitCode);
 void addRepl(CLI::App& app, int& exitCode);
+void addFmt(CLI::App& app, int& exitCode);
 
 // The roots used when no path is given: the shipped scripts/ and stdlib/ of the current directory.
 std::vector<std::string> defaultRoots();

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   labseq::cli::addVision(app, exitCode);
   labseq::cli::addServe(app, exitCode);
   labseq::cli::addRepl(app, exitCode);
+  labseq::cli::addFmt(app, exitCode);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

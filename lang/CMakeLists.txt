@@ -14,6 +14,7 @@ add_custom_command(
 
 labseq_add_library(labseq_lang STATIC
   source.cpp diagnostics.cpp lexer.cpp parse.cpp ast_builder.cpp declarations.cpp compiler.cpp statecheck.cpp
+  layout.cpp format.cpp
   ${GEN}/parser.cpp ${GEN}/lexer_next.hpp)
 # The generated parser and lexer are internals: only the front end's own tests and fuzz harnesses
 # include them (through labseq_lang_internals).

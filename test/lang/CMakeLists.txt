@@ -24,3 +24,12 @@ labseq_add_test(labseq_test_statecheck SOURCES table2.cpp test_sequences.cpp tes
   LIBS labseq_runtime labseq_builtins)
 labseq_add_bench(bench_statecheck SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_statecheck.cpp table2.cpp
   LIBS labseq_runtime labseq_builtins)
+
+# The formatter: its layout, and the same program from every shipped script before and after.
+labseq_add_test(labseq_test_format SOURCES test_format.cpp LIBS labseq_runtime labseq_builtins)
+target_compile_definitions(labseq_test_format PRIVATE LABSEQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+labseq_add_bench(bench_fmt SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_fmt.cpp ${CMAKE_SOURCE_DIR}/cli/huge_heap.cpp LIBS labseq_lang)
+if(TARGET bench_fmt)
+  target_compile_definitions(bench_fmt PRIVATE LABSEQ_BINARY="$<TARGET_FILE:labseq>")
+  add_dependencies(bench_fmt labseq)
+endif()
