@@ -10,9 +10,11 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "cli/commands.hpp"
+#include "lang/diagnostics.hpp"
 #include "lang/format.hpp"
 #include "lang/source.hpp"
 
@@ -84,19 +86,44 @@ bool writeAtomically(const std::string& path, const std::string& text, std::stri
   return false;
 }
 
+// `--diff`: each line that would change, as "path:LINE", then "-old" and "+new". The layout never
+// moves a line, so line i of the old text becomes line i of the new one (blank lines at the end
+// of the file go: they have no new line).
+void printDiff(const std::string& path, std::string_view before, std::string_view after) {
+  auto next = [](std::string_view& text, bool& any) {
+    any = !text.empty();
+    const std::size_t end = std::min(text.find('\n'), text.size());
+    std::string_view line = text.substr(0, end);
+    text.remove_prefix(std::min(end + 1, text.size()));
+    return line;
+  };
+  for (std::size_t line = 1;; ++line) {
+    bool hasOld = false, hasNew = false;
+    const std::string_view oldLine = next(before, hasOld), newLine = next(after, hasNew);
+    if (!hasOld && !hasNew) break;
+    if (hasOld == hasNew && oldLine == newLine) continue;
+    std::cout << path << ':' << line << '\n';
+    if (hasOld) std::cout << '-' << lang::printableLine(oldLine) << '\n';
+    if (hasNew) std::cout << '+' << lang::printableLine(newLine) << '\n';
+  }
+}
+
 }  // namespace
 
 void addFmt(CLI::App& app, int& exitCode) {
   struct Options {
     std::vector<std::string> paths;
     bool check = false;
+    bool diff = false;
   };
   auto opts = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("fmt", "Rewrite .seq files in the canonical layout (docs/fmt.md)");
   sub->add_option("paths", opts->paths, "Files, or folders of .seq files")->required();
   sub->add_flag("--check", opts->check, "Change nothing: name the files that would change (exit 1 if any)");
+  sub->add_flag("--diff", opts->diff, "As --check, and show each line that would change (-old, +new)");
   sub->footer("Exit status: 0 all files are (now) formatted, 1 --check found files to format, 2 a file could not be read, parsed or written.");
   sub->callback([opts, &exitCode] {
+    opts->check = opts->check || opts->diff;
     bool failed = false;
     std::size_t changed = 0;
     const std::vector<std::string> files = collect(opts->paths, failed);
@@ -116,7 +143,9 @@ void addFmt(CLI::App& app, int& exitCode) {
       }
       if (*formatted == file->text()) continue;
       ++changed;
-      if (opts->check) {
+      if (opts->diff) {
+        printDiff(path, file->text(), *formatted);
+      } else if (opts->check) {
         std::cout << path << '\n';
       } else if (!writeAtomically(path, *formatted, error)) {
         std::cerr << path << ": error: cannot write: " << error << '\n';

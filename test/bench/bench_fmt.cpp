@@ -153,8 +153,9 @@ std::vector<std::string> formatAll(const char* what, const std::vector<std::stri
   return result;
 }
 
-// Wall time of `labseq fmt --check DIR` (-1 unless it exits 0, i.e. finds every file formatted).
-double runCheck(const std::string& dir) {
+// Wall time of `labseq fmt --check DIR` (-1 unless it exits 0, i.e. finds every file formatted);
+// `cpu` gets the child's user+system CPU time (the machine may be shared).
+double runCheck(const std::string& dir, double& cpu) {
   std::fflush(stdout);  // or the child would print it again
   const auto t0 = Clock::now();
   const pid_t pid = ::fork();
@@ -165,7 +166,9 @@ double runCheck(const std::string& dir) {
     ::_exit(127);
   }
   int status = 0;
-  ::waitpid(pid, &status, 0);
+  struct rusage ru {};
+  ::wait4(pid, &status, 0, &ru);
+  cpu = (ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) * 1e3 + (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e3;
   const double wall = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? wall : -1;
 }
@@ -192,18 +195,21 @@ int main() {
   char tmpl[] = "/tmp/labseq_bench_fmt_XXXXXX";
   const std::string dir = ::mkdtemp(tmpl);
   for (std::size_t i = 0; i < formatted.size(); ++i) std::ofstream(dir + "/file" + std::to_string(i) + ".seq") << formatted[i];
-  std::vector<double> wall;
+  std::vector<double> wall, cpu;
   for (int rep = 0; rep < 5; ++rep) {
-    const double t = runCheck(dir);
+    double c = 0;
+    const double t = runCheck(dir, c);
     if (t < 0) {
       std::cerr << "labseq fmt --check did not find the formatted database formatted\n";
       return 1;
     }
     wall.push_back(t);
+    cpu.push_back(c);
   }
-  const double m = median(wall);
-  std::printf("  3. labseq fmt --check (a process, reading included): wall median %.1f ms: %.2f M lines/s, %.1f MB/s\n", m,
-              lines / m / 1e3, formattedBytes / m / 1e3);
+  const double m = median(wall), mc = median(cpu);
+  std::printf("  3. labseq fmt --check (a process, start and reading included): wall median %.1f ms (%.2f M lines/s, %.1f MB/s); "
+              "cpu median %.1f ms (%.2f M lines/s)\n",
+              m, lines / m / 1e3, formattedBytes / m / 1e3, mc, lines / mc / 1e3);
   std::filesystem::remove_all(dir);
   return 0;
 }

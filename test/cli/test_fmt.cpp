@@ -1,4 +1,4 @@
-// `labseq fmt` as a process: --check's exit codes and the files it names, rewriting in place
+// `labseq fmt` as a process: --check's exit codes and the files it names, --diff's lines, rewriting in place
 // (permissions kept, folders walked), and the errors that exit 2 with file:line: a file that does
 // not parse, a path that does not exist.
 #include <doctest/doctest.h>
@@ -75,6 +75,14 @@ TEST_CASE("labseq fmt --check exits 0 on formatted files and 1 naming the files 
   CHECK(messy.out == "lib/messy.seq\n");
   CHECK(messy.err == "2 files, 1 would be reformatted\n");
   CHECK(dir.read("lib/messy.seq") == kMessy);  // --check changes nothing
+
+  Run diff = fmt(dir, "--diff clean.seq lib/messy.seq");
+  CHECK(diff.status == 1);
+  CHECK(diff.out ==
+        "lib/messy.seq:2\n-\topen # grip\\x0d\n+  open  # grip\n"
+        "lib/messy.seq:3\n-    close   \n+  close\n"
+        "lib/messy.seq:5\n-\n");
+  CHECK(dir.read("lib/messy.seq") == kMessy);  // nor does --diff
 }
 
 TEST_CASE("labseq fmt rewrites the files in place, keeping their permissions") {

@@ -222,6 +222,28 @@ TEST_CASE("fmt: comments are kept, and trailing comments of consecutive lines sh
   CHECK(fmt(expected) == expected);
 }
 
+TEST_CASE("fmt: the examples of docs/fmt.md") {
+  CHECK(fmt("device centrifuge\n"
+            "  frame lid 100mm 0 -20mm 0 0 0          # lid handle, lid closed\n"
+            "  frame grip 0 0 40mm 0 0 0              # a tube in the cage\n"
+            "  frame button -60mm 50mm -10mm 0 0 0    # start/stop button surface\n"
+            "  clearance 2mm\n"
+            "  runtime 150s  # the run\n"
+            "end\n") ==
+        "device centrifuge\n"
+        "  frame lid 100mm 0 -20mm 0 0 0        # lid handle, lid closed\n"
+        "  frame grip 0 0 40mm 0 0 0            # a tube in the cage\n"
+        "  frame button -60mm 50mm -10mm 0 0 0  # start/stop button surface\n"
+        "  clearance 2mm\n"
+        "  runtime 150s  # the run\n"
+        "end\n");
+  const std::string continued = "function F\n  checkstate REQUIRES holding=false, gripper=nunc \\\n      CHANGES gripper=empty\nend\n";
+  CHECK(fmt("function F\ncheckstate REQUIRES holding=false,gripper=nunc\\\nCHANGES gripper=empty\nend\n") == continued);
+  CHECK(fmt("attribute a in {x,y} = x\nfunction GoTo (dev : device,d: trsf)\n"
+            "  fmove [ABORT, fz=8N, f=10N] dev . lid * inv (d)\nend\n") ==
+        "attribute a in {x, y} = x\nfunction GoTo(dev: device, d: trsf)\n  fmove [ABORT,fz=8N,f=10N] dev.lid * inv(d)\nend\n");
+}
+
 TEST_CASE("fmt: a comment's backslash is not a continuation, a real continuation is kept") {
   const std::string text =
       "function F\n"
