@@ -1,5 +1,6 @@
 #include "cli/lsp_server.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <sys/stat.h>
 
@@ -7,6 +8,7 @@
 #include "cli/lsp_complete.hpp"
 #include "cli/lsp_navigate.hpp"
 #include "cli/lsp_text.hpp"
+#include "lang/format.hpp"
 
 namespace labseq::cli::lsp {
 
@@ -111,6 +113,7 @@ json Server::request(const std::string& method, const json& params) {
     return references(context(params), line(), character(), declaration);
   }
   if (method == "textDocument/documentSymbol") return documentSymbols(context(params));
+  if (method == "textDocument/formatting") return formatting(params);
   throw RequestError{kMethodNotFound, "unknown method " + method};
 }
 
@@ -138,6 +141,7 @@ json Server::initialize(const json& params) {
       {"definitionProvider", true},
       {"referencesProvider", true},
       {"documentSymbolProvider", true},
+      {"documentFormattingProvider", true},
   };
   return {{"capabilities", capabilities}, {"serverInfo", {{"name", "labseq"}, {"version", "0.1.0"}}}};
 }
@@ -210,6 +214,22 @@ void Server::publish(const std::string& path, const std::string& uri, json diagn
   if (!always && (it == published_.end() ? diagnostics.empty() : it->second == text)) return;
   published_[path] = std::move(text);
   send({{"jsonrpc", "2.0"}, {"method", "textDocument/publishDiagnostics"}, {"params", {{"uri", uri}, {"diagnostics", std::move(diagnostics)}}}});
+}
+
+// The canonical layout of `labseq fmt` (lang/format.hpp), as one edit of the whole document; none
+// when it is already so. The editor's options (tab size, ...) do not apply: there is one layout.
+json Server::formatting(const json& params) {
+  Context ctx = context(params);
+  Result<std::string> formatted = lang::formatSource(ctx.text);
+  if (!formatted) {
+    std::string path = pathOf(params.at("textDocument").at("uri").get<std::string>());
+    throw RequestError{kRequestFailed, "cannot format " + path + ":" + formatted.error().message};
+  }
+  if (formatted.value() == ctx.text) return json::array();
+  uint32_t lines = static_cast<uint32_t>(std::count(ctx.text.begin(), ctx.text.end(), '\n'));
+  std::size_t lastStart = ctx.text.rfind('\n') == std::string_view::npos ? 0 : ctx.text.rfind('\n') + 1;
+  json end = position(lines, utf16Column(ctx.text.substr(lastStart), std::string_view::npos));
+  return json::array({{{"range", {{"start", position(0, 0)}, {"end", end}}}, {"newText", formatted.value()}}});
 }
 
 Context Server::context(const json& params) {

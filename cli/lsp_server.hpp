@@ -35,6 +35,7 @@ class Server {
   void refreshAndPublish(const std::string& edited);
   void publishAll(const std::string& edited);
   void publish(const std::string& path, const std::string& uri, json diagnostics, bool always);
+  json formatting(const json& params);
   Context context(const json& params);
   std::string pathOf(const std::string& uri) const;
   std::string uriOf(uint32_t file) const;

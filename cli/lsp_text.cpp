@@ -88,7 +88,7 @@ uint32_t utf16Column(std::string_view line, std::size_t bytes) {
     utf8Step(static_cast<unsigned char>(line[i]), n, u);
     i += n, units += u;
   }
-  return units + static_cast<uint32_t>(bytes > line.size() ? bytes - line.size() : 0);
+  return units;
 }
 
 std::size_t byteOffset(std::string_view text, uint32_t line0, uint32_t character) {

@@ -18,7 +18,7 @@ std::string pathToUri(std::string_view path);
 std::string_view lineAt(std::string_view text, uint32_t line0);
 // The byte offset into `line` of UTF-16 position `character` (clamped to the line).
 std::size_t byteColumn(std::string_view line, uint32_t character);
-// The UTF-16 position of byte offset `bytes` into `line`.
+// The UTF-16 position of byte offset `bytes` into `line` (its end for an offset past it).
 uint32_t utf16Column(std::string_view line, std::size_t bytes);
 // The byte offset into text of an LSP position (clamped to the text).
 std::size_t byteOffset(std::string_view text, uint32_t line0, uint32_t character);

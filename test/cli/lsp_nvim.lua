@@ -1,6 +1,6 @@
 -- Run by test_lsp_nvim.sh: Neovim's built-in LSP client, through editors/nvim's configuration,
 -- on the shipped scripts. An unsaved edit gets its diagnostic, the fix clears it; hover and go to
--- definition answer. Exits 0 when every check holds, else prints what failed and exits 1.
+-- definition answer, and formatting. Exits 0 when every check holds, else prints what failed and exits 1.
 local bin, root = os.getenv('LABSEQ_BIN'), os.getenv('LABSEQ_SOURCE_DIR')
 local failures = 0
 
@@ -66,6 +66,16 @@ check(def and def.uri and def.uri:find('/scripts/actions/UnparkCharger.seq$'), '
 check(def and def.range and def.range.start.line == 1 and def.range.start.character == 9, 'definition range: ' .. vim.inspect(def))
 local hover2 = request('textDocument/hover', 2, 10)
 check(hover2 and hover2.contents.value:find('REQUIRES holding=charger  CHANGES holding=false', 1, true), 'hover shows the summary: ' .. vim.inspect(hover2))
+
+-- Formatting (labseq fmt's layout) through the client: the buffer changes, the file does not.
+vim.api.nvim_buf_set_lines(buf, 2, 3, false, { '      call   UnparkCharger   ' })
+local replies = vim.lsp.buf_request_sync(buf, 'textDocument/formatting',
+  { textDocument = { uri = vim.uri_from_bufnr(buf) }, options = { tabSize = 4, insertSpaces = true } }, 20000)
+local edits
+for _, r in pairs(replies or {}) do edits = edits or r.result end
+check(edits and #edits == 1, 'one formatting edit: ' .. vim.inspect(replies))
+if edits then vim.lsp.util.apply_text_edits(edits, buf, 'utf-16') end
+check(vim.api.nvim_buf_get_lines(buf, 2, 3, false)[1] == '  call UnparkCharger', 'formatted line: ' .. vim.inspect(vim.api.nvim_buf_get_lines(buf, 2, 3, false)))
 
 vim.lsp.stop_client(vim.lsp.get_active_clients())
 if failures == 0 then

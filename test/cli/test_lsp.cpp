@@ -89,6 +89,7 @@ TEST_CASE("lifecycle: capabilities, requests before initialize, shutdown then ex
   CHECK(caps["definitionProvider"] == true);
   CHECK(caps["referencesProvider"] == true);
   CHECK(caps["documentSymbolProvider"] == true);
+  CHECK(caps["documentFormattingProvider"] == true);
   CHECK(caps.contains("completionProvider"));
   CHECK(init["result"]["serverInfo"]["name"] == "labseq");
   CHECK(lsp.call("initialize", {{"capabilities", json::object()}})["error"]["code"] == -32600);
@@ -299,6 +300,26 @@ TEST_CASE("document symbols: the file's declarations in order") {
   CHECK(lib[0]["name"] == "Grip");
   CHECK(lib[0]["detail"] == "function Grip(at: trsf)");
   CHECK(lib[0]["range"]["end"]["line"] == 4);
+}
+
+TEST_CASE("formatting: the layout of labseq fmt as one edit of the whole document") {
+  Session s;
+  auto format = [&](const std::string& text) {
+    static int version = 1;
+    s.lsp->notify("textDocument/didChange", {{"textDocument", {{"uri", s.uri("lib.seq")}, {"version", ++version}}}, {"contentChanges", {{{"text", text}}}}});
+    return s.lsp->call("textDocument/formatting", {{"textDocument", {{"uri", s.uri("lib.seq")}}}, {"options", {{"tabSize", 8}, {"insertSpaces", false}}}});
+  };
+  s.open("lib.seq", kLib);
+  json messy = format("function Grip(at: trsf)\r\n\topen   \r\n      move at\nclose # tight\nend\n\n\n");
+  REQUIRE(messy["result"].size() == 1);
+  CHECK(messy["result"][0]["newText"] == "function Grip(at: trsf)\n  open\n  move at\n  close  # tight\nend\n");
+  CHECK(messy["result"][0]["range"] == json::parse(R"({"start":{"line":0,"character":0},"end":{"line":7,"character":0}})"));
+  json unterminated = format("function Grip(at: trsf)\n  open\n  move   at\nend");
+  CHECK(unterminated["result"][0]["range"]["end"] == json::parse(R"({"line":3,"character":3})"));
+  CHECK(format(kLib)["result"] == json::array());
+  json broken = format("function Grip(at: trsf)\n  open (\nend\n");
+  CHECK(broken["error"]["code"] == -32803);
+  CHECK(broken["error"]["message"].get<std::string>().rfind("cannot format " + std::filesystem::canonical(s.dir.file("lib.seq")).string() + ":2:", 0) == 0);
 }
 
 TEST_CASE("the shipped database: clean, and its functions' summaries on hover") {
