@@ -104,9 +104,10 @@ bool Database::reload(Unit& u, bool trustStat) {
   const std::string& path = u.path;
   struct stat st {};
   bool statOk = ::stat(path.c_str(), &st) == 0;
-  if (trustStat && u.source && statOk && sameStat(st, u.st)) return false;
+  auto overlay = overlays_.find(path);
+  if (trustStat && u.source && statOk && sameStat(st, u.st) && overlay == overlays_.end()) return false;
   std::string why;
-  auto source = lang::readSourceFile(path, why);
+  auto source = overlay != overlays_.end() ? std::make_unique<lang::SourceFile>(path, overlay->second) : lang::readSourceFile(path, why);
   if (!source) {
     u.oldSource = std::move(u.source);
     u.oldTree = std::move(u.tree);
@@ -188,6 +189,10 @@ bool Database::updateEdited() {
     if (it == unitByPath_.end() || !units_[it->second]->present) return rescan();  // not a file we listed
     named.push_back(it->second);
   }
+  for (const auto& path : overlaysEdited_) {
+    auto it = unitByPath_.find(path);
+    if (it != unitByPath_.end() && units_[it->second]->present) named.push_back(it->second);
+  }
   stats_.fromEvents = true;
   std::sort(named.begin(), named.end());
   named.erase(std::unique(named.begin(), named.end()), named.end());
@@ -201,16 +206,27 @@ bool Database::updateEdited() {
   return full;
 }
 
+void Database::setOverlay(const std::string& path, std::string text) {
+  overlays_[path] = std::move(text);
+  overlaysEdited_.push_back(path);
+}
+
+void Database::clearOverlay(const std::string& path) {
+  if (overlays_.erase(path)) overlaysEdited_.push_back(path);
+}
+
 bool Database::refresh() {
   stats_ = {};
   for (auto& u : units_) u->changed = false;
   watch_.poll(changes_);
   bool full = first_;
+
   if (first_ || changes_.rescan) {
     if (rescan()) full = true;
   } else if (updateEdited()) {
     full = true;
   }
+  overlaysEdited_.clear();  // a rescan reads every overlay anyway
   bool anyChange = full || std::any_of(units_.begin(), units_.end(), [](auto& u) { return u->changed; });
   stats_.changed = anyChange;
   if (!anyChange) return ok_;
@@ -235,29 +251,30 @@ bool Database::refresh() {
   vm::Program& prog = decls_.program();
   const auto& sigs = decls_.functions();
   stats_.fullRecheck = full;
-  std::vector<std::shared_ptr<const vm::Function>> previous;
   if (full) {
     compiled_.assign(sigs.size(), nullptr);
+    lastCompiled_.assign(sigs.size(), nullptr);
+    analysisStale_.assign(sigs.size(), true);
+    analysisShapeChanged_ = true;
     compileDiags_.assign(sigs.size(), {});
     analysisDiags_.assign(sigs.size(), {});
-  } else {
-    previous = compiled_;
   }
-  std::vector<bool> recompiled(sigs.size(), false);
-  bool callsOrRulesChanged = full;
+  // Calls or rules compared with the last version that compiled, so that an edit that breaks a
+  // function and the one that repairs it cost no more than any other edit of its body.
+  bool callsChanged = full;
   for (std::size_t i = 0; i < sigs.size(); ++i) {
     if (!full && !units_[sigs[i].fileIndex]->changed) continue;
     compileDiags_[i].clear();
     compiled_[i] = lang::compileFunction(sigs[i], decls_, prog, builtins_, compileDiags_[i]);
-    recompiled[i] = true;
+    analysisStale_[i] = true;
     ++stats_.functionsCompiled;
-    if (!full) {
-      const auto& before = previous[i];
-      const auto& after = compiled_[i];
-      if (!before || !after || before->callees != after->callees || before->hasRule != after->hasRule ||
-          before->rule.requires_ != after->rule.requires_ || before->rule.changes != after->rule.changes)
-        callsOrRulesChanged = true;
-    }
+    const auto& before = lastCompiled_[i];
+    const auto& after = compiled_[i];
+    if (!after) continue;
+    if (!before || before->callees != after->callees || before->hasRule != after->hasRule ||
+        before->rule.requires_ != after->rule.requires_ || before->rule.changes != after->rule.changes)
+      callsChanged = analysisShapeChanged_ = true;
+    lastCompiled_[i] = after;
   }
   prog.functions.assign(compiled_.begin(), compiled_.end());
   diags_.clear();
@@ -266,28 +283,32 @@ bool Database::refresh() {
   diags_.append(declDiags_);
   for (auto& d : compileDiags_) diags_.append(d);
   bool allCompiled = std::all_of(compiled_.begin(), compiled_.end(), [](auto& f) { return f != nullptr; });
-  // Recursion can only appear where calls changed.
-  if (callsOrRulesChanged || !allCompiled) {
+  // Recursion can only appear where calls changed; a function that does not compile has its calls
+  // read from its tree, and the next check after that one looks at every function again.
+  if (callsChanged || !allCompiled || !recursionFromCode_) {
     recursionDiags_.clear();
-    std::vector<std::vector<uint32_t>> graph;
-    if (allCompiled)
-      for (const auto& f : compiled_) graph.push_back(f->callees);
-    else
-      graph = decls_.callGraph();
+    std::vector<std::vector<uint32_t>> graph(compiled_.size());
+    for (uint32_t i = 0; i < compiled_.size(); ++i) graph[i] = compiled_[i] ? compiled_[i]->callees : decls_.calleesOf(i);
     lang::checkCallGraph(decls_, graph, recursionDiags_);
+    recursionFromCode_ = allCompiled;
   }
   diags_.append(recursionDiags_);
   if (analysis_) {
     // With errors elsewhere, the functions whose calls all compiled are still analyzed, so that
-    // one run shows everything to fix; the next clean refresh analyzes everything again.
+    // one run shows everything to fix. A clean refresh re-analyzes what changed since the analysis
+    // last ran: the functions recompiled since, and their callers (everything after an incomplete run).
     const bool complete = allCompiled && !diags_.hasErrors();
     analysis_->prepare(prog, decls_);
-    std::vector<bool> redo = complete ? toReanalyze(recompiled, callsOrRulesChanged || previousAnalysisIncomplete_) : analyzable();
+    std::vector<bool> redo = complete ? toReanalyze(analysisStale_, analysisShapeChanged_ || previousAnalysisIncomplete_) : analyzable();
     for (uint32_t i = 0; i < sigs.size(); ++i) {
       if (!complete || redo[i]) analysisDiags_[i].clear();
       if (redo[i]) analysis_->analyze(i, analysisDiags_[i]);
     }
     for (auto& d : analysisDiags_) diags_.append(d);
+    if (complete) {
+      analysisStale_.assign(sigs.size(), false);
+      analysisShapeChanged_ = false;
+    }
     previousAnalysisIncomplete_ = !complete;
   }
   diags_.sortByLocation();
@@ -330,7 +351,7 @@ std::vector<bool> Database::analyzable() const {
   return out;
 }
 
-std::vector<bool> Database::toReanalyze(const std::vector<bool>& recompiled, bool everything) const {
+std::vector<bool> Database::toReanalyze(const std::vector<bool>& stale, bool everything) const {
   const auto& fns = decls_.program().functions;
   std::vector<bool> redo(fns.size(), everything);
   if (everything) return redo;
@@ -340,7 +361,7 @@ std::vector<bool> Database::toReanalyze(const std::vector<bool>& recompiled, boo
     for (uint32_t c : fns[i]->callees) callers[c].push_back(i);
   std::vector<uint32_t> work;
   for (uint32_t i = 0; i < fns.size(); ++i)
-    if (recompiled[i]) redo[i] = true, work.push_back(i);
+    if (stale[i]) redo[i] = true, work.push_back(i);
   while (!work.empty()) {
     uint32_t f = work.back();
     work.pop_back();

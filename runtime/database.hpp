@@ -43,6 +43,12 @@ class Database {
   // invocation is refused with the diagnostics.
   bool refresh();
   void setAnalysis(AnalysisFactory make) { analysis_ = make(); }
+  // An editor's unsaved text for one file of the database (its path as the scan names it): while
+  // the overlay is set, refresh() reads this text instead of the file on disk. Both take effect at
+  // the next refresh(), which re-checks as for an edit on disk. A path that is not a file of the
+  // database is kept but not read.
+  void setOverlay(const std::string& path, std::string text);
+  void clearOverlay(const std::string& path);
 
   std::shared_ptr<const vm::Program> program() const { return ok_ ? program_ : nullptr; }
   std::shared_ptr<const vm::Program> lastGood() const { return lastGood_; }
@@ -58,8 +64,9 @@ class Database {
   bool updateEdited();
   bool update(uint32_t fileIndex, bool named);
   bool reload(Unit& unit, bool trustStat);
-  // Which functions an edit can affect, given which were recompiled and how their rules and calls changed.
-  std::vector<bool> toReanalyze(const std::vector<bool>& recompiled, bool callsOrRulesChanged) const;
+  // Which functions an edit can affect, given which were recompiled since the analysis last ran
+  // and whether their rules or calls changed.
+  std::vector<bool> toReanalyze(const std::vector<bool>& stale, bool callsOrRulesChanged) const;
   // The functions that compiled and whose callees, transitively, all compiled.
   std::vector<bool> analyzable() const;
 
@@ -70,14 +77,20 @@ class Database {
   std::unordered_map<std::string, uint32_t> unitByPath_;
   TreeWatch watch_;
   TreeWatch::Changes changes_;
+  std::unordered_map<std::string, std::string> overlays_;
+  std::vector<std::string> overlaysEdited_;  // since the last refresh: re-read like files the watch named
   lang::SourceSet sources_;
   lang::Declarations decls_;
   lang::Diagnostics diags_;
   std::vector<std::shared_ptr<const vm::Function>> compiled_;
+  std::vector<std::shared_ptr<const vm::Function>> lastCompiled_;  // per function, its last version that compiled
+  std::vector<bool> analysisStale_;  // recompiled since the analysis last ran completely (on a program without errors)
+  bool analysisShapeChanged_ = true;  // calls or rules changed since then
+  bool previousAnalysisIncomplete_ = true;  // the last analysis ran beside errors: the next clean one redoes everything
+  bool recursionFromCode_ = false;    // the last recursion check saw every function compiled
   std::vector<lang::Diagnostics> compileDiags_;  // per function
   std::vector<lang::Diagnostics> analysisDiags_;  // per function
   lang::Diagnostics declDiags_, recursionDiags_;
-  bool previousAnalysisIncomplete_ = true;
   std::shared_ptr<const vm::Program> program_, lastGood_;
   bool ok_ = false, first_ = true;
   std::unique_ptr<lang::Analysis> analysis_;

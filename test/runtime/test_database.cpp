@@ -5,6 +5,7 @@
 
 #include <thread>
 
+#include "lang/statecheck.hpp"
 #include "test/lang/lint_helper.hpp"
 
 using namespace labseq::test;
@@ -145,4 +146,95 @@ TEST_CASE("an edit of the same size right after a refresh is seen (content hash,
     if (ok != (i % 2 == 1)) ++missed;
   }
   CHECK(missed == 0);
+}
+
+TEST_CASE("an overlay replaces the file's text until it is cleared, re-checked like an edit") {
+  Fixture f;
+  const std::string b = f.dir.file("b.seq");
+  f.db.setOverlay(b, "function B1\n  move tb\nend\nfunction B2\n  call A1\nend\nfunction B3\n  opne\nend\n");
+  CHECK_FALSE(f.db.refresh());
+  CHECK(f.db.stats().filesReparsed == 1);
+  CHECK_FALSE(f.db.stats().fullRecheck);
+  CHECK(stripDir(formatDiags(f.db), f.dir.path()).find("b.seq:8:3: error: unknown command 'opne'") != std::string::npos);
+  // The file on disk is untouched, and an edit on disk does not replace the overlay.
+  f.dir.write("b.seq", std::string(kB) + "# saved\n");
+  CHECK_FALSE(f.db.refresh());
+  // A new overlay text is seen without any change on disk.
+  f.db.setOverlay(b, kB);
+  CHECK(f.db.refresh());
+  CHECK(f.db.stats().filesReparsed == 1);
+  f.db.setOverlay(b, std::string(kB) + "function B4\n  close\nend\n");
+  CHECK(f.db.refresh());
+  CHECK(f.db.stats().fullRecheck);
+  CHECK(f.db.program()->findFunction("B4") >= 0);
+  // Cleared: the disk's text again.
+  f.db.clearOverlay(b);
+  CHECK(f.db.refresh());
+  CHECK(f.db.program()->findFunction("B4") < 0);
+  CHECK(f.db.sources().file(1)->text() == std::string(kB) + "# saved\n");
+}
+
+TEST_CASE("an overlay for a path outside the database is not read") {
+  Fixture f;
+  f.db.setOverlay(f.dir.path() + "/elsewhere.txt", "function X\n  opne\nend\n");
+  CHECK(f.db.refresh());
+  CHECK(f.db.stats().filesReparsed == 0);
+  CHECK(f.db.program()->findFunction("X") < 0);
+}
+
+TEST_CASE("a broken edit and its repair: the state checker's findings are those of a fresh check") {
+  const std::string decls = std::string(kDecls);
+  const std::string pick = "function Pick\n  checkstate REQUIRES gripper=empty CHANGES gripper=nunc\n  close\nend\n";
+  const std::string place = "function Place\n  checkstate REQUIRES gripper=nunc CHANGES gripper=empty\n  open\nend\n";
+  TempDir dir;
+  dir.write("decl.seq", decls);
+  dir.write("pick.seq", pick);
+  dir.write("place.seq", place);
+  dir.write("seq.seq", "function Seq\n  call Pick\n  call Place\nend\n");
+  labseq::Database db({dir.path()}, standardTable());
+  db.setAnalysis(labseq::lang::checkStateMachine);
+  REQUIRE(db.refresh());
+  auto fresh = [&] {
+    labseq::Database other({dir.path()}, standardTable());
+    other.setAnalysis(labseq::lang::checkStateMachine);
+    other.refresh();
+    return stripDir(formatDiags(other), dir.path());
+  };
+  // Break Pick, then repair it with another rule: Seq's second call now fails.
+  dir.write("pick.seq", "function Pick\n  checkstate REQUIRES gripper=empty CHANGES gripper=nunc\n  clsoe\nend\n");
+  CHECK_FALSE(db.refresh());
+  CHECK_FALSE(db.stats().fullRecheck);
+  dir.write("place.seq", "function Place\n  checkstate REQUIRES gripper=nunc CHANGES gripper=empty\n  open\n  open\nend\n");
+  CHECK_FALSE(db.refresh());  // another file edited while Pick is still broken
+  dir.write("pick.seq", "function Pick\n  checkstate REQUIRES gripper=empty CHANGES gripper=cedex\n  close\nend\n");
+  CHECK_FALSE(db.refresh());
+  CHECK_FALSE(db.stats().fullRecheck);
+  std::string text = stripDir(formatDiags(db), dir.path());
+  CHECK(text.find("seq.seq:3:3: error:") != std::string::npos);
+  CHECK(text == fresh());
+  // Broken again, and repaired as it was: the finding stays, as a fresh check finds it.
+  dir.write("pick.seq", "function Pick\n  checkstate REQUIRES gripper=empty CHANGES gripper=cedex\n  clsoe\nend\n");
+  CHECK_FALSE(db.refresh());
+  dir.write("pick.seq", "function Pick\n  checkstate REQUIRES gripper=empty CHANGES gripper=cedex\n  close\nend\n");
+  CHECK_FALSE(db.refresh());
+  CHECK(stripDir(formatDiags(db), dir.path()) == fresh());
+  // The first rule again: clean.
+  dir.write("pick.seq", pick);
+  CHECK(db.refresh());
+  CHECK(stripDir(formatDiags(db), dir.path()) == fresh());
+}
+
+TEST_CASE("a call that a broken function adds is seen by the recursion check") {
+  TempDir dir;
+  dir.write("a.seq", "function A\n  call B\nend\n");
+  dir.write("b.seq", "function B\n  open\nend\n");
+  labseq::Database db({dir.path()}, standardTable());
+  REQUIRE(db.refresh());
+  dir.write("b.seq", "function B\n  call A\n  opne\nend\n");
+  CHECK_FALSE(db.refresh());
+  std::string text = stripDir(formatDiags(db), dir.path());
+  CHECK(text.find("E-recursion") != std::string::npos);
+  dir.write("b.seq", "function B\n  open\nend\n");
+  CHECK(db.refresh());
+  CHECK(db.diagnostics().all().empty());
 }
