@@ -1,7 +1,10 @@
 // labseq teach / labseq vision: teach a device's model from one image, and show a technician what
 // the vision engine sees in an image (similarity, regions, matched model) as PNGs.
+#include <unistd.h>
+
 #include <filesystem>
 #include <iostream>
+#include <string>
 
 #include "devices/vision/debug_pictures.hpp"
 #include "devices/vision/engine.hpp"
@@ -35,6 +38,21 @@ std::optional<vision::Illumination> illuminationFrom(const std::string& s) {
   return std::nullopt;
 }
 
+// Where teach writes, and whether it may: an existing model (the shipped scripts/models/*.model
+// among them) is only replaced with --force or when the user says yes at a terminal.
+bool mayWrite(const std::string& path, bool force, std::string& why) {
+  std::error_code ec;
+  if (force || !std::filesystem::exists(path, ec)) return true;
+  if (::isatty(0) && ::isatty(2)) {
+    std::cerr << "labseq teach: " << path << " exists; replace it? [y/N] " << std::flush;
+    std::string answer;
+    std::getline(std::cin, answer);
+    if (answer == "y" || answer == "Y" || answer == "yes") return true;
+  }
+  why = path + " exists and was not replaced; write elsewhere with --out FILE or --models DIR, or replace it with --force";
+  return false;
+}
+
 }  // namespace
 
 void addTeach(CLI::App& app, int& exitCode) {
@@ -43,11 +61,15 @@ void addTeach(CLI::App& app, int& exitCode) {
   auto image = std::make_shared<std::string>();
   auto slotColor = std::make_shared<std::string>();
   auto capColor = std::make_shared<std::string>();
+  auto outFile = std::make_shared<std::string>();
+  auto force = std::make_shared<bool>(false);
   CLI::App* sub = app.add_subcommand("teach", "Teach DEVICE's vision model from one training image (writes MODELS/DEVICE.model)");
   sub->add_option("device", *device, "The device")->required();
   sub->add_option("image", *image, "The training image (PNG)")->required();
   sub->add_option("--labels", o->labels, "The lab's colors and label layouts");
   sub->add_option("--models", o->models, "Where the models are written");
+  sub->add_option("--out", *outFile, "Write the model to this file instead of MODELS/DEVICE.model");
+  sub->add_flag("--force", *force, "Replace an existing model file (without it: asked at a terminal, refused otherwise)");
   sub->add_option("--slot-color", *slotColor, "A rack's slot marker color (slots, not model points)");
   sub->add_option("--cap-color", *capColor, "The color of a tube cap in a full slot");
   sub->callback([=, &exitCode] {
@@ -60,13 +82,26 @@ void addTeach(CLI::App& app, int& exitCode) {
       std::cerr << "labseq teach: " << (!colors ? colors.error().message : frame.error().message) << '\n';
       return;
     }
-    auto model = vision::teachToFile(*frame, *colors, *device, o->models, {*slotColor, *capColor});
+    auto model = vision::teach(*frame, *colors, *device, {*slotColor, *capColor});
     if (!model) {
       std::cerr << "labseq teach: " << model.error().message << '\n';
       return;
     }
-    std::cout << "taught " << *device << ": " << model->points.size() << " points, " << model->slots.size() << " slots -> "
-              << o->models << "/" << *device << ".model\n";
+    const std::string path = outFile->empty() ? o->models + "/" + *device + ".model" : *outFile;
+    std::error_code ec;
+    const bool replacing = std::filesystem::exists(path, ec);
+    std::string why;
+    if (!mayWrite(path, *force, why)) {
+      std::cerr << "labseq teach: " << why << '\n';
+      return;
+    }
+    if (const auto parent = std::filesystem::path(path).parent_path(); !parent.empty()) std::filesystem::create_directories(parent, ec);
+    if (auto st = vision::saveModel(*model, path); !st) {
+      std::cerr << "labseq teach: " << st.error().message << '\n';
+      return;
+    }
+    std::cout << "taught " << *device << ": " << model->points.size() << " points, " << model->slots.size() << " slots -> " << path
+              << (replacing ? " (replaced the previous model)" : "") << "\n";
     exitCode = 0;
   });
 }

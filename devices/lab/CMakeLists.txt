@@ -5,5 +5,6 @@ labseq_add_library(labseq_lab STATIC
   sim_robot.cpp
   world.cpp
   report.cpp
+  report_pictures.cpp
 )
 target_link_libraries(labseq_lab PUBLIC labseq_common labseq_builtins labseq_runtime labseq_arm labseq_platform labseq_vision)

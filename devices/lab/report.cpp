@@ -1,17 +1,11 @@
 #include "devices/lab/report.hpp"
 
-#include <sys/stat.h>
-
-#include <algorithm>
-#include <cerrno>
-#include <cstring>
-#include <fstream>
-#include <sstream>
-
 #include <filesystem>
+#include <fstream>
 
+#include "devices/lab/quantity.hpp"
+#include "devices/lab/report_pictures.hpp"
 #include "devices/platform/dry_run.hpp"
-#include "devices/platform/svg.hpp"
 
 namespace labseq::lab {
 
@@ -26,61 +20,23 @@ bool makeDir(const std::string& d, std::string& why) {
   return false;
 }
 
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else o += c;
-  }
-  return o;
+std::string esc(const std::string& s) { return escapeXml(s); }
+
+constexpr double kDeg = 57.29577951308232;  // deg per rad
+
+// The vision command of the timeline that made a snapshot (the innermost one running at its time).
+const TimelineEntry* lookCommand(const RunResult& run, double t) {
+  const TimelineEntry* found = nullptr;
+  for (const auto& e : run.timeline)
+    if ((e.command == "centermodel" || e.command == "confirmmodel" || e.command == "centerregion" || e.command == "selectslot") &&
+        e.start <= t + 1e-9 && t <= e.end + 1e-9)
+      found = &e;
+  return found;
 }
 
-// Gantt-like bars of the actions over simulated time.
-std::string timelineSvg(const RunResult& r) {
-  std::ostringstream o;
-  const double total = std::max(1.0, r.simSeconds);
-  const int rowH = 16, width = 900, left = 190;
-  const int h = static_cast<int>(r.actions.size()) * rowH + 30;
-  o << "<svg xmlns='http://www.w3.org/2000/svg' width='" << width + 20 << "' height='" << h << "' font-family='sans-serif' font-size='11'>\n";
-  for (std::size_t i = 0; i < r.actions.size(); ++i) {
-    const auto& a = r.actions[i];
-    const double x0 = left + (width - left) * a.start / total, x1 = left + (width - left) * a.end / total;
-    const int y = static_cast<int>(i) * rowH + 4;
-    o << "<text x='4' y='" << y + 11 << "'>" << i + 1 << " " << esc(a.name) << "</text>";
-    o << "<rect x='" << x0 << "' y='" << y << "' width='" << std::max(1.0, x1 - x0) << "' height='" << rowH - 4 << "' fill='"
-      << (a.ok ? "#4a90d9" : "#d94a4a") << "'><title>" << esc(a.name) << ": " << a.start << " - " << a.end << " s</title></rect>\n";
-  }
-  const int y = static_cast<int>(r.actions.size()) * rowH + 18;
-  for (int t = 0; t <= static_cast<int>(total); t += 60)
-    o << "<text x='" << left + (width - left) * t / total << "' y='" << y << "'>" << t / 60 << " min</text>";
-  o << "</svg>\n";
-  return o.str();
-}
-
-// The TCP path of one action's arm motions: top view (x, y) and side view (x, z), arm base frame.
-std::string armSvg(const std::vector<const ArmMotionRecord*>& motions) {
-  std::ostringstream o;
-  const double s = 400;  // px per m
-  o << "<svg xmlns='http://www.w3.org/2000/svg' width='760' height='330' font-family='sans-serif' font-size='11'>\n";
-  o << "<text x='5' y='12'>top view (x forward, y left)</text><text x='385' y='12'>side view (x forward, z up)</text>\n";
-  o << "<rect x='0' y='16' width='370' height='310' fill='none' stroke='#ccc'/><rect x='380' y='16' width='370' height='310' fill='none' stroke='#ccc'/>\n";
-  o << "<circle cx='40' cy='170' r='4' fill='black'/><circle cx='420' cy='300' r='4' fill='black'/>\n";
-  const char* colors[] = {"#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
-  int k = 0;
-  for (const ArmMotionRecord* m : motions) {
-    if (m->tcp.size() < 2) continue;
-    const char* c = colors[k++ % 8];
-    o << "<polyline fill='none' stroke='" << c << "' points='";
-    for (const auto& p : m->tcp) o << 40 + s * p.x() << "," << 170 - s * p.y() << " ";
-    o << "'><title>" << esc(m->kind) << "</title></polyline>\n";
-    o << "<polyline fill='none' stroke='" << c << "' points='";
-    for (const auto& p : m->tcp) o << 420 + s * p.x() << "," << 300 - s * p.z() << " ";
-    o << "'><title>" << esc(m->kind) << "</title></polyline>\n";
-  }
-  o << "</svg>\n";
-  return o.str();
+std::string scanLine(const ScanRecord& s) {
+  return esc(s.tube) + " (read by " + esc(s.device) + " after " + std::to_string(s.tries) + (s.tries == 1 ? " try" : " tries") + "; " +
+         (s.content.empty() ? std::string("empty") : "holds " + esc(s.content)) + ")";
 }
 
 }  // namespace
@@ -89,21 +45,13 @@ bool prepareReportDir(const std::string& dir, std::string& why) { return makeDir
 
 bool writeReport(const std::string& dir, World& world, const RunResult& run, std::string& why) {
   SimRobot& robot = world.robot();
-  // the platform's paths on the map
-  platform::SvgScene scene;
-  scene.map = &robot.map();
-  scene.planner = &robot.platformSim().platform.planner();
-  scene.tangentGraph = false;
-  for (const auto& d : robot.drives()) {
-    platform::Path p;
-    for (const auto& [x, y] : d.path) p.points.emplace_back(x, y);
-    scene.paths.push_back(std::move(p));
-    for (const auto& [x, y] : d.truth) scene.truth.push_back({x, y, 0});
-    for (const auto& [x, y] : d.estimate) scene.estimate.push_back({x, y, 0});
-  }
-  if (auto st = platform::writeSvg(dir + "/platform.svg", scene); !st) {
-    why = st.error().message;
-    return false;
+  const MapPicture map = mapPicture(robot.map(), &robot.platformSim().platform.planner(), robot.drives());
+  {
+    std::ofstream svg(dir + "/platform.svg");
+    if (!(svg << map.svg)) {
+      why = "cannot write " + dir + "/platform.svg";
+      return false;
+    }
   }
   std::ofstream html(dir + "/index.html");
   if (!html) {
@@ -112,46 +60,81 @@ bool writeReport(const std::string& dir, World& world, const RunResult& run, std
   }
   html << "<!doctype html><html><head><meta charset='utf-8'><title>labseq dry run</title>"
           "<style>body{font-family:sans-serif;margin:2em;max-width:1000px}td,th{padding:2px 8px;text-align:left}"
-          "pre{background:#f4f4f4;padding:8px}</style></head><body>\n";
+          "td.n{text-align:right}pre{background:#f4f4f4;padding:8px}figure{display:inline-block;margin:4px;width:320px;vertical-align:top}"
+          "figcaption{font-size:12px}</style></head><body>\n";
   html << "<h1>Dry run: " << (run.ok ? "succeeded" : "FAILED") << "</h1>\n";
-  html << "<p>Simulated " << run.simSeconds << " s in " << run.wallSeconds << " s wall time ("
-       << (run.wallSeconds > 0 ? run.simSeconds / run.wallSeconds : 0) << "x).</p>\n";
+  html << "<p>Simulated " << formatFixed(run.simSeconds, 1) << " s in " << formatFixed(run.wallSeconds, 2) << " s wall time ("
+       << (run.wallSeconds > 0 ? formatSignificant(run.simSeconds / run.wallSeconds, 3) : std::string("0")) << "x faster than real time).</p>\n";
   if (!run.ok) html << "<p><b>Failed in " << esc(run.where) << ":</b> " << esc(run.error) << "</p>\n";
-  html << "<h2>Timeline</h2>\n" << timelineSvg(run);
+  html << "<h2>Timeline</h2>\n" << timelinePicture(run);
+
+  html << "<h2>Operator messages</h2>\n";
+  if (robot.operatorMessages().empty()) html << "<p>The scripts sent no message.</p>\n";
+  else {
+    html << "<table class='messages'><tr><th>time s</th><th>message</th></tr>\n";
+    for (const auto& m : robot.operatorMessages())
+      html << "<tr><td class='n'>" << formatFixed(m.time, 1) << "</td><td>" << esc(m.text) << "</td></tr>\n";
+    html << "</table>\n";
+  }
+
   html << "<h2>Final state</h2><pre>" << esc(world.gate().describe()) << "\n\n" << esc(robot.deviceSummary()) << "</pre>\n";
   const auto& s = robot.sample();
-  html << "<h2>Sample record</h2><table><tr><th>sample tube</th><td>" << esc(s.sampleTube) << "</td></tr><tr><th>centrifuged</th><td>"
-       << s.spunSeconds << " s</td></tr><tr><th>CEDEX</th><td>" << esc(s.cedexTube) << (s.counted ? "" : " (no count)") << " "
-       << (s.counted ? std::to_string(s.cellCount) + " cells/ml, viability " + std::to_string(s.viability) + " %" : std::string())
-       << "</td></tr><tr><th>supernatant tube</th><td>" << esc(s.supernatantTube) << "</td></tr><tr><th>fridge</th><td>" << esc(s.fridgePlace)
-       << "</td></tr></table>\n";
-  html << "<h2>Platform</h2><p>Planned paths (lines), ground truth and estimate.</p><img src='platform.svg' style='max-width:100%'>\n";
-  html << "<table><tr><th>drive</th><th>start s</th><th>end s</th><th>reported deviation dx, dy (mm), dphi (deg)</th></tr>\n";
+  html << "<h2>Sample record</h2><table class='sample'><tr><th>sample tube</th><td>" << (s.sampled ? esc(s.sampleTube) : "-")
+       << "</td></tr><tr><th>centrifuged</th><td>" << formatFixed(s.spunSeconds, 0) << " s</td></tr><tr><th>CEDEX</th><td>"
+       << (s.cedexTube.empty() ? "no tube" : esc(s.cedexTube));
+  if (s.counted) html << ": " << formatSignificant(s.cellCount, 3) << " cells/ml, viability " << formatFixed(s.viability, 1) << " %";
+  else html << " (no count)";
+  html << "</td></tr>\n";
+  // The supernatant tube is the scanned tube that holds supernatant; a scan of any other tube is
+  // shown as what it is.
+  std::string supernatant = "-";
+  for (const auto& sc : robot.scans())
+    if (sc.content == "supernatant") supernatant = esc(sc.tube);
+  html << "<tr><th>supernatant tube</th><td>" << supernatant << "</td></tr>\n";
+  for (const auto& sc : robot.scans()) html << "<tr><th>scanned tube</th><td>" << scanLine(sc) << "</td></tr>\n";
+  html << "<tr><th>fridge</th><td>" << (s.fridgePlace.empty() ? "-" : esc(s.fridgePlace)) << "</td></tr></table>\n";
+
+  html << "<h2>Platform</h2><p>The drives on the lab map (legend and scale below it).</p><img src='platform.svg' style='max-width:100%'>\n";
+  html << "<table class='drives'><tr><th>drive</th><th>start s</th><th>end s</th><th>reported deviation dx, dy (mm), dphi (deg)</th></tr>\n";
   for (const auto& d : robot.drives())
-    html << "<tr><td>" << esc(d.target) << "</td><td>" << d.start << "</td><td>" << d.end << "</td><td>" << d.dx * 1e3 << ", " << d.dy * 1e3
-         << ", " << d.dphi * 57.29577951308232 << "</td></tr>\n";
-  html << "</table>\n<h2>Arm motions per action</h2>\n";
+    html << "<tr><td>" << esc(d.target) << "</td><td class='n'>" << formatFixed(d.start, 1) << "</td><td class='n'>" << formatFixed(d.end, 1)
+         << "</td><td>" << formatFixed(d.dx * 1e3, 1) << ", " << formatFixed(d.dy * 1e3, 1) << ", " << formatFixed(d.dphi * kDeg, 2) << "</td></tr>\n";
+  html << "</table>\n<h2>Arm motions per action</h2>\n"
+          "<p>The tool centre's path of every motion, in the arm base frame. The margin is the closest any joint comes to its limit in the "
+          "action's own motions; the park pose keeps joint "
+       << robot.parkJoint() << " " << formatFixed(robot.parkJointMargin() * kDeg, 1)
+       << " deg from its limit, and an approach from it or a retreat to it counts only where it comes closer elsewhere.</p>\n";
   for (const auto& a : run.actions) {
     std::vector<const ArmMotionRecord*> ms;
-    double margin = 1e9;
+    const ArmMotionRecord* closest = nullptr;
     for (const auto& m : robot.armMotions())
       if (m.start >= a.start && m.start <= a.end) {
         ms.push_back(&m);
-        margin = std::min(margin, m.jointMargin);
+        if (m.planned && !m.atPark && (!closest || m.jointMargin < closest->jointMargin)) closest = &m;
       }
     if (ms.empty()) continue;
-    html << "<h3>" << esc(a.name) << "</h3><p>" << ms.size() << " motions; smallest joint-limit margin " << margin * 57.29577951308232
-         << " deg</p>\n" << armSvg(ms);
+    html << "<h3>" << esc(a.name) << "</h3><p class='margin'>" << ms.size() << " motions; smallest joint-limit margin ";
+    if (closest) html << formatFixed(closest->jointMargin * kDeg, 1) << " deg (joint " << closest->joint << ", " << esc(closest->kind) << ")";
+    else html << formatFixed(robot.parkJointMargin() * kDeg, 1) << " deg (joint " << robot.parkJoint() << ", in the park pose)";
+    html << "</p>\n" << armPicture(ms);
   }
-  html << "<h2>Vision snapshots</h2>\n";
+  html << "<h2>Vision snapshots</h2>\n<p>Circles: the regions the vision engine found, in their color; white crosses: the wanted model's "
+          "points where the match put them; dashed ring: the centred region or the chosen slot.</p>\n";
   for (const auto& sn : robot.snapshots()) {
-    std::string rel = sn.file.substr(sn.file.rfind('/') + 1);
-    html << "<figure style='display:inline-block'><img src='snapshots/" << esc(rel) << "' width='320'><figcaption>" << sn.time << " s: "
-         << esc(sn.what) << " " << esc(sn.device) << "</figcaption></figure>\n";
+    const std::string rel = "snapshots/" + sn.file.substr(sn.file.rfind('/') + 1);
+    const TimelineEntry* cmd = lookCommand(run, sn.time);
+    html << "<figure>" << snapshotPicture(sn, rel) << "<figcaption>" << formatFixed(sn.time, 1) << " s: <b>"
+         << (cmd ? esc(cmd->command) : sn.what + " look") << " " << esc(sn.device) << "</b>";
+    if (cmd) html << " (" << esc(cmd->file.substr(cmd->file.rfind('/') + 1)) << ":" << cmd->line << ")";
+    html << (sn.ok ? ": " : ": <b>refused</b>: ") << esc(sn.result) << ", " << sn.regions.size() << " regions</figcaption></figure>\n";
   }
   html << "<h2>Events</h2><pre>";
   for (const auto& e : robot.events()) html << esc(e) << "\n";
   html << "</pre></body></html>\n";
+  if (!html) {
+    why = "error writing " + dir + "/index.html";
+    return false;
+  }
   return true;
 }
 

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "devices/arm/controller.hpp"
+#include "devices/arm/kinematics.hpp"
 #include "devices/arm/pa10_model.hpp"
 #include "devices/arm/sim_backend.hpp"
 #include "devices/vision/engine.hpp"
@@ -143,7 +144,10 @@ const platform::DryRun& SimRobot::platformSim() const { return *plat_; }
 
 void SimRobot::note(std::string text) { events_.push_back(fmt("[%8.2f s] ", now_) + text); }
 
-void SimRobot::message(std::string_view text) { messages_.push_back(fmt("[%8.2f s] ", now_) + std::string(text)); }
+void SimRobot::message(std::string_view text) {
+  messages_.push_back(fmt("[%8.2f s] ", now_) + std::string(text));
+  operatorMessages_.push_back({now_, std::string(text)});
+}
 
 bool SimRobot::setup(const vm::Program& program, std::string& why) {
   prog_ = &program;
@@ -426,6 +430,9 @@ double SimRobot::minJointMargin() const {
   return m;
 }
 
+double SimRobot::parkJointMargin() const { return arm::jointLimitMargin(*model_, model_->park).margin; }
+int SimRobot::parkJoint() const { return arm::jointLimitMargin(*model_, model_->park).joint + 1; }
+
 Eigen::Vector3d SimRobot::lastTrueDeviation() const {
   platform::Deviation d = plat_->trueDeviation();
   return {d.dx, d.dy, d.dphi};
@@ -446,8 +453,14 @@ ActionStatus SimRobot::startArm(const char* what, const Result<>& planned, Error
   r.start = now_;
   r.kind = what;
   r.device = where(stationDev_);
+  // The gripper plans no path: the controller's margin is still the previous motion's.
+  r.planned = std::string_view(what) != "open" && std::string_view(what) != "close";
   r.jointMargin = ctrl_->margin().jointMargin;
   r.joint = ctrl_->margin().joint;
+  // Every approach starts and every retreat ends in the park pose: its margin is the park pose's
+  // unless the path comes closer to a limit elsewhere.
+  r.atPark = (r.kind == "retreat" || (r.kind == "approach" && parked())) && r.joint == parkJoint() &&
+             std::abs(r.jointMargin - parkJointMargin()) < 1e-4;
   r.minManipulability = ctrl_->margin().minManipulability;
   armLog_.push_back(std::move(r));
   lastTcpSample_ = -1;
@@ -903,6 +916,15 @@ struct Look {
 };
 }  // namespace
 
+void SimRobot::keepSnapshot(Snapshot s, const vision::YuvFrame& frame) {
+  s.time = now_;
+  s.file = fmt("%s/look%03zu_%s.png", opt_.snapshotDir.c_str(), snapshots_.size(), s.device.c_str());
+  s.width = frame.width();
+  s.height = frame.height();
+  for (const vision::Region& g : vision_->regions()) s.regions.push_back({g.x, g.y, g.area, vision_->colors().color(g.color).name});
+  if (vision::saveImage(frame, s.file)) snapshots_.push_back(std::move(s));
+}
+
 ActionStatus SimRobot::lookForModel(uint32_t device, builtins::Displacement& out, ErrorText& err) {
   now_ += kLookTime;
   Eigen::Isometry3d res;
@@ -942,11 +964,20 @@ ActionStatus SimRobot::lookForModel(uint32_t device, builtins::Displacement& out
     err.format("camera: %s", st.error().message.c_str());
     return ActionStatus::Failed;
   }
-  if (!opt_.snapshotDir.empty()) {
-    Snapshot s{now_, want.name, "centermodel", fmt("%s/look%03zu_%s.png", opt_.snapshotDir.c_str(), snapshots_.size(), want.name.c_str())};
-    if (vision::saveImage(frame, s.file)) snapshots_.push_back(s);
-  }
   auto c = vision_->confirmModel(frame, want.model);
+  if (!opt_.snapshotDir.empty()) {
+    Snapshot s;
+    s.device = want.name;
+    s.what = "model";
+    s.ok = c.ok();
+    s.result = c ? "LSE " + vision::formatPixels(c->lse) : c.error().message;
+    // the wanted model where the match put it (also when the match was refused: it shows why)
+    if (const int m = vision_->matcher().find(want.model); m >= 0 && vision_->analyse(frame).ok())
+      for (const vision::DeviceMatch& dm : vision_->ranking())
+        if (dm.model == m && dm.found)
+          for (const vision::ModelPoint& p : vision_->matcher().model(m).points) s.modelPoints.push_back(vision_->matcher().project(dm.fit, p.x, p.y));
+    keepSnapshot(std::move(s), frame);
+  }
   if (!c) {
     err.format("device %s: %s", want.name.c_str(), c.error().message.c_str());
     return ActionStatus::Failed;
@@ -973,6 +1004,24 @@ ActionStatus SimRobot::lookForRegion(uint32_t color, builtins::Displacement& out
     return ActionStatus::Failed;
   }
   auto r = vision_->centerRegion(frame, name);
+  if (!opt_.snapshotDir.empty()) {
+    Snapshot s;
+    s.device = devs_[seen].name;
+    s.what = "region";
+    s.ok = r.ok();
+    s.result = r ? name : r.error().message;
+    if (r) {  // the centred region: the one of that color nearest the image centre
+      const vision::CameraModel& cm = vision_->camera();
+      const int want = vision_->colors().find(name);
+      double best = 1e300;
+      for (const vision::Region& g : vision_->regions())
+        if (g.color == want && std::hypot(g.x - cm.cx, g.y - cm.cy) < best) {
+          best = std::hypot(g.x - cm.cx, g.y - cm.cy);
+          s.target = {g.x, g.y};
+        }
+    }
+    keepSnapshot(std::move(s), frame);
+  }
   if (!r) {
     err.format("device %s: %s", devs_[seen].name.c_str(), r.error().message.c_str());
     return ActionStatus::Failed;
@@ -1002,6 +1051,20 @@ ActionStatus SimRobot::lookForSlot(uint32_t device, bool full, builtins::Displac
       return ActionStatus::Failed;
     }
     auto s = vision_->selectSlot(frame, d.model, full ? vision::SlotState::Full : vision::SlotState::Free);
+    if (!opt_.snapshotDir.empty()) {
+      Snapshot sn;
+      sn.device = d.name;
+      sn.what = "slot";
+      sn.ok = s.ok();
+      sn.result = s ? fmt("%s slot %d", full ? "full" : "free", s->slot + 1) : s.error().message;
+      if (s) {
+        const vision::Model& m = vision_->matcher().model(vision_->matcher().find(d.model));
+        for (const vision::ModelPoint& p : m.points) sn.modelPoints.push_back(vision_->matcher().project(s->device.fit, p.x, p.y));
+        if (s->slot >= 0 && static_cast<std::size_t>(s->slot) < m.slots.size())
+          sn.target = vision_->matcher().project(s->device.fit, m.slots[s->slot].x, m.slots[s->slot].y);
+      }
+      keepSnapshot(std::move(sn), frame);
+    }
     if (!s) {
       err.format("device %s: %s", d.name.c_str(), s.error().message.c_str());
       return ActionStatus::Failed;
@@ -1221,6 +1284,7 @@ ActionStatus SimRobot::stepBarcode(double until, ErrorText& err) {
   if (readable) {
     sample_.supernatantTube = t.id;
     sample_.barcodeRead = true;
+    scans_.push_back({now_, d.name, t.id, t.content, barcodeTries_});
     note(fmt("scanner read %s after %d tries", t.id.c_str(), barcodeTries_));
     act_ = Act::None;
     return ActionStatus::Succeeded;

@@ -29,6 +29,7 @@ namespace labseq::vision {
 class VisionEngine;
 class SimCamera;
 struct LabData;
+struct YuvFrame;
 }  // namespace labseq::vision
 
 namespace labseq::lab {
@@ -90,8 +91,10 @@ struct ArmMotionRecord {
   double start = 0, end = 0;
   std::string kind;
   std::string device;             // the station's device
-  double jointMargin = 0;         // rad, closest distance to a joint limit along the path
-  int joint = 0;
+  bool planned = true;            // false for the gripper: no path, no margin of its own
+  double jointMargin = 0;         // rad, closest distance to a joint limit along the path (planned motions)
+  int joint = 0;                  // 1-based, the joint where that is
+  bool atPark = false;            // that closest point is the park pose (an approach from it, a retreat to it)
   double minManipulability = 0;
   std::vector<Eigen::Vector3d> tcp;  // sampled every 20 ms when recording
 };
@@ -104,10 +107,35 @@ struct PlatformRecord {
   double dx = 0, dy = 0, dphi = 0;                   // reported deviation
 };
 
+// What the vision engine found in a look, in the image's luma pixels (for the report's overlay).
+struct SnapshotRegion {
+  double x = 0, y = 0, area = 0;  // centre of gravity and area
+  std::string color;
+};
+
 struct Snapshot {  // a vision look, for the report
   double time = 0;
-  std::string device, what;
-  std::string file;  // PNG written when LabOptions::snapshotDir is set
+  std::string device;
+  std::string what;   // the kind of look: "model" (centermodel, confirmmodel), "region" (centerregion), "slot" (selectslot)
+  std::string file;   // PNG written when LabOptions::snapshotDir is set
+  int width = 0, height = 0;                 // of the image
+  std::vector<SnapshotRegion> regions;       // every region the engine found
+  std::vector<Eigen::Vector2d> modelPoints;  // the wanted model's points where the match put them (empty: no match)
+  Eigen::Vector2d target{-1, -1};            // centerregion: the region it centres; selectslot: the chosen slot (image px)
+  std::string result;                        // "LSE 0.42 px", "slot 3" or the engine's refusal
+  bool ok = false;
+};
+
+struct ScanRecord {  // a barcode read by a scanner
+  double time = 0;
+  std::string device, tube;
+  std::string content;  // what the tube held when read: "supernatant", "sample", "" (empty), ...
+  int tries = 0;
+};
+
+struct OperatorMessage {  // a script's `message` text, for the report
+  double time = 0;
+  std::string text;
 };
 
 class SimRobot final : public builtins::Robot, public vm::Host {
@@ -152,7 +180,9 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   double time() const { return now_; }  // simulated seconds since the start
   const SampleRecord& sample() const { return sample_; }
   void settle();  // brings lazily computed device results (the CEDEX count) up to now()
-  const std::vector<std::string>& messages() const { return messages_; }
+  const std::vector<std::string>& messages() const { return messages_; }  // "[  12.34 s] text"
+  const std::vector<OperatorMessage>& operatorMessages() const { return operatorMessages_; }
+  const std::vector<ScanRecord>& scans() const { return scans_; }
   const std::vector<std::string>& events() const { return events_; }  // fault and recovery notes
   const std::vector<ArmMotionRecord>& armMotions() const { return armLog_; }
   const std::vector<PlatformRecord>& drives() const { return driveLog_; }
@@ -162,6 +192,9 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   const platform::DryRun& platformSim() const;
   // The arm's smallest joint-limit margin (rad) over all motions so far.
   double minJointMargin() const;
+  // The park pose's margin (rad) to the nearest joint limit, and that joint (1-based).
+  double parkJointMargin() const;
+  int parkJoint() const;
   // The true pose error of the platform at its last stop (x, y in m, phi in rad).
   Eigen::Vector3d lastTrueDeviation() const;
   bool parked() const;
@@ -187,6 +220,7 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   Eigen::Isometry3d trueFrame(int dev) const;
   Eigen::Isometry3d placePose(int dev, int place) const;  // true grip pose in the arm base frame
   int visibleDevice(Eigen::Isometry3d& residual) const;
+  void keepSnapshot(Snapshot s, const vision::YuvFrame& frame);  // with the engine's regions of the last look
   std::string where(int dev) const;
   void note(std::string text);
 
@@ -239,6 +273,8 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   std::vector<ArmMotionRecord> armLog_;
   std::vector<PlatformRecord> driveLog_;
   std::vector<Snapshot> snapshots_;
+  std::vector<OperatorMessage> operatorMessages_;
+  std::vector<ScanRecord> scans_;
 };
 
 }  // namespace labseq::lab
