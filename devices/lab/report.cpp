@@ -24,13 +24,17 @@ std::string esc(const std::string& s) { return escapeXml(s); }
 
 constexpr double kDeg = 57.29577951308232;  // deg per rad
 
-// The vision command of the timeline that made a snapshot (the innermost one running at its time).
-const TimelineEntry* lookCommand(const RunResult& run, double t) {
+// The vision command of the timeline that made a snapshot: the one of its kind running at its time
+// (a command may start at the instant the previous one's last look ends).
+const TimelineEntry* lookCommand(const RunResult& run, const Snapshot& sn) {
+  auto ofKind = [&](const std::string& c) {
+    if (sn.what == "model") return c == "centermodel" || c == "confirmmodel";
+    if (sn.what == "region") return c == "centerregion";
+    return sn.what == "slot" && c == "selectslot";
+  };
   const TimelineEntry* found = nullptr;
   for (const auto& e : run.timeline)
-    if ((e.command == "centermodel" || e.command == "confirmmodel" || e.command == "centerregion" || e.command == "selectslot") &&
-        e.start <= t + 1e-9 && t <= e.end + 1e-9)
-      found = &e;
+    if (ofKind(e.command) && e.start <= sn.time + 1e-9 && sn.time <= e.end + 1e-9) found = &e;
   return found;
 }
 
@@ -122,7 +126,7 @@ bool writeReport(const std::string& dir, World& world, const RunResult& run, std
           "points where the match put them; dashed ring: the centred region or the chosen slot.</p>\n";
   for (const auto& sn : robot.snapshots()) {
     const std::string rel = "snapshots/" + sn.file.substr(sn.file.rfind('/') + 1);
-    const TimelineEntry* cmd = lookCommand(run, sn.time);
+    const TimelineEntry* cmd = lookCommand(run, sn);
     html << "<figure>" << snapshotPicture(sn, rel) << "<figcaption>" << formatFixed(sn.time, 1) << " s: <b>"
          << (cmd ? esc(cmd->command) : sn.what + " look") << " " << esc(sn.device) << "</b>";
     if (cmd) html << " (" << esc(cmd->file.substr(cmd->file.rfind('/') + 1)) << ":" << cmd->line << ")";

@@ -61,6 +61,9 @@ MapPicture mapPicture(const platform::Map& map, const platform::Planner* planner
   platform::Box box;
   for (const auto& ob : map.obstacles())
     for (const auto& v : ob.polygon) box.add(v);
+  if (planner)
+    for (const auto& p : planner->expanded())
+      for (const auto& v : p) box.add(v);
   for (const auto& d : drives)
     for (const auto& [x, y] : d.path) box.add({x, y});
   if (box.lo.x() > box.hi.x()) box = {{0, 0}, {1, 1}};
@@ -131,6 +134,10 @@ MapPicture mapPicture(const platform::Map& map, const platform::Planner* planner
           best = b;
         }
       }
+    // a label pushed away from its marker gets a leader line to the box's nearest point
+    const double nx = std::clamp(cx, best.x, best.x + best.w), ny = std::clamp(cy, best.y, best.y + best.h);
+    if (std::hypot(nx - cx, ny - cy) > 12)
+      o << "<line x1='" << px(cx) << "' y1='" << px(cy) << "' x2='" << px(nx) << "' y2='" << px(ny) << "' style='stroke:#060;stroke-width:0.8'/>\n";
     pic.texts.push_back(best);
   }
   for (const auto& t : pic.texts) writeText(o, t, "style='font:12px sans-serif;fill:#060'");

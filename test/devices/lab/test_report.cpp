@@ -1,6 +1,7 @@
 // The dry-run report (devices/lab/report.hpp): what a technician reads in index.html and platform.svg.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -172,6 +173,13 @@ TEST_CASE("each snapshot is captioned with its command and script line, under an
   std::set<std::string> commands;
   for (auto m = std::sregex_iterator(r.html.begin(), r.html.end(), caption); m != std::sregex_iterator(); ++m) commands.insert((*m)[1]);
   CHECK(commands == std::set<std::string>{"centermodel", "confirmmodel", "centerregion", "selectslot"});
+  // a caption names the command of its kind of look (selectslot starts when centermodel's last look ends)
+  const auto kinds = [&](const char* what) {
+    return static_cast<int>(std::count_if(snaps.begin(), snaps.end(), [&](const Snapshot& s) { return s.what == what; }));
+  };
+  CHECK(count(r.html, "<b>selectslot ") == kinds("slot"));
+  CHECK(count(r.html, "<b>centerregion ") == kinds("region"));
+  CHECK(count(r.html, "<b>centermodel ") + count(r.html, "<b>confirmmodel ") == kinds("model"));
   CHECK(count(r.html, "<figcaption>") == static_cast<int>(std::distance(std::sregex_iterator(r.html.begin(), r.html.end(), caption), std::sregex_iterator())));
   const auto overlays = svgsWith(r.html, "class='snapshot'");
   CHECK(overlays.size() == snaps.size());
