@@ -18,9 +18,9 @@ struct Ran {
   std::string output;  // stdout and stderr
 };
 
-// Runs `args` with the labseq program in `dir`, stdin not a terminal.
-Ran labseq(const fs::path& dir, const std::string& args) {
-  const std::string cmd = "cd '" + dir.string() + "' && " LABSEQ_BIN " " + args + " </dev/null 2>&1";
+// Runs a shell command in `dir`.
+Ran shell(const fs::path& dir, const std::string& command) {
+  const std::string cmd = "cd '" + dir.string() + "' && " + command + " 2>&1";
   Ran r;
   FILE* p = ::popen(cmd.c_str(), "r");
   REQUIRE(p != nullptr);
@@ -31,6 +31,9 @@ Ran labseq(const fs::path& dir, const std::string& args) {
   r.exit = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
 }
+
+// Runs `args` with the labseq program in `dir`, stdin not a terminal.
+Ran labseq(const fs::path& dir, const std::string& args) { return shell(dir, LABSEQ_BIN " " + args + " </dev/null"); }
 
 std::string readFile(const fs::path& p) {
   std::ifstream in(p);
@@ -74,4 +77,29 @@ TEST_CASE("teach refuses to replace an existing model without --force, and write
   CHECK(forced.exit == 0);
   CHECK(forced.output.find(" -> scripts/models/cedex.model (replaced the previous model)\n") != std::string::npos);
   CHECK(readFile(shipped) == readFile(dir / "mine/cedex.model"));
+}
+
+TEST_CASE("at a terminal teach asks before it replaces a model") {
+  const fs::path dir = fs::temp_directory_path() / "labseq_test_teach_ask";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "scripts");
+  fs::copy("scripts/models", dir / "scripts/models", fs::copy_options::recursive);
+  const fs::path shipped = dir / "scripts/models/cedex.model";
+  const std::string before = "# the shipped model\n" + readFile(shipped);
+  std::ofstream(shipped) << before;
+  REQUIRE(labseq(dir, "vision --simulate cedex cedex.png --out vision").exit == 0);
+  REQUIRE_MESSAGE(shell(dir, "command -v script").exit == 0, "util-linux's script (the test's terminal) is not installed");
+  // script(1) runs teach on a pseudo-terminal and types the answer
+  auto answer = [&](const char* reply) {
+    return shell(dir, "printf '" + std::string(reply) + "\\n' | script -qec '" LABSEQ_BIN " teach cedex cedex.png' /dev/null");
+  };
+  Ran no = answer("n");
+  CHECK(no.exit == 1);
+  CHECK(no.output.find("labseq teach: scripts/models/cedex.model exists; replace it? [y/N] ") != std::string::npos);
+  CHECK(no.output.find("exists and was not replaced") != std::string::npos);
+  CHECK(readFile(shipped) == before);
+  Ran yes = answer("y");
+  CHECK(yes.exit == 0);
+  CHECK(yes.output.find(" -> scripts/models/cedex.model (replaced the previous model)") != std::string::npos);
+  CHECK(readFile(shipped) != before);
 }
