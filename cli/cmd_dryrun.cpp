@@ -66,7 +66,12 @@ void printLab(const lab::SimRobot& robot) {
     std::printf("  CEDEX              tube %s: %.3g cells/ml, viability %.1f %%\n", s.cedexTube.c_str(), s.cellCount, s.viability);
   else
     std::printf("  CEDEX              %s\n", s.cedexTube.empty() ? "no measurement" : ("tube " + s.cedexTube + ": measurement not finished").c_str());
-  std::printf("  supernatant tube   %s\n", s.barcodeRead ? s.supernatantTube.c_str() : "barcode not read");
+  std::string supernatant = "-";
+  for (const auto& scan : robot.scans())  // only a tube that holds supernatant is the supernatant tube
+    if (scan.content == "supernatant") supernatant = scan.tube;
+  std::printf("  supernatant tube   %s\n", supernatant.c_str());
+  for (const auto& scan : robot.scans())
+    std::printf("  scanned tube       %s at %s (%s)\n", scan.tube.c_str(), scan.device.c_str(), scan.content.empty() ? "empty" : scan.content.c_str());
   std::printf("  fridge position    %s\n", s.fridgePlace.empty() ? "-" : s.fridgePlace.c_str());
 }
 
