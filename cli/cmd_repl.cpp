@@ -147,6 +147,14 @@ struct Repl {
     if (d.contains("failures"))
       for (const auto& f : d["failures"])
         std::cout << "  " << f.value("attribute", "") << " is " << f.value("value", "") << ", required " << f.value("required", "") << "\n";
+    auto list = [&](const char* key, const char* label) {
+      if (!d.contains(key) || !d[key].is_array() || d[key].empty()) return;
+      std::cout << "  " << label;
+      for (const auto& v : d[key]) std::cout << " " << v.get<std::string>();
+      std::cout << "\n";
+    };
+    list("unknown_attributes", "unknown now (set with :set once you have looked):");
+    list("reestablished", "re-established from the robot's sensors:");
     if (d.contains("line") && d.value("function", "") != "__repl")
       std::cout << "  at " << d.value("function", "") << " (" << d.value("file", "") << ":" << d.value("line", 0) << "): " << d.value("source", "") << "\n";
   }

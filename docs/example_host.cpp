@@ -219,6 +219,7 @@ int main() {
   Runtime::Options options;
   options.roots = {dir.string()};
   options.journal = dir / "lab.journal";
+  options.createJournal = true;  // a new lab; a real host opens its existing journal (labseq state init makes one)
   // The host registers the standard commands (move, open, close, message, ...) over the robot;
   // a program adds its own devices' commands here.
   options.moreCommands = [&shaker](vm::BuiltinTable& table) { registerShake(table, shaker); };

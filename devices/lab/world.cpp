@@ -24,6 +24,7 @@ bool World::load(std::string& why) {
   Runtime::Options o;
   o.roots = roots_;
   o.journal = journalDir_ / "dryrun.journal";
+  o.createJournal = true;
   o.changes = ChangeDetection::StatEveryFile;
   runtime_ = Runtime::open(std::move(o), *robot_, *robot_, why);
   if (!runtime_) return false;

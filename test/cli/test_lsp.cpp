@@ -146,7 +146,9 @@ TEST_CASE("typing: an edit re-checks the whole database; the unsaved text is use
   // Rename Grip (one character): its caller in another file is now wrong.
   s.lsp->notify("textDocument/didChange", {{"textDocument", {{"uri", s.uri("lib.seq")}, {"version", 2}}}, {"contentChanges", {change(0, 9, 13, "Grab")}}});
   json lib = s.lsp->diagnosticsFor(s.uri("lib.seq"));
-  CHECK(lib["diagnostics"].empty());
+  // No error in lib.seq (the state checker runs beside use.seq's error, so Grab, now called by no
+  // one, may carry its warnings).
+  for (const auto& d : lib["diagnostics"]) CHECK(d["severity"] != 1);
   json use = s.lsp->diagnosticsFor(s.uri("use.seq"));
   CHECK(shown(use["diagnostics"]) == "4:8-12 1 unknown function 'Grip' (did you mean 'Grab'?) [E-unknown-function]\n");
   std::ifstream disk(s.dir.file("lib.seq"));

@@ -133,6 +133,7 @@ TEST_CASE("the runtime refuses exactly the calls the simulation says fail, befor
   Runtime::Options options;
   options.roots = {"scripts", "stdlib"};
   options.journal = dir / "journal.db";
+  options.createJournal = true;  // dir is fresh
   auto rt = Runtime::open(options, robot, robot, error);
   REQUIRE_MESSAGE(rt, error);
   int builtinsRun = 0;

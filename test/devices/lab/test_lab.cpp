@@ -127,7 +127,8 @@ TEST_CASE("faults end in a safe stop naming the line and device, or in a documen
     o.obstacleTimeout = 20;
     Run r = dryRun(o);
     checkSafeStop(r, "obstacle in the path");
-    CHECK(r.result.outcome.unknown.empty());  // a drive changes no attribute
+    // Nothing touched the gripper: if the interrupted action named it, its sensor re-established it.
+    CHECK(r.world->describeState().find("gripper=unknown") == std::string::npos);
   }
   SUBCASE("a device moved by hand up to 1 cm / 5 deg: vision compensates") {
     for (uint64_t seed : {1, 2}) {

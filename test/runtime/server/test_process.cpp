@@ -217,9 +217,11 @@ TEST_CASE("the REPL under tmux: checked lines, completion, :state, Ctrl-C stops 
   tmux("send-keys -t " + session + " C-c");
   CHECK_MESSAGE(waitFor(session, "^C: stopping the motion", 20), capture(session));
   CHECK_MESSAGE(waitFor(session, "aborted", 20), capture(session));
+  // The interrupted function's CHANGES became unknown, and the robot's sensors (docked at the
+  // charger, or the arm parked away from it) re-established holding.
+  CHECK_MESSAGE(waitFor(session, "re-established from the robot's sensors: holding=", 20), capture(session));
   tmux("send-keys -t " + session + " ':state' Enter");
-  // The REPL is still there, and the interrupted function's CHANGES are unknown.
-  CHECK_MESSAGE(waitFor(session, "holding=unknown", 20), capture(session));
+  CHECK_MESSAGE(waitFor(session, "gripper=empty", 20), capture(session));  // the REPL is still there
   tmux("send-keys -t " + session + " ':quit' Enter");
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   tmux("kill-session -t " + session);
