@@ -456,7 +456,13 @@ void Server::Impl::drainEvents() {
       case EvKind::Progress: {
         int64_t id = e.body.value("execution", json(0)).is_number() ? e.body["execution"].get<int64_t>() : 0;
         if (e.body.contains("progress")) {
-          if (executions.count(id)) executions[id]["progress"] = e.body["progress"];
+          if (auto x = executions.find(id); x != executions.end()) {
+            // execution.get while it runs: the record's step and elapsed time follow its progress.
+            const json& p = e.body["progress"];
+            x->second["progress"] = p;
+            x->second["step"] = p.value("step", 0);
+            x->second["elapsed_s"] = p.value("elapsed_s", 0.0);
+          }
           notify(id, "progress", e.body["progress"]);
         }
         break;

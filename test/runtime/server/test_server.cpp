@@ -349,3 +349,26 @@ TEST_CASE("TLS with the operator's certificate; a plain client cannot talk to it
   CHECK_FALSE(s.start(why));
   CHECK(why.find("--plain") != std::string::npos);
 }
+
+TEST_CASE("execution.get follows a running execution; an ended record's progress carries its final status") {
+  Rig rig("execget");
+  rig.robot.ticks = 50;
+  auto c = rig.client(true, true);
+  json r = call(*c, "invoke", {{"function", "Tour"}});
+  REQUIRE(!r.contains("error"));
+  const int64_t id = r["result"]["execution"].get<int64_t>();
+  json x;
+  for (int i = 0; i < 100; ++i) {  // until a progress past the first step has reached the network side
+    x = call(*c, "execution.get", {{"execution", id}})["result"];
+    if (x.value("step", 0) >= 2) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  CHECK(x["status"] == "running");
+  CHECK(x["step"].get<int>() >= 2);
+  CHECK(x["elapsed_s"].get<double>() > 0);
+  CHECK(call(*c, "abort", {{"reason", "test"}})["result"]["status"] == "aborted");
+  json end = waitEnd(*c, id);
+  REQUIRE(end.is_object());
+  CHECK(end["progress"]["status"] == "aborted");
+  CHECK(call(*c, "execution.get", {{"execution", id}})["result"]["progress"]["status"] == "aborted");
+}
