@@ -85,6 +85,12 @@ void addServe(CLI::App& app, int& exitCode) {
     // Typed lines (the `exec` method, labseq repl --connect) are compiled from a scratch file here.
     if (o->local.scratchDir.empty()) o->local.scratchDir = o->local.journal + ".lines";
     std::string why;
+    auto lab = server::openLocalLab(o->local, why);  // first: a missing journal leaves no token file behind
+    if (!lab) {
+      std::cerr << "labseq serve: " << why << "\n";
+      exitCode = 2;
+      return;
+    }
     bool created = false;
     if (!server::loadOrCreateToken(o->tokenFile, o->net.token, why, &created)) {
       std::cerr << "labseq serve: " << why << "\n";
@@ -92,12 +98,6 @@ void addServe(CLI::App& app, int& exitCode) {
       return;
     }
     if (created) std::cerr << "labseq serve: generated a new access token in " << o->tokenFile << " (mode 0600)\n";
-    auto lab = server::openLocalLab(o->local, why);
-    if (!lab) {
-      std::cerr << "labseq serve: " << why << "\n";
-      exitCode = 2;
-      return;
-    }
     o->net.roots = o->local.roots;
     server::Server srv(o->net, *lab->engine, lab->engine->builtins());
     if (!srv.start(why)) {

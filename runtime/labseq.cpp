@@ -151,6 +151,12 @@ Runtime::Runtime(Options options, builtins::Robot& robot, vm::Host& frames)
 Runtime::~Runtime() = default;
 
 std::unique_ptr<Runtime> Runtime::open(Options options, builtins::Robot& robot, vm::Host& frames, std::string& why) {
+  // Refused before anything is created beside it (the state machine says the same at its open).
+  std::error_code ec;
+  if (!options.createJournal && !std::filesystem::exists(std::filesystem::symlink_status(options.journal, ec))) {
+    why = "no journal at " + options.journal.string() + ": create one with labseq state init";
+    return nullptr;
+  }
   if (!options.scratchDir.empty()) {
     if (auto r = ownFolder(options.scratchDir); !r) {
       why = r.error().message;

@@ -88,6 +88,7 @@ TEST_CASE("a missing journal is refused by state, journal and serve, and nothing
   CHECK_MESSAGE(has(serve.out, want), serve.out);
   CHECK_FALSE(fs::exists(j));
   CHECK_FALSE(fs::exists(j + ".watermark"));
+  CHECK(fs::is_empty(dir));  // no token file, no scratch folder for typed lines either
 
   const Run init = runLabseq("state init --journal " + j);
   CHECK_MESSAGE(init.status == 0, init.out);
