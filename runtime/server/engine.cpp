@@ -56,6 +56,25 @@ int codeOf(ErrorCode e) {
 }
 }  // namespace
 
+std::vector<uint64_t> WorkHistogram::snapshot() const {
+  std::vector<uint64_t> out(kBuckets);
+  for (std::size_t i = 0; i < kBuckets; ++i) out[i] = counts[i].load(std::memory_order_relaxed);
+  return out;
+}
+
+uint64_t percentileUs(const std::vector<uint64_t>& counts, double p) {
+  uint64_t total = 0;
+  for (uint64_t c : counts) total += c;
+  if (total == 0) return 0;
+  const auto rank = static_cast<uint64_t>(std::ceil(p * static_cast<double>(total)));
+  uint64_t seen = 0;
+  for (std::size_t i = 0; i < counts.size(); ++i) {
+    seen += counts[i];
+    if (seen >= rank) return (i + 1) * WorkHistogram::kBucketUs;
+  }
+  return counts.size() * WorkHistogram::kBucketUs;
+}
+
 struct Engine::Exec {
   int64_t id = 0;
   std::string function;
@@ -284,10 +303,12 @@ void Engine::loop() {
         stats_.boundaryTicks.fetch_add(1, std::memory_order_relaxed);
         if (over) stats_.boundaryOverruns.fetch_add(1, std::memory_order_relaxed);
         if (workUs > stats_.maxBoundaryWorkUs.load(std::memory_order_relaxed)) stats_.maxBoundaryWorkUs.store(workUs, std::memory_order_relaxed);
+        stats_.boundaryWork.add(workUs);
       } else {
         stats_.motionTicks.fetch_add(1, std::memory_order_relaxed);
         if (over) stats_.misses.fetch_add(1, std::memory_order_relaxed);
         if (workUs > stats_.maxWorkUs.load(std::memory_order_relaxed)) stats_.maxWorkUs.store(workUs, std::memory_order_relaxed);
+        stats_.motionWork.add(workUs);
       }
     }
     if (paced) {

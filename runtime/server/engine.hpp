@@ -8,6 +8,8 @@
 // atomic flag for the emergency stop that the loop tests before every robot poll.
 // The loop never waits for the network: a full event ring keeps events in a loop-side overflow
 // list that is retried next tick.
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -63,9 +65,22 @@ struct EngineOptions {
 // robot is moving): its deadline is the next tick. Ticks at a statement boundary (a command
 // ended or started, a checkstate or a return journaled durably) are counted apart: the robot is
 // at rest there, between two commands.
+// Work per tick in 50 us buckets up to 100 ms (the last bucket holds everything above): written by
+// the loop (relaxed adds), read by anyone for percentiles; snapshot two and subtract for a window.
+struct WorkHistogram {
+  static constexpr uint64_t kBucketUs = 50;
+  static constexpr std::size_t kBuckets = 2000;
+  std::array<std::atomic<uint64_t>, kBuckets> counts{};
+  void add(uint64_t us) { counts[std::min<uint64_t>(us / kBucketUs, kBuckets - 1)].fetch_add(1, std::memory_order_relaxed); }
+  std::vector<uint64_t> snapshot() const;
+};
+// The upper bound (us) of the bucket that holds the p-quantile (0 < p <= 1) of `counts`; 0 if empty.
+uint64_t percentileUs(const std::vector<uint64_t>& counts, double p);
+
 struct LoopStats {
   std::atomic<uint64_t> ticks{0}, runningTicks{0}, motionTicks{0}, misses{0}, maxWorkUs{0}, maxLateUs{0}, overflow{0};
   std::atomic<uint64_t> boundaryTicks{0}, boundaryOverruns{0}, maxBoundaryWorkUs{0};
+  WorkHistogram motionWork, boundaryWork;
 };
 
 // The journal records as the server's `journal` method answers them.
