@@ -105,6 +105,8 @@ bool Engine::open(std::string& why) {
   rt_ = Runtime::open(options_.runtime, robot_, frames_, why);
   if (!rt_) return false;
   rt_->setObserver(&Engine::observe, this);
+  journalPath_ = rt_->stateMachine().journal().path();
+  journalSchema_ = rt_->stateMachine().schema();
   publishProgram();
   recover();
   Event st;  // the first snapshot is there before the first client
@@ -277,15 +279,20 @@ void Engine::loop() {
       n.body = {{"text", std::string(t.notice.text.data())}, {"source", t.fromScript ? "script" : "robot"}, {"execution", exec_ ? json(exec_->id) : json(nullptr)}};
       emit(std::move(n));
     }
+    // One snapshot per tick at most (no journal reads: the state machine's values and the loop's
+    // own counters); a progress event and the status snapshot share it.
     if (exec_ && (statusDirty_ || seconds(Clock::now() - lastProgress_) >= options_.progressInterval)) {
       lastProgress_ = Clock::now();
       Event p;
       p.kind = EvKind::Progress;
       p.body = statusJson();
+      Event s;
+      s.kind = EvKind::Status;
+      s.body = p.body;
       emit(std::move(p));
-      statusDirty_ = true;  // the snapshot follows
-    }
-    if (statusDirty_) {
+      emit(std::move(s));
+      statusDirty_ = false;
+    } else if (statusDirty_) {
       Event s;
       s.kind = EvKind::Status;
       s.body = statusJson();
@@ -395,37 +402,10 @@ void Engine::handle(Command& c) {
       statusDirty_ = true;
       return reply(c.ticket, {{"attributes", attributesJson()}});
     }
-    case CmdKind::Journal: {
-      state::HistoryFilter filter;
-      filter.limit = c.limit;
-      if (!c.text.empty()) {
-        filter.kind = state::parseKind(c.text);
-        if (!filter.kind) return replyError(c.ticket, code::kInvalidParams, "unknown journal record kind '" + c.text + "'");
-      }
-      auto rows = rt_->stateMachine().journal().history(filter);
-      if (!rows) return replyError(c.ticket, code::kInternal, rows.error().message);
-      return reply(c.ticket, {{"records", journalJson(*rows)}});
-    }
     case CmdKind::Shutdown:
       quit_ = true;
       return reply(c.ticket, {{"shutdown", true}});
   }
-}
-
-json journalJson(const std::vector<state::Record>& rows) {
-  json out = json::array();
-  for (const auto& r : rows) {
-    json j = {{"seq", r.seq}, {"time_ns", r.timeNs}, {"kind", std::string(state::to_string(r.kind))}, {"text", state::formatRecord(r)}};
-    if (!r.function.empty()) j["function"] = r.function;
-    if (r.outcome) j["outcome"] = std::string(state::to_string(*r.outcome));
-    if (r.invocation) j["invocation"] = r.invocation;
-    if (!r.attribute.empty()) j["attribute"] = r.attribute;
-    if (!r.key.empty()) j["key"] = r.key, j["value"] = json::parse(r.value, nullptr, false);
-    if (!r.message.empty()) j["message"] = r.message;
-    if (!r.who.empty()) j["who"] = r.who;
-    out.push_back(std::move(j));
-  }
-  return out;
 }
 
 void Engine::beginInvocation(uint64_t ticket, const RunRequest& request) {

@@ -14,8 +14,10 @@
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -28,17 +30,16 @@
 
 namespace labseq::server {
 
-enum class CmdKind : uint8_t { Invoke, Exec, Pause, Resume, Step, Abort, EStop, EStopReset, Reload, StateSet, Journal, Shutdown };
+enum class CmdKind : uint8_t { Invoke, Exec, Pause, Resume, Step, Abort, EStop, EStopReset, Reload, StateSet, Shutdown };
 
 struct Command {
   CmdKind kind = CmdKind::Invoke;
   uint64_t ticket = 0;            // the reply carries it back
   std::string function;           // Invoke: the function; Exec: the source lines
   std::vector<std::string> args;
-  std::string text;               // reason / attribute / journal kind
+  std::string text;               // reason / attribute
   std::string value;              // StateSet: value
   std::string who;                // the client (for the journal)
-  int64_t limit = 0;
   bool flag = false;              // Step: on/off
   double speed = 1;               // Exec: speed scale (pushspeed) around the lines
 };
@@ -83,9 +84,6 @@ struct LoopStats {
   WorkHistogram motionWork, boundaryWork;
 };
 
-// The journal records as the server's `journal` method answers them.
-json journalJson(const std::vector<state::Record>& rows);
-
 class Engine {
  public:
   Engine(EngineOptions options, builtins::Robot& robot, vm::Host& frames);
@@ -108,6 +106,10 @@ class Engine {
   // The commands the scripts are checked against (after open()).
   const vm::BuiltinTable& builtins() const { return rt_->builtins(); }
   double tick() const { return options_.tick; }
+  // After open(), fixed from then on (any thread): the journal's file and attribute schema, for
+  // readers that must not run on the loop (the server's `journal` method opens its own reader).
+  const std::filesystem::path& journalPath() const { return journalPath_; }
+  const state::Schema& journalSchema() const { return *journalSchema_; }
   // Whether the loop thread got its real-time priority (false if not asked for or not permitted).
   bool realtime() const { return realtime_.load(); }
 
@@ -137,6 +139,8 @@ class Engine {
   builtins::Robot& robot_;
   vm::Host& frames_;
   std::unique_ptr<Runtime> rt_;
+  std::filesystem::path journalPath_;
+  std::optional<state::Schema> journalSchema_;
   MpscRing<Command, 1024> commands_;
   SpscRing<Event, 4096> events_;
   std::deque<Event> overflow_;  // loop side only

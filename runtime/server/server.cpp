@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <sys/resource.h>
 #include <thread>
@@ -24,6 +25,7 @@
 #include "runtime/server/auth.hpp"
 #include "runtime/server/engine.hpp"
 #include "runtime/server/log_limit.hpp"
+#include "runtime/state/journal.hpp"
 
 namespace labseq::server {
 
@@ -53,6 +55,7 @@ constexpr std::size_t kPreAuthRead = 1024;  // read buffer of a connection until
 constexpr std::size_t kAuthedRead = 16384;
 constexpr std::size_t kPreAuthQueued = 16384;  // replies queued for a connection until it authenticates
 constexpr int kMaxQueuedLints = 8;             // lint requests waiting for the worker, all clients
+constexpr int kMaxQueuedJournals = 16;         // journal requests waiting for the worker, all clients
 constexpr std::size_t kEstopOnlySlots = 4;     // token holders admitted past --max-clients
 constexpr auto kHousekeeping = std::chrono::milliseconds(100);
 constexpr auto kTrimQuiet = std::chrono::milliseconds(250);  // a burst of closes is over
@@ -127,8 +130,10 @@ struct Server::Impl {
   uint64_t wakeBuf = 0;
   asio::ssl::context ssl;
   std::thread thread;
-  std::thread worker;  // lint
+  // Lint and the journal method: work that must not run on the network thread nor on the loop.
+  std::thread worker;
   asio::io_context workIo;
+  std::optional<state::Journal> journalReader;  // worker thread only: opened at the first journal request
   std::unique_ptr<asio::executor_work_guard<asio::io_context::executor_type>> workGuard;
 
   uint64_t nextSession = 1, nextTicket = 1;
@@ -158,7 +163,7 @@ struct Server::Impl {
     LogLimiter limit{5, std::chrono::seconds(10)};
   };
   Limited wrongToken{"wrong-token attempts"}, dropped{"dropped or refused connections"}, handshakeFailed{"failed TLS handshakes"};
-  int lintsQueued = 0;
+  int lintsQueued = 0, journalsQueued = 0;
   std::size_t waitingAuth = 0;     // connections not closed that have not authenticated
   std::size_t maxWaitingAuth = 1;  // options.maxUnauthenticated, fitted to the descriptor limit at start
   std::size_t closedSinceTrim = 0;
@@ -196,6 +201,7 @@ struct Server::Impl {
   bool lockHeldBy(const Session& s) const { return lockHolder == s.id() && Clock::now() < lockExpiry; }
   const json& functions();
   const json& describe();
+  Result<json> readJournal(const state::HistoryFilter& filter);
   void submit(Session& s, Request& r, Command&& c);
 };
 
@@ -707,6 +713,31 @@ void Server::Impl::dispatch(Session& s, Request& r) {
     });
     return;
   }
+  if (m == "journal") {  // read on the worker, from a read-only journal of its own: the loop never sees it
+    int64_t limit = 50;
+    std::string kind;
+    if (!paramInt(r.params, "limit", limit, perr, false) || !paramString(r.params, "kind", kind, perr, false)) return replyErr(perr.code, perr.message);
+    if (limit < 1 || limit > 10000) return replyErr(code::kInvalidParams, "invalid params: 'limit' must be in 1..10000");
+    state::HistoryFilter filter;
+    filter.limit = limit;
+    if (!kind.empty()) {
+      filter.kind = state::parseKind(kind);
+      if (!filter.kind) return replyErr(code::kInvalidParams, "invalid params: unknown journal record kind '" + lang::printableLine(kind.substr(0, 100)) + "'");
+    }
+    if (journalsQueued >= kMaxQueuedJournals)
+      return replyErr(code::kOverloaded, "overloaded: " + std::to_string(kMaxQueuedJournals) + " journal requests are waiting already; retry");
+    ++journalsQueued;
+    asio::post(workIo, [this, weak = s.weak_from_this(), id = r.id, note = r.notification, filter] {
+      auto result = readJournal(filter);  // the reply is serialized here too: it can be large
+      std::string frame = result ? makeResult(id, {{"records", std::move(*result)}})
+                                 : makeError(id, {code::kInternal, "the journal cannot be read: " + result.error().message, nullptr});
+      asio::post(io, [this, weak, note, frame = std::move(frame)]() mutable {
+        --journalsQueued;
+        if (auto sp = weak.lock(); sp && !note) sp->send(std::move(frame));
+      });
+    });
+    return;
+  }
   if (m == "estop") {
     std::string reason;
     if (!paramString(r.params, "reason", reason, perr, false)) return replyErr(perr.code, perr.message);
@@ -762,16 +793,42 @@ void Server::Impl::dispatch(Session& s, Request& r) {
       return replyErr(perr.code, perr.message);
     log("state.set " + logText(c.text) + "=" + logText(c.value) + " asked by " + s.peer() + ": " + logText(reason));
     c.args.push_back(reason);
-  } else if (m == "journal") {
-    c.kind = CmdKind::Journal;
-    c.limit = 50;
-    if (!paramInt(r.params, "limit", c.limit, perr, false) || !paramString(r.params, "kind", c.text, perr, false))
-      return replyErr(perr.code, perr.message);
-    if (c.limit < 1 || c.limit > 10000) return replyErr(code::kInvalidParams, "invalid params: 'limit' must be in 1..10000");
   } else {
     return replyErr(code::kMethodNotFound, "method not found: '" + lang::printableLine(m.substr(0, 100)) + "'");
   }
   submit(s, r, std::move(c));
+}
+
+// ---- journal (worker thread) ------------------------------------------------------------------
+
+Result<json> Server::Impl::readJournal(const state::HistoryFilter& filter) {
+  if (!journalReader) {
+    auto j = state::Journal::open(engine.journalPath(), engine.journalSchema(), state::Access::ReadOnly);
+    if (!j) return j.error();
+    journalReader.emplace(std::move(*j));
+  }
+  auto rows = journalReader->history(filter);
+  if (!rows) {
+    journalReader.reset();  // reopened by the next request
+    return rows.error();
+  }
+  return journalJson(*rows);
+}
+
+json journalJson(const std::vector<state::Record>& rows) {
+  json out = json::array();
+  for (const auto& r : rows) {
+    json j = {{"seq", r.seq}, {"time_ns", r.timeNs}, {"kind", std::string(state::to_string(r.kind))}, {"text", state::formatRecord(r)}};
+    if (!r.function.empty()) j["function"] = r.function;
+    if (r.outcome) j["outcome"] = std::string(state::to_string(*r.outcome));
+    if (r.invocation) j["invocation"] = r.invocation;
+    if (!r.attribute.empty()) j["attribute"] = r.attribute;
+    if (!r.key.empty()) j["key"] = r.key, j["value"] = json::parse(r.value, nullptr, false);
+    if (!r.message.empty()) j["message"] = r.message;
+    if (!r.who.empty()) j["who"] = r.who;
+    out.push_back(std::move(j));
+  }
+  return out;
 }
 
 // ---- lint ------------------------------------------------------------------------------------

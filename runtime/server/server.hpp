@@ -1,6 +1,6 @@
 #pragma once
 // `labseq serve`: JSON-RPC 2.0 over TCP (or TLS) in front of the runtime loop (docs/server.md).
-// One network thread runs every connection (Asio, standalone); lint runs on a worker thread;
+// One network thread runs every connection (Asio, standalone); lint and journal reads run on a worker thread;
 // the loop (Engine) is reached only through its lock-free rings.
 #include <cstdint>
 #include <functional>
@@ -10,6 +10,7 @@
 
 #include "runtime/vm/builtin.hpp"
 #include "runtime/server/protocol.hpp"
+#include "runtime/state/record.hpp"
 
 namespace labseq::server {
 
@@ -57,6 +58,9 @@ class Server {
 // Whether `path` names a .seq file of the database: a file root itself or a file below a folder
 // root, after resolving ".", ".." and symbolic links. False with `why`.
 bool insideRoots(const std::vector<std::string>& roots, const std::string& path, std::string& why);
+
+// The journal records as the `journal` method answers them.
+json journalJson(const std::vector<state::Record>& rows);
 
 // Lints `source` against the database `roots` (replacing the file `replaces` if given) and returns
 // the diagnostics JSON of `labseq lint --format json` plus "ok" ("ok": false and "error" when

@@ -42,3 +42,50 @@ TEST_CASE("load: 50 clients polling status at 20 Hz while a function runs") {
     CHECK(res.misses == 0);
   CHECK(res.p99 < (kInstrumented ? 0.25 : 0.05));
 }
+
+TEST_CASE("load: journal observers flooding the journal method while a function runs do not reach the loop") {
+  Rig rig("load-journal", 0.01);
+  INFO("loop thread SCHED_FIFO: ", rig.engine->realtime());
+  rig.robot.ticks = 100;
+  LoadResult res = runLoad(*rig.engine, rig.srv->port(), rig.token, "Tour", 50, 20.0, 2.0, 5);
+  std::printf("load+journal: %zu status answered of %zu; %zu journal requests, %zu answered, %zu errors; loop %llu motion ticks, %llu misses, "
+              "max work %llu us; boundary work p99.9 <= %llu us\n",
+              res.answered, res.sent, res.journalSent, res.journalAnswered, res.journalErrors, static_cast<unsigned long long>(res.motionTicks),
+              static_cast<unsigned long long>(res.misses), static_cast<unsigned long long>(res.maxWorkUs),
+              static_cast<unsigned long long>(res.boundaryP999Us));
+  CHECK(res.answered == res.sent);
+  CHECK(res.errors == 0);
+  CHECK(res.journalAnswered > 50);  // the observers were answered throughout, not once per tick
+  CHECK(res.journalAnswered == res.journalSent);
+  CHECK(res.journalErrors == 0);
+  CHECK(res.motionTicks > 50);
+  if (kInstrumented)
+    CHECK(res.misses * 20 <= res.motionTicks);
+  else
+    CHECK(res.misses == 0);
+}
+
+TEST_CASE("journal: answered by the network side from its own reader, even with the loop stopped") {
+  Rig rig("journal-reader");
+  rig.robot.ticks = 5;
+  auto c = rig.client(true, true);
+  json r = call(*c, "invoke", {{"function", "Tour"}});
+  REQUIRE_MESSAGE(!r.contains("error"), r.dump());
+  int64_t id = r["result"]["execution"].get<int64_t>();
+  REQUIRE(waitEnd(*c, id).is_object());
+  rig.engine->stop();  // the loop thread is gone: a command to it would never be answered
+  auto other = rig.client();
+  json j = call(*other, "journal", {{"limit", 100}}, 3);
+  REQUIRE_MESSAGE(j.contains("result"), j.dump());
+  int starts = 0, ends = 0;
+  for (auto& rec : j["result"]["records"]) {
+    starts += rec["kind"] == "start";
+    ends += rec["kind"] == "end";
+  }
+  CHECK(starts == 4);  // Tour's called functions, as the loop committed them
+  CHECK(ends == 4);
+  json samples = call(*other, "journal", {{"limit", 10}, {"kind", "sample"}}, 3)["result"]["records"];
+  REQUIRE(!samples.empty());
+  for (auto& rec : samples) CHECK(rec["kind"] == "sample");
+  CHECK(errorCode(call(*other, "journal", {{"kind", "nonsense"}}, 3)) == labseq::server::code::kInvalidParams);
+}
