@@ -8,12 +8,16 @@
 // atomic flag for the emergency stop that the loop tests before every robot poll.
 // The loop never waits for the network: a full event ring keeps events in a loop-side overflow
 // list that is retried next tick.
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -26,17 +30,16 @@
 
 namespace labseq::server {
 
-enum class CmdKind : uint8_t { Invoke, Exec, Pause, Resume, Step, Abort, EStop, EStopReset, Reload, StateSet, Journal, Shutdown };
+enum class CmdKind : uint8_t { Invoke, Exec, Pause, Resume, Step, Abort, EStop, EStopReset, Reload, StateSet, Shutdown };
 
 struct Command {
   CmdKind kind = CmdKind::Invoke;
   uint64_t ticket = 0;            // the reply carries it back
   std::string function;           // Invoke: the function; Exec: the source lines
   std::vector<std::string> args;
-  std::string text;               // reason / attribute / journal kind
+  std::string text;               // reason / attribute
   std::string value;              // StateSet: value
   std::string who;                // the client (for the journal)
-  int64_t limit = 0;
   bool flag = false;              // Step: on/off
   double speed = 1;               // Exec: speed scale (pushspeed) around the lines
 };
@@ -63,13 +66,23 @@ struct EngineOptions {
 // robot is moving): its deadline is the next tick. Ticks at a statement boundary (a command
 // ended or started, a checkstate or a return journaled durably) are counted apart: the robot is
 // at rest there, between two commands.
+// Work per tick in 50 us buckets up to 100 ms (the last bucket holds everything above): written by
+// the loop (relaxed adds), read by anyone for percentiles; snapshot two and subtract for a window.
+struct WorkHistogram {
+  static constexpr uint64_t kBucketUs = 50;
+  static constexpr std::size_t kBuckets = 2000;
+  std::array<std::atomic<uint64_t>, kBuckets> counts{};
+  void add(uint64_t us) { counts[std::min<uint64_t>(us / kBucketUs, kBuckets - 1)].fetch_add(1, std::memory_order_relaxed); }
+  std::vector<uint64_t> snapshot() const;
+};
+// The upper bound (us) of the bucket that holds the p-quantile (0 < p <= 1) of `counts`; 0 if empty.
+uint64_t percentileUs(const std::vector<uint64_t>& counts, double p);
+
 struct LoopStats {
   std::atomic<uint64_t> ticks{0}, runningTicks{0}, motionTicks{0}, misses{0}, maxWorkUs{0}, maxLateUs{0}, overflow{0};
   std::atomic<uint64_t> boundaryTicks{0}, boundaryOverruns{0}, maxBoundaryWorkUs{0};
+  WorkHistogram motionWork, boundaryWork;
 };
-
-// The journal records as the server's `journal` method answers them.
-json journalJson(const std::vector<state::Record>& rows);
 
 class Engine {
  public:
@@ -93,6 +106,10 @@ class Engine {
   // The commands the scripts are checked against (after open()).
   const vm::BuiltinTable& builtins() const { return rt_->builtins(); }
   double tick() const { return options_.tick; }
+  // After open(), fixed from then on (any thread): the journal's file and attribute schema, for
+  // readers that must not run on the loop (the server's `journal` method opens its own reader).
+  const std::filesystem::path& journalPath() const { return journalPath_; }
+  const state::Schema& journalSchema() const { return *journalSchema_; }
   // Whether the loop thread got its real-time priority (false if not asked for or not permitted).
   bool realtime() const { return realtime_.load(); }
 
@@ -122,6 +139,8 @@ class Engine {
   builtins::Robot& robot_;
   vm::Host& frames_;
   std::unique_ptr<Runtime> rt_;
+  std::filesystem::path journalPath_;
+  std::optional<state::Schema> journalSchema_;
   MpscRing<Command, 1024> commands_;
   SpscRing<Event, 4096> events_;
   std::deque<Event> overflow_;  // loop side only
