@@ -94,7 +94,8 @@ void addDryrun(CLI::App& app, int& exitCode) {
   auto opts = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("dryrun", "Run a function through the host against the simulated lab on simulated time (default: SampleManagement)");
   sub->add_option("function", opts->call, "The function to invoke, then its arguments (e.g. HoldTube pipette 35mm)");
-  sub->add_option("--state", opts->state, "Start from this state: ATTRIBUTE=VALUE (repeatable; the rest is the declared initial state)");
+  sub->add_option("--state", opts->state, "Start from this state: ATTRIBUTE=VALUE (repeatable; the rest is the declared initial state)")
+      ->allow_extra_args(false);  // one per --state, so that FUNCTION ARGS may follow
   sub->add_option("--report", opts->report, "Write an HTML report with SVG pictures and vision snapshots into this directory");
   sub->add_option("--fault", opts->fault, "Inject a fault: none barcode obstacle moved model force lid can drop")
       ->check(CLI::IsMember({"none", "barcode", "obstacle", "moved", "model", "force", "lid", "can", "drop"}));
@@ -102,7 +103,7 @@ void addDryrun(CLI::App& app, int& exitCode) {
   sub->add_option("--seed", opts->seed, "Seed of the simulated sensors' noise");
   sub->add_option("--map", opts->map, "Lab map");
   sub->add_option("--models", opts->models, "Vision models directory");
-  sub->add_option("--db", opts->roots, "Script database roots (default: scripts stdlib)");
+  sub->add_option("--db", opts->roots, "Script database roots (default: scripts stdlib)")->allow_extra_args(false);
   sub->add_flag("--commands", opts->commands, "List every command with its script line, not only the actions");
   sub->add_flag("--no-progress", opts->noProgress, "No progress bar even on a terminal");
   sub->callback([opts, &exitCode] {

@@ -238,9 +238,15 @@ void Engine::loop() {
       auto late = std::chrono::duration_cast<std::chrono::microseconds>(tickStart - next).count();
       if (late > 0 && static_cast<uint64_t>(late) > stats_.maxLateUs.load(std::memory_order_relaxed)) stats_.maxLateUs.store(static_cast<uint64_t>(late), std::memory_order_relaxed);
     }
-    if (estop_.exchange(false, std::memory_order_acq_rel)) doEstop("emergency stop");
+    // The fast path halts the robot before anything else; the estop command that follows it
+    // (who, why) latches and journals it. Without one this tick (a full queue), journal it so.
+    if (estop_.exchange(false, std::memory_order_acq_rel)) {
+      robot_.halt();
+      estopPending_ = true;
+    }
     Command c;
     for (int n = 0; n < 64 && commands_.pop(c); ++n) handle(c);
+    if (estopPending_) doEstop("emergency stop");
     const bool running = exec_ && rt_->running();
     boundary_ = false;
     if (running && !paused_ && !latched_) {
@@ -468,6 +474,7 @@ void Engine::abortRunning(const std::string& reason, const std::string& who) {
 }
 
 void Engine::doEstop(const std::string& reason, const std::string& who) {
+  estopPending_ = false;
   latched_ = true;
   latchReason_ = reason;
   rt_->emergencyStop(reason, who.empty() ? "operator" : who);

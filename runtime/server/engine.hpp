@@ -135,6 +135,7 @@ class Engine {
   bool paused_ = false, stepMode_ = false;
   uint64_t pauses_ = 0;  // statement boundaries paused at in step mode (progress.pause): each one is prompted once
   bool latched_ = false;
+  bool estopPending_ = false;  // halted by requestEstop; its command (who, why) journals it this tick
   std::string latchReason_;
   bool statusDirty_ = true;
   bool boundary_ = false;  // this tick crossed a statement boundary

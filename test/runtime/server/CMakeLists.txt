@@ -50,3 +50,16 @@ if(LABSEQ_FUZZ)
   target_link_options(fuzz_protocol PRIVATE -fsanitize=fuzzer,address,undefined)
   labseq_target_defaults(fuzz_protocol)
 endif()
+
+# The one host through its front ends (issue 13): labseq serve over the protocol and labseq repl
+# under tmux: step mode, the REPL's lock and :set, obstacle notices, typed errors, journaled
+# messages and estops.
+if(TARGET labseq_lab AND TARGET labseq)
+  labseq_add_test(labseq_test_server_fronts
+    SOURCES test_fronts.cpp
+    LIBS labseq_server labseq_builtins)
+  add_dependencies(labseq_test_server_fronts labseq)
+  target_compile_definitions(labseq_test_server_fronts PRIVATE
+    LABSEQ_SERVER_TEST_TMP="${server_tmp}"
+    LABSEQ_BIN="$<TARGET_FILE:labseq>")
+endif()

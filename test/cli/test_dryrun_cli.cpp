@@ -1,0 +1,99 @@
+// labseq dryrun as a process (cli/cmd_dryrun.cpp): a function with a starting state, an unknown
+// function, a refusal before anything moved, and the options shared with the other commands.
+#include <doctest/doctest.h>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <string>
+
+namespace {
+
+struct Ran {
+  int exit = -1;
+  std::string output;
+};
+
+Ran dryrun(const std::string& args) {
+  Ran r;
+  FILE* p = ::popen((std::string(LABSEQ_BIN) + " dryrun --no-progress " + args + " </dev/null 2>&1").c_str(), "r");
+  REQUIRE(p != nullptr);
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+  const int status = ::pclose(p);
+  r.exit = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+bool has(const Ran& r, const std::string& text) { return r.output.find(text) != std::string::npos; }
+
+}  // namespace
+
+TEST_CASE("dryrun FUNCTION runs it from the declared state; --db is repeatable before or after it") {
+  for (const char* args : {"UnparkCharger", "--db scripts --db stdlib UnparkCharger", "UnparkCharger --db scripts --db stdlib"}) {
+    const Ran r = dryrun(args);
+    INFO(args, "\n", r.output);
+    CHECK(r.exit == 0);
+    CHECK(has(r, "dry run of UnparkCharger on the simulated lab (fault: none, fault seed 1, seed 1)\n"));
+    CHECK(has(r, "final state: holding=false "));
+    CHECK(!has(r, "FAILED"));
+  }
+}
+
+TEST_CASE("dryrun FUNCTION --state ATTR=VALUE starts from that state: PickTubeStorage is not refused") {
+  const Ran refused = dryrun("PickTubeStorage");
+  INFO(refused.output);
+  CHECK(refused.exit == 1);
+  CHECK(has(refused, "PickTubeStorage refused: requires holding=false, but holding is charger"));
+
+  const Ran r = dryrun("PickTubeStorage --state holding=false --db scripts --db stdlib");
+  INFO(r.output);
+  CHECK(has(r, "dry run of PickTubeStorage on the simulated lab"));
+  CHECK(!has(r, "refused"));
+  CHECK(has(r, "  GoTo  "));  // the function's first action ran
+
+  const Ran bad = dryrun("UnparkCharger --state holding");
+  INFO(bad.output);
+  CHECK(bad.exit == 2);
+  CHECK(has(bad, "labseq dryrun: "));
+}
+
+TEST_CASE("dryrun of an unknown function says did you mean and exits 2, with no run text") {
+  const Ran r = dryrun("UnparkChargr");
+  INFO(r.output);
+  CHECK(r.exit == 2);
+  CHECK(r.output == "labseq dryrun: UnparkChargr refused: no function 'UnparkChargr' (did you mean 'UnparkCharger'?)\n");
+}
+
+TEST_CASE("a refusal before anything moved prints no safe stop, no speed-up and no joint margin") {
+  const Ran r = dryrun("ParkCharger");
+  INFO(r.output);
+  CHECK(r.exit == 1);
+  CHECK(has(r, "ParkCharger refused: requires holding=false, but holding is charger"));
+  CHECK(!has(r, "safe stop"));
+  CHECK(!has(r, "faster"));
+  CHECK(!has(r, "joint margin"));
+  CHECK(!has(r, "FAILED in :"));
+}
+
+TEST_CASE("a failure after nothing moved says so; a run that moved the arm reports a real joint margin") {
+  // The simulated platform starts docked at the charger whatever --state says, so GoTo fails
+  // before it moves anything.
+  const Ran r = dryrun("PickTubeStorage --state holding=false");
+  INFO(r.output);
+  CHECK(r.exit == 1);
+  CHECK(has(r, "FAILED in PickTubeStorage:6 > GoTo (stdlib/motions.seq:17): mobile move storage: the platform is docked at charger"));
+  CHECK(has(r, "nothing had moved in this invocation.\n"));
+  CHECK(!has(r, "safe stop"));
+  CHECK(!has(r, "faster"));
+  CHECK(!has(r, "joint margin"));
+  const Ran full = dryrun("");
+  INFO(full.output);
+  CHECK(full.exit == 0);
+  const auto at = full.output.find("arm min joint margin ");
+  REQUIRE(at != std::string::npos);
+  const double deg = std::stod(full.output.substr(at + 21));
+  CHECK(deg > 0);
+  CHECK(deg < 360);
+}
