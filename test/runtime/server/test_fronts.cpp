@@ -240,14 +240,14 @@ TEST_CASE("finding 10: an obstacle reaches subscribed clients as notice notifica
   for (const auto& n : notices) {
     if (n.value("source", "") == "script") continue;
     const std::string text = n.value("text", "");
-    stopped += text.find("obstacle") != std::string::npos && text.find("stopped") != std::string::npos;
-    drove += text.find("driv") != std::string::npos && text.find("on") != std::string::npos;
+    stopped += text.starts_with("the platform stopped for an obstacle at ") && text.ends_with("; it waits up to 300 s for the path to clear");
+    drove += text.starts_with("the obstacle at ") && text.ends_with(" is gone: the platform drives on");
   }
   CHECK(stopped >= 1);
   CHECK(drove >= 1);
   const auto journaled = samples(*watcher, "host.notice");
   REQUIRE(journaled.size() >= 2);
-  CHECK(journaled.front()["value"].value("text", "").find("obstacle") != std::string::npos);
+  CHECK(journaled.front()["value"].value("text", "").starts_with("the platform stopped for an obstacle at "));
   CHECK(journaled.front()["value"]["execution"] == id);
   cl->close();
   watcher->close();
