@@ -2,3 +2,9 @@ labseq_add_test(labseq_test_lab SOURCES test_lab.cpp LIBS labseq_lab labseq_runt
 labseq_add_test(labseq_test_lab_report SOURCES test_report.cpp LIBS labseq_lab labseq_runtime)
 
 labseq_add_bench(bench_lab SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_lab.cpp LIBS labseq_lab labseq_runtime)
+
+# Issue 13's findings 1-7 through the dry run, the embedding API and the server in-process.
+set(lab_tmp ${CMAKE_BINARY_DIR}/tmp/lab)
+file(MAKE_DIRECTORY ${lab_tmp})
+labseq_add_test(labseq_test_host_policy SOURCES test_host_policy.cpp LIBS labseq_lab labseq_runtime labseq_server labseq_builtins)
+target_compile_definitions(labseq_test_host_policy PRIVATE LABSEQ_SERVER_TEST_TMP="${lab_tmp}")
