@@ -74,9 +74,11 @@ Ending wholeSequence(const LabOptions& o) {
 TEST_CASE("finding 1: the 25 steps invoked one by one end as SampleManagement does, and what was measured persists") {
   const auto steps = test::sampleManagementSteps();
   REQUIRE(steps.size() == 25);
-  // Seeds 1 and 2 move a device the arm is guided to through a measured transform: the old host
-  // lost it between HoldTube* and TakeTube* ("collision: the pipette needle hit the rim").
-  for (uint64_t seed : {1, 2, 3, 5}) {
+  // Seeds that move the devices held under through a measured transform (dsampler, dpipette,
+  // dscanner): the old host lost it between HoldTube* and TakeTube* ("collision: the pipette
+  // needle hit the rim"); and one that moves the freezer.
+  const std::pair<uint64_t, std::string> seeds[] = {{1, "sampler"}, {3, "pipette"}, {5, "pipette"}, {6, "scanner"}, {2, "freezer"}};
+  for (const auto& [seed, device] : seeds) {
     CAPTURE(seed);
     LabOptions o;
     o.fault = FaultKind::DeviceMoved;
@@ -85,6 +87,8 @@ TEST_CASE("finding 1: the 25 steps invoked one by one end as SampleManagement do
     World w(o);
     std::string why;
     REQUIRE_MESSAGE(w.load(why), why);
+    REQUIRE_FALSE(w.robot().events().empty());
+    CHECK(w.robot().events()[0].find("device " + device + " moved by hand") != std::string::npos);
     Ending one{true, {}, {}, {}};
     for (std::size_t i = 0; i < steps.size(); ++i) {
       RunResult r = w.run(steps[i]);
