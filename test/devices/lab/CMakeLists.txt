@@ -8,3 +8,8 @@ set(lab_tmp ${CMAKE_BINARY_DIR}/tmp/lab)
 file(MAKE_DIRECTORY ${lab_tmp})
 labseq_add_test(labseq_test_host_policy SOURCES test_host_policy.cpp LIBS labseq_lab labseq_runtime labseq_server labseq_builtins)
 target_compile_definitions(labseq_test_host_policy PRIVATE LABSEQ_SERVER_TEST_TMP="${lab_tmp}")
+# Issue 13's figure: the 25 steps one by one over the server against SampleManagement (docs/host.md).
+labseq_add_bench(bench_one_by_one SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_one_by_one.cpp LIBS labseq_lab labseq_runtime labseq_server labseq_builtins)
+if(TARGET bench_one_by_one)
+  target_compile_definitions(bench_one_by_one PRIVATE LABSEQ_SERVER_TEST_TMP="${lab_tmp}")
+endif()
