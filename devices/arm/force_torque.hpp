@@ -1,0 +1,23 @@
+// The wrist force/torque sensor as the arm controller sees it. Implementations: the simulated
+// sensor (bias, noise and drift) and the ATI Net F/T-class driver (RDT over UDP). Readings are raw:
+// the controller tares them (subtracts a reading taken at rest) before a force move.
+#pragma once
+
+#include <cstdint>
+
+#include "devices/arm/types.hpp"
+
+namespace labseq::arm {
+
+enum class SensorHealth : uint8_t { Ok, Silent, BadFrame, Disconnected, Saturated };
+
+class ForceTorqueSensor {
+ public:
+  virtual ~ForceTorqueSensor() = default;
+  // The newest raw wrench (N, Nm) at the sensor, in the TOOL frame. False when no sample arrived
+  // since the last call. Never blocks, never allocates.
+  virtual bool read(Vector6& wrench) = 0;
+  virtual SensorHealth health() const = 0;
+};
+
+}  // namespace labseq::arm
