@@ -14,6 +14,8 @@ labseq_add_library(labseq_platform STATIC
   mobile_platform.cpp
   dry_run.cpp
   svg.cpp
+  sick_lms_telegram.cpp
+  sick_lms.cpp
 )
 target_link_libraries(labseq_platform PUBLIC labseq_common Eigen3::Eigen Threads::Threads)
 # The EKF's rank-2 covariance updates are the hot loop (budget: 40 us for 20 reflectors); -O2

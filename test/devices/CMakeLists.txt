@@ -1,3 +1,3 @@
-foreach(engine common arm platform vision lab)
+foreach(engine common arm platform vision lab drivers)
   add_subdirectory(${engine})
 endforeach()
