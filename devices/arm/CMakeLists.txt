@@ -12,5 +12,11 @@ labseq_add_library(labseq_arm STATIC
   sim_backend.cpp
   controller.cpp
   realtime_loop.cpp
+  ati_netft.cpp
+  modbus_gripper.cpp
 )
 target_link_libraries(labseq_arm PUBLIC labseq_common Eigen3::Eigen Threads::Threads)
+# The gripper driver speaks Modbus through Debian's libmodbus; nothing else links it.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBMODBUS REQUIRED IMPORTED_TARGET GLOBAL libmodbus)
+target_link_libraries(labseq_arm PRIVATE PkgConfig::LIBMODBUS)
