@@ -43,7 +43,7 @@ class RdtResponder {
   std::atomic<uint32_t> status{0};       // the status word of the records sent
   std::atomic<int32_t> fx{1500000};      // counts
   std::atomic<int32_t> tz{-250000};
-  std::atomic<int> shortDatagrams{0};    // how many 20-byte datagrams to send
+  std::atomic<int> shortDatagrams{0};    // how many 20-byte datagrams to send, then pause
   std::atomic<int> skip{0};              // rdt_sequence numbers to skip (lost datagrams)
 
  private:
@@ -96,7 +96,7 @@ class RdtResponder {
       next = now + std::chrono::milliseconds(1);  // 1 kHz
       uint8_t out[rdt::kRecordSize];
       if (shortDatagrams > 0) {
-        --shortDatagrams;
+        if (--shortDatagrams == 0) paused = true;  // hold still, so that the test sees the state it left
         ::sendto(fd_, out, 20, 0, reinterpret_cast<sockaddr*>(&client), sizeof client);
         continue;
       }
@@ -189,17 +189,24 @@ TEST_CASE("ATI Net F/T driver: streams, scales counts by counts per force and to
 
 TEST_CASE("ATI Net F/T driver: a datagram that is not one record is BadFrame") {
   RdtResponder sensor;
-  auto ft = AtiNetFt::start(optionsFor(sensor.port()));
+  AtiNetFtOptions o = optionsFor(sensor.port());
+  o.silentAfter = 1.0;  // the pause after the bad datagram is not silence here
+  auto ft = AtiNetFt::start(o);
   REQUIRE(ft.ok());
   Vector6 w;
   REQUIRE(waitFor([&] { return (*ft)->read(w); }));
   sensor.paused = true;
   test::sleepSeconds(0.01);
+  while ((*ft)->read(w)) {
+  }
   sensor.shortDatagrams = 1;
   sensor.paused = false;
-  REQUIRE(waitFor([&] { return (*ft)->why().find("a datagram of 20 bytes") != std::string::npos; }));
-  CHECK((*ft)->why().find(deviceName(sensor.port())) == 0);
+  REQUIRE(waitFor([&] { return (*ft)->health() == SensorHealth::BadFrame; }));
+  CHECK((*ft)->why() == deviceName(sensor.port()) + ": a datagram of 20 bytes; RDT records are 36 (record dropped)");
+  CHECK_FALSE((*ft)->read(w));
+  sensor.paused = false;
   REQUIRE(waitFor([&] { return (*ft)->health() == SensorHealth::Ok; }));  // the next record is good
+  CHECK((*ft)->read(w));
 }
 
 TEST_CASE("ATI Net F/T driver: an error status word and counts beyond the rated range are Saturated, not delivered") {

@@ -52,7 +52,7 @@ class RobotiqResponder {
   uint16_t port() const { return port_; }
 
   std::atomic<bool> silent{false};      // receive, never answer
-  std::atomic<int> badReplies{0};       // answers with a wrong transaction id to send
+  std::atomic<bool> badReplies{false};  // answer with a wrong transaction id while set
   std::atomic<bool> dropClient{false};
   std::atomic<uint8_t> fault{0};        // gFLT to report
   std::atomic<int> objectAt{150};       // closing stops on an object at this position (256: none)
@@ -92,8 +92,7 @@ class RobotiqResponder {
         continue;
       }
       if (silent) continue;
-      if (badReplies > 0) {
-        --badReplies;
+      if (badReplies) {
         // A reply for another transaction: MBAP with the transaction id off by one.
         uint8_t reply[15] = {query[0], static_cast<uint8_t>(query[1] + 1), 0, 0, 0, 9, query[6], 0x03, 6};
         (void)!::send(client_, reply, sizeof reply, MSG_NOSIGNAL);
@@ -252,16 +251,19 @@ TEST_CASE("Modbus gripper driver: no reply is Silent, a reply to another transac
   hand.silent = false;
   REQUIRE(waitFor([&] { return (*gripper)->health() == GripperHealth::Ok; }));
 
-  hand.badReplies = 1;
+  hand.badReplies = true;
   REQUIRE(waitFor([&] { return (*gripper)->health() == GripperHealth::BadFrame; }));
-  CHECK((*gripper)->why().find(deviceName(hand.port())) == 0);
+  CHECK((*gripper)->why().find(deviceName(hand.port()) + ": reading the gripper status: ") == 0);
+  hand.badReplies = false;
   REQUIRE(waitFor([&] { return (*gripper)->health() == GripperHealth::Ok; }));
   CHECK(hand.connections == 1);
 }
 
 TEST_CASE("Modbus gripper driver: a dropped connection is Disconnected, then reconnected without a new activation") {
   RobotiqResponder hand;
-  auto gripper = ModbusGripper::start(optionsFor(hand.port()));
+  ModbusGripperOptions o = optionsFor(hand.port());
+  o.reconnectEvery = 0.3;  // long enough to see Disconnected before the reconnection
+  auto gripper = ModbusGripper::start(o);
   REQUIRE(gripper.ok());
   REQUIRE(waitFor([&] { return (*gripper)->health() == GripperHealth::Ok; }));
   hand.dropClient = true;

@@ -293,7 +293,9 @@ TEST_CASE("SICK LMS driver: logs in, streams, and hands out the newest scan") {
 
 TEST_CASE("SICK LMS driver: a bad telegram is dropped with BadFrame, good ones bring it back") {
   ColaResponder lms;
-  auto driver = SickLms::start(optionsFor(lms.port()));
+  SickLmsOptions o = optionsFor(lms.port());
+  o.silentAfter = 2.0;  // the pause around the injected telegram is not silence here
+  auto driver = SickLms::start(o);
   REQUIRE(driver.ok());
   LaserScan scan;
   REQUIRE(waitFor([&] { return (*driver)->takeScan(scan); }));
@@ -324,7 +326,9 @@ TEST_CASE("SICK LMS driver: a bad telegram is dropped with BadFrame, good ones b
 
 TEST_CASE("SICK LMS driver: out-of-range scans and an error device status are refused") {
   ColaResponder lms;
-  auto driver = SickLms::start(optionsFor(lms.port()));
+  SickLmsOptions o = optionsFor(lms.port());
+  o.silentAfter = 2.0;  // the pause around the injected telegram is not silence here
+  auto driver = SickLms::start(o);
   REQUIRE(driver.ok());
   LaserScan scan;
   REQUIRE(waitFor([&] { return (*driver)->takeScan(scan); }));
@@ -363,7 +367,9 @@ TEST_CASE("SICK LMS driver: silence is Silent, the stream's return is Ok") {
 
 TEST_CASE("SICK LMS driver: a dropped connection is Disconnected, then reconnected") {
   ColaResponder lms;
-  auto driver = SickLms::start(optionsFor(lms.port()));
+  SickLmsOptions o = optionsFor(lms.port());
+  o.reconnectEvery = 0.3;  // long enough to see Disconnected before the reconnection
+  auto driver = SickLms::start(o);
   REQUIRE(driver.ok());
   LaserScan scan;
   REQUIRE(waitFor([&] { return (*driver)->takeScan(scan); }));
