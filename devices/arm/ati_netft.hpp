@@ -63,12 +63,14 @@ struct AtiNetFtOptions {
 
 class AtiNetFt final : public ForceTorqueSensor {
  public:
-  // Validates the options and starts the driver thread; it asks for the stream in the background.
+  // Validates the options, opens the UDP socket (an address that does not resolve is refused
+  // here) and starts the driver thread; it asks for the stream in the background.
   static Result<std::unique_ptr<AtiNetFt>> start(AtiNetFtOptions options);
   ~AtiNetFt() override;  // asks the sensor to stop streaming, stops the thread
   AtiNetFt(const AtiNetFt&) = delete;
   AtiNetFt& operator=(const AtiNetFt&) = delete;
 
+  // From one thread only (the control step): the slot has one reader.
   bool read(Vector6& wrench) override;
   SensorHealth health() const override;
   // Why the health is what it is, naming the sensor and its address ("" while all is well).

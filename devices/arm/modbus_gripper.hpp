@@ -79,6 +79,7 @@ class ModbusGripper final : public Gripper {
   // Open or close at the configured speed and force. Taken by the driver thread at its next poll;
   // a command given while the gripper is not Ok is dropped (nothing replays it later).
   void command(bool close) override;
+  // From one thread only (the control step): the slot has one reader.
   GripperReading read() const override;
   GripperHealth health() const override;
   // Why the health is what it is, naming the gripper and its address ("" while all is well).

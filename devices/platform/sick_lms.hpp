@@ -36,6 +36,7 @@ class SickLms final : public LaserScanner {
   SickLms(const SickLms&) = delete;
   SickLms& operator=(const SickLms&) = delete;
 
+  // From one thread only (the control step): the slot has one reader.
   bool takeScan(LaserScan& out) override;
   ScannerHealth health() const override;
   // Why the health is what it is, naming the scanner and its address ("" while all is well).

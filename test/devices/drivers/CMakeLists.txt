@@ -6,5 +6,6 @@ labseq_add_test(labseq_test_drivers
     test_sick_lms.cpp
     test_ati_netft.cpp
     test_modbus_gripper.cpp
+    test_modbus_rtu.cpp
   LIBS labseq_platform labseq_arm PkgConfig::LIBMODBUS)
 labseq_add_bench(bench_drivers SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_drivers.cpp LIBS labseq_platform benchmark::benchmark)
