@@ -1,5 +1,5 @@
 // Platform engine figures: EKF update, tangent-graph build and query, control step cost,
-// accuracy over 100 missions. Run from the repository root (it loads scripts/lab.map):
+// accuracy over 100 missions and at the lab's stations. Run from the repository root (it loads scripts/lab.map):
 //   build/test/devices/platform/bench_platform [--svg lab.svg]
 #include "devices/platform/dry_run.hpp"
 #include "devices/platform/random_map.hpp"
@@ -193,6 +193,37 @@ void benchMissions(const Map& map, const char* svg) {
   }
 }
 
+// Stop error at the lab's stations: 5 runs (seeds) of 4 tours through every station of lab.map,
+// the true position and heading error of each stop.
+void benchStations(const Map& map) {
+  std::vector<double> pos, head;
+  int failed = 0;
+  for (uint32_t seed = 1; seed <= 5; ++seed) {
+    SimConfig sc;
+    sc.seed = 300 + seed;
+    DryRun dr(map, sc);
+    dr.place(map.station("charger")->pose);
+    dr.step(0.01);
+    for (int tour = 0; tour < 4; ++tour)
+      for (size_t i = 0; i < map.stations().size(); ++i) {
+        const Station& s = map.stations()[(i * 5 + static_cast<size_t>(tour) + seed) % map.stations().size()];
+        if (!dr.platform.startMove(s.name)) continue;
+        if (dr.run(0.01, 120) != ActionStatus::Succeeded) {
+          std::printf("move to %s failed: %s\n", s.name.c_str(), dr.platform.failure());
+          ++failed;
+          continue;
+        }
+        const Deviation t = dr.trueDeviation();
+        pos.push_back(std::hypot(t.dx, t.dy));
+        head.push_back(std::abs(t.dphi));
+      }
+  }
+  std::printf("FIGURE station_stop_error (%zu stops at the %zu stations of lab.map, %d failed): position p95 %.2f mm (max %.2f), "
+              "heading p95 %.3f deg (max %.3f)\n",
+              pos.size(), map.stations().size(), failed, quantile(pos, 0.95) * 1e3, quantile(pos, 1.0) * 1e3,
+              quantile(head, 0.95) * 180 / M_PI, quantile(head, 1.0) * 180 / M_PI);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -207,6 +238,7 @@ int main(int argc, char** argv) {
   benchEkf();
   benchPlanner();
   benchLabPlanner(*map);
+  benchStations(*map);
   benchMissions(*map, svg);
   return 0;
 }
