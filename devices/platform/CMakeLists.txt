@@ -9,6 +9,11 @@ labseq_add_library(labseq_platform STATIC
   virtual_can.cpp
   socket_can.cpp
   can_protocol.cpp
+  gyro_sequence.cpp
+  reflector_extraction.cpp
+  scan_obstacles.cpp
+  scan_scene.cpp
+  sim_scanner.cpp
   sim.cpp
   motion.cpp
   mobile_platform.cpp

@@ -62,8 +62,14 @@ bool decodeWheels(const CanFrame& f, uint32_t id, double& r, double& l) {
 }
 
 bool decodeGyro(const CanFrame& f, double& rate) {
+  uint8_t sequence = 0;
+  return decodeGyro(f, rate, sequence);
+}
+
+bool decodeGyro(const CanFrame& f, double& rate, uint8_t& sequence) {
   if (f.id != kGyro || f.dlc != 5) return false;
   rate = get32(f.data) * kGyroScale;
+  sequence = f.data[4];
   return true;
 }
 

@@ -19,5 +19,6 @@ CanFrame gyro(double rate, uint8_t sequence);
 // Decoders check identifier and DLC.
 bool decodeWheels(const CanFrame& f, uint32_t id, double& omegaRight, double& omegaLeft);
 bool decodeGyro(const CanFrame& f, double& rate);
+bool decodeGyro(const CanFrame& f, double& rate, uint8_t& sequence);
 
 }  // namespace labseq::platform::can

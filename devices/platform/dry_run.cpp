@@ -6,7 +6,7 @@ namespace labseq::platform {
 
 DryRun::DryRun(const Map& map, SimConfig simConfig, PlatformConfig config)
     : drivePort(bus.openPort()), controllerPort(bus.openPort()), sim(map, drivePort, simConfig),
-      platform(map, controllerPort, sim, config) {}
+      platform(map, controllerPort, sim.scanner(0), sim.scanner(1), config) {}
 
 void DryRun::place(const Pose2& truth, double sigmaXy, double sigmaPhi) {
   sim.setPose(truth);

@@ -1,5 +1,5 @@
 // A complete simulated platform for tests and dry runs: the simulated drive and gyro talk to the
-// controller over a virtual CAN bus, the simulated scanners feed its EKF.
+// controller over a virtual CAN bus, the simulated scanners hand it raw scans.
 #pragma once
 
 #include "devices/platform/mobile_platform.hpp"

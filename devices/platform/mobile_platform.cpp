@@ -4,12 +4,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 namespace labseq::platform {
 
-MobilePlatform::MobilePlatform(const Map& map, CanBus& bus, LaserScanners& lasers, PlatformConfig config)
-    : map_(map), bus_(bus), lasers_(lasers), cfg_(config), planner_(Planner::build(map, config.planner)),
-      ekf_(config.ekf), motion_(config.motion) {
+MobilePlatform::MobilePlatform(const Map& map, CanBus& bus, LaserScanner& front, LaserScanner& back, PlatformConfig config)
+    : map_(map), bus_(bus), scanners_{&front, &back}, cfg_(config), planner_(Planner::build(map, config.planner)),
+      ekf_(config.ekf), motion_(config.motion), obstacles_(map, config.obstacles) {
   setPose({}, 1.0, 1.0);
 }
 
@@ -19,18 +20,62 @@ void MobilePlatform::setPose(const Pose2& pose, double sigmaXy, double sigmaPhi)
   ekf_.reset(pose, sigmaXy, sigmaPhi, landmarks);
 }
 
-Result<> MobilePlatform::checkSensors() const {
-  char buf[160];
+namespace {
+
+const char* healthText(ScannerHealth h) {
+  switch (h) {
+    case ScannerHealth::Ok: return "ok";
+    case ScannerHealth::Silent: return "silent";
+    case ScannerHealth::BadFrame: return "bad frames";
+    case ScannerHealth::Disconnected: return "disconnected";
+    case ScannerHealth::OutOfRange: return "values out of range";
+  }
+  return "unknown state";
+}
+
+const char* const kScannerName[2] = {"front", "back"};
+
+}  // namespace
+
+bool MobilePlatform::sensorFault(char* buf, size_t size) const {
   if (now_ - lastOdo_ > cfg_.sensorTimeout) {
-    std::snprintf(buf, sizeof buf, "CAN fault: no odometry frame (id 0x%03X) for %.3f s (limit %.3f s)",
-                  can::kOdometry, now_ - lastOdo_, cfg_.sensorTimeout);
-    return Error{ErrorCode::Fault, buf};
+    std::snprintf(buf, size, "CAN fault: no odometry frame (id 0x%03X) for %.3f s (limit %.3f s)", can::kOdometry,
+                  now_ - lastOdo_, cfg_.sensorTimeout);
+    return true;
   }
   if (now_ - lastGyro_ > cfg_.sensorTimeout) {
-    std::snprintf(buf, sizeof buf, "CAN fault: no gyro frame (id 0x%03X) for %.3f s (limit %.3f s)", can::kGyro,
-                  now_ - lastGyro_, cfg_.sensorTimeout);
-    return Error{ErrorCode::Fault, buf};
+    if (gyroSeq_.irregularInWindow() > 0)
+      std::snprintf(buf, size, "CAN fault: no fresh gyro frame (id 0x%03X) for %.3f s (limit %.3f s; stale frames repeat sequence %u)",
+                    can::kGyro, now_ - lastGyro_, cfg_.sensorTimeout, gyroSeq_.last());
+    else
+      std::snprintf(buf, size, "CAN fault: no gyro frame (id 0x%03X) for %.3f s (limit %.3f s)", can::kGyro, now_ - lastGyro_,
+                    cfg_.sensorTimeout);
+    return true;
   }
+  if (gyroSeq_.irregularInWindow() > cfg_.gyroMaxIrregular) {
+    std::snprintf(buf, size,
+                  "CAN fault: gyro stream broken (id 0x%03X): %d frames lost or stale within %.1f s (limit %d; last gap %u -> %u)",
+                  can::kGyro, gyroSeq_.irregularInWindow(), gyroSeq_.windowSeconds, cfg_.gyroMaxIrregular, gyroSeq_.lastGapFrom(),
+                  gyroSeq_.lastGapTo());
+    return true;
+  }
+  for (size_t k = 0; k < 2; ++k) {
+    if (const ScannerHealth h = scanners_[k]->health(); h != ScannerHealth::Ok) {
+      std::snprintf(buf, size, "laser scanner %s: %s", kScannerName[k], healthText(h));
+      return true;
+    }
+    if (now_ - lastScan_[k] > cfg_.scanTimeout) {
+      std::snprintf(buf, size, "laser scanner %s: no scan for %.3f s (limit %.3f s)", kScannerName[k], now_ - lastScan_[k],
+                    cfg_.scanTimeout);
+      return true;
+    }
+  }
+  return false;
+}
+
+Result<> MobilePlatform::checkSensors() const {
+  char buf[200];
+  if (sensorFault(buf, sizeof buf)) return Error{ErrorCode::Fault, buf};
   return {};
 }
 
@@ -113,10 +158,14 @@ void MobilePlatform::readSensors(double dt) {
   ekf_.predict(dt);
   CanFrame f;
   bool odo = false, gyro = false;
-  double rate = 0;
+  double rate = 0, sample = 0;
+  uint8_t sequence = 0;
   while (bus_.receive(f)) {
     if (can::decodeWheels(f, can::kOdometry, wr_, wl_)) odo = true;
-    else if (can::decodeGyro(f, rate)) gyro = true;
+    else if (can::decodeGyro(f, sample, sequence) && gyroSeq_.accept(sequence, now_) == GyroSequence::Verdict::Fresh) {
+      rate = sample;
+      gyro = true;
+    }
   }
   if (odo) {
     lastOdo_ = now_;
@@ -126,8 +175,24 @@ void MobilePlatform::readSensors(double dt) {
     lastGyro_ = now_;
     ekf_.updateGyro(rate);
   }
-  const int n = lasers_.takeScan(scan_.data(), static_cast<int>(scan_.size()));
-  if (n > 0) ekf_.updateReflectors(scan_.data(), n);
+  readScans();
+}
+
+// Each new scan: its reflectors for the EKF, its unexplained points for the obstacle test.
+void MobilePlatform::readScans() {
+  int n = 0;
+  bool any = false;
+  for (size_t k = 0; k < 2; ++k) {
+    if (!scanners_[k]->takeScan(scan_)) continue;
+    any = true;
+    lastScan_[k] = now_;
+    n += extractReflectors(scan_, static_cast<uint8_t>(k), cfg_.reflectors, detections_.data() + n,
+                           static_cast<int>(detections_.size()) - n);
+    obstacles_.update(static_cast<int>(k), scan_, cfg_.ekf.scanners[k], ekf_.pose());
+  }
+  if (!any) return;
+  seen_ = n;
+  if (n > 0) ekf_.updateReflectors(detections_.data(), n);
 }
 
 ActionStatus MobilePlatform::fail() {
@@ -145,18 +210,15 @@ ActionStatus MobilePlatform::step(double dt) {
     command(0, 0);  // keeps the drive's own watchdog fed while standing
     return ActionStatus::Idle;
   }
-  for (const auto& [id, last] : {std::pair{can::kOdometry, lastOdo_}, std::pair{can::kGyro, lastGyro_}})
-    if (now_ - last > cfg_.sensorTimeout) {
-      std::snprintf(failure_.data(), failure_.size(),
-                    "CAN fault: no %s frame (id 0x%03X) for %.3f s (limit %.3f s); platform stopped",
-                    id == can::kGyro ? "gyro" : "odometry", id, now_ - last, cfg_.sensorTimeout);
-      return fail();
-    }
+  if (sensorFault(failure_.data(), failure_.size() - 20)) {
+    std::strcat(failure_.data(), "; platform stopped");
+    return fail();
+  }
 
   const Pose2 p = ekf_.pose();
   if (phase_ == Phase::Moving) {
     const double radius = planner_.radius();
-    const bool seen = lasers_.obstacleIn(motion_.corridor(p, radius, cfg_.obstacleLookahead));
+    const bool seen = obstacles_.in(motion_.corridor(p, radius, cfg_.obstacleLookahead), p);
     if (seen) clearSince_ = now_;
     if (seen && !blocked_) {
       blocked_ = true;

@@ -1,5 +1,6 @@
-// The mobile platform engine: EKF localization on CAN odometry, gyro and laser reflectors,
-// path planning on the lab map, motion execution, CAN watchdog and obstacle stops.
+// The mobile platform engine: EKF localization on CAN odometry, gyro and the reflectors it
+// extracts from raw laser scans, path planning on the lab map, motion execution, CAN and scanner
+// watchdogs, and obstacle stops from scan points the map does not explain.
 // Actions follow docs/CONVENTIONS.md: start_*() validates and refuses with an error (nothing
 // moves), step(dt) advances one control period without allocating, halt() stops.
 #pragma once
@@ -8,10 +9,13 @@
 #include "devices/common/result.hpp"
 #include "devices/platform/can_bus.hpp"
 #include "devices/platform/ekf.hpp"
-#include "devices/platform/lasers.hpp"
+#include "devices/platform/gyro_sequence.hpp"
+#include "devices/platform/laser_scan.hpp"
 #include "devices/platform/map.hpp"
 #include "devices/platform/motion.hpp"
 #include "devices/platform/planner.hpp"
+#include "devices/platform/reflector_extraction.hpp"
+#include "devices/platform/scan_obstacles.hpp"
 
 #include <array>
 #include <functional>
@@ -37,7 +41,11 @@ struct PlatformConfig {
   EkfConfig ekf;
   MotionConfig motion;
   PlannerOptions planner;
-  double sensorTimeout = 0.05;      // s: an odometry or gyro frame older than this is a fault
+  double sensorTimeout = 0.05;      // s: an odometry or fresh gyro frame older than this is a fault
+  int gyroMaxIrregular = 5;         // lost or stale gyro frames within one second that make a fault
+  double scanTimeout = 0.2;         // s without a scan from either scanner while moving is a fault
+  ReflectorShape reflectors;        // what a reflector looks like in a scan
+  ScanObstacleConfig obstacles;     // which scan points are obstacles
   double obstacleTimeout = 300.0;   // s waiting for an obstacle (a person passing) before the action fails
   double obstacleClearTime = 0.5;  // s the corridor must stay free before resuming
   double obstacleLookahead = 0.30;  // m checked beyond the footprint and the braking distance
@@ -47,7 +55,8 @@ struct PlatformConfig {
 
 class MobilePlatform {
  public:
-  MobilePlatform(const Map& map, CanBus& bus, LaserScanners& lasers, PlatformConfig config = {});
+  // The scanners' mounts are config.ekf.scanners[0] (front) and [1] (back).
+  MobilePlatform(const Map& map, CanBus& bus, LaserScanner& front, LaserScanner& back, PlatformConfig config = {});
 
   // Initial localization (e.g. at the charger) with 1-sigma uncertainties.
   void setPose(const Pose2& pose, double sigmaXy = 0.01, double sigmaPhi = 0.01);
@@ -70,33 +79,44 @@ class MobilePlatform {
   const Map& map() const { return map_; }
   const Planner& planner() const { return planner_; }
   const Ekf& ekf() const { return ekf_; }
+  const GyroSequence& gyroSequence() const { return gyroSeq_; }
+  const ScanObstacles& scanObstacles() const { return obstacles_; }
+  int reflectorsSeen() const { return seen_; }  // detections extracted from the latest scans
 
  private:
   enum class Phase { Idle, Moving, Settling };
+  // Why the sensors cannot be trusted now (into buf), or false when they can.
+  bool sensorFault(char* buf, size_t size) const;
   Result<> checkSensors() const;
   ActionStatus fail();  // failure_ holds the reason
   void readSensors(double dt);
+  void readScans();
   void command(double v, double w);
   void begin(const Pose2& target);
 
   const Map& map_;
   CanBus& bus_;
-  LaserScanners& lasers_;
+  std::array<LaserScanner*, 2> scanners_;
   PlatformConfig cfg_;
   Planner planner_;
   Ekf ekf_;
   MotionExecutor motion_;
+  ScanObstacles obstacles_;
+  GyroSequence gyroSeq_;
   std::function<void(const ObstacleEvent&)> onObstacle_;
 
   Phase phase_ = Phase::Idle;
   double now_ = 0, lastOdo_ = 0, lastGyro_ = 0, settleSince_ = 0;
+  std::array<double, 2> lastScan_{};
   double wr_ = 0, wl_ = 0;  // latest measured wheel speeds
   bool blocked_ = false;
   double blockedSince_ = 0, clearSince_ = 0;
   Pose2 target_;
   Path path_;
   Deviation deviation_;
-  std::array<Detection, 64> scan_{};
+  LaserScan scan_;  // scratch for the scan being read
+  std::array<Detection, 64> detections_{};
+  int seen_ = 0;
   std::array<char, 200> failure_{};
 };
 

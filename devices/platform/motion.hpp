@@ -5,7 +5,7 @@
 #pragma once
 
 #include "devices/platform/geometry.hpp"
-#include "devices/platform/lasers.hpp"
+#include "devices/platform/corridor.hpp"
 
 #include <vector>
 

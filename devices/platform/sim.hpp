@@ -1,11 +1,12 @@
 // Simulated platform: differential drive with wheel slip, drive and gyro nodes on a CAN bus,
-// two laser scanners that see reflectors and obstacles. Ground truth is kept for tests.
+// two laser scanners (front, back) that ray-cast the map's walls, the reflectors and the
+// obstacles. Ground truth is kept for tests; the robot sees only CAN frames and raw scans.
 #pragma once
 
 #include "devices/platform/can_bus.hpp"
-#include "devices/platform/lasers.hpp"
 #include "devices/platform/map.hpp"
-#include "devices/platform/planner.hpp"
+#include "devices/platform/scan_scene.hpp"
+#include "devices/platform/sim_scanner.hpp"
 
 #include <array>
 #include <random>
@@ -20,21 +21,22 @@ struct SimConfig {
   double encoderSigma = 0.002;              // rad/s
   double gyroBias = 0.0005;                 // rad/s
   double gyroSigma = 0.002;                 // rad/s
-  double rangeSigma = 0.004;                // m
-  double bearingSigma = 0.002;              // rad
-  double laserRange = 15.0;                 // m
   double sensorPeriod = 0.01;               // s, odometry and gyro frames
   double scanPeriod = 0.025;                // s, 40 Hz
+  SimScannerConfig scanner;                 // both scanners: beams, field of view, range, noise, RSSI
+  ScanSceneConfig scene;                    // reflector size
   double driveWatchdog = 0.1;               // s without a command: the drive stops by itself
   ScannerMount scanners[2] = {{0.30, 0.0, 0.0}, {-0.30, 0.0, M_PI}};
   uint32_t seed = 1;
 };
 
-class SimPlatform : public LaserScanners {
+class SimPlatform {
  public:
-  static constexpr int kMaxObstacles = 16, kMaxExtraReflectors = 8, kMaxDetections = 64;
+  static constexpr int kMaxObstacles = ScanScene::kMaxDiscs, kMaxExtraReflectors = ScanScene::kMaxExtraReflectors;
 
   SimPlatform(const Map& map, CanBus& port, SimConfig config = {});
+  SimPlatform(const SimPlatform&) = delete;  // the scanners refer to this platform's scene
+  SimPlatform& operator=(const SimPlatform&) = delete;
 
   void setPose(const Pose2& truth);
   // Advances the world by dt: motors follow the latest command, frames go out on the bus.
@@ -47,30 +49,22 @@ class SimPlatform : public LaserScanners {
   double wheelSpeedLeft() const { return wl_; }
 
   // A person or a trolley: a disc the scanners see. Returns its id (or -1 when full).
-  int addObstacle(const Vec2& center, double radius);
-  void removeObstacle(int id);
-  // A shiny object the scanners take for a reflector although the map has none there.
-  void addSpuriousReflector(const Vec2& p);
+  int addObstacle(const Vec2& center, double radius) { return scene_.addObstacle(center, radius); }
+  void removeObstacle(int id) { scene_.removeObstacle(id); }
+  // A shiny object (a strip of foil) that reads as bright as a reflector where the map has none.
+  void addSpuriousReflector(const Vec2& p) { scene_.addSpuriousReflector(p); }
 
-  int takeScan(Detection* out, int max) override;
-  bool obstacleIn(const Corridor& corridor) const override;
+  // The two scanners as the robot sees them: 0 front, 1 back (SimConfig::scanners).
+  SimScanner& scanner(int k) { return scanners_[static_cast<size_t>(k & 1)]; }
+  const ScanScene& scene() const { return scene_; }
 
  private:
   void receiveCommands();
-  void scan();
 
   SimConfig cfg_;
   CanBus& bus_;
-  Planner occluders_;  // the static map at radius 0, for line-of-sight tests
-  std::vector<Vec2> reflectors_;
-  std::array<Vec2, kMaxExtraReflectors> extra_{};
-  int extraCount_ = 0;
-  struct Disc {
-    Vec2 c;
-    double r;
-    bool used;
-  };
-  std::array<Disc, kMaxObstacles> obstacles_{};
+  ScanScene scene_;
+  std::array<SimScanner, 2> scanners_;
 
   std::mt19937 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
@@ -79,9 +73,6 @@ class SimPlatform : public LaserScanners {
   double targetR_ = 0, targetL_ = 0, wr_ = 0, wl_ = 0, slipR_ = 0, slipL_ = 0, turnRate_ = 0;
   bool watchdogTripped_ = false;
   uint8_t gyroSeq_ = 0;
-  std::array<Detection, kMaxDetections> scan_{};
-  int scanCount_ = 0;
-  bool scanNew_ = false;
 };
 
 }  // namespace labseq::platform

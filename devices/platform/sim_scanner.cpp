@@ -1,0 +1,140 @@
+#include "devices/platform/sim_scanner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace labseq::platform {
+
+SimScanner::SimScanner(const ScanScene& scene, const ScannerMount& mount, const SimScannerConfig& config, uint32_t seed)
+    : scene_(scene), mount_(mount), cfg_(config), rng_(seed) {
+  if (cfg_.beams < 1 || cfg_.beams > LaserScan::kMaxBeams)
+    throw std::invalid_argument("simulated scanner: " + std::to_string(cfg_.beams) + " beams (allowed 1.." +
+                                std::to_string(LaserScan::kMaxBeams) + ")");
+  if (!(cfg_.angleIncrement > 0) || !(cfg_.rangeMax > 0))
+    throw std::invalid_argument("simulated scanner: angle increment and range must be positive");
+  for (int i = 0; i < cfg_.beams; ++i) {
+    const double a = cfg_.angleMin + i * cfg_.angleIncrement;
+    cos_[static_cast<size_t>(i)] = std::cos(a);
+    sin_[static_cast<size_t>(i)] = std::sin(a);
+  }
+  scan_.angleMin = static_cast<float>(cfg_.angleMin);
+  scan_.angleIncrement = static_cast<float>(cfg_.angleIncrement);
+  scan_.rangeMax = static_cast<float>(cfg_.rangeMax);
+  scan_.count = cfg_.beams;
+  scan_.sequence = 0;
+}
+
+// Calls hit(i) for every beam whose direction lies within [lo, lo + span] (rad, scanner frame,
+// span < pi), plus one beam of margin each side (the callers' own tests reject a miss).
+template <class Hit>
+void SimScanner::forBeams(double lo, double span, Hit&& hit) {
+  const double inc = cfg_.angleIncrement;
+  double rel = std::fmod(lo - cfg_.angleMin, 2 * M_PI);
+  if (rel < 0) rel += 2 * M_PI;
+  for (const double shift : {0.0, -2 * M_PI}) {  // the interval may wrap past the field of view's start
+    const int i0 = std::max(0, static_cast<int>(std::ceil((rel + shift) / inc)) - 1);
+    const int i1 = std::min(cfg_.beams - 1, static_cast<int>(std::floor((rel + shift + span) / inc)) + 1);
+    for (int i = i0; i <= i1; ++i) hit(i);
+  }
+}
+
+void SimScanner::capture(const Pose2& p, double stamp) {
+  if (health_ != ScannerHealth::Ok) return;
+  const double c = std::cos(p.phi), s = std::sin(p.phi);
+  const Vec2 origin(p.x + c * mount_.x - s * mount_.y, p.y + s * mount_.x + c * mount_.y);
+  const double ch = std::cos(p.phi + mount_.theta), sh = std::sin(p.phi + mount_.theta);
+  auto local = [&](const Vec2& w) {
+    const Vec2 d = w - origin;
+    return Vec2(ch * d.x() + sh * d.y(), -sh * d.x() + ch * d.y());
+  };
+  const double none = cfg_.rangeMax + 1;
+  std::fill_n(hit_.begin(), cfg_.beams, none);
+  std::fill_n(surface_.begin(), cfg_.beams, Surface::None);
+
+  for (const ScanScene::Segment& seg : scene_.segments()) {
+    const Vec2 a = local(seg.a), b = local(seg.b), e = b - a;
+    const double ae = cross(a, e);
+    if (std::abs(ae) < 1e-12 || pointSegmentDistance(Vec2::Zero(), a, b) > cfg_.rangeMax) continue;  // edge-on or out of reach
+    const double ta = std::atan2(a.y(), a.x()), span = wrapAngle(std::atan2(b.y(), b.x()) - ta);
+    forBeams(span >= 0 ? ta : ta + span, std::abs(span), [&](int i) {
+      const size_t k = static_cast<size_t>(i);
+      const Vec2 d(cos_[k], sin_[k]);
+      const double den = cross(d, e);
+      if (den == 0) return;
+      const double t = ae / den, u = cross(a, d) / den;
+      if (t > 0 && u >= 0 && u <= 1 && t < hit_[k]) {
+        hit_[k] = t;
+        surface_[k] = Surface::Wall;
+      }
+    });
+  }
+  for (const ScanScene::Circle& circle : scene_.circles()) {
+    if (!circle.used || circle.surface != Surface::Obstacle) continue;
+    const Vec2 q = local(circle.c);
+    const double dist = q.norm(), r = circle.r;
+    if (dist <= r || dist - r > cfg_.rangeMax) continue;  // scanner inside, or out of reach
+    const double half = std::asin(r / dist);
+    forBeams(std::atan2(q.y(), q.x()) - half, 2 * half, [&](int i) {
+      const size_t k = static_cast<size_t>(i);
+      const double along = cos_[k] * q.x() + sin_[k] * q.y();
+      const double disc = r * r - (dist * dist - along * along);
+      if (disc < 0) return;
+      const double t = along - std::sqrt(disc);
+      if (t > 0 && t < hit_[k]) {
+        hit_[k] = t;
+        surface_[k] = Surface::Obstacle;
+      }
+    });
+  }
+  // Reflectors are smaller than a beam's footprint far away: a beam (as wide as the angular
+  // increment) that covers a fraction f of one reads a mix of its RSSI and the background's.
+  std::fill_n(cover_.begin(), cfg_.beams, 0.0);
+  const double inc = cfg_.angleIncrement;
+  for (const ScanScene::Circle& circle : scene_.circles()) {
+    if (!circle.used || circle.surface != Surface::Reflector) continue;
+    const Vec2 q = local(circle.c);
+    const double dist = q.norm(), r = circle.r;
+    if (dist <= r || dist - r > cfg_.rangeMax) continue;
+    const double half = std::asin(r / dist), centre = std::atan2(q.y(), q.x());
+    forBeams(centre - half - inc / 2, 2 * half + inc, [&](int i) {
+      const size_t k = static_cast<size_t>(i);
+      const double beam = cfg_.angleMin + i * inc;
+      const double overlap = std::min(wrapAngle(beam - centre) + inc / 2, half) - std::max(wrapAngle(beam - centre) - inc / 2, -half);
+      if (overlap <= 0) return;
+      const double along = cos_[k] * q.x() + sin_[k] * q.y();
+      const double t = along - std::sqrt(std::max(0.0, r * r - (dist * dist - along * along)));
+      if (t <= 0 || t >= hit_[k]) return;  // behind a wall or an obstacle
+      cover_[k] = std::min(1.0, overlap / inc);
+      reflectorRange_[k] = t;
+    });
+  }
+
+  scan_.stamp = stamp;
+  ++scan_.sequence;
+  for (size_t k = 0; k < static_cast<size_t>(cfg_.beams); ++k) {
+    const bool background = hit_[k] <= cfg_.rangeMax;
+    if (!background && cover_[k] == 0) {
+      scan_.ranges[k] = scan_.intensities[k] = 0;
+      continue;
+    }
+    const double f = cover_[k];
+    const double behind = !background ? 0.0 : surface_[k] == Surface::Obstacle ? cfg_.obstacleIntensity : cfg_.wallIntensity;
+    const auto base = static_cast<float>(f * cfg_.reflectorIntensity + (1 - f) * behind);
+    // The echo is the reflector's where its share of the returned light dominates.
+    const double range = f * cfg_.reflectorIntensity >= (1 - f) * behind ? reflectorRange_[k] : hit_[k];
+    scan_.ranges[k] = static_cast<float>(std::max(0.001, range + cfg_.rangeSigma * normal_(rng_)));
+    scan_.intensities[k] = std::clamp(base + cfg_.intensitySigma * static_cast<float>(normal_(rng_)), 0.0f, 255.0f);
+  }
+  fresh_ = true;
+}
+
+bool SimScanner::takeScan(LaserScan& out) {
+  if (!fresh_ || health_ != ScannerHealth::Ok) return false;
+  fresh_ = false;
+  out = scan_;
+  return true;
+}
+
+}  // namespace labseq::platform
