@@ -58,7 +58,8 @@ void SimPlatform::step(double dt) {
   if (time_ + 1e-9 >= nextSensor_) {
     nextSensor_ += cfg_.sensorPeriod;
     bus_.send(can::odometry(wr_ + cfg_.encoderSigma * normal_(rng_), wl_ + cfg_.encoderSigma * normal_(rng_)));
-    bus_.send(can::gyro(turnRate_ + cfg_.gyroBias + cfg_.gyroSigma * normal_(rng_), gyroSeq_++));
+    bus_.send(can::gyro(turnRate_ + cfg_.gyroBias + cfg_.gyroSigma * normal_(rng_), gyroSeq_));
+    gyroSeq_ = static_cast<uint8_t>(gyroSeq_ + gyroSeqStep_);
   }
   if (time_ + 1e-9 >= nextScan_) {
     nextScan_ += cfg_.scanPeriod;

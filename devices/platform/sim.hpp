@@ -54,6 +54,10 @@ class SimPlatform {
   // A shiny object (a strip of foil) that reads as bright as a reflector where the map has none.
   void addSpuriousReflector(const Vec2& p) { scene_.addSpuriousReflector(p); }
 
+  // Fault injection: the gyro's sequence counter advances by `step` per frame (1: healthy,
+  // 0: the node resends a stale sample, 3: two frames lost between every two).
+  void setGyroSequenceStep(uint8_t step) { gyroSeqStep_ = step; }
+
   // The two scanners as the robot sees them: 0 front, 1 back (SimConfig::scanners).
   SimScanner& scanner(int k) { return scanners_[static_cast<size_t>(k & 1)]; }
   const ScanScene& scene() const { return scene_; }
@@ -72,7 +76,7 @@ class SimPlatform {
   double time_ = 0, nextSensor_ = 0, nextScan_ = 0, lastCommand_ = 0;
   double targetR_ = 0, targetL_ = 0, wr_ = 0, wl_ = 0, slipR_ = 0, slipL_ = 0, turnRate_ = 0;
   bool watchdogTripped_ = false;
-  uint8_t gyroSeq_ = 0;
+  uint8_t gyroSeq_ = 0, gyroSeqStep_ = 1;
 };
 
 }  // namespace labseq::platform

@@ -7,6 +7,10 @@ labseq_add_test(labseq_test_platform
     test_motion.cpp
     test_alloc.cpp
     test_svg.cpp
+    test_sim_scanner.cpp
+    test_reflector_extraction.cpp
+    test_scan_obstacles.cpp
+    test_gyro.cpp
   LIBS labseq_platform)
 labseq_add_bench(bench_platform SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_platform.cpp LIBS labseq_platform benchmark::benchmark)
 
