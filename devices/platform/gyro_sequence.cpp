@@ -28,10 +28,4 @@ GyroSequence::Verdict GyroSequence::accept(uint8_t sequence, double now) {
   return Verdict::Fresh;
 }
 
-void GyroSequence::reset() {
-  const double w = windowSeconds;
-  *this = GyroSequence();
-  windowSeconds = w;
-}
-
 }  // namespace labseq::platform

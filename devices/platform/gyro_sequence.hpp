@@ -14,10 +14,9 @@ class GyroSequence {
   // A frame with `sequence` arrived at `now` (s). Stale: the same counter as the last frame, or an
   // older one (up to 127 behind): its sample must not be used. A gap is counted; the frame is fresh.
   Verdict accept(uint8_t sequence, double now);
-  void reset();
 
-  uint32_t lost() const { return lost_; }          // frames missing in gaps since reset()
-  uint32_t repeats() const { return repeats_; }    // stale (repeated or older) frames since reset()
+  uint32_t lost() const { return lost_; }          // frames missing in gaps since construction
+  uint32_t repeats() const { return repeats_; }    // stale (repeated or older) frames since construction
   // Lost plus stale frames in the current window (windowSeconds long, restarted when it ends).
   int irregularInWindow() const { return window_; }
   uint8_t last() const { return last_; }

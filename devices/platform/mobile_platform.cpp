@@ -181,17 +181,13 @@ void MobilePlatform::readSensors(double dt) {
 // Each new scan: its reflectors for the EKF, its unexplained points for the obstacle test.
 void MobilePlatform::readScans() {
   int n = 0;
-  bool any = false;
   for (size_t k = 0; k < 2; ++k) {
     if (!scanners_[k]->takeScan(scan_)) continue;
-    any = true;
     lastScan_[k] = now_;
     n += extractReflectors(scan_, static_cast<uint8_t>(k), cfg_.reflectors, detections_.data() + n,
                            static_cast<int>(detections_.size()) - n);
     obstacles_.update(static_cast<int>(k), scan_, cfg_.ekf.scanners[k], ekf_.pose());
   }
-  if (!any) return;
-  seen_ = n;
   if (n > 0) ekf_.updateReflectors(detections_.data(), n);
 }
 

@@ -81,7 +81,6 @@ class MobilePlatform {
   const Ekf& ekf() const { return ekf_; }
   const GyroSequence& gyroSequence() const { return gyroSeq_; }
   const ScanObstacles& scanObstacles() const { return obstacles_; }
-  int reflectorsSeen() const { return seen_; }  // detections extracted from the latest scans
 
  private:
   enum class Phase { Idle, Moving, Settling };
@@ -116,7 +115,6 @@ class MobilePlatform {
   Deviation deviation_;
   LaserScan scan_;  // scratch for the scan being read
   std::array<Detection, 64> detections_{};
-  int seen_ = 0;
   std::array<char, 200> failure_{};
 };
 

@@ -36,7 +36,6 @@ class ScanObstacles {
   // True when a floor point (world frame) lies within the tolerance of the static map.
   bool explained(const Vec2& p) const;
   int unexplained() const { return count_[0] + count_[1]; }
-  void clear() { count_ = {0, 0}; }
 
  private:
   void mark(const Vec2& lo, const Vec2& hi, const auto& near);

@@ -6,6 +6,7 @@
 #include "devices/platform/geometry.hpp"
 #include "devices/platform/map.hpp"
 
+#include <cstdint>
 #include <vector>
 
 namespace labseq::platform {

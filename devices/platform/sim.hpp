@@ -32,8 +32,6 @@ struct SimConfig {
 
 class SimPlatform {
  public:
-  static constexpr int kMaxObstacles = ScanScene::kMaxDiscs, kMaxExtraReflectors = ScanScene::kMaxExtraReflectors;
-
   SimPlatform(const Map& map, CanBus& port, SimConfig config = {});
   SimPlatform(const SimPlatform&) = delete;  // the scanners refer to this platform's scene
   SimPlatform& operator=(const SimPlatform&) = delete;
@@ -48,7 +46,8 @@ class SimPlatform {
   double wheelSpeedRight() const { return wr_; }
   double wheelSpeedLeft() const { return wl_; }
 
-  // A person or a trolley: a disc the scanners see. Returns its id (or -1 when full).
+  // A person or a trolley: a disc the scanners see. Returns its id (or -1 when all
+  // ScanScene::kMaxDiscs are in use).
   int addObstacle(const Vec2& center, double radius) { return scene_.addObstacle(center, radius); }
   void removeObstacle(int id) { scene_.removeObstacle(id); }
   // A shiny object (a strip of foil) that reads as bright as a reflector where the map has none.

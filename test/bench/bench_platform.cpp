@@ -1,13 +1,16 @@
 // Platform engine figures: EKF update, tangent-graph build and query, control step cost,
-// accuracy over 100 missions and at the lab's stations. Run from the repository root (it loads scripts/lab.map):
+// accuracy over 100 missions and at the lab's stations, reflector extraction from one scan. Run from the repository root (it loads scripts/lab.map):
 //   build/test/devices/platform/bench_platform [--svg lab.svg]
 #include "devices/platform/dry_run.hpp"
 #include "devices/platform/random_map.hpp"
+#include "devices/platform/reflector_extraction.hpp"
+#include "devices/platform/scan_obstacles.hpp"
 #include "devices/platform/svg.hpp"
 
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -158,7 +161,7 @@ void benchMissions(const Map& map, const char* svg) {
               "reported-vs-true deviation p95 %.2f mm\n",
               quantile(pos, 0.95) * 1e3, quantile(pos, 1.0) * 1e3, quantile(head, 0.95) * 180 / M_PI,
               quantile(head, 1.0) * 180 / M_PI, quantile(rep, 0.95) * 1e3);
-  std::printf("FIGURE control_step (sim + CAN + EKF + controller, 100 Hz, scans 40 Hz): median %.1f us, mean %.1f us, "
+  std::printf("FIGURE control_step (sim incl. ray-cast scans + CAN + EKF + scan processing + controller, 100 Hz, scans 40 Hz): median %.1f us, mean %.1f us, "
               "%ld steps = %.0f s simulated in %.2f s wall\n",
               quantile(stepUs, 0.5), std::accumulate(stepUs.begin(), stepUs.end(), 0.0) / static_cast<double>(steps), steps,
               simTime, wall);
@@ -191,6 +194,38 @@ void benchMissions(const Map& map, const char* svg) {
     const Result<> s = writeSvg(svg, scene);
     std::printf("%s %s\n", s ? "wrote" : "could not write", svg);
   }
+}
+
+// One 541-beam scan of lab.map from the middle of the lab (front scanner): the simulation's
+// ray-cast, and the robot's reflector extraction and obstacle update on it.
+void benchScans(const Map& map) {
+  const SimConfig sc;
+  ScanScene scene(map, sc.scene);
+  SimScanner scanner(scene, sc.scanners[0], sc.scanner, 11);
+  ScanObstacles obstacles(map);
+  const Pose2 at{3.0, 4.2, 0.0};
+  std::vector<double> cast, extract, update;
+  std::array<Detection, 64> det{};
+  int found = 0;
+  for (int i = 0; i < 3000; ++i) {
+    auto t0 = Clock::now();
+    scanner.capture(at, 0.04 * i);
+    benchmark::ClobberMemory();
+    cast.push_back(usSince(t0));
+    t0 = Clock::now();
+    found = extractReflectors(scanner.latest(), 0, ReflectorShape{}, det.data(), static_cast<int>(det.size()));
+    benchmark::ClobberMemory();
+    extract.push_back(usSince(t0));
+    t0 = Clock::now();
+    obstacles.update(0, scanner.latest(), sc.scanners[0], at);
+    benchmark::ClobberMemory();
+    update.push_back(usSince(t0));
+  }
+  std::printf("FIGURE reflector_extraction_541_beams: median %.2f us (p95 %.2f us), %d reflectors in the scan\n", quantile(extract, 0.5),
+              quantile(extract, 0.95), found);
+  std::printf("FIGURE scan_obstacle_update_541_beams: median %.2f us; simulated ray-cast of the scan (%zu wall segments, %zu circles): "
+              "median %.1f us\n",
+              quantile(update, 0.5), scene.segments().size(), scene.circles().size(), quantile(cast, 0.5));
 }
 
 // Stop error at the lab's stations: 5 runs (seeds) of 4 tours through every station of lab.map,
@@ -238,6 +273,7 @@ int main(int argc, char** argv) {
   benchEkf();
   benchPlanner();
   benchLabPlanner(*map);
+  benchScans(*map);
   benchStations(*map);
   benchMissions(*map, svg);
   return 0;

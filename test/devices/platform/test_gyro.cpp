@@ -26,9 +26,6 @@ TEST_CASE("gyro sequence: in order is fresh, a gap counts its lost frames, a rep
   CHECK(seq.accept(5, 1.5) == GyroSequence::Verdict::Fresh);  // a new window
   CHECK(seq.irregularInWindow() == 0);
   CHECK(seq.lost() == 2);
-  seq.reset();
-  CHECK(seq.accept(9, 2.0) == GyroSequence::Verdict::Fresh);
-  CHECK(seq.lost() + seq.repeats() == 0);
 }
 
 TEST_CASE("decodeGyro hands out the sequence counter") {
