@@ -62,12 +62,22 @@ void ScanObstacles::update(int scanner, const LaserScan& scan, const ScannerMoun
   const double c = std::cos(pose.phi), s = std::sin(pose.phi);
   const Vec2 origin(pose.x + c * mount.x - s * mount.y, pose.y + s * mount.x + c * mount.y);
   const int count = std::clamp(scan.count, 0, LaserScan::kMaxBeams);
-  const double reach2 = cfg_.reach * cfg_.reach;
+  if (count != dirCount_ || scan.angleMin != dirMin_ || scan.angleIncrement != dirIncrement_) {  // a new scan geometry
+    for (int i = 0; i < count; ++i) {
+      const double a = scan.angleMin + i * static_cast<double>(scan.angleIncrement);
+      dirs_[static_cast<size_t>(i)] = {std::cos(a), std::sin(a)};
+    }
+    dirCount_ = count;
+    dirMin_ = scan.angleMin;
+    dirIncrement_ = scan.angleIncrement;
+  }
+  const double reach2 = cfg_.reach * cfg_.reach, far = cfg_.reach + std::hypot(mount.x, mount.y);
+  const double ch = std::cos(pose.phi + mount.theta), sh = std::sin(pose.phi + mount.theta);
   for (int i = 0; i < count; ++i) {
     const double r = scan.ranges[static_cast<size_t>(i)];
-    if (!(r > 0) || r > cfg_.reach + std::hypot(mount.x, mount.y)) continue;  // no return, or too far to matter
-    const double a = pose.phi + mount.theta + scan.angleMin + i * static_cast<double>(scan.angleIncrement);
-    const Vec2 p = origin + r * Vec2(std::cos(a), std::sin(a));
+    if (!(r > 0) || r > far) continue;  // no return, or too far to matter
+    const Vec2& d = dirs_[static_cast<size_t>(i)];
+    const Vec2 p = origin + r * Vec2(ch * d.x() - sh * d.y(), sh * d.x() + ch * d.y());
     if ((p - pose.position()).squaredNorm() > reach2 || explained(p)) continue;
     pts[static_cast<size_t>(n++)] = p;
   }

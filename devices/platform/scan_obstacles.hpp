@@ -46,6 +46,9 @@ class ScanObstacles {
   std::vector<uint8_t> near_;  // per cell: its centre lies within the tolerance of the map
   std::array<std::array<Vec2, LaserScan::kMaxBeams>, kScanners> points_{};
   std::array<int, kScanners> count_{};
+  std::array<Vec2, LaserScan::kMaxBeams> dirs_{};  // beam directions of the last scan geometry, scanner frame
+  int dirCount_ = -1;
+  float dirMin_ = 0, dirIncrement_ = 0;
 };
 
 }  // namespace labseq::platform

@@ -8,7 +8,7 @@
 namespace labseq::platform {
 
 SimScanner::SimScanner(const ScanScene& scene, const ScannerMount& mount, const SimScannerConfig& config, uint32_t seed)
-    : scene_(scene), mount_(mount), cfg_(config), rng_(seed) {
+    : scene_(scene), mount_(mount), cfg_(config), rng_(0x9E3779B97F4A7C15ULL * (seed + 1ULL)) {
   if (cfg_.beams < 1 || cfg_.beams > LaserScan::kMaxBeams)
     throw std::invalid_argument("simulated scanner: " + std::to_string(cfg_.beams) + " beams (allowed 1.." +
                                 std::to_string(LaserScan::kMaxBeams) + ")");
@@ -24,6 +24,20 @@ SimScanner::SimScanner(const ScanScene& scene, const ScannerMount& mount, const 
   scan_.rangeMax = static_cast<float>(cfg_.rangeMax);
   scan_.count = cfg_.beams;
   scan_.sequence = 0;
+}
+
+// Two independent standard normal samples (Box-Muller on xorshift64*): a scan needs two per beam,
+// and std::normal_distribution on mt19937 cost a third of the scan's time.
+void SimScanner::normalPair(double& a, double& b) {
+  auto uniform = [this] {  // in (0, 1]
+    rng_ ^= rng_ >> 12;
+    rng_ ^= rng_ << 25;
+    rng_ ^= rng_ >> 27;
+    return static_cast<double>((rng_ * 0x2545F4914F6CDD1DULL) >> 11) * 0x1.0p-53 + 0x1.0p-54;
+  };
+  const double radius = std::sqrt(-2 * std::log(uniform())), angle = 2 * M_PI * uniform();
+  a = radius * std::cos(angle);
+  b = radius * std::sin(angle);
 }
 
 // Calls hit(i) for every beam whose direction lies within [lo, lo + span] (rad, scanner frame,
@@ -56,7 +70,9 @@ void SimScanner::capture(const Pose2& p, double stamp) {
   for (const ScanScene::Segment& seg : scene_.segments()) {
     const Vec2 a = local(seg.a), b = local(seg.b), e = b - a;
     const double ae = cross(a, e);
-    if (std::abs(ae) < 1e-12 || pointSegmentDistance(Vec2::Zero(), a, b) > cfg_.rangeMax) continue;  // edge-on or out of reach
+    // Polygons are counter-clockwise: an edge whose outside faces away (ae >= 0) is never the
+    // first thing a beam meets; nor is one edge-on or out of reach.
+    if (ae > -1e-12 || pointSegmentDistance(Vec2::Zero(), a, b) > cfg_.rangeMax) continue;
     const double ta = std::atan2(a.y(), a.x()), span = wrapAngle(std::atan2(b.y(), b.x()) - ta);
     forBeams(span >= 0 ? ta : ta + span, std::abs(span), [&](int i) {
       const size_t k = static_cast<size_t>(i);
@@ -124,8 +140,10 @@ void SimScanner::capture(const Pose2& p, double stamp) {
     const auto base = static_cast<float>(f * cfg_.reflectorIntensity + (1 - f) * behind);
     // The echo is the reflector's where its share of the returned light dominates.
     const double range = f * cfg_.reflectorIntensity >= (1 - f) * behind ? reflectorRange_[k] : hit_[k];
-    scan_.ranges[k] = static_cast<float>(std::max(0.001, range + cfg_.rangeSigma * normal_(rng_)));
-    scan_.intensities[k] = std::clamp(base + cfg_.intensitySigma * static_cast<float>(normal_(rng_)), 0.0f, 255.0f);
+    double n1 = 0, n2 = 0;
+    normalPair(n1, n2);
+    scan_.ranges[k] = static_cast<float>(std::max(0.001, range + cfg_.rangeSigma * n1));
+    scan_.intensities[k] = std::clamp(base + cfg_.intensitySigma * static_cast<float>(n2), 0.0f, 255.0f);
   }
   fresh_ = true;
 }

@@ -9,7 +9,7 @@
 #include "devices/platform/scan_scene.hpp"
 
 #include <array>
-#include <random>
+#include <cstdint>
 
 namespace labseq::platform {
 
@@ -43,6 +43,7 @@ class SimScanner : public LaserScanner {
  private:
   template <class Hit>
   void forBeams(double lo, double span, Hit&& hit);
+  void normalPair(double& a, double& b);
 
   const ScanScene& scene_;
   ScannerMount mount_;
@@ -54,8 +55,7 @@ class SimScanner : public LaserScanner {
   LaserScan scan_;
   bool fresh_ = false;
   ScannerHealth health_ = ScannerHealth::Ok;
-  std::mt19937 rng_;
-  std::normal_distribution<double> normal_{0.0, 1.0};
+  uint64_t rng_;  // xorshift64* state, never 0
 };
 
 }  // namespace labseq::platform
