@@ -47,7 +47,8 @@ int extractReflectors(const LaserScan& scan, uint8_t scanner, const ReflectorSha
       weight += w;
       sumAngle += w * angle(scan, k);
     }
-    const double bearing = sumAngle / weight;  // weight > 0: the run's beams are bright
+    if (!(weight > 0)) continue;  // a threshold at or below the background: no share to weigh by
+    const double bearing = sumAngle / weight;
     double nearest = range(scan, first);
     for (int k = first; k <= last; ++k) nearest = std::min(nearest, static_cast<double>(range(scan, k)));
     const double spacing = nearest * scan.angleIncrement;
@@ -63,7 +64,7 @@ int extractReflectors(const LaserScan& scan, uint8_t scanner, const ReflectorSha
       sumRange += w * (rho * std::cos(delta) + std::sqrt(std::max(0.0, r * r - across * across)));
       sumWeight += w;
     }
-    out[n++] = {sumRange / sumWeight, bearing, scanner};
+    if (sumWeight > 0) out[n++] = {sumRange / sumWeight, bearing, scanner};
   }
   return n;
 }

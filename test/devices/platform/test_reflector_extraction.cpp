@@ -86,6 +86,10 @@ TEST_CASE("the run's width must match the reflector's: a shiny strip is refused,
   CHECK(d[0].scanner == 1);
   CHECK(d[0].bearing == doctest::Approx(s.angleMin + 300.5 * s.angleIncrement));
   CHECK(d[0].range == doctest::Approx(2.018).epsilon(1e-4));  // the hit points lie on the 2 cm cylinder
+  // A threshold below the walls' RSSI makes every beam bright but none has a share of foil: nothing.
+  ReflectorShape low;
+  low.minIntensity = 50;
+  CHECK(extractReflectors(wallWithBright(300, 301, 90), 1, low, d, 4) == 0);
   // Dim: paint, not foil.
   CHECK(extractReflectors(wallWithBright(300, 301, 150), 1, ReflectorShape{}, d, 4) == 0);
   // A partly covered neighbour pulls the centre towards it.
