@@ -92,8 +92,8 @@ Result<std::vector<std::string>> writeDebugPictures(VisionEngine& engine, const 
     char text[128];
     const std::string& name = engine.matcher().model(m.model).device;
     if (m.found) {
-      std::snprintf(text, sizeof text, "%s: LSE %.2f px (limit %.2f)", name.c_str(), m.fit.lse,
-                    engine.params().match.lseLimit);
+      std::snprintf(text, sizeof text, "%s: LSE %.2f px (limit %.2f)%s", name.c_str(), m.fit.lse,
+                    engine.matcher().lseLimit(m.model), m.accepted ? "" : ": rejected");
     } else {
       if (m.missingColor >= 0) {
         std::snprintf(text, sizeof text, "%s: not seen (too few %s regions)", name.c_str(),

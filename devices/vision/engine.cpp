@@ -93,16 +93,18 @@ Result<Confirmation> VisionEngine::decide(std::string_view device) const {
     }
   }
   const std::string name(device);
+  const double limit = matcher_.lseLimit(want);
   if (!mine->found) {
     return Error{ErrorCode::NotFound, name + " not seen: " +
                  (mine->missingColor >= 0 ? "too few regions of color '" + colors_.color(mine->missingColor).name + "'"
                                           : "no assignment of its regions with a plausible rotation (<= " +
                                                 formatAngle(mp.maxRotation) + ")") +
-                 " (LSE limit " + formatPixels(mp.lseLimit) + ")"};
+                 " (LSE limit " + formatPixels(limit) + ")"};
   }
-  if (mine->fit.lse > mp.lseLimit) {
-    return Error{ErrorCode::NotFound, name + " does not match: LSE " + formatPixels(mine->fit.lse) + " above the limit " + formatPixels(mp.lseLimit)};
+  if (!mine->accepted) {
+    return Error{ErrorCode::NotFound, name + " does not match: LSE " + formatPixels(mine->fit.lse) + " above the limit " + formatPixels(limit)};
   }
+  // Accepted candidates rank first by LSE: the best residual wins.
   if (rank.front().model != want) {
     return Error{ErrorCode::NotFound, name + " is not the best match: " + matcher_.model(rank.front().model).device + " fits with LSE " +
                  formatPixels(rank.front().fit.lse) + ", " + name + " with " + formatPixels(mine->fit.lse)};
@@ -114,7 +116,8 @@ Result<Confirmation> VisionEngine::decide(std::string_view device) const {
   if (rank.size() > 1 && rank[1].found) {
     c.runnerUpLse = rank[1].fit.lse;
     c.runnerUp = matcher_.model(rank[1].model).device;
-    if (c.runnerUpLse <= mp.ambiguityRatio * c.lse) {
+    // a runner-up rejected by its own limit is no rival; an accepted one must fit clearly worse
+    if (rank[1].accepted && c.runnerUpLse <= mp.ambiguityRatio * c.lse) {
       return Error{ErrorCode::NotFound, "ambiguous: " + name + " fits with LSE " + formatPixels(c.lse) + " and " + std::string(c.runnerUp) +
                    " with " + formatPixels(c.runnerUpLse) + "; the runner-up must be " + std::to_string(mp.ambiguityRatio) +
                    " times worse"};

@@ -24,10 +24,13 @@ AccuracyReport evaluateAccuracy(const LabData& lab, VisionEngine& engine, const 
                                  Illumination::VeryDark};
   std::uint64_t caseSeed = o.seed * 1000;
   for (const DeviceLayout& dev : lab.devices) {
+    if (!o.devices.empty() && std::find(o.devices.begin(), o.devices.end(), dev.name) == o.devices.end()) {
+      continue;
+    }
     for (Illumination light : lights) {
       for (int k = 0; k < o.perDeviceAndLight; ++k) {
         const Displacement d{o.maxShift * unit(rng), o.maxShift * unit(rng), o.maxRotation * unit(rng),
-                             o.maxTilt * unit(rng), o.maxTilt * unit(rng)};
+                             o.maxTilt * unit(rng), o.maxTilt * unit(rng), o.maxHeight * unit(rng)};
         SimCamera cam(lab, dev, engine.camera(), ++caseSeed);
         cam.setIllumination(light);
         cam.setDisplacement(d);
@@ -42,7 +45,8 @@ AccuracyReport evaluateAccuracy(const LabData& lab, VisionEngine& engine, const 
           rep.failures.push_back(what + c.error().message);
         } else {
           ++rep.classified;
-          const Eigen::Isometry3d err = c->displacement.inverse() * cam.residual();
+          const ViewOffset v = cam.viewOffset();
+          const Eigen::Isometry3d err = c->displacement.inverse() * planarIsometry(v.x, v.y, v.theta);
           rep.singleShotTranslation.push_back(err.translation().head<2>().norm());
           rep.singleShotRotation.push_back(Eigen::AngleAxisd(err.linear()).angle());
         }
@@ -59,9 +63,9 @@ AccuracyReport evaluateAccuracy(const LabData& lab, VisionEngine& engine, const 
           continue;
         }
         ++rep.centred;
-        const Eigen::Isometry3d res = cam.residual();
-        rep.translationError.push_back(res.translation().head<2>().norm());
-        rep.rotationError.push_back(Eigen::AngleAxisd(res.linear()).angle());
+        const ViewOffset res = cam.viewOffset();
+        rep.translationError.push_back(std::hypot(res.x, res.y));
+        rep.rotationError.push_back(std::abs(res.theta));
       }
     }
   }

@@ -73,6 +73,9 @@ class Parser {
       data_.colors.push_back(Color{t[1], a});
       return {};
     }
+    if (cmd == "similarity") {
+      return similarity(t);
+    }
     if (cmd == "device") {
       if (dev != nullptr || t.size() != 2) {
         return error(dev ? "device '" + dev->name + "' not closed with 'end'" : "expected 'device NAME'");
@@ -113,6 +116,35 @@ class Parser {
     return error("unknown statement '" + cmd + "'");
   }
 
+  // `similarity maxima [f=F]` or `similarity fixed RXMAX RYMAX [f=F]` (U/V units, plain numbers).
+  Result<> similarity(const std::vector<std::string>& t) {
+    const char* usage = "expected 'similarity maxima [f=F]' or 'similarity fixed RXMAX RYMAX [f=F]'";
+    if (seenSimilarity_) {
+      return error("'similarity' given twice");
+    }
+    seenSimilarity_ = true;
+    SimilarityParams& p = data_.similarity;
+    std::size_t next = 2;
+    if (t.size() >= 2 && t[1] == "maxima") {
+      p.normalisation = Normalisation::ImageMaxima;
+    } else if (t.size() >= 4 && t[1] == "fixed") {
+      p.normalisation = Normalisation::Fixed;
+      if (!number(t[2], Dimension::None, p.rxMax) || !number(t[3], Dimension::None, p.ryMax) || p.rxMax <= 0.0 ||
+          p.ryMax <= 0.0) {
+        return error(std::string(usage) + " (RXMAX, RYMAX > 0)");
+      }
+      next = 4;
+    } else {
+      return error(usage);
+    }
+    for (std::size_t i = next; i < t.size(); ++i) {
+      if (t[i].rfind("f=", 0) != 0 || !number(std::string_view(t[i]).substr(2), Dimension::None, p.f) || p.f <= 0.0) {
+        return error(std::string(usage) + " (f > 0)");
+      }
+    }
+    return {};
+  }
+
   Result<> label(const std::vector<std::string>& t, DeviceLayout& dev) {
     LabelShape l;
     const bool disc = t[0] == "disc";
@@ -151,6 +183,7 @@ class Parser {
   std::string origin_;
   int line_ = 0;
   std::string badNumber_;  // why the statement's last refused number was refused
+  bool seenSimilarity_ = false;
   LabData data_;
 };
 

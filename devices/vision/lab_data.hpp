@@ -45,10 +45,12 @@ struct DeviceLayout {
 struct LabData {
   std::vector<Color> colors;
   std::vector<DeviceLayout> devices;
+  SimilarityParams similarity;  // `similarity maxima` (the paper, default) or `similarity fixed RXMAX RYMAX`
 
   const DeviceLayout* device(std::string_view name) const;
   std::optional<double> colorAngle(std::string_view name) const;
-  Result<ColorSet> colorSet(SimilarityParams params = {}) const;
+  Result<ColorSet> colorSet() const { return colorSet(similarity); }
+  Result<ColorSet> colorSet(SimilarityParams params) const;
 };
 
 // Parses the text format documented in docs/vision.md; errors carry origin:line.

@@ -132,6 +132,7 @@ DeviceMatch Matcher::match(int model, const std::vector<Region>& regions) {
   }
   visited_ = 0;
   enumerate(b, 0, regions, best);
+  best.accepted = best.found && best.fit.lse <= lseLimit(model);
   return best;
 }
 
@@ -139,9 +140,16 @@ const std::vector<DeviceMatch>& Matcher::classify(const std::vector<Region>& reg
   for (std::size_t i = 0; i < models_.size(); ++i) {
     ranking_[i] = match(static_cast<int>(i), regions);
   }
-  std::sort(ranking_.begin(), ranking_.end(),
-            [](const DeviceMatch& a, const DeviceMatch& b) { return a.fit.lse < b.fit.lse; });
+  // The paper's rule: the least-squares error decides; a residual above the model's limit rejects it.
+  std::sort(ranking_.begin(), ranking_.end(), [](const DeviceMatch& a, const DeviceMatch& b) {
+    return a.accepted != b.accepted ? a.accepted : a.fit.lse < b.fit.lse;
+  });
   return ranking_;
+}
+
+double Matcher::lseLimit(int model) const {
+  const double own = models_[static_cast<std::size_t>(model)].model.lseLimit;
+  return own > 0.0 ? own : params_.lseLimit;
 }
 
 Eigen::Vector2d Matcher::project(const PlanarFit& f, double x, double y) const {

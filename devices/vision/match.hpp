@@ -18,8 +18,8 @@ namespace labseq::vision {
 inline constexpr int kMaxModelPoints = 16;
 
 struct MatchParams {
-  double lseLimit = 3.0;        // RMS residual in luma pixels above which a device does not match
-  double ambiguityRatio = 2.0;  // the runner-up must fit this many times worse than the winner
+  double lseLimit = 3.0;        // RMS residual in luma pixels above which a device does not match (a model may set its own)
+  double ambiguityRatio = 2.0;  // an accepted runner-up must fit this many times worse than the winner
   long maxAssignments = 200000; // bound on the enumeration of same-color assignments per model
   double maxRotation = 0.5236;  // radians (30 deg); an assignment implying more is implausible
 };
@@ -34,7 +34,8 @@ struct PlanarFit {
 
 struct DeviceMatch {
   int model = -1;
-  bool found = false;  // a consistent assignment exists (lse may still be above the limit)
+  bool found = false;     // a consistent assignment exists (lse may still be above the limit)
+  bool accepted = false;  // found and lse within the model's limit: a candidate of the classification
   PlanarFit fit;
   std::array<int, kMaxModelPoints> assignment{};  // region index per model point
   int missingColor = -1;  // when !found: a model color with too few regions in the image
@@ -53,8 +54,10 @@ class Matcher {
 
   // Best assignment of one model; allocation-free after warm-up.
   DeviceMatch match(int model, const std::vector<Region>& regions);
-  // All models, ranked by LSE (best first); devices without a consistent assignment last.
+  // All models: the accepted candidates by LSE (best first: the device seen), then those rejected
+  // for an LSE above their limit, then those without a consistent assignment.
   const std::vector<DeviceMatch>& classify(const std::vector<Region>& regions);
+  double lseLimit(int model) const;  // the model's own limit, else MatchParams::lseLimit
   // Transforms a model point (training-image pixels) into the current image with a fit.
   Eigen::Vector2d project(const PlanarFit& fit, double x, double y) const;
 

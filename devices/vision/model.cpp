@@ -87,6 +87,9 @@ std::string formatModel(const Model& m) {
   for (const auto& p : m.points) {
     out += "point " + p.color + " " + fixed(p.x) + " " + fixed(p.y) + " " + fixed(p.area) + "\n";
   }
+  if (m.lseLimit > 0.0) {
+    out += "lselimit " + fixed(m.lseLimit) + "\n";
+  }
   if (!m.slotColor.empty()) {
     out += "slotcolor " + m.slotColor + "\n";
   }
@@ -131,6 +134,8 @@ Result<Model> parseModel(std::string_view text, std::string_view origin) {
       ModelPoint p;
       ok = static_cast<bool>(words >> p.x >> p.y >> p.area);
       m.slots.push_back(p);
+    } else if (key == "lselimit") {
+      ok = static_cast<bool>(words >> m.lseLimit) && m.lseLimit > 0.0;
     } else if (key == "slotcolor") {
       ok = static_cast<bool>(words >> m.slotColor);
     } else if (key == "capcolor") {

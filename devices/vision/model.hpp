@@ -23,6 +23,7 @@ struct Model {
   int width = 0;   // training image size
   int height = 0;
   std::vector<ModelPoint> points;  // used for matching
+  double lseLimit = 0.0;           // luma pixels (RMS); 0: the engine's MatchParams::lseLimit
   std::string slotColor;           // storage racks: marker color of a free slot
   std::string capColor;            // and tube cap color of a full one
   std::vector<ModelPoint> slots;   // slot positions, in rack order (row-major)

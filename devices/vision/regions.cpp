@@ -11,16 +11,18 @@ Result<> similarityImage(const YuvFrame& frame, const ColorSet& colors, int colo
   if (color < 0 || color >= colors.size()) {
     return Error{ErrorCode::Invalid, "no color with index " + std::to_string(color)};
   }
-  const std::uint8_t* lut = colors.lut(color);
-  out.create(frame.u.size(), CV_8UC1);
+  // The same per-frame similarity as RegionFinder (with the paper's normalisation it depends on the frame).
+  std::vector<std::uint16_t> index;
+  index.reserve(frame.u.total());
   for (int r = 0; r < frame.u.rows; ++r) {
     const std::uint8_t* u = frame.u.ptr<std::uint8_t>(r);
     const std::uint8_t* v = frame.v.ptr<std::uint8_t>(r);
-    std::uint8_t* o = out.ptr<std::uint8_t>(r);
     for (int c = 0; c < frame.u.cols; ++c) {
-      o[c] = lut[ColorSet::lutIndex(u[c], v[c])];
+      index.push_back(static_cast<std::uint16_t>(ColorSet::lutIndex(u[c], v[c])));
     }
   }
+  out.create(frame.u.size(), CV_8UC1);
+  (void)colors.similarities(color, index.data(), index.size(), out.ptr<std::uint8_t>(0));
   return {};
 }
 
@@ -56,13 +58,7 @@ Result<> RegionFinder::find(const YuvFrame& frame, std::vector<Region>& out) {
   }
   const std::size_t n = index_.size();
   for (int color = 0; color < colors_.size(); ++color) {
-    const std::uint8_t* lut = colors_.lut(color);
-    std::uint8_t best = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::uint8_t s = lut[index_[i]];
-      sim_[i] = s;
-      best = std::max(best, s);
-    }
+    const std::uint8_t best = colors_.similarities(color, index_.data(), n, sim_.data());
     if (best >= params_.minPeak) {
       growAll(color, best, out);
     }

@@ -32,19 +32,28 @@ Eigen::Isometry3d planarIsometry(double x, double y, double theta) {
   return t;
 }
 
+Eigen::Isometry3d residualPose(const Displacement& d, double viewingHeight) {
+  Eigen::Isometry3d tilt = Eigen::Isometry3d::Identity();
+  tilt.linear() = (Eigen::AngleAxisd(d.tiltY, Eigen::Vector3d::UnitY()) *
+                   Eigen::AngleAxisd(d.tiltX, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  const Eigen::Translation3d nominal(0.0, 0.0, viewingHeight);
+  // device in the camera frame: moved in the plane, raised, then tilted about its own origin
+  const Eigen::Isometry3d device = planarIsometry(d.x, d.y, d.theta) * Eigen::Translation3d(0.0, 0.0, -d.z) * nominal * tilt;
+  return device * nominal.inverse();
+}
+
 SimCamera::SimCamera(const LabData& lab, const DeviceLayout& device, CameraModel camera, std::uint64_t seed)
     : device_(device), lab_(lab), camera_(camera), rng_(seed), full_(device.slots.size(), false) {
+  nominal_ = Eigen::Isometry3d::Identity();
+  nominal_.translation() = Eigen::Vector3d(0.0, 0.0, camera_.viewingHeight);
   setDisplacement({});
   buildShapes();
 }
 
-void SimCamera::setDisplacement(const Displacement& d) {
-  Eigen::Isometry3d nominal = Eigen::Isometry3d::Identity();
-  nominal.translation() = Eigen::Vector3d(0.0, 0.0, camera_.viewingHeight);
-  tilt_ = Eigen::Isometry3d::Identity();
-  tilt_.linear() = (Eigen::AngleAxisd(d.tiltY, Eigen::Vector3d::UnitY()) *
-                    Eigen::AngleAxisd(d.tiltX, Eigen::Vector3d::UnitX())).toRotationMatrix();
-  devicePose_ = planarIsometry(d.x, d.y, d.theta) * nominal * tilt_;
+void SimCamera::setDisplacement(const Displacement& d) { setResidual(residualPose(d, camera_.viewingHeight)); }
+
+void SimCamera::setResidual(const Eigen::Isometry3d& residual) {
+  devicePose_ = residual * nominal_;
   cameraPose_ = Eigen::Isometry3d::Identity();
 }
 
@@ -57,17 +66,25 @@ void SimCamera::setSlotFull(std::size_t slot, bool full) {
 
 void SimCamera::moveCamera(const Eigen::Isometry3d& correction) { cameraPose_ = cameraPose_ * correction; }
 
-Eigen::Isometry3d SimCamera::residual() const {
-  Eigen::Isometry3d nominal = Eigen::Isometry3d::Identity();
-  nominal.translation() = Eigen::Vector3d(0.0, 0.0, camera_.viewingHeight);
-  return cameraPose_.inverse() * devicePose_ * tilt_.inverse() * nominal.inverse();
+Eigen::Isometry3d SimCamera::residual() const { return cameraPose_.inverse() * devicePose_ * nominal_.inverse(); }
+
+ViewOffset SimCamera::viewOffset() const {
+  const Eigen::Isometry3d seen = cameraPose_.inverse() * devicePose_;
+  const Eigen::Matrix3d& r = seen.linear();
+  ViewOffset v;
+  v.x = seen.translation().x();
+  v.y = seen.translation().y();
+  v.height = camera_.viewingHeight - seen.translation().z();
+  v.theta = std::atan2(r(1, 0), r(0, 0));
+  v.tilt = std::acos(std::clamp(r(2, 2), -1.0, 1.0));
+  return v;
 }
 
 void SimCamera::buildShapes() {
   shapes_.clear();
   const auto add = [&](const LabelShape& l) {
     const double a = lab_.colorAngle(l.color).value_or(0.0);
-    shapes_.push_back(Shape{l.kind, l.x, l.y, l.z, l.radius, l.width / 2, l.length / 2, std::cos(l.angle),
+    shapes_.push_back(Shape{l.kind, l.x, l.y, -l.z, l.radius, l.width / 2, l.length / 2, std::cos(l.angle),
                             std::sin(l.angle), static_cast<float>(l.luma),
                             static_cast<float>(l.saturation * std::cos(a)),
                             static_cast<float>(l.saturation * std::sin(a))});
@@ -91,7 +108,7 @@ void SimCamera::buildShapes() {
     }
     add(l);
   }
-  std::stable_sort(shapes_.begin(), shapes_.end(), [](const Shape& a, const Shape& b) { return a.z > b.z; });
+  std::stable_sort(shapes_.begin(), shapes_.end(), [](const Shape& a, const Shape& b) { return a.z < b.z; });
 }
 
 Result<> SimCamera::grab(YuvFrame& out) {
@@ -101,7 +118,8 @@ Result<> SimCamera::grab(YuvFrame& out) {
   cv::Mat yf(h, w, CV_32F);
   cv::Mat uf(h / 2, w / 2, CV_32F, cv::Scalar(0));
   cv::Mat vf(h / 2, w / 2, CV_32F, cv::Scalar(0));
-  // Camera frame -> device frame; each pixel's ray is intersected with the plane of every label.
+  // Camera frame -> device frame (z into the device); each pixel's ray is intersected with the plane
+  // of every label, nearest first, so any 6-DOF pose renders with its scale and perspective.
   const Eigen::Isometry3d toDevice = (cameraPose_.inverse() * devicePose_).inverse();
   const Eigen::Vector3d o = toDevice.translation();
   const Eigen::Matrix3d rot = toDevice.linear();
@@ -118,6 +136,9 @@ Result<> SimCamera::grab(YuvFrame& out) {
       bool hit = false;
       for (const Shape& s : shapes_) {
         const double lambda = (s.z - o.z()) / d.z();
+        if (!(lambda > 0.0)) {
+          continue;  // the plane is behind the camera (or parallel to the ray)
+        }
         const double qx = o.x() + lambda * d.x() - s.x;
         const double qy = o.y() + lambda * d.y() - s.y;
         bool in = false;

@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "devices/vision/default_lab.hpp"
 #include "devices/vision/evaluation.hpp"
 #include "devices/vision/lab_data.hpp"
 #include "devices/vision/match.hpp"
@@ -92,7 +93,7 @@ int main() {
     return 1;
   }
   // The three centrifuge colors, as in the paper's Fig. 6.
-  ColorSet three;
+  ColorSet three(lab->similarity);
   for (const char* c : {"blue", "yellow", "red"}) {
     (void)three.add(Color{c, *lab->colorAngle(c)});
   }
@@ -147,7 +148,7 @@ int main() {
   long anchorAllocations = 0;
   const auto [ours, theirs] = timeBoth(n, pipeline, anchor, allocations, anchorAllocations);
 
-  // All six colors against all seven models, as confirmmodel does.
+  // All six colors against all the lab's models, as confirmmodel does.
   Result<ColorSet> six = lab->colorSet();
   VisionEngine engine(*six);
   (void)engine.loadModels("scripts/models");
@@ -166,29 +167,46 @@ int main() {
               theirs.min);
   std::printf("  ratio anchor / labseq: %.1fx (medians), %.1fx (minima)\n", theirs.median / ours.median,
               theirs.min / ours.min);
-  std::printf("  labseq classify (6 colors, 7 models, as confirmmodel): %.3f / %.3f ms  (%ld allocations)\n",
-              classifyAll.median, classifyAll.min, classifyAllocations);
+  std::printf("  labseq classify (%d colors, %d models, as confirmmodel): %.3f / %.3f ms  (%ld allocations)\n",
+              engine.colors().size(), engine.matcher().size(), classifyAll.median, classifyAll.min, classifyAllocations);
 
   const double deg = 180.0 / std::numbers::pi;
-  for (const double tilt : {0.0, 1.5 / deg}) {
-    const auto t0 = Clock::now();
-    AccuracyOptions o;
-    o.maxTilt = tilt;
-    const AccuracyReport r = evaluateAccuracy(*lab, engine, o);
-    const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
-    std::printf("accuracy, %zu devices x 4 illuminations x %d displacements (+-%.0f mm, +-%.0f deg, tilt +-%.1f deg), %.1f s:\n",
-                lab->devices.size(), o.perDeviceAndLight, o.maxShift * 1e3, o.maxRotation * deg, tilt * deg, secs);
-    std::printf("  classified %d/%d, centred %d/%d, %.2f images per centermodel\n", r.classified, r.cases, r.centred,
-                r.cases, static_cast<double>(r.images) / r.cases);
-    std::printf("  single image:      translation p50 %.3f mm p95 %.3f mm, rotation p50 %.3f deg p95 %.3f deg\n",
-                percentile(r.singleShotTranslation, 0.5) * 1e3, percentile(r.singleShotTranslation, 0.95) * 1e3,
-                percentile(r.singleShotRotation, 0.5) * deg, percentile(r.singleShotRotation, 0.95) * deg);
-    std::printf("  after centermodel: translation p50 %.3f mm p95 %.3f mm max %.3f mm, rotation p50 %.3f deg p95 %.3f deg max %.3f deg\n",
-                percentile(r.translationError, 0.5) * 1e3, percentile(r.translationError, 0.95) * 1e3,
-                percentile(r.translationError, 1.0) * 1e3, percentile(r.rotationError, 0.5) * deg,
-                percentile(r.rotationError, 0.95) * deg, percentile(r.rotationError, 1.0) * deg);
-    for (const auto& f : r.failures) {
-      std::printf("  FAILED %s\n", f.c_str());
+  // Accuracy with each similarity normalisation: the paper's (the maxima of the image, default) and
+  // the fixed constants of before; each with models taught in that normalisation (teachSimulated,
+  // as the shipped ones are for the lab's choice).
+  SimilarityParams fixedParams;
+  fixedParams.normalisation = Normalisation::Fixed;
+  for (const auto& [label, params] : {std::pair{"paper: maxima of the image", SimilarityParams{}},
+                                      std::pair{"fixed: rxmax 64, rymax 32", fixedParams}}) {
+    Result<ColorSet> colors = lab->colorSet(params);
+    VisionEngine taught(*colors);
+    for (const DeviceLayout& d : lab->devices) {
+      Result<Model> m = teachSimulated(*lab, *colors, d);
+      if (!m || !taught.addModel(*m)) {
+        std::fprintf(stderr, "cannot teach %s\n", d.name.c_str());
+        return 1;
+      }
+    }
+    for (const double tilt : {0.0, 1.5 / deg}) {
+      const auto t0 = Clock::now();
+      AccuracyOptions o;
+      o.maxTilt = tilt;
+      const AccuracyReport r = evaluateAccuracy(*lab, taught, o);
+      const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
+      std::printf("accuracy, similarity %s, %zu devices x 4 illuminations x %d displacements (+-%.0f mm, +-%.0f deg, tilt +-%.1f deg), %.1f s:\n",
+                  label, lab->devices.size(), o.perDeviceAndLight, o.maxShift * 1e3, o.maxRotation * deg, tilt * deg, secs);
+      std::printf("  classified %d/%d, centred %d/%d, %.2f images per centermodel\n", r.classified, r.cases, r.centred,
+                  r.cases, static_cast<double>(r.images) / r.cases);
+      std::printf("  single image:      translation p50 %.3f mm p95 %.3f mm, rotation p50 %.3f deg p95 %.3f deg\n",
+                  percentile(r.singleShotTranslation, 0.5) * 1e3, percentile(r.singleShotTranslation, 0.95) * 1e3,
+                  percentile(r.singleShotRotation, 0.5) * deg, percentile(r.singleShotRotation, 0.95) * deg);
+      std::printf("  after centermodel: translation p50 %.3f mm p95 %.3f mm max %.3f mm, rotation p50 %.3f deg p95 %.3f deg max %.3f deg\n",
+                  percentile(r.translationError, 0.5) * 1e3, percentile(r.translationError, 0.95) * 1e3,
+                  percentile(r.translationError, 1.0) * 1e3, percentile(r.rotationError, 0.5) * deg,
+                  percentile(r.rotationError, 0.95) * deg, percentile(r.rotationError, 1.0) * deg);
+      for (const auto& f : r.failures) {
+        std::printf("  FAILED %s\n", f.c_str());
+      }
     }
   }
   return blobs > 0 ? 0 : 1;

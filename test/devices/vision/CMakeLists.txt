@@ -6,6 +6,8 @@ labseq_add_test(labseq_test_vision
     test_model.cpp
     test_match.cpp
     test_engine.cpp
+    test_classify.cpp
+    test_sim_camera_pose.cpp
     test_accuracy.cpp
     test_debug_pictures.cpp
     test_image_io.cpp
