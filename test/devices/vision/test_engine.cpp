@@ -108,8 +108,8 @@ TEST_CASE("centerregion returns the offset of the region nearest the image centr
   Result<Eigen::Isometry3d> d = fx.engine.centerRegion(f, "red");
   REQUIRE(d);
   // red disc at (-4, -2) mm, 5 mm above the plane: seen at 135 mm, converted at the 140 mm viewing height
-  CHECK(d->translation().x() == doctest::Approx(-0.004 * 140.0 / 135.0).epsilon(0.03));
-  CHECK(d->translation().y() == doctest::Approx(-0.002 * 140.0 / 135.0).epsilon(0.05));
+  CHECK(std::abs(d->translation().x() - -0.004 * 140.0 / 135.0) < 0.04e-3);
+  CHECK(std::abs(d->translation().y() - -0.002 * 140.0 / 135.0) < 0.04e-3);
   Result<Eigen::Isometry3d> blue = fx.engine.centerRegion(f, "blue");  // two blue discs: (6, 7) is nearer
   REQUIRE(blue);
   CHECK(blue->translation().x() == doctest::Approx(0.006).epsilon(0.03));

@@ -28,7 +28,8 @@ bool same(const YuvFrame& a, const YuvFrame& b) {
 
 // Mean distance of the regions' COGs from their centroid, in luma pixels: the image scale of the labels.
 double spread(const YuvFrame& f) {
-  RegionFinder finder(test::defaultColors());
+  const ColorSet colors = test::defaultColors();  // the finder keeps a reference
+  RegionFinder finder(colors);
   std::vector<Region> regions;
   REQUIRE(finder.find(f, regions));
   REQUIRE(regions.size() >= 4);
@@ -79,7 +80,7 @@ TEST_CASE("a 6-DOF residual round-trips, and moving the camera by it cancels it"
   CHECK(cam.residual().isApprox(Eigen::Isometry3d::Identity(), 1e-12));
   const ViewOffset v = cam.viewOffset();
   CHECK(std::abs(v.x) + std::abs(v.y) + std::abs(v.height) < 1e-12);
-  CHECK(std::abs(v.theta) + std::abs(v.tilt) < 1e-9);
+  CHECK(std::abs(v.theta) + std::abs(v.tilt) < 1e-6);  // acos near 1 loses half the digits
 }
 
 TEST_CASE("a displacement and its residual pose render the same image; the lab's raised residual is a height") {
@@ -117,7 +118,8 @@ TEST_CASE("a tilted device renders in perspective: the side tilted towards the c
   cam.setDisplacement({0.0, 0.0, 0.0, 0.0, 4.0 * kDeg});  // about the device's y axis
   const YuvFrame tilted = grab(cam);
   CHECK_FALSE(same(flat, tilted));
-  RegionFinder finder(test::defaultColors());
+  const ColorSet colors = test::defaultColors();
+  RegionFinder finder(colors);
   std::vector<Region> a;
   std::vector<Region> b;
   REQUIRE(finder.find(flat, a));
