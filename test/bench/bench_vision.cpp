@@ -171,13 +171,13 @@ int main() {
               engine.colors().size(), engine.matcher().size(), classifyAll.median, classifyAll.min, classifyAllocations);
 
   const double deg = 180.0 / std::numbers::pi;
-  // Accuracy with each similarity normalisation: the paper's (the maxima of the image, default) and
-  // the fixed constants of before; each with models taught in that normalisation (teachSimulated,
-  // as the shipped ones are for the lab's choice).
-  SimilarityParams fixedParams;
+  // Accuracy with each similarity normalisation: the lab's (labels.txt: the paper's maxima of the
+  // image) and the fixed constants of before; each with models taught in that normalisation
+  // (teachSimulated, as the shipped ones are for the lab's choice).
+  SimilarityParams fixedParams;  // Normalisation::Fixed, rxmax 64, rymax 32, f 3: labseq before issue 17
   fixedParams.normalisation = Normalisation::Fixed;
-  for (const auto& [label, params] : {std::pair{"paper: maxima of the image", SimilarityParams{}},
-                                      std::pair{"fixed: rxmax 64, rymax 32", fixedParams}}) {
+  for (const auto& [label, params] : {std::pair{"maxima of the image (the paper)", lab->similarity},
+                                      std::pair{"fixed rxmax 64, rymax 32", fixedParams}}) {
     Result<ColorSet> colors = lab->colorSet(params);
     VisionEngine taught(*colors);
     for (const DeviceLayout& d : lab->devices) {
@@ -193,8 +193,8 @@ int main() {
       o.maxTilt = tilt;
       const AccuracyReport r = evaluateAccuracy(*lab, taught, o);
       const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
-      std::printf("accuracy, similarity %s, %zu devices x 4 illuminations x %d displacements (+-%.0f mm, +-%.0f deg, tilt +-%.1f deg), %.1f s:\n",
-                  label, lab->devices.size(), o.perDeviceAndLight, o.maxShift * 1e3, o.maxRotation * deg, tilt * deg, secs);
+      std::printf("accuracy, similarity %s, f %.1f, %zu devices x 4 illuminations x %d displacements (+-%.0f mm, +-%.0f deg, tilt +-%.1f deg), %.1f s:\n",
+                  label, params.f, lab->devices.size(), o.perDeviceAndLight, o.maxShift * 1e3, o.maxRotation * deg, tilt * deg, secs);
       std::printf("  classified %d/%d, centred %d/%d, %.2f images per centermodel\n", r.classified, r.cases, r.centred,
                   r.cases, static_cast<double>(r.images) / r.cases);
       std::printf("  single image:      translation p50 %.3f mm p95 %.3f mm, rotation p50 %.3f deg p95 %.3f deg\n",
