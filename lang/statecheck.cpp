@@ -38,6 +38,13 @@ StateChecker::StateChecker(const vm::Program& program, const Declarations* decls
         if (c < called_.size()) called_[c] = true;
 }
 
+StateChecker::StateChecker(const vm::Program& program, const Declarations& decls, const std::vector<std::vector<uint32_t>>& callGraph)
+    : program_(program), decls_(&decls), called_(program.functions.size(), false) {
+  for (const auto& callees : callGraph)
+    for (uint32_t c : callees)
+      if (c < called_.size()) called_[c] = true;
+}
+
 std::vector<ValueSet> StateChecker::initialState() const {
   std::vector<ValueSet> v;
   for (const auto& a : program_.attributes) v.push_back(1ull << a.initial);
@@ -237,8 +244,8 @@ std::string formatSummary(const vm::Program& program, const Summary& s) {
 
 std::unique_ptr<Analysis> checkStateMachine() { return std::make_unique<StateMachineAnalysis>(); }
 
-void StateMachineAnalysis::prepare(const vm::Program& program, const Declarations& decls) {
-  checker_ = std::make_unique<StateChecker>(program, &decls);
+void StateMachineAnalysis::prepare(const vm::Program& program, const Declarations& decls, const std::vector<std::vector<uint32_t>>& callGraph) {
+  checker_ = std::make_unique<StateChecker>(program, decls, callGraph);
 }
 
 }  // namespace labseq::lang

@@ -34,6 +34,8 @@ struct CallFinding {
 class StateChecker {
  public:
   StateChecker(const vm::Program& program, const Declarations* decls = nullptr);
+  // The same, told who calls whom (Analysis::prepare's call graph) instead of reading every function.
+  StateChecker(const vm::Program& program, const Declarations& decls, const std::vector<std::vector<uint32_t>>& callGraph);
 
   // Checks every root (a function without checkstate that no one calls) from the declared initial
   // state, and every function with checkstate from the state its REQUIRES guarantee.
@@ -87,7 +89,7 @@ std::string formatSummary(const vm::Program& program, const Summary& s);
 // The state-machine checker as the script database's analysis.
 class StateMachineAnalysis : public Analysis {
  public:
-  void prepare(const vm::Program& program, const Declarations& decls) override;
+  void prepare(const vm::Program& program, const Declarations& decls, const std::vector<std::vector<uint32_t>>& callGraph) override;
   void analyze(uint32_t function, Diagnostics& diags) override { checker_->checkFunction(function, diags); }
 
  private:

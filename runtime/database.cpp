@@ -46,6 +46,21 @@ uint64_t contentHash(std::string_view s) {
   return h;
 }
 
+// The same functions called, whatever the order and the repetitions.
+bool sameCallees(std::vector<uint32_t> a, std::vector<uint32_t> b) {
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  a.erase(std::unique(a.begin(), a.end()), a.end());
+  b.erase(std::unique(b.begin(), b.end()), b.end());
+  return a == b;
+}
+
+bool samePlaces(const std::vector<lang::Loc>& a, const std::vector<lang::Loc>& b) {
+  return std::equal(a.begin(), a.end(), b.begin(), b.end(), [](const lang::Loc& x, const lang::Loc& y) {
+    return x.file == y.file && x.line == y.line && x.col == y.col && x.len == y.len;
+  });
+}
+
 bool sameStat(const struct stat& a, const struct stat& b) {
   return a.st_ino == b.st_ino && a.st_size == b.st_size && a.st_mtim.tv_sec == b.st_mtim.tv_sec &&
          a.st_mtim.tv_nsec == b.st_mtim.tv_nsec && a.st_ctim.tv_nsec == b.st_ctim.tv_nsec;
@@ -253,14 +268,15 @@ bool Database::refresh() {
   stats_.fullRecheck = full;
   if (full) {
     compiled_.assign(sigs.size(), nullptr);
-    lastCompiled_.assign(sigs.size(), nullptr);
+    callGraph_.assign(sigs.size(), {});
     analysisStale_.assign(sigs.size(), true);
-    analysisShapeChanged_ = true;
+    analyzeEverything_ = true;
     compileDiags_.assign(sigs.size(), {});
     analysisDiags_.assign(sigs.size(), {});
   }
-  // Calls or rules compared with the last version that compiled, so that an edit that breaks a
-  // function and the one that repairs it cost no more than any other edit of its body.
+  // Calls compared as sets with the function's row of the call graph, so that an edit that breaks
+  // a function (its calls then read from its statements) and the one that repairs it cost no more
+  // than any other edit of its body.
   bool callsChanged = full;
   for (std::size_t i = 0; i < sigs.size(); ++i) {
     if (!full && !units_[sigs[i].fileIndex]->changed) continue;
@@ -268,13 +284,9 @@ bool Database::refresh() {
     compiled_[i] = lang::compileFunction(sigs[i], decls_, prog, builtins_, compileDiags_[i]);
     analysisStale_[i] = true;
     ++stats_.functionsCompiled;
-    const auto& before = lastCompiled_[i];
-    const auto& after = compiled_[i];
-    if (!after) continue;
-    if (!before || before->callees != after->callees || before->hasRule != after->hasRule ||
-        before->rule.requires_ != after->rule.requires_ || before->rule.changes != after->rule.changes)
-      callsChanged = analysisShapeChanged_ = true;
-    lastCompiled_[i] = after;
+    std::vector<uint32_t> callees = compiled_[i] ? compiled_[i]->callees : decls_.calleesOf(static_cast<uint32_t>(i));
+    if (!sameCallees(callees, callGraph_[i])) callsChanged = true;
+    callGraph_[i] = std::move(callees);
   }
   prog.functions.assign(compiled_.begin(), compiled_.end());
   diags_.clear();
@@ -282,34 +294,16 @@ bool Database::refresh() {
     if (u->present) diags_.append(u->parseDiags);
   diags_.append(declDiags_);
   for (auto& d : compileDiags_) diags_.append(d);
-  bool allCompiled = std::all_of(compiled_.begin(), compiled_.end(), [](auto& f) { return f != nullptr; });
-  // Recursion can only appear where calls changed; a function that does not compile has its calls
-  // read from its tree, and the next check after that one looks at every function again.
-  if (callsChanged || !allCompiled || !recursionFromCode_) {
+  // Recursion can only appear where calls changed: a check that found none stays true while they
+  // stay as they were (one that found some runs again, its places may have moved).
+  if (callsChanged || !recursionDiags_.all().empty()) {
     recursionDiags_.clear();
-    std::vector<std::vector<uint32_t>> graph(compiled_.size());
-    for (uint32_t i = 0; i < compiled_.size(); ++i) graph[i] = compiled_[i] ? compiled_[i]->callees : decls_.calleesOf(i);
-    lang::checkCallGraph(decls_, graph, recursionDiags_);
-    recursionFromCode_ = allCompiled;
+    lang::checkCallGraph(decls_, callGraph_, recursionDiags_);
   }
   diags_.append(recursionDiags_);
   if (analysis_) {
-    // With errors elsewhere, the functions whose calls all compiled are still analyzed, so that
-    // one run shows everything to fix. A clean refresh re-analyzes what changed since the analysis
-    // last ran: the functions recompiled since, and their callers (everything after an incomplete run).
-    const bool complete = allCompiled && !diags_.hasErrors();
-    analysis_->prepare(prog, decls_);
-    std::vector<bool> redo = complete ? toReanalyze(analysisStale_, analysisShapeChanged_ || previousAnalysisIncomplete_) : analyzable();
-    for (uint32_t i = 0; i < sigs.size(); ++i) {
-      if (!complete || redo[i]) analysisDiags_[i].clear();
-      if (redo[i]) analysis_->analyze(i, analysisDiags_[i]);
-    }
+    reanalyze();
     for (auto& d : analysisDiags_) diags_.append(d);
-    if (complete) {
-      analysisStale_.assign(sigs.size(), false);
-      analysisShapeChanged_ = false;
-    }
-    previousAnalysisIncomplete_ = !complete;
   }
   diags_.sortByLocation();
   first_ = false;
@@ -351,24 +345,67 @@ std::vector<bool> Database::analyzable() const {
   return out;
 }
 
-std::vector<bool> Database::toReanalyze(const std::vector<bool>& stale, bool everything) const {
-  const auto& fns = decls_.program().functions;
-  std::vector<bool> redo(fns.size(), everything);
-  if (everything) return redo;
-  // A function's findings depend on the code it runs: its own and its callees', transitively.
-  std::vector<std::vector<uint32_t>> callers(fns.size());
-  for (uint32_t i = 0; i < fns.size(); ++i)
-    for (uint32_t c : fns[i]->callees) callers[c].push_back(i);
+std::vector<bool> Database::withCallers(const std::vector<bool>& marked) const {
+  // The callers of each function, in one array: callers of f at [first[f], first[f + 1]).
+  const std::size_t n = callGraph_.size();
+  std::vector<uint32_t> first(n + 1, 0), callers;
+  for (const auto& callees : callGraph_)
+    for (uint32_t c : callees) ++first[c + 1];
+  for (std::size_t f = 0; f < n; ++f) first[f + 1] += first[f];
+  callers.resize(first[n]);
+  std::vector<uint32_t> fill(first.begin(), first.end() - 1);
+  for (uint32_t f = 0; f < n; ++f)
+    for (uint32_t c : callGraph_[f]) callers[fill[c]++] = f;
+  std::vector<bool> out = marked;
   std::vector<uint32_t> work;
-  for (uint32_t i = 0; i < fns.size(); ++i)
-    if (stale[i]) redo[i] = true, work.push_back(i);
+  for (uint32_t f = 0; f < n; ++f)
+    if (out[f]) work.push_back(f);
   while (!work.empty()) {
     uint32_t f = work.back();
     work.pop_back();
-    for (uint32_t c : callers[f])
-      if (!redo[c]) redo[c] = true, work.push_back(c);
+    for (uint32_t k = first[f]; k < first[f + 1]; ++k)
+      if (!out[callers[k]]) out[callers[k]] = true, work.push_back(callers[k]);
   }
-  return redo;
+  return out;
+}
+
+std::vector<lang::Loc> Database::attributePlaces() const {
+  std::vector<lang::Loc> places;
+  for (const auto& a : decls_.program().attributes) {
+    const lang::Symbol* sym = decls_.find(a.name);
+    places.push_back(sym ? sym->loc : lang::Loc{});
+  }
+  return places;
+}
+
+// A function's findings depend on whether it can be analyzed at all (it and everything it calls
+// compiled: otherwise it has none), on whether some function calls it (a root is checked from the
+// initial state, a sub-script only where it is called), on the code it runs, its own and its
+// callees', transitively, and on the declarations (a full re-check) and where the attributes are
+// declared (a finding's note points there). The functions whose inputs are as they were when the
+// analysis last ran keep their findings, so that an edit beside errors costs no more than one in a
+// clean program.
+void Database::reanalyze() {
+  const std::size_t n = compiled_.size();
+  std::vector<bool> ok = analyzable(), called(n, false);
+  for (const auto& callees : callGraph_)
+    for (uint32_t c : callees) called[c] = true;
+  std::vector<lang::Loc> places = attributePlaces();
+  const bool everything = analyzeEverything_ || analyzedOk_.size() != n || !samePlaces(places, analyzedPlaces_);
+  const std::vector<bool> affected = everything ? std::vector<bool>(n, true) : withCallers(analysisStale_);
+  analysis_->prepare(decls_.program(), decls_, callGraph_);
+  for (uint32_t i = 0; i < n; ++i) {
+    if (!everything && ok[i] == analyzedOk_[i] && (!ok[i] || (!affected[i] && called[i] == analyzedCalled_[i]))) continue;
+    analysisDiags_[i].clear();
+    if (!ok[i]) continue;
+    analysis_->analyze(i, analysisDiags_[i]);
+    ++stats_.functionsAnalyzed;
+  }
+  analyzedOk_ = std::move(ok);
+  analyzedCalled_ = std::move(called);
+  analyzedPlaces_ = std::move(places);
+  analysisStale_.assign(n, false);
+  analyzeEverything_ = false;
 }
 
 }  // namespace labseq

@@ -2,8 +2,10 @@
 // The script database: a set of directory trees (and single files) of .seq files sharing one
 // namespace. refresh() looks at what changed on disk since the last call (stat first, then the
 // content hash), re-parses only those files, and re-checks: only the edited files' functions when
-// no declaration changed, everything otherwise. Which files to stat comes from a TreeWatch: the
-// ones its events name, the ones it cannot vouch for, or all of them after a structural change.
+// no declaration changed, everything otherwise; the analysis then re-runs only on the functions
+// whose findings the recompiled ones can change, whether or not the program has errors. Which
+// files to stat comes from a TreeWatch: the ones its events name, the ones it cannot vouch for,
+// or all of them after a structural change.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -20,7 +22,7 @@
 namespace labseq {
 
 struct RefreshStats {
-  std::size_t filesSeen = 0, filesStatted = 0, filesReparsed = 0, functionsCompiled = 0;
+  std::size_t filesSeen = 0, filesStatted = 0, filesReparsed = 0, functionsCompiled = 0, functionsAnalyzed = 0;
   bool fromEvents = false;  // the watch's events chose what to stat (no directory listing)
   bool fullRecheck = false;
   bool changed = false;
@@ -42,7 +44,10 @@ class Database {
   // last good program stays available through lastGood() but program() is null: by default an
   // invocation is refused with the diagnostics.
   bool refresh();
-  void setAnalysis(AnalysisFactory make) { analysis_ = make(); }
+  void setAnalysis(AnalysisFactory make) {
+    analysis_ = make();
+    analyzeEverything_ = true;
+  }
   // An editor's unsaved text for one file of the database (its path as the scan names it): while
   // the overlay is set, refresh() reads this text instead of the file on disk. Both take effect at
   // the next refresh(), which re-checks as for an edit on disk. A path that is not a file of the
@@ -64,11 +69,14 @@ class Database {
   bool updateEdited();
   bool update(uint32_t fileIndex, bool named);
   bool reload(Unit& unit, bool trustStat);
-  // Which functions an edit can affect, given which were recompiled since the analysis last ran
-  // and whether their rules or calls changed.
-  std::vector<bool> toReanalyze(const std::vector<bool>& stale, bool callsOrRulesChanged) const;
+  // Runs the analysis on the functions whose findings changed since it last ran.
+  void reanalyze();
+  // The functions marked, and their callers, transitively.
+  std::vector<bool> withCallers(const std::vector<bool>& marked) const;
   // The functions that compiled and whose callees, transitively, all compiled.
   std::vector<bool> analyzable() const;
+  // Where each attribute is declared (the analysis's findings point there).
+  std::vector<lang::Loc> attributePlaces() const;
 
   std::vector<std::string> roots_;
   const vm::BuiltinTable& builtins_;
@@ -83,11 +91,14 @@ class Database {
   lang::Declarations decls_;
   lang::Diagnostics diags_;
   std::vector<std::shared_ptr<const vm::Function>> compiled_;
-  std::vector<std::shared_ptr<const vm::Function>> lastCompiled_;  // per function, its last version that compiled
-  std::vector<bool> analysisStale_;  // recompiled since the analysis last ran completely (on a program without errors)
-  bool analysisShapeChanged_ = true;  // calls or rules changed since then
-  bool previousAnalysisIncomplete_ = true;  // the last analysis ran beside errors: the next clean one redoes everything
-  bool recursionFromCode_ = false;    // the last recursion check saw every function compiled
+  // Per function, whom it calls: from its code, or from its call statements if it did not compile.
+  std::vector<std::vector<uint32_t>> callGraph_;
+  // What the analysis saw when it last ran: which functions it could analyze, which were called
+  // by some function (the others are roots), where the attributes were declared; and which
+  // functions were recompiled since.
+  std::vector<bool> analyzedOk_, analyzedCalled_, analysisStale_;
+  std::vector<lang::Loc> analyzedPlaces_;
+  bool analyzeEverything_ = true;  // after a full re-check, or a new analysis
   std::vector<lang::Diagnostics> compileDiags_;  // per function
   std::vector<lang::Diagnostics> analysisDiags_;  // per function
   lang::Diagnostics declDiags_, recursionDiags_;

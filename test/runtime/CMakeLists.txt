@@ -6,7 +6,7 @@ labseq_add_test(labseq_test_vm SOURCES
   LIBS labseq_runtime labseq_builtins)
 
 # The script database: incremental re-checks, the directory watch and its fallbacks.
-labseq_add_test(labseq_test_database SOURCES test_database.cpp test_database_watch.cpp
+labseq_add_test(labseq_test_database SOURCES test_database.cpp test_database_watch.cpp test_database_incremental.cpp
   LIBS labseq_runtime labseq_builtins)
 target_compile_definitions(labseq_test_database PRIVATE LABSEQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
