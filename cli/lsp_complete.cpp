@@ -22,21 +22,31 @@ class Items {
  public:
   static constexpr std::size_t kMaxItems = 200;
 
-  void add(std::string_view label, int kind, std::string_view detail = {}, const lang::FunctionSignature* function = nullptr) {
+  void add(std::string_view label, int kind, std::string_view detail = {}) {
     if (!seen_.insert(label).second) return;
-    list_.push_back({label, kind, std::string(detail), function});
+    list_.push_back({label, kind, std::string(detail)});
   }
+  // The database's functions, after what was added (a function's name is declared once, so only
+  // the names added before need a look).
+  void addFunctions(const std::vector<FunctionCandidates::Candidate>& functions) { functions_ = &functions; }
   json take(std::string_view prefix) {
-    bool cut = list_.size() > kMaxItems;
+    const std::size_t total = list_.size() + (functions_ ? functions_->size() : 0);
+    const bool cut = total > kMaxItems;
     json items = json::array();
+    auto fits = [&](std::string_view label) { return !cut || label.substr(0, prefix.size()) == prefix; };
     for (const auto& item : list_) {
-      if (cut && (item.label.substr(0, prefix.size()) != prefix)) continue;
+      if (!fits(item.label)) continue;
       if (items.size() == kMaxItems) break;
       json j = {{"label", item.label}, {"kind", item.kind}};
-      if (item.function) j["detail"] = functionDetail(*item.function);
-      else if (!item.detail.empty()) j["detail"] = item.detail;
+      if (!item.detail.empty()) j["detail"] = item.detail;
       items.push_back(std::move(j));
     }
+    if (functions_)
+      for (const auto& f : *functions_) {
+        if (items.size() == kMaxItems) break;
+        if (!fits(f.label) || (!seen_.empty() && seen_.count(f.label))) continue;
+        items.push_back({{"label", f.label}, {"kind", kFunction}, {"detail", f.detail}});
+      }
     return {{"isIncomplete", cut}, {"items", std::move(items)}};
   }
 
@@ -45,20 +55,22 @@ class Items {
     std::string_view label;
     int kind;
     std::string detail;
-    const lang::FunctionSignature* function;  // its detail is made only if it is shown
   };
-  static std::string functionDetail(const lang::FunctionSignature& sig) {
-    std::string detail = "function";
-    for (std::size_t i = 0; i < sig.params.size(); ++i)
-      detail += (i ? ", " : " (") + sig.params[i].name + ": " + vm::argKindName(sig.params[i].kind) + (i + 1 == sig.params.size() ? ")" : "");
-    return detail;
-  }
   std::vector<Item> list_;
+  const std::vector<FunctionCandidates::Candidate>* functions_ = nullptr;
   std::unordered_set<std::string_view> seen_;
 };
 
+std::string functionDetail(const lang::FunctionSignature& sig) {
+  std::string detail = "function";
+  for (std::size_t i = 0; i < sig.params.size(); ++i)
+    detail += (i ? ", " : " (") + sig.params[i].name + ": " + vm::argKindName(sig.params[i].kind) + (i + 1 == sig.params.size() ? ")" : "");
+  return detail;
+}
+
 struct Names {
   const Context& ctx;
+  FunctionCandidates& candidates;
   const vm::Program& program;
   const lang::ast::FunctionDecl* function;
 
@@ -72,7 +84,7 @@ struct Names {
     }
   }
   void functions(Items& items) const {
-    for (const auto& sig : ctx.db.declarations().functions()) items.add(sig.decl->name.text, kFunction, {}, &sig);
+    items.addFunctions(candidates.of(ctx.db));
   }
   void devices(Items& items) const {
     for (const auto& d : program.devices) items.add(d.name, kModule, "device");
@@ -275,12 +287,21 @@ void inDevice(const Names& names, Items& items, const Cursor& c) {
 
 }  // namespace
 
-json complete(const Context& ctx, uint32_t line0, uint32_t character) {
+const std::vector<FunctionCandidates::Candidate>& FunctionCandidates::of(const Database& db) {
+  if (db_ == &db && generation_ == db.declarationsGeneration()) return list_;
+  list_.clear();
+  for (const auto& sig : db.declarations().functions()) list_.push_back({std::string(sig.decl->name.text), functionDetail(sig)});
+  db_ = &db;
+  generation_ = db.declarationsGeneration();
+  return list_;
+}
+
+json complete(const Context& ctx, uint32_t line0, uint32_t character, FunctionCandidates& functions) {
   std::string_view line = lineAt(ctx.text, line0);
   Cursor c = cursorAt(ctx.text, line0, byteColumn(line, character));
   Items items;
   if (c.inComment) return items.take({});
-  Names names{ctx, ctx.db.declarations().program(), functionAt(ctx, c.line1)};
+  Names names{ctx, functions, ctx.db.declarations().program(), functionAt(ctx, c.line1)};
   // The word being typed joins the argument before it when one of them has a `*` at the seam.
   bool typingJoins = (!c.typing.empty() && c.typing.front() == '*') || (!c.words.empty() && c.words.back().back() == '*');
   if (!c.typing.empty() && c.typing.back() == '*') return items.take({});

@@ -105,7 +105,7 @@ json Server::request(const std::string& method, const json& params) {
   const json& pos = params.contains("position") ? params["position"] : json::object();
   auto line = [&] { return pos.at("line").get<uint32_t>(); };
   auto character = [&] { return pos.at("character").get<uint32_t>(); };
-  if (method == "textDocument/completion") return complete(context(params), line(), character());
+  if (method == "textDocument/completion") return complete(context(params), line(), character(), functionCandidates_);
   if (method == "textDocument/hover") return hover(context(params), line(), character());
   if (method == "textDocument/definition") return definition(context(params), line(), character());
   if (method == "textDocument/references") {
@@ -131,8 +131,7 @@ json Server::initialize(const json& params) {
   installAnalyses(*db_);
   db_->refresh();
   // The findings are published once the client says it is ready (initialized).
-  fileByPath_.clear();
-  for (uint32_t i = 0; i < db_->sources().size(); ++i) fileByPath_[db_->sources().path(i)] = i;
+  indexFiles();
   json capabilities = {
       {"positionEncoding", "utf-16"},
       {"textDocumentSync", {{"openClose", true}, {"change", 2}}},
@@ -184,8 +183,7 @@ void Server::refreshAndPublish(const std::string& edited) {
 
 void Server::publishAll(const std::string& edited) {
   const lang::SourceSet& sources = db_->sources();
-  fileByPath_.clear();
-  for (uint32_t i = 0; i < sources.size(); ++i) fileByPath_[sources.path(i)] = i;
+  indexFiles();
   std::vector<json> perFile(sources.size(), json::array());
   for (const auto& d : db_->diagnostics().all()) {
     if (d.loc.file >= sources.size()) continue;
@@ -203,17 +201,27 @@ void Server::publishAll(const std::string& edited) {
     perFile[d.loc.file].push_back(std::move(diag));
   }
   // Every file whose findings changed; the edited document always, so that each edit has its answer.
-  for (uint32_t i = 0; i < sources.size(); ++i) publish(sources.path(i), uriOf(i), std::move(perFile[i]), sources.path(i) == edited);
+  for (uint32_t i = 0; i < sources.size(); ++i)
+    publish(sources.path(i), [this, i] { return uriOf(i); }, std::move(perFile[i]), sources.path(i) == edited);
   // An open document outside the database has no findings of its own.
-  if (!edited.empty() && !fileByPath_.count(edited)) publish(edited, documents_.count(edited) ? documents_[edited].uri : pathToUri(edited), json::array(), true);
+  if (!edited.empty() && !fileByPath_.count(edited))
+    publish(edited, [&] { return documents_.count(edited) ? documents_[edited].uri : pathToUri(edited); }, json::array(), true);
 }
 
-void Server::publish(const std::string& path, const std::string& uri, json diagnostics, bool always) {
-  std::string text = diagnostics.dump();
+void Server::indexFiles() {
+  if (!fileByPath_.empty() && fileByPathGeneration_ == db_->declarationsGeneration()) return;
+  fileByPath_.clear();
+  for (uint32_t i = 0; i < db_->sources().size(); ++i) fileByPath_[db_->sources().path(i)] = i;
+  fileByPathGeneration_ = db_->declarationsGeneration();
+}
+
+void Server::publish(const std::string& path, const std::function<std::string()>& uri, json diagnostics, bool always) {
   auto it = published_.find(path);
-  if (!always && (it == published_.end() ? diagnostics.empty() : it->second == text)) return;
+  if (!always && diagnostics.empty() && (it == published_.end() || it->second == "[]")) return;
+  std::string text = diagnostics.dump();
+  if (!always && it != published_.end() && it->second == text) return;
   published_[path] = std::move(text);
-  send({{"jsonrpc", "2.0"}, {"method", "textDocument/publishDiagnostics"}, {"params", {{"uri", uri}, {"diagnostics", std::move(diagnostics)}}}});
+  send({{"jsonrpc", "2.0"}, {"method", "textDocument/publishDiagnostics"}, {"params", {{"uri", uri()}, {"diagnostics", std::move(diagnostics)}}}});
 }
 
 // The canonical layout of `labseq fmt` (lang/format.hpp), as one edit of the whole document; none

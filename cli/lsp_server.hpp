@@ -3,11 +3,13 @@
 // overlays over the files on disk; after every change the database is refreshed (incrementally,
 // as for an edit on disk) and the diagnostics of every file whose findings changed are published,
 // and always those of the edited document. Requests are answered from the same database.
+#include <functional>
 #include <memory>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
+#include "cli/lsp_complete.hpp"
 #include "cli/lsp_context.hpp"
 #include "cli/lsp_protocol.hpp"
 #include "runtime/database.hpp"
@@ -34,7 +36,10 @@ class Server {
   json initialize(const json& params);
   void refreshAndPublish(const std::string& edited);
   void publishAll(const std::string& edited);
-  void publish(const std::string& path, const std::string& uri, json diagnostics, bool always);
+  void indexFiles();  // fileByPath_, again when the database's files may have changed
+  // Sends a document's diagnostics if they differ from those last sent, or always; the URI is made
+  // only then (most of a big database's files have none, before and after an edit).
+  void publish(const std::string& path, const std::function<std::string()>& uri, json diagnostics, bool always);
   json formatting(const json& params);
   Context context(const json& params);
   std::string pathOf(const std::string& uri) const;
@@ -47,7 +52,9 @@ class Server {
   int in_, out_;
   std::unique_ptr<Database> db_;
   std::unordered_map<std::string, Document> documents_;  // by path
-  std::unordered_map<std::string, uint32_t> fileByPath_;  // after each refresh
+  std::unordered_map<std::string, uint32_t> fileByPath_;  // the database's files, as of fileByPathGeneration_
+  uint64_t fileByPathGeneration_ = 0;                     // its declarations generation (the same files while it holds)
+  FunctionCandidates functionCandidates_;
   std::unordered_map<std::string, std::string> published_;  // path -> diagnostics as last sent
   bool shutdown_ = false, exited_ = false;
   int exitCode_ = 1;

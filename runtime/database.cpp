@@ -46,13 +46,11 @@ uint64_t contentHash(std::string_view s) {
   return h;
 }
 
-// The same functions called, whatever the order and the repetitions.
-bool sameCallees(std::vector<uint32_t> a, std::vector<uint32_t> b) {
-  std::sort(a.begin(), a.end());
-  std::sort(b.begin(), b.end());
-  a.erase(std::unique(a.begin(), a.end()), a.end());
-  b.erase(std::unique(b.begin(), b.end()), b.end());
-  return a == b;
+// The functions called, sorted, each once.
+std::vector<uint32_t> calleeSet(std::vector<uint32_t> callees) {
+  std::sort(callees.begin(), callees.end());
+  callees.erase(std::unique(callees.begin(), callees.end()), callees.end());
+  return callees;
 }
 
 bool samePlaces(const std::vector<lang::Loc>& a, const std::vector<lang::Loc>& b) {
@@ -257,6 +255,7 @@ bool Database::refresh() {
   if (full) {
     declDiags_.clear();
     decls_.build(files, builtins_, declDiags_);
+    ++declarationsGeneration_;
   } else {
     for (uint32_t i = 0; i < units_.size(); ++i)
       if (units_[i]->changed) decls_.rebind(files, i, *units_[i]->tree);
@@ -269,14 +268,15 @@ bool Database::refresh() {
   if (full) {
     compiled_.assign(sigs.size(), nullptr);
     callGraph_.assign(sigs.size(), {});
+    callSets_.assign(sigs.size(), {});
     analysisStale_.assign(sigs.size(), true);
     analyzeEverything_ = true;
     compileDiags_.assign(sigs.size(), {});
     analysisDiags_.assign(sigs.size(), {});
   }
-  // Calls compared as sets with the function's row of the call graph, so that an edit that breaks
-  // a function (its calls then read from its statements) and the one that repairs it cost no more
-  // than any other edit of its body.
+  // Calls compared as sets with the function's last ones, so that an edit that breaks a function
+  // (its calls then read from its statements) and the one that repairs it cost no more than any
+  // other edit of its body.
   bool callsChanged = full;
   for (std::size_t i = 0; i < sigs.size(); ++i) {
     if (!full && !units_[sigs[i].fileIndex]->changed) continue;
@@ -284,9 +284,10 @@ bool Database::refresh() {
     compiled_[i] = lang::compileFunction(sigs[i], decls_, prog, builtins_, compileDiags_[i]);
     analysisStale_[i] = true;
     ++stats_.functionsCompiled;
-    std::vector<uint32_t> callees = compiled_[i] ? compiled_[i]->callees : decls_.calleesOf(static_cast<uint32_t>(i));
-    if (!sameCallees(callees, callGraph_[i])) callsChanged = true;
-    callGraph_[i] = std::move(callees);
+    callGraph_[i] = compiled_[i] ? compiled_[i]->callees : decls_.calleesOf(static_cast<uint32_t>(i));
+    std::vector<uint32_t> set = calleeSet(callGraph_[i]);
+    if (set != callSets_[i]) callsChanged = true;
+    callSets_[i] = std::move(set);
   }
   prog.functions.assign(compiled_.begin(), compiled_.end());
   diags_.clear();
@@ -315,6 +316,7 @@ bool Database::refresh() {
 }
 
 std::vector<bool> Database::analyzable() const {
+  // A compiled function's row of callSets_ is its code's callees.
   // 0 = not yet known, 1 = being visited (a cycle, reported by the recursion check), 2 = yes, 3 = no.
   std::vector<uint8_t> state(compiled_.size(), 0);
   std::vector<std::pair<uint32_t, std::size_t>> stack;
@@ -324,8 +326,8 @@ std::vector<bool> Database::analyzable() const {
     state[root] = compiled_[root] ? 1 : 3;
     while (!stack.empty()) {
       auto& [fn, next] = stack.back();
-      if (state[fn] == 1 && next < compiled_[fn]->callees.size()) {
-        uint32_t c = compiled_[fn]->callees[next++];
+      if (state[fn] == 1 && next < callSets_[fn].size()) {
+        uint32_t c = callSets_[fn][next++];
         if (state[c] == 0) {
           state[c] = compiled_[c] ? 1 : 3;
           stack.push_back({c, 0});
@@ -347,15 +349,15 @@ std::vector<bool> Database::analyzable() const {
 
 std::vector<bool> Database::withCallers(const std::vector<bool>& marked) const {
   // The callers of each function, in one array: callers of f at [first[f], first[f + 1]).
-  const std::size_t n = callGraph_.size();
+  const std::size_t n = callSets_.size();
   std::vector<uint32_t> first(n + 1, 0), callers;
-  for (const auto& callees : callGraph_)
+  for (const auto& callees : callSets_)
     for (uint32_t c : callees) ++first[c + 1];
   for (std::size_t f = 0; f < n; ++f) first[f + 1] += first[f];
   callers.resize(first[n]);
   std::vector<uint32_t> fill(first.begin(), first.end() - 1);
   for (uint32_t f = 0; f < n; ++f)
-    for (uint32_t c : callGraph_[f]) callers[fill[c]++] = f;
+    for (uint32_t c : callSets_[f]) callers[fill[c]++] = f;
   std::vector<bool> out = marked;
   std::vector<uint32_t> work;
   for (uint32_t f = 0; f < n; ++f)
@@ -388,12 +390,12 @@ std::vector<lang::Loc> Database::attributePlaces() const {
 void Database::reanalyze() {
   const std::size_t n = compiled_.size();
   std::vector<bool> ok = analyzable(), called(n, false);
-  for (const auto& callees : callGraph_)
+  for (const auto& callees : callSets_)
     for (uint32_t c : callees) called[c] = true;
   std::vector<lang::Loc> places = attributePlaces();
   const bool everything = analyzeEverything_ || analyzedOk_.size() != n || !samePlaces(places, analyzedPlaces_);
   const std::vector<bool> affected = everything ? std::vector<bool>(n, true) : withCallers(analysisStale_);
-  analysis_->prepare(decls_.program(), decls_, callGraph_);
+  analysis_->prepare(decls_.program(), decls_, callSets_);
   for (uint32_t i = 0; i < n; ++i) {
     if (!everything && ok[i] == analyzedOk_[i] && (!ok[i] || (!affected[i] && called[i] == analyzedCalled_[i]))) continue;
     analysisDiags_[i].clear();

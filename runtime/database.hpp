@@ -61,6 +61,9 @@ class Database {
   const lang::SourceSet& sources() const { return sources_; }
   const lang::Declarations& declarations() const { return decls_; }
   const RefreshStats& stats() const { return stats_; }
+  // Counts the refreshes that rebuilt the declarations: while it stays the same, so do the files,
+  // the declared names and the functions' signatures (only their places in the text may move).
+  uint64_t declarationsGeneration() const { return declarationsGeneration_; }
   const std::vector<std::string>& roots() const { return roots_; }
 
  private:
@@ -91,8 +94,10 @@ class Database {
   lang::Declarations decls_;
   lang::Diagnostics diags_;
   std::vector<std::shared_ptr<const vm::Function>> compiled_;
-  // Per function, whom it calls: from its code, or from its call statements if it did not compile.
-  std::vector<std::vector<uint32_t>> callGraph_;
+  // Per function, whom it calls: from its code, or from its call statements if it did not compile;
+  // as written (the recursion check names cycles in that order), and as sets (sorted, each callee
+  // once: what the analysis needs, a tenth of the edges where a function calls one sub-script often).
+  std::vector<std::vector<uint32_t>> callGraph_, callSets_;
   // What the analysis saw when it last ran: which functions it could analyze, which were called
   // by some function (the others are roots), where the attributes were declared; and which
   // functions were recompiled since.
@@ -104,6 +109,7 @@ class Database {
   lang::Diagnostics declDiags_, recursionDiags_;
   std::shared_ptr<const vm::Program> program_, lastGood_;
   bool ok_ = false, first_ = true;
+  uint64_t declarationsGeneration_ = 0;
   std::unique_ptr<lang::Analysis> analysis_;
   RefreshStats stats_;
 };

@@ -1,5 +1,5 @@
 // Formatter throughput (`labseq fmt`) on the 200,000-line benchmark database of bench_lint (100
-// files of 20 functions of 100 lines, the same statement mix, generated the same way):
+// files of 20 functions of 100 lines, test/bench/generated_database.hpp):
 //   1. lang::formatSource over every file in memory, one core: lines/s and MB/s (median of 10 runs
 //      after a first, reported apart). The generated text is not in the canonical layout
 //      (`[CTRL, fz=-5N]`), so every file is rewritten.
@@ -23,6 +23,7 @@
 
 #include "cli/huge_heap.hpp"
 #include "lang/format.hpp"
+#include "test/bench/generated_database.hpp"
 
 using namespace labseq;
 using Clock = std::chrono::steady_clock;
@@ -38,93 +39,6 @@ double cpuMs() {
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
-}
-
-// bench_lint's declarations and statement mix (test/bench/bench_lint.cpp), Lua left out.
-const char* kDecls = R"(# Declarations shared by every generated file.
-attribute holding in {false, charger, sampler, pipette, scanner} = charger
-attribute gripper in {empty, nunc, cedex} = empty
-attribute tubeempty in {true, false} = true  reasonability
-color blue angle 215deg
-color red angle 20deg
-trsf lidgrip = 0 0 120mm 0 180deg 0
-trsf disp = 0 0 0 0 0 0
-trsf approach = 0 0 -50mm 0 0 0
-trsf camera = 0 0 300mm 180deg 0 0
-trsf via = 10mm 20mm 0 0 0 0
-trsf stop = 20mm 0 0 0 0 0
-device centrifuge
-  station 4.20m 1.35m 90deg
-  base 600mm 0 400mm 0 0 90deg
-  frame lid 0 0 100mm 0 0 0
-  frame rotor 0 0 50mm 0 0 0
-end
-device rack
-  station 1.20m 3.35m 0deg
-  base 500mm 100mm 300mm 0 0 0
-  frame slot1 10mm 0 0 0 0 0
-  frame slot2 20mm 0 0 0 0 0
-end
-function Leaf0(at: device, depth: length)
-  move at * approach
-  fmove [ABORT, fz=15N] at * lidgrip
-end
-function Leaf1(at: device, depth: length)
-  movej at * approach
-end
-function Leaf2(at: device, depth: length)
-  mobile move at
-end
-)";
-
-std::string statement(int fn, int i) {
-  switch ((fn * 7 + i) % 16) {
-    case 0: return "  move centrifuge * disp * lidgrip";
-    case 1: return "  movej rack.slot1 * inv(lidgrip)";
-    case 2: return "  fmove [CTRL, fz=-5N] [ABORT, fz=15N, f=30N] centrifuge.lid * lidgrip";
-    case 3: return "  call Leaf" + std::to_string(i % 3) + " centrifuge 35mm";
-    case 4: return "  pushspeed 0.5";
-    case 5: return "  popspeed";
-    case 6: return "  newtrsf t" + std::to_string(i) + " 0 0 " + std::to_string(i % 50) + "mm 0 0 0";
-    case 7: return "  settrsf disp 0 0 5mm 0 0 10deg";
-    case 8: return "  multtrsf disp approach";
-    case 9: return "  open";
-    case 10: return "  close   # grip the tube";
-    case 11: return "  callif TRANS disp < 5mm Leaf1 rack 2mm";
-    case 12: return "  mobile move centrifuge";
-    case 13: return "  centermodel centrifuge disp camera * centrifuge";
-    case 14: return "  circle approach via stop rack * lidgrip";
-    default: return "  wait 2s";
-  }
-}
-
-// The files' texts: decl.seq, then `files` files of `fnPerFile` functions of `linesPerFn` lines,
-// pushspeed/popspeed kept balanced as bench_lint keeps them.
-std::vector<std::string> generate(int files, int fnPerFile, int linesPerFn) {
-  std::vector<std::string> out{kDecls};
-  for (int f = 0; f < files; ++f) {
-    std::ostringstream text;
-    for (int k = 0; k < fnPerFile; ++k) {
-      const int fn = f * fnPerFile + k, body = linesPerFn - 2;
-      text << "function Action" << fn << "\n  checkstate REQUIRES holding=false, gripper=nunc CHANGES gripper=empty\n";
-      int depth = 0;
-      for (int i = 1; i < body; ++i) {
-        std::string s = statement(fn, i);
-        if (s == "  popspeed" && depth == 0) s = statement(fn, i + 5);
-        if (s == "  pushspeed 0.5" && i >= body - 2) s = "  open";
-        if (s == "  pushspeed 0.5") ++depth;
-        if (s == "  popspeed") --depth;
-        if (i == body - 1 && depth > 0) {
-          depth = 0;
-          s = "  popspeed";
-        }
-        text << s << '\n';
-      }
-      text << "end\n";
-    }
-    out.push_back(text.str());
-  }
-  return out;
 }
 
 // Formats every text 11 times; prints the first run and the median of the other ten. Returns the
@@ -178,7 +92,7 @@ double runCheck(const std::string& dir, double& cpu) {
 int main() {
   // The heap the labseq program runs with (cli/huge_heap.hpp); LABSEQ_DEFAULT_HEAP=1 measures glibc's default.
   const bool hugeHeap = !std::getenv("LABSEQ_DEFAULT_HEAP") && cli::useHugePageHeap();
-  const std::vector<std::string> texts = generate(100, 20, 100);
+  const std::vector<std::string> texts = bench::generateTexts(100, 20, 100);
   std::size_t lines = 0, bytes = 0;
   for (const auto& t : texts) {
     lines += static_cast<std::size_t>(std::count(t.begin(), t.end(), '\n'));

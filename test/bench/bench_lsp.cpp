@@ -4,12 +4,17 @@
 //      database re-checked incrementally): median and p99, goal < 5 ms;
 //   2. completion requests answered: the commands at a statement's start, and the 2,000 functions
 //      after `call `: median and p99, goal < 2 ms.
+// Beside each figure, the server's own CPU time per edit or request (its mean, from /proc: the
+// machine may be shared, and then the wall times say more about the other programs).
 // bench_lsp [EDITS]: the number of timed edits and requests (default 300).
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <iterator>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -63,6 +68,22 @@ void generate(const std::string& dir) {
 
 double ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
 
+// User and system CPU time of a process so far (clock ticks of 10 ms: meaningful over many edits).
+double cpuMsOf(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::istringstream fields(stat.substr(stat.rfind(')') + 2));  // after the command's name
+  std::string field;
+  double ticks = 0;
+  for (int i = 3; i <= 15 && fields >> field; ++i)
+    if (i >= 14) ticks += std::atof(field.c_str());  // utime, stime
+  return ticks * 1e3 / static_cast<double>(::sysconf(_SC_CLK_TCK));
+}
+
+void serverCpu(double fromMs, double toMs, std::size_t count) {
+  std::printf("%-58s server cpu mean %6.3f ms\n", "", (toMs - fromMs) / static_cast<double>(count));
+}
+
 void report(const char* what, std::vector<double> v, double goal) {
   std::sort(v.begin(), v.end());
   double median = v[v.size() / 2], p99 = v[std::min(v.size() - 1, v.size() * 99 / 100)];
@@ -102,7 +123,9 @@ int main(int argc, char** argv) {
 
   // 1. `open` <-> `opan`: an unknown command appears and goes, one character each time.
   std::vector<double> edits, breaking, fixing;
+  double cpuFrom = 0;
   for (int i = 0; i < runs + 10; ++i) {
+    if (i == 10) cpuFrom = cpuMsOf(lsp.pid());
     bool broken = i % 2 == 0;
     json change = {{"range", {{"start", {{"line", openLine}, {"character", 4}}}, {"end", {{"line", openLine}, {"character", 5}}}}}, {"text", broken ? "a" : "e"}};
     auto start = Clock::now();
@@ -113,13 +136,16 @@ int main(int argc, char** argv) {
     if (i >= 10) edits.push_back(ms(took)), (broken ? breaking : fixing).push_back(ms(took));
   }
   report("diagnostics after a one-character edit (500 files)", edits, 5);
+  serverCpu(cpuFrom, cpuMsOf(lsp.pid()), edits.size());
   report("  of which the edits that break the file (open -> opan)", breaking, 5);
   report("  of which the edits that fix it (opan -> open)", fixing, 5);
 
   // 2. Completion.
   auto timeCompletion = [&](const char* what, int line, int character, std::size_t atLeast) {
     std::vector<double> v;
+    double from = 0;
     for (int i = 0; i < runs + 10; ++i) {
+      if (i == 10) from = cpuMsOf(lsp.pid());
       auto start = Clock::now();
       json r = lsp.call("textDocument/completion", {{"textDocument", {{"uri", uri}}}, {"position", {{"line", line}, {"character", character}}}});
       auto took = Clock::now() - start;
@@ -127,6 +153,7 @@ int main(int argc, char** argv) {
       if (i >= 10) v.push_back(ms(took));
     }
     report(what, v, 2);
+    serverCpu(from, cpuMsOf(lsp.pid()), v.size());
     return true;
   };
   if (!timeCompletion("completion: commands at a statement's start", openLine, 2, 20)) return 1;

@@ -40,6 +40,7 @@ class LspClient {
     to_ = in[1];
     from_ = out[0];
   }
+  pid_t pid() const { return pid_; }  // the server's process (-1 once it has ended)
   ~LspClient() {
     if (to_ >= 0) ::close(to_);
     if (pid_ > 0) {

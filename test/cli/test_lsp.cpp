@@ -238,6 +238,39 @@ TEST_CASE("completion: commands, sub-commands, functions, devices, transforms, c
   CHECK(has(device, "model"));
 }
 
+TEST_CASE("completion after call follows the declarations: a function renamed, added or given other parameters shows at once") {
+  std::string use = std::string(kUse) + "function Other(dev: device)\n  call \nend\n";
+  Session s({{"decls.seq", kDecls}, {"lib.seq", kLib}, {"use.seq", use}});
+  s.open("use.seq", use);
+  s.lsp->diagnosticsFor(s.uri("use.seq"));
+  s.open("lib.seq", kLib);
+  s.lsp->diagnosticsFor(s.uri("lib.seq"));
+  // "label: detail" of each item, sorted, joined by "; ".
+  auto details = [&] {
+    std::vector<std::string> items;
+    const json list = s.result("textDocument/completion", s.at("use.seq", 7, 7));
+    for (const auto& item : list["items"])
+      items.push_back(item["label"].get<std::string>() + ": " + item.value("detail", std::string("(none)")));
+    std::sort(items.begin(), items.end());
+    std::string out;
+    for (const auto& i : items) out += (out.empty() ? "" : "; ") + i;
+    return out;
+  };
+  CHECK(details() == "Fetch: function; Grip: function (at: trsf); Other: function (dev: device)");
+  int version = 1;
+  auto editLib = [&](const std::string& text) {
+    s.lsp->notify("textDocument/didChange", {{"textDocument", {{"uri", s.uri("lib.seq")}, {"version", ++version}}}, {"contentChanges", {{{"text", text}}}}});
+    s.lsp->diagnosticsFor(s.uri("lib.seq"));
+  };
+  editLib("function Grab(at: trsf)\n  open\nend\nfunction Lift(to: device, by: length)\n  open\nend\n");
+  CHECK(details() == "Fetch: function; Grab: function (at: trsf); Lift: function (to: device, by: length); Other: function (dev: device)");
+  // A body edit keeps the list (the same declarations); a parameter's kind changes it.
+  editLib("function Grab(at: trsf)\n  close\nend\nfunction Lift(to: device, by: length)\n  open\nend\n");
+  CHECK(details() == "Fetch: function; Grab: function (at: trsf); Lift: function (to: device, by: length); Other: function (dev: device)");
+  editLib("function Grab(at: device)\n  close\nend\n");
+  CHECK(details() == "Fetch: function; Grab: function (at: device); Other: function (dev: device)");
+}
+
 TEST_CASE("hover: a command's signature, a function's parameters and REQUIRES/CHANGES, a device's station") {
   Session s;
   s.open("use.seq", kUse);
