@@ -1,16 +1,12 @@
 #pragma once
-// What the controller needs from an arm: joints, brakes, the wrist force/torque sensor and the
-// gripper. Implementations: SimArm (sim_backend.hpp); the real PA-10 over ARCNET is out of scope.
+// What the controller needs from an arm's joints: positions, commands and brakes. The wrist
+// force/torque sensor (force_torque.hpp) and the gripper (gripper.hpp) are backends of their own,
+// so that each can be simulated or a driver. Implementations: SimArm (sim_backend.hpp); the real
+// PA-10 over ARCNET is out of scope (docs/arm.md says how to put another 7-DOF arm here).
 // Every call is made from the control step and must not block or allocate.
 #include "devices/arm/types.hpp"
 
 namespace labseq::arm {
-
-struct GripperState {
-  double width = 0;     // m between the fingers
-  bool moving = false;
-  bool grasped = false;  // closed on an object (stopped before closing fully)
-};
 
 class ArmBackend {
  public:
@@ -20,10 +16,6 @@ class ArmBackend {
   virtual void commandJoints(const Joints& q, const Joints& qd) = 0;
   virtual void setBrakes(bool engaged) = 0;
   virtual bool brakesEngaged() const = 0;
-  // Raw (not tared) wrench the environment exerts on the tool, at the TCP, in the TOOL frame.
-  virtual void readWrench(Vector6& w) = 0;
-  virtual void commandGripper(bool close) = 0;
-  virtual GripperState readGripper() const = 0;
   // End of one control period of length dt: the simulation integrates, hardware flushes the bus.
   virtual void endPeriod(double dt) = 0;
 };

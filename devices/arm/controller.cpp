@@ -16,10 +16,31 @@ Eigen::Isometry3d toolOffset(const Vector6& d) {
   return t;
 }
 const char* kAxis[6] = {"fx", "fy", "fz", "tx", "ty", "tz"};
+const char* healthName(SensorHealth h) {
+  switch (h) {
+    case SensorHealth::Ok: return "ok";
+    case SensorHealth::Silent: return "silent (no samples)";
+    case SensorHealth::BadFrame: return "sending bad frames";
+    case SensorHealth::Disconnected: return "disconnected";
+    case SensorHealth::Saturated: return "saturated";
+  }
+  return "?";
+}
+const char* healthName(GripperHealth h) {
+  switch (h) {
+    case GripperHealth::Ok: return "ok";
+    case GripperHealth::Silent: return "silent (no answers)";
+    case GripperHealth::BadFrame: return "answering with bad frames";
+    case GripperHealth::Disconnected: return "disconnected";
+    case GripperHealth::Fault: return "reporting a fault";
+  }
+  return "?";
+}
 }  // namespace
 
-ArmController::ArmController(ArmBackend& backend, const ArmModel& model, ControllerConfig cfg)
-    : backend_(backend), planner_(model), cfg_(cfg) {
+ArmController::ArmController(ArmBackend& joints, ForceTorqueSensor& forceTorque, Gripper& gripper, const ArmModel& model,
+                             ControllerConfig cfg)
+    : backend_(joints), forceTorque_(forceTorque), gripper_(gripper), planner_(model), cfg_(cfg) {
   backend_.readJoints(qMeas_);
   qCmd_ = qMeas_;
   anchor_ = qMeas_;
@@ -110,7 +131,7 @@ bool ArmController::loadGripper(bool close) {
     say("%s: the arm is %s", close ? "close" : "open", estopped() ? "emergency-stopped" : "busy");
     return false;
   }
-  backend_.commandGripper(close);
+  gripper_.command(close);
   mode_ = Mode::Gripper;
   result_ = ActionStatus::Running;
   settleT_ = 0;
@@ -215,6 +236,14 @@ bool ArmController::checkForceLimits() {
   return false;
 }
 
+// A force move must not run blind: a sensor that stopped sending or sends garbage stops it.
+bool ArmController::forceSensorFailed() {
+  const SensorHealth h = forceTorque_.health();
+  if (h == SensorHealth::Ok) return false;
+  say("fmove: the force/torque sensor is %s at %.0f%% of the path", healthName(h), 100 * s_);
+  return true;
+}
+
 void ArmController::beginStop(ActionStatus result) {
   stopResult_ = result;
   if (mode_ == Mode::Run) {
@@ -232,7 +261,7 @@ void ArmController::finish(ActionStatus result) {
 
 ActionStatus ArmController::step() {
   backend_.readJoints(qMeas_);
-  backend_.readWrench(raw_);
+  (void)forceTorque_.read(raw_);  // no new sample: the last one stands (the health check below stops a force move)
   wrench_ += cfg_.forceFilter * ((raw_ - tare_) - wrench_);
   time_ += cfg_.dt;
 
@@ -259,7 +288,12 @@ ActionStatus ArmController::step() {
       break;
     case Mode::Gripper: {
       settleT_ += cfg_.dt;
-      const GripperState g = backend_.readGripper();
+      if (const GripperHealth h = gripper_.health(); h != GripperHealth::Ok) {
+        say("gripper: the gripper is %s", healthName(h));
+        finish(ActionStatus::Failed);
+        break;
+      }
+      const GripperReading g = gripper_.read();
       if (settleT_ > 2 * cfg_.dt && !g.moving) {
         grasped_ = g.grasped;
         finish(ActionStatus::Succeeded);
@@ -267,6 +301,10 @@ ActionStatus ArmController::step() {
       break;
     }
     case Mode::Tare:
+      if (forceSensorFailed()) {
+        finish(ActionStatus::Failed);
+        break;
+      }
       tareSum_ += raw_;
       if (++tareN_ >= cfg_.tareSamples) {
         tare_ = tareSum_ / tareN_;
@@ -281,7 +319,7 @@ ActionStatus ArmController::step() {
       s_ = done ? 1.0 : sg.profile.pos(t_);
       sdot_ = done ? 0.0 : sg.profile.vel(t_);
       track(s_, sdot_, true);
-      if (motion_.hasForce && checkForceLimits()) {
+      if (motion_.hasForce && (forceSensorFailed() || checkForceLimits())) {
         beginStop(ActionStatus::Failed);
         break;
       }

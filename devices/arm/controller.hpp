@@ -1,6 +1,7 @@
 #pragma once
 // The arm controller: one step() per control period runs the active action (trajectory sample,
-// differential IK tracking, force control, gripper) against an ArmBackend. The same step runs
+// differential IK tracking, force control, gripper) against its backends: the joints and brakes
+// (ArmBackend), the wrist force/torque sensor and the gripper. The same step runs
 // from the 1 kHz realtime thread (RealtimeLoop) and, synchronously and as fast as the CPU
 // allows, from a dry-run or test driver on simulated time.
 //
@@ -8,6 +9,8 @@
 // they only set atomic flags and may be called from any thread; they take effect at the start of
 // the next step(), i.e. within one control period.
 #include "devices/arm/backend.hpp"
+#include "devices/arm/force_torque.hpp"
+#include "devices/arm/gripper.hpp"
 #include "devices/arm/planner.hpp"
 #include "devices/arm/speed_stack.hpp"
 #include "devices/common/action_status.hpp"
@@ -39,7 +42,7 @@ struct ControllerConfig {
 class ArmController {
  public:
   static constexpr size_t kMessageSize = 256;
-  ArmController(ArmBackend& backend, const ArmModel& model, ControllerConfig cfg = {});
+  ArmController(ArmBackend& joints, ForceTorqueSensor& forceTorque, Gripper& gripper, const ArmModel& model, ControllerConfig cfg = {});
 
   // ---- Starting actions (not realtime: they plan). Each validates the whole motion first and
   // refuses with the reason; nothing moves on error. They plan from the commanded configuration
@@ -88,12 +91,15 @@ class ArmController {
   void beginSegment();
   void track(double s, double sdot, bool admit);
   bool checkForceLimits();
+  bool forceSensorFailed();
   void beginStop(ActionStatus result);
   void finish(ActionStatus result);
   template <typename... A>
   void say(const char* fmt, A... a);
 
   ArmBackend& backend_;
+  ForceTorqueSensor& forceTorque_;
+  Gripper& gripper_;
   Planner planner_;
   ControllerConfig cfg_;
   SpeedStack speed_;

@@ -6,15 +6,12 @@
 
 namespace labseq::arm {
 
-SimArm::SimArm(const ArmModel& m, const SimWorld& world, const Joints& q0, SimConfig c)
-    : model_(m), world_(world), cfg_(c), q_(q0), qCmd_(q0), rng_(c.seed | 1) {
-  gripper_.width = cfg_.gripperOpenWidth;
-  bias_.head<3>().setConstant(cfg_.ftsBias);
+SimForceTorque::SimForceTorque(const Vector6& contact, const SimConfig& c) : contact_(contact), noise_(c.ftsNoise), rng_(c.seed | 1) {
+  bias_ << c.ftsBias, c.ftsBias, c.ftsBias, c.ftsTorqueBias, c.ftsTorqueBias, c.ftsTorqueBias;
+  drift_ << c.ftsDrift, c.ftsDrift, c.ftsDrift, c.ftsTorqueDrift, c.ftsTorqueDrift, c.ftsTorqueDrift;
 }
 
-void SimArm::commandJoints(const Joints& q, const Joints& /*qd*/) { qCmd_ = q; }
-
-double SimArm::gauss() {
+double SimForceTorque::gauss() {
   // xorshift64* and the sum of 4 uniforms (close enough to a normal, no allocation, no libm).
   double sum = 0;
   for (int i = 0; i < 4; ++i) {
@@ -26,15 +23,41 @@ double SimArm::gauss() {
   return (sum - 2.0) * std::sqrt(3.0);  // variance of a U(0,1) sum of 4 is 1/3
 }
 
-void SimArm::readWrench(Vector6& w) {
-  w = contact_ + bias_;
-  for (int i = 0; i < 6; ++i) w[i] += gauss() * (i < 3 ? cfg_.ftsNoise : 0.1 * cfg_.ftsNoise);
+bool SimForceTorque::read(Vector6& wrench) {
+  wrench = contact_ + bias_;
+  for (int i = 0; i < 6; ++i) wrench[i] += gauss() * (i < 3 ? noise_ : 0.1 * noise_);
+  return true;
 }
+
+void SimForceTorque::advance(double dt) { bias_ += drift_ * dt; }
+
+SimGripper::SimGripper(const SimWorld& world, const SimConfig& c) : world_(world), openWidth_(c.gripperOpenWidth), speed_(c.gripperSpeed) {
+  state_.width = openWidth_;
+}
+
+void SimGripper::advance(double dt, const Eigen::Vector3d& tcp) {
+  const double target = close_ ? 0.0 : openWidth_;
+  double stopAt = target;
+  if (close_) {
+    for (const auto& o : world_.objects)
+      if ((o.position - tcp).norm() < o.capture && o.width < state_.width + 1e-9) stopAt = std::max(stopAt, o.width);
+  }
+  const double step = speed_ * dt;
+  const double d = stopAt - state_.width;
+  state_.width = std::abs(d) <= step ? stopAt : state_.width + std::copysign(step, d);
+  state_.moving = state_.width != stopAt;
+  state_.grasped = close_ && !state_.moving && stopAt > 0.0;
+}
+
+SimArm::SimArm(const ArmModel& m, const SimWorld& world, const Joints& q0, SimConfig c)
+    : model_(m), world_(world), cfg_(c), q_(q0), qCmd_(q0), fts_(contact_, cfg_), gripper_(world, cfg_) {}
+
+void SimArm::commandJoints(const Joints& q, const Joints& /*qd*/) { qCmd_ = q; }
 
 void SimArm::endPeriod(double dt) {
   t_ += dt;
   if (!brakes_) q_ += (qCmd_ - q_) * (1.0 - std::exp(-dt / cfg_.jointLag));
-  bias_.head<3>().array() += cfg_.ftsDrift * dt;
+  fts_.advance(dt);
   // Contact: penalty force at the TCP from every penetrated plane (point contact: no torque).
   const Eigen::Isometry3d tcp = forward(model_, q_);
   Eigen::Vector3d f = Eigen::Vector3d::Zero();
@@ -44,19 +67,7 @@ void SimArm::endPeriod(double dt) {
   }
   contact_.head<3>() = tcp.linear().transpose() * f;
   contact_.tail<3>().setZero();
-  // Gripper: moves at constant speed; closing stops on an object between the fingers.
-  const double target = gripperClose_ ? 0.0 : cfg_.gripperOpenWidth;
-  double stopAt = target;
-  if (gripperClose_) {
-    for (const auto& o : world_.objects)
-      if ((o.position - tcp.translation()).norm() < o.capture && o.width < gripper_.width + 1e-9)
-        stopAt = std::max(stopAt, o.width);
-  }
-  const double step = cfg_.gripperSpeed * dt;
-  const double d = stopAt - gripper_.width;
-  gripper_.width = std::abs(d) <= step ? stopAt : gripper_.width + std::copysign(step, d);
-  gripper_.moving = gripper_.width != stopAt;
-  gripper_.grasped = gripperClose_ && !gripper_.moving && stopAt > 0.0;
+  gripper_.advance(dt, tcp.translation());
 }
 
 }  // namespace labseq::arm

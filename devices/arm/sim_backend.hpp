@@ -1,8 +1,11 @@
 #pragma once
-// Simulated arm for dry runs and tests: joints follow the command with a first-order lag, a
-// wrist FTS with noise, drift and contact with planar surfaces, and a parallel gripper that
-// closes on objects placed in the world.
+// Simulated arm for dry runs and tests, as three backends: the joints follow the command with a
+// first-order lag (SimArm: ArmBackend), a wrist force/torque sensor with bias, drift and noise on
+// the contact with planar surfaces (SimForceTorque), and a parallel gripper that closes on objects
+// placed in the world (SimGripper). SimArm owns the other two and advances them every period.
 #include "devices/arm/backend.hpp"
+#include "devices/arm/force_torque.hpp"
+#include "devices/arm/gripper.hpp"
 #include "devices/arm/pa10_model.hpp"
 
 #include <cstdint>
@@ -34,42 +37,76 @@ struct SimWorld {
 
 struct SimConfig {
   double jointLag = 0.005;         // s, first-order time constant of the joint servos
-  double ftsNoise = 0.05;          // N (and 0.005 Nm) standard deviation
-  double ftsDrift = 0.01;          // N/s bias drift
+  double ftsNoise = 0.05;          // N (and a tenth of it in Nm) standard deviation
+  double ftsDrift = 0.01;          // N/s bias drift on every force axis
   double ftsBias = 0.3;            // N initial bias on every force axis
+  double ftsTorqueBias = 0.0;      // Nm initial bias on every torque axis
+  double ftsTorqueDrift = 0.0;     // Nm/s bias drift on every torque axis
   double gripperOpenWidth = 0.08; // m
   double gripperSpeed = 0.1;       // m/s
   uint64_t seed = 1;
 };
 
+// The wrist sensor: raw readings = contact wrench + bias (drifting) + noise, a sample per period.
+class SimForceTorque final : public ForceTorqueSensor {
+ public:
+  SimForceTorque(const Vector6& contact, const SimConfig& c);
+  bool read(Vector6& wrench) override;
+  SensorHealth health() const override { return SensorHealth::Ok; }
+  void advance(double dt);  // the bias drifts
+  const Vector6& bias() const { return bias_; }
+
+ private:
+  double gauss();
+  const Vector6& contact_;
+  Vector6 bias_, drift_;
+  double noise_;
+  uint64_t rng_;
+};
+
+// The parallel gripper: the fingers move at constant speed; closing stops on an object.
+class SimGripper final : public Gripper {
+ public:
+  SimGripper(const SimWorld& world, const SimConfig& c);
+  void command(bool close) override { close_ = close; }
+  GripperReading read() const override { return state_; }
+  GripperHealth health() const override { return GripperHealth::Ok; }
+  void advance(double dt, const Eigen::Vector3d& tcp);
+
+ private:
+  const SimWorld& world_;
+  double openWidth_, speed_;
+  bool close_ = false;
+  GripperReading state_;
+};
+
 class SimArm final : public ArmBackend {
  public:
   SimArm(const ArmModel& m, const SimWorld& world, const Joints& q0, SimConfig c = {});
+  SimArm(const SimArm&) = delete;  // the sensor and the gripper refer to its members
+  SimArm& operator=(const SimArm&) = delete;
   void readJoints(Joints& q) override { q = q_; }
   void commandJoints(const Joints& q, const Joints& qd) override;
   void setBrakes(bool engaged) override { brakes_ = engaged; }
   bool brakesEngaged() const override { return brakes_; }
-  void readWrench(Vector6& w) override;
-  void commandGripper(bool close) override { gripperClose_ = close; }
-  GripperState readGripper() const override { return gripper_; }
   void endPeriod(double dt) override;
 
+  SimForceTorque& forceTorque() { return fts_; }
+  SimGripper& gripper() { return gripper_; }
+  const SimGripper& gripper() const { return gripper_; }
   // Contact wrench without sensor errors (for tests).
   Vector6 trueWrench() const { return contact_; }
   double time() const { return t_; }
 
  private:
-  double gauss();
   ArmModel model_;
   const SimWorld& world_;
   SimConfig cfg_;
   Joints q_, qCmd_;
   bool brakes_ = false;
-  bool gripperClose_ = false;
-  GripperState gripper_;
   Vector6 contact_ = Vector6::Zero();
-  Vector6 bias_ = Vector6::Zero();
-  uint64_t rng_;
+  SimForceTorque fts_;
+  SimGripper gripper_;
   double t_ = 0;
 };
 

@@ -362,7 +362,7 @@ bool SimRobot::bind(const vm::Program& program, std::string& why) {
   simArm_->setBrakes(true);
   arm::ControllerConfig cc;
   cc.dt = opt_.armDt;
-  ctrl_ = std::make_unique<arm::ArmController>(*simArm_, *model_, cc);
+  ctrl_ = std::make_unique<arm::ArmController>(*simArm_, simArm_->forceTorque(), simArm_->gripper(), *model_, cc);
 
   // --- platform, at the charger
   platform::SimConfig ps;
@@ -671,7 +671,7 @@ bool SimRobot::checkMotion(std::string& why) {
             return false;
           }
         }
-      } else if (d.places[p].tube >= 0 && simArm_->readGripper().width > 0.03) {
+      } else if (d.places[p].tube >= 0 && simArm_->gripper().read().width > 0.03) {
         if (z > -0.015 && lat < 0.006 && lat > kFingerClearance) {
           why = fmt("collision: the open fingers hit tube %s in %s %s (%.1f mm off its axis, they allow %.1f mm)",
                     tubes_[d.places[p].tube].id.c_str(), d.name.c_str(), d.places[p].name.c_str(), lat * 1e3, kFingerClearance * 1e3);

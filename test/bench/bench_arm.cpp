@@ -82,7 +82,7 @@ void stepFigures() {
   const ArmModel m = pa10Model();
   SimWorld world;
   SimArm sim(m, world, workQ());
-  ArmController arm(sim, m);
+  ArmController arm(sim, sim.forceTorque(), sim.gripper(), m);
   world.addPlane(arm.tcp().translation() - Eigen::Vector3d(0, 0, 0.02), Eigen::Vector3d::UnitZ());
   std::vector<double> us, idleUs;  // steps with an action running / idle (holding)
   us.reserve(2'000'000);
@@ -138,7 +138,7 @@ void jitterFigures(double seconds, int loadProcs) {
   const ArmModel m = pa10Model();
   SimWorld world;
   SimArm sim(m, world, workQ());
-  ArmController arm(sim, m);
+  ArmController arm(sim, sim.forceTorque(), sim.gripper(), m);
   RealtimeLoop loop(arm);
   Joints q = arm.commanded();  // from here on only the loop thread touches the controller
   loop.start();                // prints a warning itself if SCHED_FIFO / mlockall are refused

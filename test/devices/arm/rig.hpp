@@ -19,7 +19,7 @@ struct Rig {
   SimArm sim;
   ArmController arm;
   explicit Rig(const Joints& q0 = workQ(), SimConfig sc = {})
-      : sim(model, world, q0, sc), arm(sim, model) {}
+      : sim(model, world, q0, sc), arm(sim, sim.forceTorque(), sim.gripper(), model) {}
   // Steps until the action is no longer running (or max_s of simulated time passed).
   ActionStatus run(double maxS = 30.0) {
     ActionStatus st = ActionStatus::Running;

@@ -93,6 +93,59 @@ TEST_CASE("fmove tares the sensor (bias and drift do not count as contact)") {
   CHECK(r.run() == ActionStatus::Succeeded);
 }
 
+TEST_CASE("the tare handles the sensor's bias, drift and noise on forces and torques") {
+  labseq::arm::SimConfig sc;
+  sc.ftsBias = 6.0;          // N on every force axis
+  sc.ftsTorqueBias = 0.8;    // Nm on every torque axis
+  sc.ftsDrift = 0.05;        // N/s
+  sc.ftsTorqueDrift = 0.005; // Nm/s
+  sc.ftsNoise = 0.2;         // N (0.02 Nm)
+  sc.seed = 7;
+  Rig r(labseq::arm::test::workQ(), sc);
+  // Let the bias drift away from its start for 20 s before the move (the arm holds still).
+  for (int i = 0; i < 20000; ++i) r.arm.step();
+  addTable(r);
+  ForceSpec f;
+  f.control(kFz, -5.0);
+  f.abortAt(kFz, 15.0);
+  f.torqueNormLimit = 0.5;  // the torque bias alone (1.4 Nm in norm) would trip it without a tare
+  REQUIRE(r.arm.startFmove(f, r.shifted({0.02, 0, -0.02})).ok());
+  CHECK(r.run() == ActionStatus::Succeeded);
+  MESSAGE("bias " << r.sim.forceTorque().bias().transpose() << "; contact " << r.sim.trueWrench()[2] << " N");
+  CHECK(r.sim.forceTorque().bias()[2] > 6.9);  // it did drift (6 N + 20 s x 0.05 N/s)
+  CHECK(r.sim.trueWrench()[2] == doctest::Approx(-5.0).epsilon(0.15));
+}
+
+namespace {
+// A sensor that stops sending after a number of samples, as a cut cable would.
+struct FailingSensor final : labseq::arm::ForceTorqueSensor {
+  int samples;
+  explicit FailingSensor(int n) : samples(n) {}
+  bool read(Vector6& w) override {
+    w.setZero();
+    return samples-- > 0;
+  }
+  SensorHealth health() const override { return samples > 0 ? SensorHealth::Ok : SensorHealth::Silent; }
+};
+}  // namespace
+
+TEST_CASE("fmove stops when the force/torque sensor falls silent, and says so") {
+  Rig r;
+  FailingSensor silent(200);  // tare (20 samples) passes, then the line runs blind
+  ArmController arm(r.sim, silent, r.sim.gripper(), r.model);
+  REQUIRE(arm.armStart().ok());
+  ForceSpec f;
+  f.abortAt(kFz, 3.0);
+  Eigen::Isometry3d target = arm.tcp();
+  target.translation().z() -= 0.05;
+  REQUIRE(arm.startFmove(f, target).ok());
+  ActionStatus st = ActionStatus::Running;
+  for (int i = 0; i < 30000 && st == ActionStatus::Running; ++i) st = arm.step();
+  CHECK(st == ActionStatus::Failed);
+  CHECK(std::string(arm.message()).find("force/torque sensor is silent") != std::string::npos);
+  CHECK_FALSE(arm.busy());
+}
+
 TEST_CASE("fmove refuses an empty spec") {
   Rig r;
   CHECK(r.arm.startFmove(ForceSpec{}, r.shifted({0, 0, -0.01})).error().message.find("neither") != std::string::npos);

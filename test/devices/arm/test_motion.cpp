@@ -201,5 +201,5 @@ TEST_CASE("gripper reports whether something was grasped") {
   REQUIRE(r.arm.startGripper(true).ok());
   CHECK(r.run() == ActionStatus::Succeeded);
   CHECK(r.arm.grasped());
-  CHECK(r.sim.readGripper().width == doctest::Approx(0.016));
+  CHECK(r.sim.gripper().read().width == doctest::Approx(0.016));
 }
