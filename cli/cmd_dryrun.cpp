@@ -9,6 +9,7 @@
 #include "cli/commands.hpp"
 #include "cli/lint_support.hpp"
 #include "devices/lab/report.hpp"
+#include "devices/lab/robot_setup.hpp"
 #include "devices/lab/world.hpp"
 
 namespace labseq::cli {
@@ -73,6 +74,7 @@ void printLab(const lab::SimRobot& robot) {
   for (const auto& scan : robot.scans())
     std::printf("  scanned tube       %s at %s (%s)\n", scan.tube.c_str(), scan.device.c_str(), scan.content.empty() ? "empty" : scan.content.c_str());
   std::printf("  fridge position    %s\n", s.fridgePlace.empty() ? "-" : s.fridgePlace.c_str());
+  std::printf("inventory:\n%s", robot.inventoryReport().c_str());
 }
 
 }  // namespace
@@ -87,6 +89,7 @@ void addDryrun(CLI::App& app, int& exitCode) {
     uint64_t seed = 1;
     std::string map = "scripts/lab.map";
     std::string models = "scripts/models";
+    std::string robotFile, inventory;
     std::vector<std::string> roots;
     bool commands = false;
     bool noProgress = false;
@@ -103,6 +106,8 @@ void addDryrun(CLI::App& app, int& exitCode) {
   sub->add_option("--seed", opts->seed, "Seed of the simulated sensors' noise");
   sub->add_option("--map", opts->map, "Lab map");
   sub->add_option("--models", opts->models, "Vision models directory");
+  sub->add_option("--robot", opts->robotFile, "The robot file (docs/robot.md): every backend sim; its map, models and inventory replace --map and --models");
+  sub->add_option("--inventory", opts->inventory, "The lab's inventory file (docs/robot.md; default: the robot file's, else the built-in lab)");
   sub->add_option("--db", opts->roots, "Script database roots (default: scripts stdlib)")->allow_extra_args(false);
   sub->add_flag("--commands", opts->commands, "List every command with its script line, not only the actions");
   sub->add_flag("--no-progress", opts->noProgress, "No progress bar even on a terminal");
@@ -116,6 +121,18 @@ void addDryrun(CLI::App& app, int& exitCode) {
     lab::parseFault(opts->fault, lo.fault);
     lo.faultSeed = opts->faultSeed;
     lo.record = !opts->report.empty();
+    if (!opts->robotFile.empty())
+      if (auto st = lab::applyRobotFile(opts->robotFile, lo); !st) {
+        std::cerr << "labseq dryrun: " << st.error().message << "\n";
+        exitCode = 2;
+        return;
+      }
+    if (!opts->inventory.empty())
+      if (auto st = lab::applyInventory(opts->inventory, lo); !st) {
+        std::cerr << "labseq dryrun: " << st.error().message << "\n";
+        exitCode = 2;
+        return;
+      }
     if (!opts->report.empty()) {
       std::string why;
       if (!lab::prepareReportDir(opts->report, why)) {

@@ -366,6 +366,7 @@ void addRepl(CLI::App& app, int& exitCode) {
   auto o = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("repl", "Interactive: type script statements and run them at once (docs/repl.md)");
   sub->add_option("--db", o->local.roots, "Script database roots (default: scripts stdlib)");
+  sub->add_option("--robot", o->local.robotFile, "Local mode: the robot file (docs/robot.md; default: the simulated lab)");
   sub->add_option("--speed", o->local.speed, "Simulated lab: simulated seconds per wall second (default 1)");
   sub->add_option("--tick", o->local.tick, "Loop period in s (local mode, default 0.01)");
   sub->add_option("--connect", o->connect, "HOST:PORT of a running labseq serve");

@@ -7,6 +7,7 @@
 #include <pthread.h>
 
 #include "cli/commands.hpp"
+#include "devices/lab/robot_setup.hpp"
 #include "devices/lab/sim_robot.hpp"
 #include "runtime/server/auth.hpp"
 #include "runtime/server/local.hpp"
@@ -25,6 +26,11 @@ std::unique_ptr<LocalLab> openLocalLab(const LocalOptions& o, std::string& why) 
   }
   // One robot poll per tick advances the simulated lab by tick x speed seconds (unpaced: 2 s).
   lo.chunk = o.tick > 0 ? o.tick * o.speed : 2.0;
+  if (!o.robotFile.empty())
+    if (auto st = lab::applyRobotFile(o.robotFile, lo); !st) {
+      why = st.error().message;
+      return nullptr;
+    }
   auto robot = std::make_shared<lab::SimRobot>(lo);
   lab->robotOwner = robot;
   EngineOptions eo;
@@ -56,6 +62,7 @@ void addServe(CLI::App& app, int& exitCode) {
   o->local.journal = defaultJournal();
   CLI::App* sub = app.add_subcommand("serve", "Serve the robot's functions over the network (JSON-RPC 2.0; docs/server.md)");
   sub->add_option("--db", o->local.roots, "Script database roots (default: scripts stdlib)");
+  sub->add_option("--robot", o->local.robotFile, "The robot file: each backend sim or a driver, the map, the models, the inventory (docs/robot.md; default: the simulated lab)");
   sub->add_option("--journal", o->local.journal, "The state journal (default: $LABSEQ_JOURNAL or ./labseq.journal)");
   sub->add_option("--address", o->net.address, "Address to listen on (default 127.0.0.1, loopback)");
   sub->add_option("--port", o->net.port, "TCP port (default 7878; 0 = any free port, printed)");

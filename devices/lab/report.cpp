@@ -82,6 +82,8 @@ bool writeReport(const std::string& dir, World& world, const RunResult& run, std
   }
 
   html << "<h2>Final state</h2><pre>" << esc(world.describeState()) << "\n\n" << esc(robot.deviceSummary()) << "</pre>\n";
+  html << "<h2>Inventory</h2><p>The robot's inventory (from " << esc(robot.inventoryOrigin())
+       << ", kept current by sample tracking) against the simulated lab:</p><pre>" << esc(robot.inventoryReport()) << "</pre>\n";
   const auto& s = robot.sample();
   html << "<h2>Sample record</h2><table class='sample'><tr><th>sample tube</th><td>" << (s.sampled ? esc(s.sampleTube) : "-")
        << "</td></tr><tr><th>centrifuged</th><td>" << formatFixed(s.spunSeconds, 0) << " s</td></tr><tr><th>CEDEX</th><td>"

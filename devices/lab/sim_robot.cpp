@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
 
@@ -102,6 +103,7 @@ struct SimRobot::Tube {
   bool barcode = false;
   double labelAngle = 0;   // rad, where the label faces relative to the gripper's x axis
   std::string content;     // "", "sample", "supernatant", "used"
+  std::string knownContents;  // what the robot's inventory says it holds (the devices tell it when they fill one)
   double spun = 0;         // s in the running centrifuge
   int dev = -1, place = -1;  // where it stands (-1: held, dropped or disposed)
   bool disposed = false, dropped = false;
@@ -110,7 +112,8 @@ struct SimRobot::Tube {
 struct SimRobot::Place {
   std::string name;
   Eigen::Isometry3d grip = Eigen::Isometry3d::Identity();  // tool pose gripping a tube standing there (device frame)
-  int tube = -1;
+  int tube = -1;      // the tube really standing there (the simulation's truth)
+  int believed = -1;  // the tube the robot's inventory puts there
 };
 
 struct SimRobot::Dev {
@@ -123,6 +126,9 @@ struct SimRobot::Dev {
   std::map<std::string, Eigen::Isometry3d> frames;
   double clearance = 0.002, runtime = 0, window = 0.02;
   std::vector<Place> places;
+  bool declaredEmpty = false;  // the inventory says it holds no tubes
+  bool seen = false;           // the camera measured where it is since the platform stopped here
+  Eigen::Isometry3d seenFrame = Eigen::Isometry3d::Identity();  // that frame, in the arm base frame
   // state
   bool lidOpen = false;
   double slide = 0;  // fridge: how far the lid is open (m)
@@ -256,14 +262,15 @@ bool SimRobot::bind(const vm::Program& program, std::string& why) {
     if (layout) cameras_[i] = std::make_unique<vision::SimCamera>(*labData_, *layout, vision::CameraModel{}, opt_.seed * 31 + i);
   }
 
-  // --- places and tubes
+  // --- places, then the tubes in them (from the inventory, or the built-in lab of docs/lab.md)
   tubes_.clear();
   int serial = 0;
-  auto newTube = [&](bool cedex, bool barcode, const char* content) {
+  auto newTube = [&](bool cedex, bool barcode, const std::string& content) {
     Tube t;
     t.cedex = cedex;
     t.barcode = barcode;
     t.content = content;
+    t.knownContents = content;
     char id[32];
     std::snprintf(id, sizeof id, "%s%06llu", barcode ? "BC" : cedex ? "CX" : "NU",
                   static_cast<unsigned long long>((opt_.seed * 1000 + static_cast<uint64_t>(++serial)) % 1000000));
@@ -273,12 +280,14 @@ bool SimRobot::bind(const vm::Program& program, std::string& why) {
   };
   auto stock = [&](int dev, int place, int tube) {
     devs_[dev].places[place].tube = tube;
+    devs_[dev].places[place].believed = tube;  // the robot starts from the same inventory
     tubes_[tube].dev = dev;
     tubes_[tube].place = place;
   };
+  std::vector<std::string> slotSpecs(devs_.size());
   for (std::size_t i = 0; i < devs_.size(); ++i) {
     Dev& dv = devs_[i];
-    std::string spec;
+    std::string& spec = slotSpecs[i];
     for (auto it = dv.frames.begin(); it != dv.frames.end();)
       if (it->first.rfind("__slots ", 0) == 0) {
         spec = it->first.substr(8);
@@ -293,28 +302,76 @@ bool SimRobot::bind(const vm::Program& program, std::string& why) {
         why = "rack '" + dv.name + "': model '" + dv.model + "' has no slots in " + opt_.modelDir + "/labels.txt";
         return false;
       }
-      const bool cedex = spec.find("cedex") != std::string::npos, barcode = spec.find("barcode") != std::string::npos;
-      for (std::size_t s = 0; s < layout->slots.size(); ++s) {
-        dv.places.push_back({fmt("slot%zu", s + 1), translation(layout->slots[s].x, layout->slots[s].y, 0) * grip, -1});
-        stock(static_cast<int>(i), static_cast<int>(s), newTube(cedex, barcode, ""));
-      }
+      for (std::size_t s = 0; s < layout->slots.size(); ++s)
+        dv.places.push_back({fmt("slot%zu", s + 1), translation(layout->slots[s].x, layout->slots[s].y, 0) * grip, -1, -1});
     } else if (dv.kind == "fridge") {
       for (int s = 1; s <= 16; ++s) {
         auto it = dv.frames.find(fmt("slot%d", s));
         if (it == dv.frames.end()) break;
-        dv.places.push_back({it->first, it->second * grip, -1});
+        dv.places.push_back({it->first, it->second * grip, -1, -1});
       }
-      if (!dv.places.empty()) stock(static_cast<int>(i), 0, newTube(false, true, "supernatant"));  // an earlier sample
     } else if (dv.kind == "sampler" || dv.kind == "centrifuge" || dv.kind == "cedex") {
       if (!dv.hasFrame("grip")) {
         why = "device '" + dv.name + "' (" + dv.kind + ") needs a frame 'grip' (where a tube stands)";
         return false;
       }
-      dv.places.push_back({dv.kind == "centrifuge" ? "cage" : dv.kind == "cedex" ? "disk" : "holder", grip, -1});
-      if (dv.kind == "cedex") stock(static_cast<int>(i), 0, newTube(true, false, "used"));  // the last measurement's tube
+      dv.places.push_back({dv.kind == "centrifuge" ? "cage" : dv.kind == "cedex" ? "disk" : "holder", grip, -1, -1});
     }
     if (dv.kind == "charger") dv.docked = true;
   }
+  if (opt_.inventory) {
+    const Inventory& inv = *opt_.inventory;
+    for (const auto& [name, entry] : inv.devices) {
+      int dev = -1;
+      for (std::size_t i = 0; i < devs_.size(); ++i)
+        if (devs_[i].name == name) dev = static_cast<int>(i);
+      if (dev < 0) {
+        why = "inventory " + inv.origin + ": device '" + name + "' is not a device of the scripts";
+        return false;
+      }
+      Dev& dv = devs_[dev];
+      dv.declaredEmpty = entry.declaredEmpty;
+      std::string names;
+      for (const Place& p : dv.places) names += (names.empty() ? "" : ", ") + p.name;
+      if ((entry.fill || !entry.places.empty()) && dv.places.empty()) {
+        why = "inventory " + inv.origin + ": device '" + name + "' (" + (dv.kind.empty() ? "device" : dv.kind) + ") has no places for tubes";
+        return false;
+      }
+      auto add = [&](int place, const InventoryTube& t) {
+        const int tube = newTube(t.cedex, t.labelled, t.contents);
+        if (!t.barcode.empty()) tubes_[tube].id = t.barcode;
+        stock(dev, place, tube);
+      };
+      for (const auto& [place, t] : entry.places) {
+        int found = -1;
+        for (std::size_t p = 0; p < dv.places.size(); ++p)
+          if (dv.places[p].name == place) found = static_cast<int>(p);
+        if (found < 0) {
+          why = "inventory " + inv.origin + ": device '" + name + "' has no place '" + place + "' (its places: " + names + ")";
+          return false;
+        }
+        add(found, t);
+      }
+      if (entry.fill)
+        for (std::size_t p = 0; p < dv.places.size(); ++p)
+          if (dv.places[p].tube < 0) add(static_cast<int>(p), *entry.fill);
+    }
+  } else {  // the built-in inventory: full racks, an earlier sample in the freezer, the last CEDEX cup
+    for (std::size_t i = 0; i < devs_.size(); ++i) {
+      Dev& dv = devs_[i];
+      const int dev = static_cast<int>(i);
+      if (dv.kind == "rack") {
+        const bool cedex = slotSpecs[i].find("cedex") != std::string::npos, barcode = slotSpecs[i].find("barcode") != std::string::npos;
+        for (std::size_t s = 0; s < dv.places.size(); ++s) stock(dev, static_cast<int>(s), newTube(cedex, barcode, ""));
+      } else if (dv.kind == "fridge" && !dv.places.empty()) {
+        stock(dev, 0, newTube(false, true, "supernatant"));
+      } else if (dv.kind == "cedex") {
+        stock(dev, 0, newTube(true, false, "used"));
+      }
+    }
+  }
+  believedHeld_ = -1;
+  inventoryStart_ = inventoryJson();
 
   // --- faults that change the lab before the run
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
@@ -442,6 +499,125 @@ int SimRobot::parkJoint() const { return arm::jointLimitMargin(*model_, model_->
 Eigen::Vector3d SimRobot::lastTrueDeviation() const {
   platform::Deviation d = plat_->trueDeviation();
   return {d.dx, d.dy, d.dphi};
+}
+
+// ------------------------------------------------------------------------------------------ inventory
+
+std::string SimRobot::inventoryOrigin() const { return opt_.inventory ? opt_.inventory->origin : std::string("the built-in inventory"); }
+
+void SimRobot::forgetMeasured() {
+  for (Dev& d : devs_) d.seen = false;
+}
+
+// Where the robot believes a device is: the camera's measurement since the platform stopped, else
+// the device's frame from the reported platform pose. Never the simulation's truth.
+Eigen::Isometry3d SimRobot::believedFrame(int dev) const {
+  const Dev& d = devs_[dev];
+  if (d.seen) return d.seenFrame;
+  return d.hasStation ? reported_.inverse() * pose3(d.station) * d.base : d.base;
+}
+
+// The place at this station whose believed grip pose is nearest the TCP (5 mm across, 10 mm in
+// height), among those the inventory says are full (or free).
+bool SimRobot::believedPlace(bool full, int& dev, int& place) const {
+  const Eigen::Isometry3d tcp = ctrl_->tcp();
+  double best = 0.005;
+  dev = place = -1;
+  for (std::size_t i = 0; i < devs_.size(); ++i) {
+    if (!sameStation(static_cast<int>(i), stationDev_)) continue;
+    for (std::size_t p = 0; p < devs_[i].places.size(); ++p) {
+      if ((devs_[i].places[p].believed >= 0) != full) continue;
+      const Eigen::Isometry3d e = (believedFrame(static_cast<int>(i)) * devs_[i].places[p].grip).inverse() * tcp;
+      if (lateral(e) < best && std::abs(e.translation().z()) < 0.010) {
+        best = lateral(e);
+        dev = static_cast<int>(i);
+        place = static_cast<int>(p);
+      }
+    }
+  }
+  return dev >= 0;
+}
+
+// Sample tracking: the robot's inventory follows what the robot did (a grasp the gripper felt, a
+// release), at the places where it believes it did them.
+void SimRobot::trackInventory(const std::string& kind) {
+  int dev = -1, place = -1;
+  if (kind == "close" && believedHeld_ < 0 && ctrl_->grasped()) {
+    if (believedPlace(true, dev, place)) {
+      believedHeld_ = devs_[dev].places[place].believed;
+      devs_[dev].places[place].believed = -1;
+      ++inventoryRevision_;
+    } else {
+      note("inventory: the gripper closed on a tube at no place the inventory knows at " + where(stationDev_));
+    }
+  }
+  if (kind == "open" && believedHeld_ >= 0) {
+    const int tube = believedHeld_;
+    believedHeld_ = -1;
+    ++inventoryRevision_;
+    if (believedPlace(false, dev, place)) {
+      devs_[dev].places[place].believed = tube;
+      return;
+    }
+    for (std::size_t i = 0; i < devs_.size(); ++i)
+      if (devs_[i].kind == "waste" && sameStation(static_cast<int>(i), stationDev_)) return;  // disposed of
+    note("inventory: tube " + tubes_[tube].id + " was released at no place the inventory knows at " + where(stationDev_));
+  }
+}
+
+namespace {
+nlohmann::json tubeJson(const std::string& id, bool cedex, bool labelled, const std::string& contents) {
+  nlohmann::json t = {{"type", cedex ? "cedex" : "nunc"}};
+  if (labelled) t["barcode"] = id;
+  if (!contents.empty()) t["contents"] = contents;
+  return t;
+}
+}  // namespace
+
+std::string SimRobot::inventoryJson() const {
+  nlohmann::json devices = nlohmann::json::object();
+  for (const Dev& d : devs_) {
+    if (d.places.empty()) continue;
+    nlohmann::json places = nlohmann::json::object();
+    for (const Place& p : d.places)
+      if (p.believed >= 0) {
+        const Tube& t = tubes_[p.believed];
+        places[p.name] = tubeJson(t.id, t.cedex, t.barcode, t.knownContents);
+      }
+    devices[d.name] = places.empty() ? nlohmann::json{{"empty", true}} : nlohmann::json{{"places", places}};
+  }
+  nlohmann::json inv = {{"format", 1}, {"devices", devices}};
+  nlohmann::json held = nullptr;
+  if (believedHeld_ >= 0) {
+    const Tube& t = tubes_[believedHeld_];
+    held = tubeJson(t.id, t.cedex, t.barcode, t.knownContents);
+  }
+  return nlohmann::json{{"inventory", inv}, {"gripper", held}}.dump();
+}
+
+std::string SimRobot::inventoryReport() const {
+  std::ostringstream o;
+  int mismatches = 0;
+  for (const Dev& d : devs_) {
+    if (d.places.empty()) continue;
+    int believed = 0, real = 0;
+    for (const Place& p : d.places) {
+      believed += p.believed >= 0;
+      real += p.tube >= 0;
+    }
+    o << "  " << d.name << ": " << believed << "/" << d.places.size() << " places full by the inventory" << (d.declaredEmpty ? " (declared empty)" : "");
+    if (real != believed) o << ", " << real << " really";
+    o << "\n";
+    for (const Place& p : d.places)
+      if (p.believed != p.tube) {
+        ++mismatches;
+        o << "    differs at " << p.name << ": the inventory says " << (p.believed >= 0 ? tubes_[p.believed].id : std::string("free")) << ", it holds "
+          << (p.tube >= 0 ? tubes_[p.tube].id : std::string("nothing")) << "\n";
+      }
+  }
+  o << "  gripper: " << (believedHeld_ >= 0 ? tubes_[believedHeld_].id : std::string("empty")) << " by the inventory\n";
+  o << "  " << mismatches << (mismatches == 1 ? " place differs" : " places differ") << " from the lab (" << inventoryOrigin() << ")\n";
+  return o.str();
 }
 
 // ------------------------------------------------------------------------------------------ arm
@@ -704,6 +880,7 @@ bool SimRobot::checkMotion(std::string& why) {
 void SimRobot::afterMotion() {
   const Eigen::Isometry3d tcp = ctrl_->tcp();
   const std::string& kind = motionKind_;
+  trackInventory(kind);
   if (kind == "close" && heldTube_ < 0 && ctrl_->grasped()) {
     for (std::size_t i = 0; i < devs_.size() && heldTube_ < 0; ++i) {
       if (!sameStation(static_cast<int>(i), stationDev_)) continue;
@@ -780,7 +957,7 @@ void SimRobot::afterMotion() {
           tubes_[t].spun += now_ - d.runStart;
           if (tubes_[t].content == "sample") {
             sample_.spunSeconds = tubes_[t].spun;
-            if (tubes_[t].spun >= 0.5 * d.runtime) tubes_[t].content = "spun";
+            if (tubes_[t].spun >= 0.5 * d.runtime) tubes_[t].content = tubes_[t].knownContents = "spun";
           }
         }
         note(fmt("centrifuge stopped after %.0f s", now_ - d.runStart));
@@ -812,7 +989,7 @@ void SimRobot::afterMotion() {
       if (seated && d.seatedSince < 0) d.seatedSince = now_;
       if (!seated && d.seatedSince >= 0) {
         if (heldTube_ >= 0 && now_ - d.seatedSince >= d.runtime && tubes_[heldTube_].content.empty()) {
-          tubes_[heldTube_].content = "sample";
+          tubes_[heldTube_].content = tubes_[heldTube_].knownContents = "sample";
           sample_.sampleTube = tubes_[heldTube_].id;
           sample_.sampled = true;
           note("sampler filled tube " + tubes_[heldTube_].id);
@@ -835,7 +1012,7 @@ void SimRobot::afterMotion() {
           d.pipette = t.content == "sample" ? "sample" : "supernatant";
           note("pipette took " + d.pipette + " from tube " + t.id);
         } else if (!d.pipette.empty() && t.content.empty()) {
-          t.content = d.pipette;
+          t.content = t.knownContents = d.pipette;
           if (t.cedex) sample_.cedexTube = t.id;
           note("pipette gave " + d.pipette + " to tube " + t.id);
           d.pipette.clear();
@@ -990,6 +1167,10 @@ ActionStatus SimRobot::lookForModel(uint32_t device, builtins::Displacement& out
   }
   out.pose = c->displacement;
   out.lse = c->lse;
+  // The robot now knows where the device is (its inventory's places follow it): the tool at the
+  // look, the displacement seen, and back up from the viewing height to the labels.
+  devs_[device].seenFrame = ctrl_->tcp() * c->displacement * translation(0, 0, kCamHeight);
+  devs_[device].seen = true;
   return ActionStatus::Succeeded;
 }
 
@@ -1040,13 +1221,17 @@ ActionStatus SimRobot::lookForRegion(uint32_t color, builtins::Displacement& out
 ActionStatus SimRobot::lookForSlot(uint32_t device, bool full, builtins::Displacement& out, ErrorText& err) {
   now_ += kLookTime;
   Dev& d = devs_[device];
+  if (full && !d.places.empty() && std::none_of(d.places.begin(), d.places.end(), [](const Place& p) { return p.believed >= 0; })) {
+    err.format("selectslot %s FULL: %s holds no tube by the inventory (%s)%s", d.name.c_str(), d.name.c_str(), inventoryOrigin().c_str(),
+               d.declaredEmpty ? ", which declares it empty" : "");
+    return ActionStatus::Failed;
+  }
   Eigen::Isometry3d res;
   const int seen = visibleDevice(res);
   if (seen != static_cast<int>(device)) {
     err.format("selectslot: the camera does not see %s (%s)", d.name.c_str(), seen < 0 ? "nothing in view" : devs_[seen].name.c_str());
     return ActionStatus::Failed;
   }
-  const Eigen::Isometry3d tcp = ctrl_->tcp();
   if (d.kind == "rack" && cameras_[device]) {
     vision::SimCamera& cam = *cameras_[device];
     cam.setDisplacement({res.translation().x(), res.translation().y(), yaw(res), 0, 0});
@@ -1078,15 +1263,17 @@ ActionStatus SimRobot::lookForSlot(uint32_t device, bool full, builtins::Displac
     out.pose = s->pose;
     return ActionStatus::Succeeded;
   }
-  // Places the camera cannot see (under a lid): the device's inventory, as the lab's LIMS knows it.
+  // Places the camera cannot see (under a lid): the robot's inventory says which are free or full,
+  // the device block where they are in the device's frame; the scripts compose that with the frame
+  // they measured (dev * d * s * grip). Nothing here asks where the device truly is.
   const Eigen::Isometry3d grip = d.hasFrame("grip") ? d.frames["grip"] : Eigen::Isometry3d::Identity();
   for (std::size_t p = 0; p < d.places.size(); ++p) {
-    if ((d.places[p].tube >= 0) != full) continue;
-    const Eigen::Isometry3d slot = trueFrame(static_cast<int>(device)) * d.places[p].grip * grip.inverse();
-    out.pose = planarPart(translation(0, 0, -kCamHeight) * tcp.inverse() * slot);
+    if ((d.places[p].believed >= 0) != full) continue;
+    out.pose = planarPart(d.places[p].grip * grip.inverse());
     return ActionStatus::Succeeded;
   }
-  err.format("selectslot: %s has no %s place (%zu places)", d.name.c_str(), full ? "full" : "free", d.places.size());
+  err.format("selectslot: %s has no %s place by the inventory (%s; %zu places)", d.name.c_str(), full ? "full" : "free",
+             inventoryOrigin().c_str(), d.places.size());
   return ActionStatus::Failed;
 }
 
@@ -1117,6 +1304,7 @@ ActionStatus SimRobot::beginDriveTo(uint32_t device, ErrorText& err) {
   r.target = d.name;
   for (const auto& p : plat_->platform.path().points) r.path.emplace_back(p.x(), p.y());
   driveLog_.push_back(std::move(r));
+  forgetMeasured();
   stationDev_ = -1;
   actEnd_ = static_cast<double>(device);
   act_ = Act::Platform;
@@ -1159,6 +1347,7 @@ ActionStatus SimRobot::beginDriveForward(double distance, ErrorText& err) {
       c.docked = false;
       note("undocked from " + c.name);
     }
+  forgetMeasured();
   stationDev_ = -1;
   actEnd_ = -1;
   act_ = Act::Platform;
@@ -1418,7 +1607,7 @@ void SimRobot::settle() {
         tubes_[t].spun += d.runtime;
         if (tubes_[t].content == "sample") {
           sample_.spunSeconds = tubes_[t].spun;
-          tubes_[t].content = "spun";
+          tubes_[t].content = tubes_[t].knownContents = "spun";
         }
       }
       note(fmt("centrifuge run of %.0f s ended", d.runtime));

@@ -6,12 +6,14 @@
 #include <cstdint>
 #include <deque>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "builtins/robot.hpp"
 #include "devices/common/result.hpp"
+#include "devices/lab/inventory.hpp"
 #include "runtime/vm/bytecode.hpp"
 #include "runtime/vm/vm.hpp"
 
@@ -64,6 +66,7 @@ struct LabOptions {
   FaultKind fault = FaultKind::None;
   uint64_t faultSeed = 1;
   std::vector<HandDisplacement> moved;
+  std::optional<Inventory> inventory;  // what the lab holds at the start; none: the built-in lab (docs/lab.md)
   double armDt = 0.001;          // s per arm control step
   double platformDt = 0.01;      // s per platform control step
   double chunk = 2.0;            // s of simulated time one poll() may advance at most
@@ -192,6 +195,13 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   const std::vector<PlatformRecord>& drives() const { return driveLog_; }
   const std::vector<Snapshot>& snapshots() const { return snapshots_; }
   std::string deviceSummary() const;  // one line per device: its physical state
+  // The robot's inventory as a journal record: {"inventory": <inventory file>, "gripper": tube or null}.
+  std::string inventoryJson() const;
+  const std::string& inventoryAtStart() const { return inventoryStart_; }
+  uint64_t inventoryRevision() const { return inventoryRevision_; }  // counts its changes
+  // The inventory against the simulated lab: per device its full places, and where they differ.
+  std::string inventoryReport() const;
+  std::string inventoryOrigin() const;
   const platform::Map& map() const;
   const platform::DryRun& platformSim() const;
   // The arm's smallest joint-limit margin (rad) over all motions so far.
@@ -226,6 +236,10 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   int visibleDevice(Eigen::Isometry3d& residual) const;
   void keepSnapshot(Snapshot s, const vision::YuvFrame& frame);  // with the engine's regions of the last look
   std::string where(int dev) const;
+  void forgetMeasured();
+  Eigen::Isometry3d believedFrame(int dev) const;
+  bool believedPlace(bool full, int& dev, int& place) const;
+  void trackInventory(const std::string& kind);
   void note(std::string text);
 
   LabOptions opt_;
@@ -251,6 +265,9 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   int stationDev_ = -1;  // where the platform last stopped (a device index), -1 elsewhere
   Eigen::Isometry3d reported_ = Eigen::Isometry3d::Identity(), truth_ = Eigen::Isometry3d::Identity();  // platform poses (world)
   int heldTube_ = -1;
+  int believedHeld_ = -1;  // the tube the robot's inventory puts in the gripper
+  uint64_t inventoryRevision_ = 0;
+  std::string inventoryStart_;
   // the running arm motion
   std::string motionKind_;
   int lidMotion_ = 0;         // +1 opening / -1 closing a hooked lid (device in lidDev_)

@@ -22,6 +22,7 @@ struct LocalOptions {
   uint64_t faultSeed = 1;
   int realtimePriority = 0;
   bool keepLastGood = false;
+  std::string robotFile;            // --robot FILE (docs/robot.md); empty: the built-in simulated lab
 };
 
 struct LocalLab {

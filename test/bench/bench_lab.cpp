@@ -1,5 +1,5 @@
 // bench_lab: the dry run's speed and robustness (docs/lab.md, "Figures").
-//   1. The full SampleManagement dry run: wall time against simulated duration (target >= 200x).
+//   1. The full SampleManagement dry run: wall time against simulated duration (target >= 300x on one core).
 //   2. N dry runs (default 100) with every device moved by hand at random within the paper's
 //      bounds (up to 1 cm and 5 deg) and different sensor noise: all must succeed; the arm's
 //      smallest distance to its joint limits per run (min and 5th percentile over the runs), the
@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
     ratios.push_back(r.simSeconds / r.wallSeconds);
   }
   std::sort(walls.begin(), walls.end());
-  std::printf("full dry run: simulated %.1f s, wall %.3f s (median of 3): %.0fx faster than real time (target >= 200x)\n", sim, walls[1],
+  std::printf("full dry run: simulated %.1f s, wall %.3f s (median of 3): %.0fx faster than real time on one core (target >= 300x, issue 17)\n", sim, walls[1],
               sim / walls[1]);
   // 2. displaced devices
   const char* devices[] = {"sampler", "pipette", "centrifuge", "cedex", "scanner", "storage", "cedexstorage", "barcodestorage", "freezer"};

@@ -1,3 +1,3 @@
-foreach(engine common arm platform vision lab)
+foreach(engine common arm platform vision robot lab)
   add_subdirectory(${engine})
 endforeach()

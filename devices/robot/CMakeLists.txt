@@ -1,0 +1,6 @@
+# The robot's side of the one-Robot seam (docs/robot.md): the robot file that names, for each
+# backend, the simulation or a driver. It never links the simulated lab (devices/lab): the check
+# below fails the configure if it does, and test/devices/robot proves the check works.
+find_package(nlohmann_json REQUIRED)
+labseq_add_library(labseq_robot STATIC robot_file.cpp)
+target_link_libraries(labseq_robot PUBLIC labseq_common PRIVATE nlohmann_json::nlohmann_json)

@@ -1,0 +1,27 @@
+# Checks that a link closure (CLOSURE, comma-separated targets) holds no FORBIDDEN target, and
+# first that the check fails on a closure that does. Usage:
+#   cmake -DCLOSURE=a,b,c -DFORBIDDEN=labseq_lab -P link_check.cmake
+function(check_closure closure forbidden out)
+  string(REPLACE "," ";" targets "${closure}")
+  if(forbidden IN_LIST targets)
+    set(${out} "links ${forbidden} (closure: ${closure})" PARENT_SCOPE)
+  else()
+    set(${out} "" PARENT_SCOPE)
+  endif()
+endfunction()
+
+if(NOT CLOSURE OR NOT FORBIDDEN)
+  message(FATAL_ERROR "link_check: give -DCLOSURE=... and -DFORBIDDEN=...")
+endif()
+string(REPLACE "," ";" first "${CLOSURE}")
+list(GET first 0 root)
+check_closure("${CLOSURE},${FORBIDDEN}" ${FORBIDDEN} planted)
+if(NOT planted)
+  message(FATAL_ERROR "link_check: the check did not notice ${FORBIDDEN} planted in the closure")
+endif()
+check_closure("${CLOSURE}" ${FORBIDDEN} found)
+if(found)
+  message(FATAL_ERROR "${root} ${found}")
+endif()
+list(LENGTH first n)
+message(STATUS "${root}: ${n} targets in the link closure, none of them ${FORBIDDEN}")
