@@ -1,6 +1,7 @@
 # Checks that a link closure (CLOSURE, comma-separated targets) holds no FORBIDDEN target, and
 # first that the check fails on a closure that does. Usage:
 #   cmake -DCLOSURE=a,b,c -DFORBIDDEN=labseq_lab -P link_check.cmake
+cmake_minimum_required(VERSION 3.25)
 function(check_closure closure forbidden out)
   string(REPLACE "," ";" targets "${closure}")
   if(forbidden IN_LIST targets)
