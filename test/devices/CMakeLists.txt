@@ -1,3 +1,3 @@
-foreach(engine common arm platform vision lab drivers)
+foreach(engine common arm platform vision robot lab drivers)
   add_subdirectory(${engine})
 endforeach()
