@@ -9,6 +9,7 @@ labseq_add_library(labseq_vision STATIC
   model.cpp
   match.cpp
   engine.cpp
+  look_worker.cpp
   center_model.cpp
   debug_pictures.cpp
   image_io.cpp
@@ -16,4 +17,4 @@ labseq_add_library(labseq_vision STATIC
   default_lab.cpp
   evaluation.cpp
 )
-target_link_libraries(labseq_vision PUBLIC labseq_common Eigen3::Eigen labseq_opencv PRIVATE PNG::PNG)
+target_link_libraries(labseq_vision PUBLIC labseq_common Eigen3::Eigen labseq_opencv Threads::Threads PRIVATE PNG::PNG)
