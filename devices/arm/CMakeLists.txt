@@ -10,6 +10,7 @@ labseq_add_library(labseq_arm STATIC
   path.cpp
   planner.cpp
   sim_backend.cpp
+  plan_worker.cpp
   controller.cpp
   realtime_loop.cpp
 )

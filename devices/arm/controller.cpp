@@ -62,6 +62,73 @@ Result<> ArmController::startRetreat(const Eigen::Isometry3d& target) {
   return planned(planner_.planRetreat(qCmd_, target, speed_.scale(), scratch_));
 }
 
+// ---------------------------------------------------------------- planning on the worker
+
+Result<> ArmController::request(MotionKind kind, const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, const ForceSpec& force) {
+  if (busy() || planning_) {
+    say("%s: the arm is busy with another action", to_string(kind));
+    return Error{ErrorCode::Refused, msg_.data()};
+  }
+  if (estopped() || backend_.brakesEngaged()) {
+    say("%s: the arm is %s", to_string(kind), estopped() ? "emergency-stopped" : "braked (arm start first)");
+    return Error{ErrorCode::Refused, msg_.data()};
+  }
+  PlanRequest r;
+  r.kind = kind;
+  r.q = qCmd_;
+  r.a = a;
+  r.b = b;
+  r.force = force;
+  r.scale = speed_.scale();
+  planHaltReq_.store(false, std::memory_order_release);  // a halt before this request is not one of it
+  if (!planWorker_.submit(r)) {
+    say("%s: the planner is still finishing a cancelled plan; try again", to_string(kind));
+    return Error{ErrorCode::InUse, msg_.data()};
+  }
+  planning_ = true;
+  msg_[0] = '\0';
+  return {};
+}
+
+Result<> ArmController::requestMove(const Eigen::Isometry3d& target) { return request(MotionKind::Move, target, target, {}); }
+Result<> ArmController::requestMovej(const Eigen::Isometry3d& target) { return request(MotionKind::MoveJ, target, target, {}); }
+Result<> ArmController::requestCircle(const Eigen::Isometry3d& via, const Eigen::Isometry3d& end) {
+  return request(MotionKind::Circle, via, end, {});
+}
+Result<> ArmController::requestFmove(const ForceSpec& force, const Eigen::Isometry3d& target) {
+  return request(MotionKind::FMove, target, target, force);
+}
+Result<> ArmController::requestApproach(const Eigen::Isometry3d& target) { return request(MotionKind::Approach, target, target, {}); }
+Result<> ArmController::requestRetreat(const Eigen::Isometry3d& target) { return request(MotionKind::Retreat, target, target, {}); }
+
+ActionStatus ArmController::pollPlan() {
+  if (!planning_) return busy() ? ActionStatus::Running : ActionStatus::Idle;
+  const ActionStatus s = planWorker_.poll();
+  if (s == ActionStatus::Running) return s;
+  planning_ = false;
+  if (s != ActionStatus::Succeeded) {
+    say("%s: the plan was dropped", to_string(planWorker_.request().kind));
+    return ActionStatus::Failed;
+  }
+  if (!planWorker_.result().ok()) return ActionStatus::Failed;
+  if (planHaltReq_.exchange(false, std::memory_order_acq_rel)) {
+    say("%s halted before it started", to_string(planWorker_.request().kind));
+    return ActionStatus::Failed;
+  }
+  return load(planWorker_.motion()) ? ActionStatus::Running : ActionStatus::Failed;
+}
+
+const char* ArmController::planFailure() const {
+  const Result<>& r = planWorker_.result();
+  return !planning_ && !r.ok() && msg_[0] == '\0' ? r.error().message.c_str() : msg_.data();
+}
+
+void ArmController::cancelPlan() {
+  if (!planning_) return;
+  planWorker_.cancel();
+  planning_ = false;
+}
+
 Result<> ArmController::start(const Motion& m) {
   if (!load(m)) return Error{ErrorCode::Refused, msg_.data()};
   return {};

@@ -8,6 +8,7 @@
 // they only set atomic flags and may be called from any thread; they take effect at the start of
 // the next step(), i.e. within one control period.
 #include "devices/arm/backend.hpp"
+#include "devices/arm/plan_worker.hpp"
 #include "devices/arm/planner.hpp"
 #include "devices/arm/speed_stack.hpp"
 #include "devices/common/action_status.hpp"
@@ -56,13 +57,33 @@ class ArmController {
   Result<> start(const Motion& m);
   bool load(const Motion& m);  // false + message() if it cannot start now
   bool loadGripper(bool close);
+  // ---- The same motions planned off the caller's thread (a server's loop, docs/server.md):
+  // request* refuses at once what it can (busy, braked, emergency stop, a plan still in flight)
+  // and hands the plan to the worker; pollPlan() collects it and starts the motion.
+  Result<> requestMove(const Eigen::Isometry3d& target);
+  Result<> requestMovej(const Eigen::Isometry3d& target);
+  Result<> requestCircle(const Eigen::Isometry3d& via, const Eigen::Isometry3d& end);
+  Result<> requestFmove(const ForceSpec& force, const Eigen::Isometry3d& target);
+  Result<> requestApproach(const Eigen::Isometry3d& target);
+  Result<> requestRetreat(const Eigen::Isometry3d& target);
+  // Running while the worker plans, and once the motion has started (then step() runs it);
+  // Failed when the plan or the start is refused (planFailure() says why); Idle: nothing asked.
+  ActionStatus pollPlan();
+  const char* planFailure() const;
+  // Drops the plan in flight (nothing has moved). A new request is refused until the worker
+  // has finished the dropped plan (milliseconds).
+  void cancelPlan();
+  bool planning() const { return planning_; }
   Result<> armStart();  // `arm start`: release the brakes
   Result<> armStop();   // `arm stop`: engage the brakes (only when idle)
   SpeedStack& speed() { return speed_; }
 
   // ---- Realtime side.
   ActionStatus step();
-  void halt() { haltReq_.store(true, std::memory_order_release); }    // controlled stop
+  void halt() {  // controlled stop; a plan in flight is dropped when it arrives
+    planHaltReq_.store(true, std::memory_order_release);
+    haltReq_.store(true, std::memory_order_release);
+  }
   void estop() { estopReq_.store(true, std::memory_order_release); }  // brakes, now
   void resetEstop();  // after an emergency stop: hold where the arm is, brakes stay engaged
 
@@ -85,6 +106,7 @@ class ArmController {
  private:
   enum class Mode : uint8_t { Idle, Tare, Run, Stopping, Settle, Gripper, EStopped };
   Result<> planned(const Result<>& st);
+  Result<> request(MotionKind kind, const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, const ForceSpec& force);
   void beginSegment();
   void track(double s, double sdot, bool admit);
   bool checkForceLimits();
@@ -95,9 +117,11 @@ class ArmController {
 
   ArmBackend& backend_;
   Planner planner_;
+  PlanWorker planWorker_{planner_};  // after planner_: destroyed (joined) before it
+  bool planning_ = false;
   ControllerConfig cfg_;
   SpeedStack speed_;
-  std::atomic<bool> haltReq_{false}, estopReq_{false};
+  std::atomic<bool> haltReq_{false}, estopReq_{false}, planHaltReq_{false};
 
   Mode mode_ = Mode::Idle;
   ActionStatus result_ = ActionStatus::Idle;
