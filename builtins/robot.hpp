@@ -74,7 +74,9 @@ class Robot {
   virtual ActionStatus popSpeed(ErrorText& err) = 0;
   virtual Eigen::Isometry3d toolPose() const = 0;
 
-  // Vision: look once with the camera at the current tool pose.
+  // Vision: look once with the camera at the current tool pose. Succeeded with `out` filled, or
+  // Running when the look runs off the caller's thread: poll() then finishes it and fills `out`
+  // when it returns Succeeded, so `out` must stay valid until then (or until halt()).
   virtual ActionStatus lookForRegion(uint32_t color, Displacement& out, ErrorText& err) = 0;
   virtual ActionStatus lookForModel(uint32_t device, Displacement& out, ErrorText& err) = 0;
   virtual ActionStatus lookForSlot(uint32_t device, bool full, Displacement& out, ErrorText& err) = 0;

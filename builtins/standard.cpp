@@ -79,21 +79,40 @@ ActionStatus pushspeed(const CallContext& c, ActionSlot&) {
 ActionStatus popspeed(const CallContext& c, ActionSlot&) { return c.self<Robot>().popSpeed(c.error()); }
 
 // --- vision ----------------------------------------------------------------------------------
+// A look may answer Running (the robot looks off its loop thread): the displacement it writes
+// then lives in the action's slot until poll() says Succeeded.
+
 // centerregion / centermodel: look, correct the transform, move there, look again, until the
 // displacement is within tolerance or the tries are used up.
 struct Centering {
   int tries;
   bool moving;
+  bool looking;  // the look answered Running: d is filled when poll() succeeds
   uint32_t target;
   bool model;
+  Displacement d;
 };
+
+ActionStatus centerCorrect(const CallContext& c, ActionSlot& slot);
 
 ActionStatus centerLook(const CallContext& c, ActionSlot& slot) {
   auto& st = slot.as<Centering>();
   Robot& r = c.self<Robot>();
-  Displacement d;
-  ActionStatus s = st.model ? r.lookForModel(st.target, d, c.error()) : r.lookForRegion(st.target, d, c.error());
+  st.d = Displacement{};
+  ActionStatus s = st.model ? r.lookForModel(st.target, st.d, c.error()) : r.lookForRegion(st.target, st.d, c.error());
   if (s == ActionStatus::Failed) return s;
+  if (s == ActionStatus::Running) {
+    st.looking = true;
+    return s;
+  }
+  return centerCorrect(c, slot);
+}
+
+// What a finished look saw: done when within tolerance, else correct the transform and move.
+ActionStatus centerCorrect(const CallContext& c, ActionSlot& slot) {
+  auto& st = slot.as<Centering>();
+  Robot& r = c.self<Robot>();
+  const Displacement& d = st.d;
   double dist = d.pose.translation().norm();
   double angle = Eigen::AngleAxisd(d.pose.linear()).angle();
   if (dist <= r.centerTolerance() && angle <= r.centerToleranceAngle()) return ActionStatus::Succeeded;
@@ -113,7 +132,7 @@ ActionStatus centerLook(const CallContext& c, ActionSlot& slot) {
 
 ActionStatus centerStart(const CallContext& c, ActionSlot& slot, bool model) {
   auto& st = slot.as<Centering>();
-  st = Centering{0, false, model ? c.device(0) : c.color(0), model};
+  st = Centering{0, false, false, model ? c.device(0) : c.color(0), model, Displacement{}};
   return centerLook(c, slot);
 }
 
@@ -124,21 +143,40 @@ ActionStatus centerRunning(const CallContext& c, ActionSlot& slot) {
   auto& st = slot.as<Centering>();
   ActionStatus s = c.self<Robot>().poll(c.error());
   if (s != ActionStatus::Succeeded) return s;
+  if (st.looking) {
+    st.looking = false;
+    return centerCorrect(c, slot);
+  }
   st.moving = false;
   return centerLook(c, slot);
 }
 
-ActionStatus confirmmodel(const CallContext& c, ActionSlot&) {
-  Displacement d;
+// confirmmodel and selectslot: one look; its displacement goes to the transform parameter.
+ActionStatus confirmmodel(const CallContext& c, ActionSlot& slot) {
+  auto& d = slot.as<Displacement>();
+  d = Displacement{};
   ActionStatus s = c.self<Robot>().lookForModel(c.device(0), d, c.error());
   if (s == ActionStatus::Succeeded) c.trsf(1) = d.pose;
   return s;
 }
 
-ActionStatus selectslot(const CallContext& c, ActionSlot&) {
-  Displacement d;
+ActionStatus confirmRunning(const CallContext& c, ActionSlot& slot) {
+  ActionStatus s = c.self<Robot>().poll(c.error());
+  if (s == ActionStatus::Succeeded) c.trsf(1) = slot.as<Displacement>().pose;
+  return s;
+}
+
+ActionStatus selectslot(const CallContext& c, ActionSlot& slot) {
+  auto& d = slot.as<Displacement>();
+  d = Displacement{};
   ActionStatus s = c.self<Robot>().lookForSlot(c.device(0), c.keyword(1) == 1, d, c.error());
   if (s == ActionStatus::Succeeded) c.trsf(2) = d.pose;
+  return s;
+}
+
+ActionStatus selectRunning(const CallContext& c, ActionSlot& slot) {
+  ActionStatus s = c.self<Robot>().poll(c.error());
+  if (s == ActionStatus::Succeeded) c.trsf(2) = slot.as<Displacement>().pose;
   return s;
 }
 
@@ -195,7 +233,7 @@ void registerStandard(vm::BuiltinTable& table, Robot* robot) {
   add({"centerregion", {p(K::Color, "color"), p(K::Trsf, "transform to correct"), p(K::Poseq, "camera pose")}, M,
        "center over the centermost region of a color by changing the transform in the position equation"}, centerregion, centerRunning);
   add({"confirmmodel", {p(K::Device, "device"), p(K::Trsf, "displacement")}, 0,
-       "confirm the device's model against all models and set the transform to its displacement"}, confirmmodel, nullptr);
+       "confirm the device's model against all models and set the transform to its displacement"}, confirmmodel, confirmRunning);
   add({"centermodel", {p(K::Device, "device"), p(K::Trsf, "transform to correct"), p(K::Poseq, "camera pose")}, M,
        "center on the device's model by successively correcting the transform in the position equation"}, centermodel, centerRunning);
   add({"fmove", {p(K::ForceCtrl, "force control", true), p(K::ForceAbort, "force limits", true), p(K::Poseq, "target")}, M,
@@ -203,7 +241,7 @@ void registerStandard(vm::BuiltinTable& table, Robot* robot) {
   ParamSpec flags = p(K::Keyword, "FREE|FULL");
   flags.keywords = {"FREE", "FULL"};
   add({"selectslot", {p(K::Device, "device"), flags, p(K::Trsf, "displacement")}, 0,
-       "set the transform to the displacement of a free or full slot of the device"}, selectslot, nullptr);
+       "set the transform to the displacement of a free or full slot of the device"}, selectslot, selectRunning);
   add({"circle", {p(K::Trsf, "start"), p(K::Trsf, "via"), p(K::Trsf, "end"), p(K::Poseq, "reference")}, M,
        "move along the arc from reference*start through reference*via to reference*end"}, circle, poll);
   add({"mobile move", {p(K::Device, "device")}, M | vm::kDrives, "drive the platform to the device's station"}, mobileMove, poll);

@@ -15,6 +15,7 @@
 #include "devices/vision/engine.hpp"
 #include "devices/vision/image_io.hpp"
 #include "devices/vision/lab_data.hpp"
+#include "devices/vision/look_worker.hpp"
 #include "devices/vision/sim_camera.hpp"
 #include "devices/lab/quantity.hpp"
 #include "devices/platform/can_protocol.hpp"
@@ -233,7 +234,9 @@ bool SimRobot::bind(const vm::Program& program, std::string& why) {
     why = colors.error().message;
     return false;
   }
+  looks_.reset();  // a look still in flight finishes before its engine and cameras go
   vision_ = std::make_unique<vision::VisionEngine>(std::move(*colors));
+  looks_ = std::make_unique<vision::LookWorker>(*vision_);
   if (auto st = vision_->loadModels(opt_.modelDir); !st) {
     why = st.error().message;
     return false;
@@ -446,6 +449,29 @@ Eigen::Vector3d SimRobot::lastTrueDeviation() const {
 
 // ------------------------------------------------------------------------------------------ arm
 
+// The controller plans on its worker thread; poll() starts the motion once the plan is in.
+ActionStatus SimRobot::requestArm(const char* what, const Result<>& requested, ErrorText& err) {
+  if (!requested) {
+    err.format("%s", requested.error().message.c_str());
+    return ActionStatus::Failed;
+  }
+  planKind_ = what;
+  act_ = Act::Planning;
+  return ActionStatus::Running;
+}
+
+ActionStatus SimRobot::pollPlanning(double until, ErrorText& err) {
+  const ActionStatus s = ctrl_->pollPlan();
+  if (s == ActionStatus::Running && ctrl_->planning()) return s;
+  if (s != ActionStatus::Running) {
+    act_ = Act::None;
+    err.format("%s", ctrl_->planFailure());
+    return ActionStatus::Failed;
+  }
+  startArm(planKind_, Result<>{}, err);
+  return stepArm(until, err);
+}
+
 ActionStatus SimRobot::startArm(const char* what, const Result<>& planned, ErrorText& err) {
   if (!planned) {
     err.format("%s", planned.error().message.c_str());
@@ -494,11 +520,11 @@ ActionStatus SimRobot::armStop(ErrorText& err) {
 }
 
 ActionStatus SimRobot::beginApproach(const Eigen::Isometry3d& target, ErrorText& err) {
-  return startArm("approach", ctrl_->startApproach(target), err);
+  return requestArm("approach", ctrl_->requestApproach(target), err);
 }
 
 ActionStatus SimRobot::beginRetreat(const Eigen::Isometry3d& from, ErrorText& err) {
-  return startArm("retreat", ctrl_->startRetreat(from), err);
+  return requestArm("retreat", ctrl_->requestRetreat(from), err);
 }
 
 ActionStatus SimRobot::beginMove(const Eigen::Isometry3d& target, bool jointSpace, ErrorText& err) {
@@ -519,8 +545,8 @@ ActionStatus SimRobot::beginMove(const Eigen::Isometry3d& target, bool jointSpac
       }
     }
   }
-  auto st = jointSpace ? ctrl_->startMovej(target) : ctrl_->startMove(target);
-  return startArm(jointSpace ? "movej" : "move", st, err);
+  auto st = jointSpace ? ctrl_->requestMovej(target) : ctrl_->requestMove(target);
+  return requestArm(jointSpace ? "movej" : "move", st, err);
 }
 
 ActionStatus SimRobot::beginCircle(const Eigen::Isometry3d& start, const Eigen::Isometry3d& via, const Eigen::Isometry3d& end, ErrorText& err) {
@@ -550,7 +576,7 @@ ActionStatus SimRobot::beginCircle(const Eigen::Isometry3d& start, const Eigen::
       lidMotion_ = -1;
     }
   }
-  return startArm("circle", ctrl_->startCircle(via, end), err);
+  return requestArm("circle", ctrl_->requestCircle(via, end), err);
 }
 
 ActionStatus SimRobot::beginForceMove(const Eigen::Isometry3d& target, const ForceSpec* ctrl, const ForceSpec* abort, ErrorText& err) {
@@ -582,7 +608,7 @@ ActionStatus SimRobot::beginForceMove(const Eigen::Isometry3d& target, const For
     world_->addPlane(early.translation(), -target.linear().col(2));
     note("fault: an obstacle lies 10 mm before the target of the force-guarded move at " + where(stationDev_));
   }
-  return startArm("fmove", ctrl_->startFmove(f, target), err);
+  return requestArm("fmove", ctrl_->requestFmove(f, target), err);
 }
 
 ActionStatus SimRobot::beginGripper(bool close, ErrorText& err) {
@@ -931,7 +957,47 @@ void SimRobot::keepSnapshot(Snapshot s, const vision::YuvFrame& frame) {
   if (vision::saveImage(frame, s.file)) snapshots_.push_back(std::move(s));
 }
 
+// A look renders the camera's frame and runs the engine on the vision worker (no simulated time
+// passes there): begin prepares the camera, poll() collects the answer (finishLook).
+constexpr const char* kLookBusy = "vision: the camera is still busy with a cancelled look; look again";
+
+bool SimRobot::lookBusy(ErrorText& err) const {
+  if (!looks_->busy()) return false;
+  err.set(kLookBusy);
+  return true;
+}
+
+ActionStatus SimRobot::startLook(LookFor kind, bool submitted, int device, int seen, bool full, builtins::Displacement& out, ErrorText& err) {
+  if (!submitted) {
+    err.set(kLookBusy);
+    return ActionStatus::Failed;
+  }
+  lookFor_ = kind;
+  lookDev_ = device;
+  lookSeen_ = seen;
+  lookFull_ = full;
+  lookOut_ = &out;
+  act_ = Act::Look;
+  return ActionStatus::Running;
+}
+
+ActionStatus SimRobot::finishLook(ErrorText& err) {
+  act_ = Act::None;
+  const vision::LookOutcome& o = looks_->outcome();
+  if (!o.grabbed) {
+    err.format("camera: %s", o.grabbed.error().message.c_str());
+    return ActionStatus::Failed;
+  }
+  switch (lookFor_) {
+    case LookFor::Model: return finishModelLook(err);
+    case LookFor::Region: return finishRegionLook(err);
+    case LookFor::Slot: return finishSlotLook(err);
+  }
+  return ActionStatus::Failed;
+}
+
 ActionStatus SimRobot::lookForModel(uint32_t device, builtins::Displacement& out, ErrorText& err) {
+  if (lookBusy(err)) return ActionStatus::Failed;
   now_ += kLookTime;
   Eigen::Isometry3d res;
   const int seen = visibleDevice(res);
@@ -965,12 +1031,13 @@ ActionStatus SimRobot::lookForModel(uint32_t device, builtins::Displacement& out
   cam.setDisplacement(d);
   if (seen >= 0 && devs_[seen].kind == "rack")
     for (std::size_t p = 0; p < devs_[seen].places.size(); ++p) cam.setSlotFull(p, devs_[seen].places[p].tube >= 0);
-  vision::YuvFrame frame;
-  if (auto st = cam.grab(frame); !st) {
-    err.format("camera: %s", st.error().message.c_str());
-    return ActionStatus::Failed;
-  }
-  auto c = vision_->confirmModel(frame, want.model);
+  return startLook(LookFor::Model, looks_->confirmModel(cam, want.model), static_cast<int>(device), seen, false, out, err);
+}
+
+ActionStatus SimRobot::finishModelLook(ErrorText& err) {
+  const Dev& want = devs_[lookDev_];
+  const vision::YuvFrame& frame = looks_->outcome().frame;
+  const Result<vision::Confirmation>& c = *looks_->outcome().model;
   if (!opt_.snapshotDir.empty()) {
     Snapshot s;
     s.device = want.name;
@@ -988,12 +1055,13 @@ ActionStatus SimRobot::lookForModel(uint32_t device, builtins::Displacement& out
     err.format("device %s: %s", want.name.c_str(), c.error().message.c_str());
     return ActionStatus::Failed;
   }
-  out.pose = c->displacement;
-  out.lse = c->lse;
+  lookOut_->pose = c->displacement;
+  lookOut_->lse = c->lse;
   return ActionStatus::Succeeded;
 }
 
 ActionStatus SimRobot::lookForRegion(uint32_t color, builtins::Displacement& out, ErrorText& err) {
+  if (lookBusy(err)) return ActionStatus::Failed;
   now_ += kLookTime;
   Eigen::Isometry3d res;
   const int seen = visibleDevice(res);
@@ -1004,12 +1072,14 @@ ActionStatus SimRobot::lookForRegion(uint32_t color, builtins::Displacement& out
   }
   vision::SimCamera& cam = *cameras_[seen];
   cam.setDisplacement({res.translation().x(), res.translation().y(), yaw(res), 0, 0});
-  vision::YuvFrame frame;
-  if (auto st = cam.grab(frame); !st) {
-    err.format("camera: %s", st.error().message.c_str());
-    return ActionStatus::Failed;
-  }
-  auto r = vision_->centerRegion(frame, name);
+  return startLook(LookFor::Region, looks_->centerRegion(cam, name), static_cast<int>(color), seen, false, out, err);
+}
+
+ActionStatus SimRobot::finishRegionLook(ErrorText& err) {
+  const int seen = lookSeen_;
+  const std::string& name = prog_->colors[static_cast<std::size_t>(lookDev_)].name;
+  const vision::YuvFrame& frame = looks_->outcome().frame;
+  const Result<Eigen::Isometry3d>& r = *looks_->outcome().region;
   if (!opt_.snapshotDir.empty()) {
     Snapshot s;
     s.device = devs_[seen].name;
@@ -1032,12 +1102,13 @@ ActionStatus SimRobot::lookForRegion(uint32_t color, builtins::Displacement& out
     err.format("device %s: %s", devs_[seen].name.c_str(), r.error().message.c_str());
     return ActionStatus::Failed;
   }
-  out.pose = *r;
-  out.lse = 0;
+  lookOut_->pose = *r;
+  lookOut_->lse = 0;
   return ActionStatus::Succeeded;
 }
 
 ActionStatus SimRobot::lookForSlot(uint32_t device, bool full, builtins::Displacement& out, ErrorText& err) {
+  if (lookBusy(err)) return ActionStatus::Failed;
   now_ += kLookTime;
   Dev& d = devs_[device];
   Eigen::Isometry3d res;
@@ -1051,32 +1122,8 @@ ActionStatus SimRobot::lookForSlot(uint32_t device, bool full, builtins::Displac
     vision::SimCamera& cam = *cameras_[device];
     cam.setDisplacement({res.translation().x(), res.translation().y(), yaw(res), 0, 0});
     for (std::size_t p = 0; p < d.places.size(); ++p) cam.setSlotFull(p, d.places[p].tube >= 0);
-    vision::YuvFrame frame;
-    if (auto st = cam.grab(frame); !st) {
-      err.format("camera: %s", st.error().message.c_str());
-      return ActionStatus::Failed;
-    }
-    auto s = vision_->selectSlot(frame, d.model, full ? vision::SlotState::Full : vision::SlotState::Free);
-    if (!opt_.snapshotDir.empty()) {
-      Snapshot sn;
-      sn.device = d.name;
-      sn.what = "slot";
-      sn.ok = s.ok();
-      sn.result = s ? fmt("%s slot %d", full ? "full" : "free", s->slot + 1) : s.error().message;
-      if (s) {
-        const vision::Model& m = vision_->matcher().model(vision_->matcher().find(d.model));
-        for (const vision::ModelPoint& p : m.points) sn.modelPoints.push_back(vision_->matcher().project(s->device.fit, p.x, p.y));
-        if (s->slot >= 0 && static_cast<std::size_t>(s->slot) < m.slots.size())
-          sn.target = vision_->matcher().project(s->device.fit, m.slots[s->slot].x, m.slots[s->slot].y);
-      }
-      keepSnapshot(std::move(sn), frame);
-    }
-    if (!s) {
-      err.format("device %s: %s", d.name.c_str(), s.error().message.c_str());
-      return ActionStatus::Failed;
-    }
-    out.pose = s->pose;
-    return ActionStatus::Succeeded;
+    const vision::SlotState want = full ? vision::SlotState::Full : vision::SlotState::Free;
+    return startLook(LookFor::Slot, looks_->selectSlot(cam, d.model, want), static_cast<int>(device), seen, full, out, err);
   }
   // Places the camera cannot see (under a lid): the device's inventory, as the lab's LIMS knows it.
   const Eigen::Isometry3d grip = d.hasFrame("grip") ? d.frames["grip"] : Eigen::Isometry3d::Identity();
@@ -1088,6 +1135,33 @@ ActionStatus SimRobot::lookForSlot(uint32_t device, bool full, builtins::Displac
   }
   err.format("selectslot: %s has no %s place (%zu places)", d.name.c_str(), full ? "full" : "free", d.places.size());
   return ActionStatus::Failed;
+}
+
+ActionStatus SimRobot::finishSlotLook(ErrorText& err) {
+  const Dev& d = devs_[lookDev_];
+  const bool full = lookFull_;
+  const vision::YuvFrame& frame = looks_->outcome().frame;
+  const Result<vision::SlotSelection>& s = *looks_->outcome().slot;
+  if (!opt_.snapshotDir.empty()) {
+    Snapshot sn;
+    sn.device = d.name;
+    sn.what = "slot";
+    sn.ok = s.ok();
+    sn.result = s ? fmt("%s slot %d", full ? "full" : "free", s->slot + 1) : s.error().message;
+    if (s) {
+      const vision::Model& m = vision_->matcher().model(vision_->matcher().find(d.model));
+      for (const vision::ModelPoint& p : m.points) sn.modelPoints.push_back(vision_->matcher().project(s->device.fit, p.x, p.y));
+      if (s->slot >= 0 && static_cast<std::size_t>(s->slot) < m.slots.size())
+        sn.target = vision_->matcher().project(s->device.fit, m.slots[s->slot].x, m.slots[s->slot].y);
+    }
+    keepSnapshot(std::move(sn), frame);
+  }
+  if (!s) {
+    err.format("device %s: %s", d.name.c_str(), s.error().message.c_str());
+    return ActionStatus::Failed;
+  }
+  lookOut_->pose = s->pose;
+  return ActionStatus::Succeeded;
 }
 
 // ------------------------------------------------------------------------------------------ platform
@@ -1325,6 +1399,8 @@ ActionStatus SimRobot::poll(ErrorText& err) {
   const double until = now_ + opt_.chunk;
   switch (act_) {
     case Act::None: return ActionStatus::Succeeded;
+    case Act::Planning: return pollPlanning(until, err);
+    case Act::Look: return looks_->poll() == ActionStatus::Running ? ActionStatus::Running : finishLook(err);
     case Act::Arm: return stepArm(until, err);
     case Act::Platform: return stepPlatform(until, err);
     case Act::Barcode: return stepBarcode(until, err);
@@ -1341,7 +1417,10 @@ ActionStatus SimRobot::poll(ErrorText& err) {
 }
 
 void SimRobot::halt() {
-  // A controlled stop of whatever runs, stepped to rest on simulated time; then brakes on.
+  // A controlled stop of whatever runs, stepped to rest on simulated time; then brakes on. A plan
+  // or a look in flight is dropped: nothing moved for it.
+  if (act_ == Act::Planning) ctrl_->cancelPlan();
+  if (act_ == Act::Look) looks_->cancel();
   if (act_ == Act::Arm || (act_ == Act::Barcode && barcodePhase_ == 1)) {
     ctrl_->halt();
     for (int i = 0; i < 5000 && ctrl_->busy(); ++i) {

@@ -28,6 +28,7 @@ struct Pose2;
 }  // namespace labseq::platform
 namespace labseq::vision {
 class VisionEngine;
+class LookWorker;
 class SimCamera;
 struct LabData;
 struct YuvFrame;
@@ -210,8 +211,19 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   struct Dev;
 
  private:
-  enum class Act : uint8_t { None, Arm, Platform, Wait, Barcode };
+  // Planning and Look run on worker threads (the arm's planner, the vision look) and take no
+  // simulated time of their own: poll() collects them.
+  enum class Act : uint8_t { None, Planning, Arm, Platform, Wait, Barcode, Look };
+  enum class LookFor : uint8_t { Model, Region, Slot };
+  ActionStatus requestArm(const char* what, const Result<>& requested, ErrorText& err);
+  ActionStatus pollPlanning(double until, ErrorText& err);
   ActionStatus startArm(const char* what, const Result<>& planned, ErrorText& err);
+  bool lookBusy(ErrorText& err) const;
+  ActionStatus startLook(LookFor kind, bool submitted, int device, int seen, bool full, builtins::Displacement& out, ErrorText& err);
+  ActionStatus finishLook(ErrorText& err);
+  ActionStatus finishModelLook(ErrorText& err);
+  ActionStatus finishRegionLook(ErrorText& err);
+  ActionStatus finishSlotLook(ErrorText& err);
   ActionStatus failNow(ErrorText& err);
   ActionStatus armFinished(bool ok, ErrorText& err);
   ActionStatus stepArm(double until, ErrorText& err);
@@ -239,6 +251,7 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   std::unique_ptr<vision::LabData> labData_;
   std::unique_ptr<vision::VisionEngine> vision_;
   std::vector<std::unique_ptr<vision::SimCamera>> cameras_;  // per device (null if no model)
+  std::unique_ptr<vision::LookWorker> looks_;  // after vision_ and cameras_: joined before they go
   std::vector<Dev> devs_;
   std::vector<Tube> tubes_;
   std::mt19937_64 rng_, faultRng_;
@@ -253,6 +266,7 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   int heldTube_ = -1;
   // the running arm motion
   std::string motionKind_;
+  const char* planKind_ = "";  // the motion being planned (Act::Planning)
   int lidMotion_ = 0;         // +1 opening / -1 closing a hooked lid (device in lidDev_)
   int lidDev_ = -1;
   bool pressing_ = false;     // an fmove against a button
@@ -271,6 +285,11 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   double obstacleUntil_ = 0;
   bool canMuted_ = false;
   int lookStop_ = -1;
+  // the look in flight (Act::Look): what for, the device wanted and seen, where its answer goes
+  LookFor lookFor_ = LookFor::Model;
+  int lookDev_ = -1, lookSeen_ = -1;
+  bool lookFull_ = false;
+  builtins::Displacement* lookOut_ = nullptr;
 
   SampleRecord sample_;
   std::vector<std::string> messages_, events_;
