@@ -21,8 +21,9 @@ void GuardedRobot::unwindSpeed() {
 
 void GuardedRobot::message(std::string_view text) {
   inner_.message(text);
-  builtins::Notice m;
-  m.set(text);
+  Message m;
+  m.text.set(text);
+  m.placed = where_ && where_(user_, m.function, m.line);
   (void)messages_.push(m);  // a burst of more than 64 messages in one statement keeps the first 64
 }
 

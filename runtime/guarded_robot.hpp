@@ -3,7 +3,9 @@
 // robot; on the way the host learns what its policy needs (docs/host.md):
 //   - the speed levels the invocation pushed (unwound when it fails or is aborted),
 //   - a drive of the platform (what the robot measured where it stood lapses),
-//   - the scripts' messages for the operator (journaled by the host after the poll).
+//   - the scripts' messages for the operator (journaled by the host after the poll), each with
+//     the function and line that said it, taken when it is said: by the time the host journals
+//     it the VM may have left that function (a `message` that is its last statement).
 // It allocates nothing: the message queue is a fixed ring of fixed-size texts.
 #include <array>
 #include <cstdint>
@@ -18,12 +20,20 @@ using vm::ErrorText;
 class GuardedRobot final : public builtins::Robot {
  public:
   using DriveHook = void (*)(void* user);
-  GuardedRobot(builtins::Robot& inner, DriveHook onDrive, void* user) : inner_(inner), onDrive_(onDrive), user_(user) {}
+  // Where the script is now: false outside a function.
+  using WhereHook = bool (*)(void* user, uint32_t& function, uint32_t& line);
+  struct Message {
+    builtins::Notice text;
+    bool placed = false;  // function and line are known
+    uint32_t function = 0, line = 0;
+  };
+  GuardedRobot(builtins::Robot& inner, DriveHook onDrive, WhereHook where, void* user)
+      : inner_(inner), onDrive_(onDrive), where_(where), user_(user) {}
 
   void beginInvocation() { pushed_ = 0; }
   // Pops what the invocation pushed and did not pop (a failure skipped its popspeed).
   void unwindSpeed();
-  bool popMessage(builtins::Notice& out) { return messages_.pop(out); }
+  bool popMessage(Message& out) { return messages_.pop(out); }
   builtins::Robot& inner() { return inner_; }
 
   // builtins::Robot
@@ -77,9 +87,10 @@ class GuardedRobot final : public builtins::Robot {
 
   builtins::Robot& inner_;
   DriveHook onDrive_;
+  WhereHook where_;
   void* user_;
   int pushed_ = 0;
-  SpscRing<builtins::Notice, 64> messages_;
+  SpscRing<Message, 64> messages_;
 };
 
 }  // namespace labseq

@@ -141,7 +141,7 @@ const char* refusedName(Refused r) {
 
 Runtime::Runtime(Options options, builtins::Robot& robot, vm::Host& frames)
     : options_(std::move(options)),
-      robot_(robot, &Runtime::onDrive, this),
+      robot_(robot, &Runtime::onDrive, &Runtime::where, this),
       builtins_(),
       db_((registerCommands(builtins_, robot_, options_.moreCommands), withScratch(options_.roots, options_.scratchDir)), builtins_, options_.changes),
       vm_(builtins_, frames, nullptr, options_.limits) {
@@ -566,20 +566,32 @@ void Runtime::reestablish() {
   }
 }
 
+bool Runtime::where(void* self, uint32_t& function, uint32_t& line) {
+  const Runtime& rt = *static_cast<const Runtime*>(self);
+  if (!rt.vm_.depth()) return false;
+  function = rt.vm_.currentFunction();
+  line = rt.vm_.currentLine();
+  return true;
+}
+
 void Runtime::journalNotices() {
   Told t;
-  auto told = [&](const char* key, bool script) {
+  // A script's message carries where it was said; a robot's notice is placed where the VM is now.
+  auto told = [&](const char* key, bool script, bool placed, uint32_t function, uint32_t line) {
     json rec = {{"text", std::string(t.notice.text.data())}, {"execution", execution_}};
-    if (vm_.depth()) {
-      rec["function"] = loaded_->functions[vm_.currentFunction()]->name;
-      rec["line"] = vm_.currentLine();
+    if (placed) {
+      rec["function"] = loaded_->functions[function]->name;
+      rec["line"] = line;
     }
     (void)machine_->recordSample(key, rec.dump());
     t.fromScript = script;
     (void)told_.push(t);  // a front end that does not read keeps the journal's copy only
   };
-  while (robot_.popMessage(t.notice)) told(kMessageKey, true);
-  while (robot_.nextNotice(t.notice)) told(kNoticeKey, false);
+  for (GuardedRobot::Message m; robot_.popMessage(m);) {
+    t.notice = m.text;
+    told(kMessageKey, true, m.placed, m.function, m.line);
+  }
+  while (robot_.nextNotice(t.notice)) told(kNoticeKey, false, vm_.depth() != 0, vm_.currentFunction(), vm_.currentLine());
 }
 
 // ---- what the robot measured ---------------------------------------------------------------

@@ -167,6 +167,7 @@ class Runtime {
   Runtime(Options options, builtins::Robot& robot, vm::Host& frames);
   static void observe(void* self, const vm::Event& e);
   static void onDrive(void* self);
+  static bool where(void* self, uint32_t& function, uint32_t& line);
   void forward(const vm::Event& e) {
     if (observer_) observer_(observerUser_, e);
   }

@@ -312,6 +312,10 @@ TEST_CASE("finding 13: message texts and the emergency stop (who, why) are journ
   REQUIRE(messages.size() == 1);
   CHECK(messages[0]["value"]["text"] == "undocked from the charger");
   CHECK(messages[0]["value"]["execution"] == id);
+  // The message is UnparkCharger's last statement: the VM has returned before the host journals
+  // it, and the record still names the function and line that said it.
+  CHECK(messages[0]["value"].value("function", "") == "UnparkCharger");
+  CHECK(messages[0]["value"].value("line", 0) == 5);
 
   auto other = connectTo(c, dir, false);  // any authenticated client may stop the robot
   r = call(*other, "estop", {{"reason", "a person in the cell"}});
