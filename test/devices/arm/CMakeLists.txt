@@ -6,6 +6,7 @@ labseq_add_test(labseq_test_arm SOURCES
   test_stop.cpp
   test_alloc.cpp
   test_realtime.cpp
+  test_plan_worker.cpp
   LIBS labseq_arm)
 labseq_add_bench(bench_arm SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_arm.cpp LIBS labseq_arm benchmark::benchmark)
 

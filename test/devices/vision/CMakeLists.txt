@@ -10,6 +10,7 @@ labseq_add_test(labseq_test_vision
     test_debug_pictures.cpp
     test_image_io.cpp
     test_cameras.cpp
+    test_look_worker.cpp
   LIBS labseq_vision)
 labseq_add_bench(bench_vision SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_vision.cpp LIBS labseq_vision benchmark::benchmark)
 labseq_counts_allocations(${CMAKE_SOURCE_DIR}/test/bench/bench_vision.cpp)
