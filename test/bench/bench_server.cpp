@@ -4,9 +4,9 @@
 //   bench_server [clients=50] [hz=20] [seconds=10] [speed=20]
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 
-#include "devices/lab/sim_robot.hpp"
-#include "test/runtime/server/load.hpp"
+#include "test/bench/served_lab.hpp"
 
 using namespace labseq;
 
@@ -16,35 +16,15 @@ int main(int argc, char** argv) {
   double seconds = argc > 3 ? std::atof(argv[3]) : 10;
   double speed = argc > 4 ? std::atof(argv[4]) : 20;
   const double tick = 0.01;
-  lab::LabOptions lo;
-  lo.chunk = tick * speed;  // simulated seconds per robot poll
-  lab::SimRobot robot(lo);
-  std::string dir = test::tmpDir("bench");
-  server::EngineOptions eo;
-  eo.runtime.roots = {"scripts", "stdlib"};
-  eo.runtime.journal = dir + "/journal";
-  eo.runtime.createJournal = true;  // dir is fresh
-  eo.tick = tick;
-  eo.realtimePriority = 20;  // SCHED_FIFO if permitted (printed)
-  server::Engine engine(eo, robot, robot);
-  std::string why;
-  if (!engine.open(why)) {
-    std::fprintf(stderr, "bench_server: %s\n", why.c_str());
+  std::unique_ptr<test::ServedLab> lab;
+  try {
+    lab = std::make_unique<test::ServedLab>("bench", tick, speed);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_server: %s\n", e.what());
     return 1;
   }
-  engine.start();
-  server::ServerOptions so;
-  so.port = 0;
-  so.plain = true;
-  so.token = server::randomToken();
-  so.roots = eo.runtime.roots;
-  so.log = [](const std::string&) {};
-  server::Server srv(so, engine, engine.builtins());
-  if (!srv.start(why)) {
-    std::fprintf(stderr, "bench_server: %s\n", why.c_str());
-    return 1;
-  }
-  test::LoadResult r = test::runLoad(engine, srv.port(), so.token, "SampleManagement", clients, hz, seconds);
+  server::Engine& engine = *lab->engine;
+  test::LoadResult r = test::runLoad(engine, lab->srv->port(), lab->token, "SampleManagement", clients, hz, seconds);
   std::printf("bench_server: %d clients x %.0f Hz status for %.1f s while SampleManagement runs on the simulated lab (tick %.0f ms, %.0fx real time)\n",
               clients, hz, seconds, tick * 1e3, speed);
   std::printf("  requests %zu, answered %zu, errors %zu\n", r.sent, r.answered, r.errors);
@@ -55,7 +35,6 @@ int main(int argc, char** argv) {
   std::printf("  %llu statement-boundary ticks (a command ended and the next began: its planning or vision look, journal commits), %llu over the period, max %llu us\n",
               static_cast<unsigned long long>(r.boundaryTicks), static_cast<unsigned long long>(r.boundaryOverruns),
               static_cast<unsigned long long>(r.maxBoundaryWorkUs));
-  srv.stop();
-  engine.stop();
+  lab.reset();
   return r.answered == r.sent && r.errors == 0 ? 0 : 1;
 }

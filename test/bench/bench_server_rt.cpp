@@ -7,9 +7,9 @@
 // journal request reads and formats `journal-limit` records.
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 
-#include "devices/lab/sim_robot.hpp"
-#include "test/runtime/server/load.hpp"
+#include "test/bench/served_lab.hpp"
 
 using namespace labseq;
 
@@ -22,49 +22,15 @@ int main(int argc, char** argv) {
   int journalLimit = argc > 6 ? std::atoi(argv[6]) : 1000;  // records per journal request (the method allows 1..10000)
   int history = argc > 7 ? std::atoi(argv[7]) : 2000;
   const double tick = 0.01;
-  lab::LabOptions lo;
-  lo.chunk = tick * speed;  // simulated seconds per robot poll
-  lab::SimRobot robot(lo);
-  std::string dir = test::tmpDir("bench_rt");
-  server::EngineOptions eo;
-  eo.runtime.roots = {"scripts", "stdlib"};
-  eo.runtime.journal = dir + "/journal";
-  {
-    Runtime::Options ro = eo.runtime;
-    ro.createJournal = true;  // dir is fresh
-    std::string why;
-    auto rt = Runtime::open(ro, robot, robot, why);
-    if (!rt) {
-      std::fprintf(stderr, "bench_server_rt: %s\n", why.c_str());
-      return 1;
-    }
-    for (int i = 0; i < history; ++i)
-      if (auto r = rt->stateMachine().recordSample("bench.history", "{\"i\":" + std::to_string(i) + "}"); !r) {
-        std::fprintf(stderr, "bench_server_rt: %s\n", r.error().message.c_str());
-        return 1;
-      }
-  }
-  eo.tick = tick;
-  eo.realtimePriority = 20;  // SCHED_FIFO if permitted (printed)
-  server::Engine engine(eo, robot, robot);
-  std::string why;
-  if (!engine.open(why)) {
-    std::fprintf(stderr, "bench_server_rt: %s\n", why.c_str());
+  std::unique_ptr<test::ServedLab> lab;
+  try {
+    lab = std::make_unique<test::ServedLab>("bench_rt", tick, speed, history);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_server_rt: %s\n", e.what());
     return 1;
   }
-  engine.start();
-  server::ServerOptions so;
-  so.port = 0;
-  so.plain = true;
-  so.token = server::randomToken();
-  so.roots = eo.runtime.roots;
-  so.log = [](const std::string&) {};
-  server::Server srv(so, engine, engine.builtins());
-  if (!srv.start(why)) {
-    std::fprintf(stderr, "bench_server_rt: %s\n", why.c_str());
-    return 1;
-  }
-  test::LoadResult r = test::runLoad(engine, srv.port(), so.token, "SampleManagement", clients, hz, seconds, observers, journalLimit);
+  server::Engine& engine = *lab->engine;
+  test::LoadResult r = test::runLoad(engine, lab->srv->port(), lab->token, "SampleManagement", clients, hz, seconds, observers, journalLimit);
   std::printf("bench_server_rt: SampleManagement on the simulated lab, tick %.0f ms, %.0fx real time, %.1f s; %d clients x %.0f Hz status, %d journal observers (limit %d)\n",
               tick * 1e3, speed, seconds, clients, hz, observers, journalLimit);
   std::printf("  status: %zu requests, %zu answered, %zu errors, p50 %.3f ms, p99 %.3f ms, max %.3f ms\n", r.sent, r.answered, r.errors, r.p50 * 1e3,
@@ -77,7 +43,6 @@ int main(int argc, char** argv) {
   std::printf("  %llu boundary ticks, %llu over the period, work p99.9 <= %llu us (goal < %.0f us), max %llu us\n",
               static_cast<unsigned long long>(r.boundaryTicks), static_cast<unsigned long long>(r.boundaryOverruns),
               static_cast<unsigned long long>(r.boundaryP999Us), tick * 1e6, static_cast<unsigned long long>(r.maxBoundaryWorkUs));
-  srv.stop();
-  engine.stop();
+  lab.reset();
   return r.answered == r.sent && r.errors == 0 && r.journalErrors == 0 ? 0 : 1;
 }
