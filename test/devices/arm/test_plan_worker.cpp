@@ -107,3 +107,18 @@ TEST_CASE("halt() while the worker plans (from any thread) drops the plan when i
   CHECK(collect(r.arm) == ActionStatus::Running);
   CHECK(r.run() == ActionStatus::Succeeded);
 }
+
+TEST_CASE("a requested fmove that hits its force limit fails with the same text as one started at once") {
+  Rig now, later;
+  for (Rig* r : {&now, &later}) r->world.addPlane(r->arm.tcp().translation() - Eigen::Vector3d(0, 0, 0.03), Eigen::Vector3d::UnitZ(), 5000.0);
+  ForceSpec f;
+  f.abortAt(kFz, 3.0);
+  const Eigen::Isometry3d target = now.shifted({0, 0, -0.06});  // 30 mm into the table
+  REQUIRE(now.arm.startFmove(f, target).ok());
+  REQUIRE(later.arm.requestFmove(f, target).ok());
+  REQUIRE(collect(later.arm) == ActionStatus::Running);
+  CHECK(now.run() == ActionStatus::Failed);
+  CHECK(later.run() == ActionStatus::Failed);
+  CHECK(std::string(later.arm.message()).starts_with("fmove: force limit hit: |fz|"));
+  CHECK(std::string(later.arm.message()) == std::string(now.arm.message()));
+}
