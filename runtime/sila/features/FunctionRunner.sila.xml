@@ -151,8 +151,8 @@
               </DataType>
             </Element>
             <Element>
-              <Identifier>Requires</Identifier>
-              <DisplayName>Requires</DisplayName>
+              <Identifier>Requirements</Identifier>
+              <DisplayName>Requirements</DisplayName>
               <Description>What it requires, each as "attribute=value".</Description>
               <DataType>
                 <List>
