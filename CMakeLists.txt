@@ -40,8 +40,10 @@ labseq_layer(builtins   3      labseq_builtins                              buil
 labseq_layer(lang       3      "labseq_lang;labseq_lang_internals"          lang)
 labseq_layer(host       4      labseq_runtime                               runtime)
 labseq_layer(lab        5      labseq_lab                                   devices/lab)
-labseq_layer(server     5      labseq_server                                runtime/server)
-labseq_layer(cli        6      labseq                                       cli)
+labseq_layer(control    5      labseq_control                               runtime/control)
+labseq_layer(server     6      labseq_server                                runtime/server)
+labseq_layer(sila       6      "labseq_sila;labseq_sila_proto"              runtime/sila)
+labseq_layer(cli        7      labseq                                       cli)
 
 add_subdirectory(devices)
 add_subdirectory(runtime)

@@ -5,7 +5,12 @@ labseq_target_defaults(labseq)
 set_target_properties(labseq PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 # labseq serve / labseq repl (runtime/server, the simulated lab, libedit).
 target_sources(labseq PRIVATE cmd_serve.cpp cmd_repl.cpp)
-target_link_libraries(labseq PRIVATE labseq_server labseq_lab edit)
+target_link_libraries(labseq PRIVATE labseq_server labseq_sila labseq_lab edit)
+# SiLA 2's self-signed certificate and discovery (runtime/sila/discovery), where the library is in the tree.
+if(TARGET labseq_sila_discovery)
+  target_link_libraries(labseq PRIVATE labseq_sila_discovery)
+  target_compile_definitions(labseq PRIVATE LABSEQ_SILA_DISCOVERY=1)
+endif()
 # labseq lsp: the language server (JSON-RPC over stdio).
 target_sources(labseq PRIVATE cmd_lsp.cpp lsp_protocol.cpp lsp_text.cpp lsp_context.cpp lsp_complete.cpp lsp_navigate.cpp lsp_server.cpp)
 target_link_libraries(labseq PRIVATE nlohmann_json::nlohmann_json)

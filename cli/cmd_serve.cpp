@@ -1,16 +1,25 @@
 // labseq serve: the robot as a server for the process-control system (paper, section V).
-// JSON-RPC 2.0 over TLS (or plain TCP when asked for), token authentication, one control lock;
-// see docs/server.md. The robot is the simulated lab until a real Robot is linked in.
+// JSON-RPC 2.0 over TLS (or plain TCP when asked for), token authentication, and SiLA 2 (gRPC) beside
+// it, both over the one runtime loop and its one control lock; see docs/server.md and docs/sila.md.
+// The robot is the simulated lab until a real Robot is linked in.
 #include <csignal>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <pthread.h>
+#include <sstream>
 
 #include "cli/commands.hpp"
 #include "devices/lab/sim_robot.hpp"
 #include "runtime/server/auth.hpp"
 #include "runtime/server/local.hpp"
 #include "runtime/server/server.hpp"
+#include "runtime/sila/self_signed.hpp"
+#include "runtime/sila/server_identity.hpp"
+#include "runtime/sila/sila_server.hpp"
+#if LABSEQ_SILA_DISCOVERY
+#include "runtime/sila/discovery/discovery.hpp"
+#endif
 
 namespace labseq::server {
 
@@ -27,7 +36,7 @@ std::unique_ptr<LocalLab> openLocalLab(const LocalOptions& o, std::string& why) 
   lo.chunk = o.tick > 0 ? o.tick * o.speed : 2.0;
   auto robot = std::make_shared<lab::SimRobot>(lo);
   lab->robotOwner = robot;
-  EngineOptions eo;
+  control::EngineOptions eo;
   eo.runtime.roots = o.roots;
   eo.runtime.journal = o.journal;
   eo.runtime.createJournal = o.createJournal;
@@ -35,7 +44,7 @@ std::unique_ptr<LocalLab> openLocalLab(const LocalOptions& o, std::string& why) 
   eo.runtime.scratchDir = o.scratchDir;
   eo.tick = o.tick;
   eo.realtimePriority = o.realtimePriority;
-  lab->engine = std::make_unique<Engine>(std::move(eo), *robot, *robot);
+  lab->engine = std::make_unique<control::Engine>(std::move(eo), *robot, *robot);
   if (!lab->engine->open(why)) return nullptr;
   lab->description = "simulated lab (seed " + std::to_string(o.seed) + ", " +
                      (o.tick > 0 ? std::to_string(o.speed).substr(0, std::to_string(o.speed).find('.') + 2) + "x real time" : std::string("unpaced")) + ")";
@@ -46,11 +55,54 @@ std::unique_ptr<LocalLab> openLocalLab(const LocalOptions& o, std::string& why) 
 
 namespace labseq::cli {
 
+namespace {
+bool readText(const std::string& path, std::string& out, std::string& why) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  if (!in) {
+    why = "cannot read '" + path + "'";
+    return false;
+  }
+  out = s.str();
+  return true;
+}
+
+// The TLS material of both transports: the operator's files, or the self-signed pair kept beside
+// the journal (generated at the first start; its UUID is the SiLA server's).
+bool tlsMaterial(server::ServerOptions& net, sila::SilaOptions& so, bool& selfSigned, std::string& why) {
+  if (net.plain) return true;
+  if (net.certFile.empty() != net.keyFile.empty()) {
+    why = "--tls-cert and --tls-key go together";
+    return false;
+  }
+  if (net.certFile.empty()) {
+#if LABSEQ_SILA_DISCOVERY
+    sila::ServerIdentity id;
+    if (!sila::loadOrCreateIdentity(so.identityFile, so.serverName, id, why)) return false;
+    const std::filesystem::path dir = std::filesystem::absolute(so.identityFile).parent_path();
+    if (!sila::loadOrCreateSelfSigned(dir, id.uuid, so.certPem, so.keyPem, why)) return false;
+    net.certFile = (dir / sila::kSelfSignedCertificateFile).string();
+    net.keyFile = (dir / sila::kSelfSignedKeyFile).string();
+    selfSigned = true;
+    return true;
+#else
+    (void)selfSigned;
+    why = "TLS needs a certificate and a key (--tls-cert, --tls-key): this build has no self-signed certificate; plain TCP only with --plain";
+    return false;
+#endif
+  }
+  return readText(net.certFile, so.certPem, why) && readText(net.keyFile, so.keyPem, why);
+}
+}  // namespace
+
 void addServe(CLI::App& app, int& exitCode) {
   struct Options {
     server::LocalOptions local;
     server::ServerOptions net;
     std::string tokenFile;
+    sila::SilaOptions sila;
+    bool noSila = false;
   };
   auto o = std::make_shared<Options>();
   o->local.journal = defaultJournal();
@@ -62,7 +114,9 @@ void addServe(CLI::App& app, int& exitCode) {
   sub->add_option("--token-file", o->tokenFile, "Access token file, created 0600 at the first start (default: <journal>.token)");
   sub->add_option("--tls-cert", o->net.certFile, "TLS certificate chain (PEM) provided by the operator");
   sub->add_option("--tls-key", o->net.keyFile, "TLS private key (PEM)");
-  sub->add_flag("--plain", o->net.plain, "Plain TCP without TLS (logged as a warning)");
+  sub->add_flag("--plain", o->net.plain, "Plain TCP without TLS, and SiLA 2 over an insecure channel (logged as a warning)");
+  sub->add_option("--sila-port", o->sila.port, "SiLA 2 (gRPC) port (default 50052; 0 = any free port, printed)");
+  sub->add_flag("--no-sila", o->noSila, "Serve JSON-RPC only, without SiLA 2");
   sub->add_option("--lock-timeout", o->net.lockTimeout, "Default control-lock timeout in s without a call (default 60)");
   sub->add_option("--max-frame", o->net.maxFrame, "Largest accepted message in bytes (default 1 MiB)");
   sub->add_option("--max-clients", o->net.maxClients, "Most connections at a time (default 128)");
@@ -99,20 +153,64 @@ void addServe(CLI::App& app, int& exitCode) {
     }
     if (created) std::cerr << "labseq serve: generated a new access token in " << o->tokenFile << " (mode 0600)\n";
     o->net.roots = o->local.roots;
+    o->sila.address = o->net.address;
+    o->sila.plain = o->net.plain;
+    o->sila.identityFile = o->local.journal + ".sila";
+    bool selfSigned = false;
+    if (!o->noSila && !tlsMaterial(o->net, o->sila, selfSigned, why)) {
+      std::cerr << "labseq serve: " << why << "\n";
+      exitCode = 2;
+      return;
+    }
     server::Server srv(o->net, *lab->engine, lab->engine->builtins());
     if (!srv.start(why)) {
       std::cerr << "labseq serve: " << why << "\n";
       exitCode = 2;
       return;
     }
+    std::unique_ptr<sila::SilaServer> silaSrv;
+    if (!o->noSila) {
+      silaSrv = std::make_unique<sila::SilaServer>(o->sila, *lab->engine);
+      if (!silaSrv->start(why)) {
+        std::cerr << "labseq serve: SiLA 2: " << why << "\n";
+        srv.stop();
+        exitCode = 2;
+        return;
+      }
+    }
     lab->engine->start();
     std::cout << "labseq serve: listening on " << o->net.address << ":" << srv.port() << " (" << (o->net.plain ? "plain TCP" : "TLS")
               << "), " << lab->description << ", journal " << o->local.journal << ", token file " << o->tokenFile << std::endl;
+    if (silaSrv)  // after the first line, which tests and scripts read for the JSON-RPC port
+      std::cout << "labseq serve: SiLA 2 on " << o->sila.address << ":" << silaSrv->port() << " (" << (o->sila.plain ? "plain" : "TLS") << ")" << std::endl;
+#if LABSEQ_SILA_DISCOVERY
+    std::unique_ptr<sila::Announcement> announcement;
+    if (silaSrv) {  // announced once the port is bound; without an Avahi daemon the server runs on, warned
+      sila::AnnounceOptions ao;
+      ao.serverUuid = silaSrv->serverUuid();
+      ao.port = silaSrv->port();
+      ao.serverName = silaSrv->serverName();
+      ao.description = o->sila.description;
+      ao.version = o->sila.version;
+      if (selfSigned) ao.caPem = o->sila.certPem;
+      ao.onProblem = [](const std::string& p) { std::cerr << "labseq serve: SiLA 2 discovery: " << p << "\n"; };
+      std::string warning;
+      announcement = sila::announce(ao, warning);
+      if (!announcement) std::cerr << "labseq serve: WARNING: SiLA 2 without discovery: " << warning << "\n";
+    }
+#else
+    if (silaSrv) std::cerr << "labseq serve: WARNING: SiLA 2 without discovery (this build has no runtime/sila/discovery)\n";
+    (void)selfSigned;
+#endif
     if (o->local.realtimePriority > 0 && !lab->engine->realtime())
       std::cerr << "labseq serve: the loop thread could not get SCHED_FIFO priority " << o->local.realtimePriority << "; running at normal priority\n";
     int sig = 0;
     sigwait(&set, &sig);
     std::cout << "labseq serve: stopping (signal " << sig << ")" << std::endl;
+#if LABSEQ_SILA_DISCOVERY
+    announcement.reset();
+#endif
+    if (silaSrv) silaSrv->stop();
     srv.stop();
     lab->engine->stop();
     exitCode = 0;

@@ -1,4 +1,4 @@
-#include "runtime/server/engine.hpp"
+#include "runtime/control/engine.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -15,7 +15,7 @@
 #include "lang/diagnostics.hpp"
 #include "runtime/journaled_gate.hpp"
 
-namespace labseq::server {
+namespace labseq::control {
 
 namespace {
 using Clock = std::chrono::steady_clock;
@@ -93,12 +93,13 @@ struct Engine::Exec {
 
 Engine::Engine(EngineOptions options, builtins::Robot& robot, vm::Host& frames)
     : options_(std::move(options)), robot_(robot), frames_(frames) {
-  eventFd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+  for (auto& ch : channels_) ch.eventFd = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
 }
 
 Engine::~Engine() {
   stop();
-  if (eventFd_ >= 0) ::close(eventFd_);
+  for (auto& ch : channels_)
+    if (ch.eventFd >= 0) ::close(ch.eventFd);
 }
 
 bool Engine::open(std::string& why) {
@@ -109,12 +110,15 @@ bool Engine::open(std::string& why) {
   journalSchema_ = rt_->stateMachine().schema();
   publishProgram();
   recover();
-  Event st;  // the first snapshot is there before the first client
-  st.kind = EvKind::Status;
-  st.body = statusJson();
-  emit(std::move(st));
   statusDirty_ = true;
   return true;
+}
+
+int Engine::openChannel() {
+  int n = opened_.load(std::memory_order_relaxed);
+  while (n < kMaxChannels && !opened_.compare_exchange_weak(n, n + 1, std::memory_order_acq_rel)) {
+  }
+  return n < kMaxChannels ? n : -1;
 }
 
 void Engine::start() {
@@ -131,20 +135,46 @@ void Engine::stop() {
 
 // ---- events ----------------------------------------------------------------------------------
 
+// Every welcomed channel gets the event (a copy each, the last one the original).
 void Engine::emit(Event&& e) {
-  if (!overflow_.empty() || !events_.push(std::move(e))) {
-    overflow_.push_back(std::move(e));
-    stats_.overflow.fetch_add(1, std::memory_order_relaxed);
+  for (int i = 0; i < welcomed_; ++i) {
+    Channel& ch = channels_[i];
+    Event copy = i + 1 < welcomed_ ? e : std::move(e);
+    if (!ch.overflow.empty() || !ch.ring.push(std::move(copy))) {
+      ch.overflow.push_back(std::move(copy));
+      stats_.overflow.fetch_add(1, std::memory_order_relaxed);
+    }
+    ch.signalled = true;
   }
-  signalled_ = true;
+}
+
+// A channel opened since the last tick: the status as it is, the program, the recovered executions.
+void Engine::welcomeChannels() {
+  const int opened = opened_.load(std::memory_order_acquire);
+  for (; welcomed_ < opened; ++welcomed_) {
+    Channel& ch = channels_[welcomed_];
+    Event st;
+    st.kind = EvKind::Status;
+    st.body = statusJson();
+    ch.overflow.push_back(std::move(st));
+    Event prog;
+    prog.kind = EvKind::Program;
+    prog.program = published_;
+    ch.overflow.push_back(std::move(prog));
+    for (const Event& x : recovered_) ch.overflow.push_back(x);
+    ch.signalled = true;
+  }
 }
 
 void Engine::flushEvents() {
-  while (!overflow_.empty() && events_.push(std::move(overflow_.front()))) overflow_.pop_front();
-  if (signalled_ && eventFd_ >= 0) {
-    uint64_t one = 1;
-    (void)!::write(eventFd_, &one, sizeof one);  // never blocks (EFD_NONBLOCK)
-    signalled_ = false;
+  for (int i = 0; i < welcomed_; ++i) {
+    Channel& ch = channels_[i];
+    while (!ch.overflow.empty() && ch.ring.push(std::move(ch.overflow.front()))) ch.overflow.pop_front();
+    if (ch.signalled && ch.eventFd >= 0) {
+      uint64_t one = 1;
+      (void)!::write(ch.eventFd, &one, sizeof one);  // never blocks (EFD_NONBLOCK)
+      ch.signalled = false;
+    }
   }
 }
 
@@ -265,6 +295,7 @@ void Engine::loop() {
       robot_.halt();
       estopPending_ = true;
     }
+    welcomeChannels();
     Command c;
     for (int n = 0; n < 64 && commands_.pop(c); ++n) handle(c);
     if (estopPending_) doEstop("emergency stop");
@@ -647,8 +678,8 @@ void Engine::recover() {
     Event e;
     e.kind = EvKind::Execution;
     e.body = std::move(x);
-    emit(std::move(e));
+    recovered_.push_back(std::move(e));
   }
 }
 
-}  // namespace labseq::server
+}  // namespace labseq::control

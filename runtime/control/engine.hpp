@@ -1,13 +1,15 @@
 #pragma once
-// The runtime loop of `labseq serve` and the REPL (docs/server.md, "Threads"): one thread owns the
-// labseq::Runtime (the one host: its policy is there, not here) and steps the robot once per tick. The
-// network threads talk to it only through two lock-free rings:
-//   commands  network -> loop   MpscRing (any producer; the loop drains at most 64 per tick)
-//   events    loop -> network   SpscRing (replies, status snapshots, progress, execution changes)
-// plus an eventfd the loop writes (a non-blocking syscall) so the network thread wakes up, and an
-// atomic flag for the emergency stop that the loop tests before every robot poll.
-// The loop never waits for the network: a full event ring keeps events in a loop-side overflow
-// list that is retried next tick.
+// The runtime loop below every transport (docs/server.md "Threads", docs/sila.md): one thread owns
+// the labseq::Runtime (the one host: its policy is there, not here) and steps the robot once per
+// tick. The transports (the JSON-RPC server, the SiLA 2 server) talk to it only through lock-free rings:
+//   commands  transports -> loop   one MpscRing (any producer; the loop drains at most 64 per tick)
+//   events    loop -> transport    one SpscRing per channel (replies, status snapshots, progress,
+//                                  execution changes): every channel sees every event
+// plus an eventfd per channel the loop writes (a non-blocking syscall) so that transport wakes up,
+// and an atomic flag for the emergency stop that the loop tests before every robot poll.
+// Tickets (newTicket) are unique across transports: each keeps the replies to its own and skips
+// the others'. The loop never waits for a transport: a full event ring keeps events in a loop-side
+// overflow list that is retried next tick.
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -24,11 +26,12 @@
 
 #include "builtins/robot.hpp"
 #include "runtime/labseq.hpp"
-#include "runtime/server/protocol.hpp"
 #include "devices/common/spsc_ring.hpp"
-#include "runtime/server/mpsc_ring.hpp"
+#include "runtime/control/control_lock.hpp"
+#include "runtime/control/errors.hpp"
+#include "runtime/control/mpsc_ring.hpp"
 
-namespace labseq::server {
+namespace labseq::control {
 
 enum class CmdKind : uint8_t { Invoke, Exec, Pause, Resume, Step, Abort, EStop, EStopReset, Reload, StateSet, Shutdown };
 
@@ -97,12 +100,20 @@ class Engine {
 
   // Any thread. False if the ring is full (the caller answers kOverloaded).
   bool submit(Command&& c) { return commands_.push(std::move(c)); }
-  // The one network thread.
-  bool poll(Event& e) { return events_.pop(e); }
+  // Any thread: a ticket no other transport uses.
+  uint64_t newTicket() { return nextTicket_.fetch_add(1, std::memory_order_relaxed); }
+  static constexpr int kMaxChannels = 4;
+  // Any thread, once per transport: its event channel, or -1 when all are taken. From its first
+  // tick on, the loop sends it the current status, program and the executions recovered at open().
+  int openChannel();
+  // The one thread of the channel's transport.
+  bool poll(int channel, Event& e) { return channels_[channel].ring.pop(e); }
   // Any thread: the loop halts the robot before its next poll, and latches the stop.
   void requestEstop() { estop_.store(true, std::memory_order_release); }
-  int eventFd() const { return eventFd_; }
+  int eventFd(int channel) const { return channels_[channel].eventFd; }
   const LoopStats& stats() const { return stats_; }
+  // The one control lock of every transport (not the loop's: it never looks at it).
+  ControlLock& controlLock() { return lock_; }
   // The commands the scripts are checked against (after open()).
   const vm::BuiltinTable& builtins() const { return rt_->builtins(); }
   double tick() const { return options_.tick; }
@@ -122,6 +133,7 @@ class Engine {
   void replyError(uint64_t ticket, int code, std::string message, json data = nullptr);
   void emit(Event&& e);
   void flushEvents();
+  void welcomeChannels();
   void beginInvocation(uint64_t ticket, const RunRequest& request);
   void afterStep(vm::RunState st);
   void finish(vm::RunState st);
@@ -142,13 +154,21 @@ class Engine {
   std::filesystem::path journalPath_;
   std::optional<state::Schema> journalSchema_;
   MpscRing<Command, 1024> commands_;
-  SpscRing<Event, 4096> events_;
-  std::deque<Event> overflow_;  // loop side only
-  int eventFd_ = -1;
-  bool signalled_ = false;
+  struct Channel {
+    SpscRing<Event, 4096> ring;
+    std::deque<Event> overflow;  // loop side only
+    int eventFd = -1;
+    bool signalled = false;
+  };
+  std::array<Channel, kMaxChannels> channels_;
+  std::atomic<int> opened_{0};      // channels handed out
+  int welcomed_ = 0;                // loop side: channels that got their first snapshot
+  std::vector<Event> recovered_;    // the executions recovered at open(), for every channel
+  std::atomic<uint64_t> nextTicket_{1};
   std::atomic<bool> estop_{false}, quit_{false}, realtime_{false};
   std::thread thread_;
   LoopStats stats_;
+  ControlLock lock_;
 
   std::unique_ptr<Exec> exec_;  // the running execution, if any
   bool paused_ = false, stepMode_ = false;
@@ -163,4 +183,4 @@ class Engine {
   std::vector<double> knownStepSeconds_;  // per function index: last measured wall duration (0 = unknown)
 };
 
-}  // namespace labseq::server
+}  // namespace labseq::control

@@ -15,7 +15,7 @@
 
 #include "devices/common/spsc_ring.hpp"  // kCacheLine
 
-namespace labseq::server {
+namespace labseq::control {
 
 template <class T, std::size_t N>
 class MpscRing {
@@ -71,4 +71,4 @@ class MpscRing {
   alignas(kCacheLine) std::size_t tail_ = 0;
 };
 
-}  // namespace labseq::server
+}  // namespace labseq::control

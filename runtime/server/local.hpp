@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "runtime/server/engine.hpp"
+#include "runtime/control/engine.hpp"
 
 namespace labseq::server {
 
@@ -26,7 +26,7 @@ struct LocalOptions {
 
 struct LocalLab {
   std::shared_ptr<void> robotOwner;  // the robot (and device-frame) object
-  std::unique_ptr<Engine> engine;
+  std::unique_ptr<control::Engine> engine;
   std::string description;           // "simulated lab (seed 1, 20x real time)"
 };
 

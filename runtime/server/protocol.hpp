@@ -4,42 +4,21 @@
 // Everything here is pure (no I/O), so that the fuzz harness can drive it directly.
 #include <cstddef>
 #include <cstdint>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "runtime/control/errors.hpp"
+
 namespace labseq::server {
 
-using json = nlohmann::json;
+using control::json;
+// The loop's error codes and error (runtime/control/errors.hpp) are this protocol's.
+namespace code = control::code;
+using control::RpcError;
 
 inline constexpr std::size_t kDefaultMaxFrame = 1u << 20;  // 1 MiB of JSON per message
-
-// Error codes: JSON-RPC 2.0's own, and ours in its implementation-defined range -32000..-32099.
-namespace code {
-inline constexpr int kParseError = -32700;
-inline constexpr int kInvalidRequest = -32600;
-inline constexpr int kMethodNotFound = -32601;
-inline constexpr int kInvalidParams = -32602;
-inline constexpr int kInternal = -32603;
-inline constexpr int kUnauthenticated = -32001;  // authenticate first / wrong token
-inline constexpr int kLockRequired = -32002;     // the call needs the control lock; data.holder
-inline constexpr int kBusy = -32003;             // a function is running (one at a time)
-inline constexpr int kStateRefused = -32004;     // REQUIRES failed: data.function, data.failures[attribute,value,required]
-inline constexpr int kCheckRefused = -32005;     // the checker refused: data.diagnostics
-inline constexpr int kDeviceFault = -32006;      // a command failed: data.device, data.command, data.file, data.line
-inline constexpr int kEmergencyStop = -32007;    // the emergency stop is latched: reset it first
-inline constexpr int kNoSuchFunction = -32008;
-inline constexpr int kNoSuchExecution = -32009;
-inline constexpr int kFrameTooLarge = -32010;
-inline constexpr int kOverloaded = -32011;       // the loop's command queue is full: retry
-inline constexpr int kAborted = -32012;          // the execution was aborted (by abort or emergency stop)
-inline constexpr int kExecutionFailed = -32013;  // failed for another reason (runaway, journal I/O)
-inline constexpr int kInterrupted = -32014;      // the server stopped while it ran (found in the journal at restart)
-inline constexpr int kNotRunning = -32015;       // pause/resume/abort without an execution
-inline constexpr int kOperatorOnly = -32016;     // an operator action: the state machine cannot vouch for it (docs/host.md)
-}  // namespace code
 
 // Splits a byte stream into frames. feed() consumes what it can; next() yields complete frames.
 // Once the buffer is empty again, a buffer grown past kKeptCapacity by a large frame is given back.
@@ -77,12 +56,6 @@ struct Request {
   bool notification = false;
   std::string method;
   json params;          // object (possibly empty); positional arrays are refused
-};
-
-struct RpcError {
-  int code = 0;
-  std::string message;
-  json data;  // null if none
 };
 
 // Parses one message. False with `err` filled (and `id` set when the request's id could be read).

@@ -21,13 +21,19 @@
 #endif
 
 #include "lang/statecheck.hpp"
+#include "runtime/control/engine.hpp"
 #include "runtime/database.hpp"
 #include "runtime/server/auth.hpp"
-#include "runtime/server/engine.hpp"
 #include "runtime/server/log_limit.hpp"
 #include "runtime/state/journal.hpp"
 
 namespace labseq::server {
+
+using control::CmdKind;
+using control::Command;
+using control::Engine;
+using control::EvKind;
+using control::Event;
 
 namespace {
 using tcp = asio::ip::tcp;
@@ -117,11 +123,12 @@ class Session : public std::enable_shared_from_this<Session> {
 
 struct Server::Impl {
   Impl(ServerOptions o, Engine& e, const vm::BuiltinTable& b)
-      : options(std::move(o)), engine(e), builtins(b), acceptor(io), housekeepingTimer(io), acceptRetry(io), wake(io), ssl(asio::ssl::context::tls_server) {}
+      : options(std::move(o)), engine(e), builtins(b), lock(e.controlLock()), acceptor(io), housekeepingTimer(io), acceptRetry(io), wake(io), ssl(asio::ssl::context::tls_server) {}
 
   ServerOptions options;
   Engine& engine;
   const vm::BuiltinTable& builtins;
+  control::ControlLock& lock;  // the engine's: one for every transport
   asio::io_context io;
   tcp::acceptor acceptor;
   asio::steady_timer housekeepingTimer;  // the lock's lapse, deadlines, log summaries, trim
@@ -136,7 +143,8 @@ struct Server::Impl {
   std::optional<state::Journal> journalReader;  // worker thread only: opened at the first journal request
   std::unique_ptr<asio::executor_work_guard<asio::io_context::executor_type>> workGuard;
 
-  uint64_t nextSession = 1, nextTicket = 1;
+  uint64_t nextSession = 1;
+  int channel = -1;  // of the engine's events
   std::map<uint64_t, std::weak_ptr<Session>> sessions;
   struct Pending {
     uint64_t session;
@@ -152,11 +160,8 @@ struct Server::Impl {
   bool invokePending = false;
   std::shared_ptr<const vm::Program> program;
   json functionsCache, describeCache;
-  // The control lock.
-  uint64_t lockHolder = 0;
-  std::string lockId, lockPeer;
-  double lockTimeoutS = 0;
-  Clock::time_point lockExpiry{};
+  // The control lock's owners of this transport are its sessions.
+  static std::string owner(const Session& s) { return "jsonrpc:" + std::to_string(s.id()); }
   // Log lines a remote peer can cause, each kind rate-limited (log_limit.hpp).
   struct Limited {
     const char* what;
@@ -197,8 +202,7 @@ struct Server::Impl {
   }
   void notify(int64_t execution, const std::string& method, const json& params);
   void notifyAll(const std::string& method, const json& params);
-  json lockJson(const Session& s) const;
-  bool lockHeldBy(const Session& s) const { return lockHolder == s.id() && Clock::now() < lockExpiry; }
+  json lockJson(const Session& s);
   const json& functions();
   const json& describe();
   Result<json> readJournal(const state::HistoryFilter& filter);
@@ -440,7 +444,7 @@ void Server::Impl::notifyAll(const std::string& method, const json& params) {
 
 void Server::Impl::drainEvents() {
   Event e;
-  while (engine.poll(e)) {
+  while (engine.poll(channel, e)) {
     switch (e.kind) {
       case EvKind::Reply: {
         auto it = pending.find(e.ticket);
@@ -511,11 +515,9 @@ void Server::Impl::armHousekeeping() {
 
 void Server::Impl::housekeeping() {
   const auto now = Clock::now();
-  if (lockHolder && now >= lockExpiry) {
-    log("the control lock of " + lockPeer + " lapsed after " + std::to_string(lockTimeoutS) + " s without a call");
-    if (auto s = session(lockHolder)) s->send(makeNotification("lock.lapsed", {{"lock_id", lockId}}));
-    lockHolder = 0;
-    lockId.clear();
+  if (auto lapsed = lock.takeLapsed("jsonrpc:")) {
+    log("the control lock of " + lapsed->peer + " lapsed after " + std::to_string(lapsed->timeoutS) + " s without a call");
+    if (auto s = session(std::stoull(lapsed->owner.substr(8)))) s->send(makeNotification("lock.lapsed", {{"lock_id", lapsed->id}}));
   }
   std::vector<std::pair<std::shared_ptr<Session>, const char*>> late;
   for (auto& [id, weak] : sessions)
@@ -583,19 +585,19 @@ const json& Server::Impl::describe() {
   return describeCache;
 }
 
-json Server::Impl::lockJson(const Session& s) const {
-  bool held = lockHolder && Clock::now() < lockExpiry;
-  json j = {{"held", held}, {"yours", held && lockHolder == s.id()}};
-  if (held) {
-    j["holder"] = lockPeer;
-    j["expires_in_s"] = seconds(lockExpiry - Clock::now());
-    j["timeout_s"] = lockTimeoutS;
+json Server::Impl::lockJson(const Session& s) {
+  auto h = lock.holder();
+  json j = {{"held", h.has_value()}, {"yours", h && h->owner == owner(s)}};
+  if (h) {
+    j["holder"] = h->peer;
+    j["expires_in_s"] = lock.remainingS();
+    j["timeout_s"] = h->timeoutS;
   }
   return j;
 }
 
 void Server::Impl::submit(Session& s, Request& r, Command&& c) {
-  uint64_t ticket = nextTicket++;
+  uint64_t ticket = engine.newTicket();
   c.ticket = ticket;
   c.who = s.peer();
   if (!engine.submit(std::move(c))) {
@@ -640,10 +642,10 @@ void Server::Impl::dispatch(Session& s, Request& r) {
                                            " authenticated clients already (--max-clients); this connection may send estop, status and ping only");
 
   // The holder's every call renews the lock.
-  if (lockHeldBy(s)) lockExpiry = Clock::now() + std::chrono::milliseconds(static_cast<int64_t>(lockTimeoutS * 1000));
-  if (needsLock(m) && !lockHeldBy(s)) {
-    bool held = lockHolder && Clock::now() < lockExpiry;
-    return replyErr(code::kLockRequired, held ? "the control lock is held by " + lockPeer + "; observe, or wait until it is released or lapses"
+  const bool holds = lock.holdsAndRenew(owner(s));
+  if (needsLock(m) && !holds) {
+    auto h = lock.holder();
+    return replyErr(code::kLockRequired, h ? "the control lock is held by " + h->peer + "; observe, or wait until it is released or lapses"
                                               : "this call needs the control lock: call lock.acquire first",
                     lockJson(s));
   }
@@ -683,21 +685,13 @@ void Server::Impl::dispatch(Session& s, Request& r) {
       return replyErr(perr.code, perr.message);
     if (!(timeout > 0) || timeout > options.lockMaxTimeout)
       return replyErr(code::kInvalidParams, "invalid params: 'timeout' must be in (0, " + std::to_string(options.lockMaxTimeout) + "] seconds");
-    bool held = lockHolder && Clock::now() < lockExpiry;
-    bool mine = held && (lockHolder == s.id() || (!reclaim.empty() && secretEquals(reclaim, lockId)));
-    if (held && !mine) return replyErr(code::kLockRequired, "the control lock is held by " + lockPeer, lockJson(s));
-    if (!mine) lockId = randomToken().substr(0, 32);
-    lockHolder = s.id();
-    lockPeer = s.peer();
-    lockTimeoutS = timeout;
-    lockExpiry = Clock::now() + std::chrono::milliseconds(static_cast<int64_t>(timeout * 1000));
-    log("control lock granted to " + lockPeer + " (timeout " + std::to_string(timeout) + " s)");
-    return replyOk({{"lock_id", lockId}, {"timeout_s", timeout}});
+    auto grant = lock.acquire(owner(s), s.peer(), timeout, randomToken().substr(0, 32), reclaim);
+    if (!grant.granted) return replyErr(code::kLockRequired, "the control lock is held by " + grant.peer, lockJson(s));
+    log("control lock granted to " + s.peer() + " (timeout " + std::to_string(timeout) + " s)");
+    return replyOk({{"lock_id", grant.id}, {"timeout_s", timeout}});
   }
   if (m == "lock.release") {
-    if (!lockHeldBy(s)) return replyErr(code::kLockRequired, "you do not hold the control lock", lockJson(s));
-    lockHolder = 0;
-    lockId.clear();
+    if (!lock.release(owner(s))) return replyErr(code::kLockRequired, "you do not hold the control lock", lockJson(s));
     return replyOk({{"released", true}});
   }
   if (m == "lint") {
@@ -994,7 +988,12 @@ bool Server::start(std::string& why) {
   }
   if (s.options.plain) s.log("WARNING: plain TCP without TLS on " + s.options.address + ":" + std::to_string(port()) + " (--plain): the token and all traffic are readable on the network");
   if (!addr.is_loopback()) s.log("listening on a non-loopback address " + s.options.address);
-  int fd = ::dup(s.engine.eventFd());
+  s.channel = s.engine.openChannel();
+  if (s.channel < 0) {
+    why = "the runtime loop has no event channel left for another transport";
+    return false;
+  }
+  int fd = ::dup(s.engine.eventFd(s.channel));
   s.wake.assign(fd);
   s.armWake();
   s.armHousekeeping();

@@ -1,7 +1,8 @@
 #pragma once
 // `labseq serve`: JSON-RPC 2.0 over TCP (or TLS) in front of the runtime loop (docs/server.md).
 // One network thread runs every connection (Asio, standalone); lint and journal reads run on a worker thread;
-// the loop (Engine) is reached only through its lock-free rings.
+// the loop (control::Engine, below every transport) is reached only through its lock-free rings, and
+// its control lock is the one the SiLA 2 server shares.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -12,9 +13,11 @@
 #include "runtime/server/protocol.hpp"
 #include "runtime/state/record.hpp"
 
-namespace labseq::server {
-
+namespace labseq::control {
 class Engine;
+}
+
+namespace labseq::server {
 
 struct ServerOptions {
   std::string address = "127.0.0.1";   // loopback unless configured
@@ -42,7 +45,7 @@ struct ServerOptions {
 
 class Server {
  public:
-  Server(ServerOptions options, Engine& engine, const vm::BuiltinTable& builtins);
+  Server(ServerOptions options, control::Engine& engine, const vm::BuiltinTable& builtins);
   ~Server();
   // Binds and listens, then serves on its own thread. False with `why` (address in use, bad cert).
   bool start(std::string& why);

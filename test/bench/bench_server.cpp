@@ -20,13 +20,13 @@ int main(int argc, char** argv) {
   lo.chunk = tick * speed;  // simulated seconds per robot poll
   lab::SimRobot robot(lo);
   std::string dir = test::tmpDir("bench");
-  server::EngineOptions eo;
+  control::EngineOptions eo;
   eo.runtime.roots = {"scripts", "stdlib"};
   eo.runtime.journal = dir + "/journal";
   eo.runtime.createJournal = true;  // dir is fresh
   eo.tick = tick;
   eo.realtimePriority = 20;  // SCHED_FIFO if permitted (printed)
-  server::Engine engine(eo, robot, robot);
+  control::Engine engine(eo, robot, robot);
   std::string why;
   if (!engine.open(why)) {
     std::fprintf(stderr, "bench_server: %s\n", why.c_str());

@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   lo.chunk = tick * speed;  // simulated seconds per robot poll
   lab::SimRobot robot(lo);
   std::string dir = test::tmpDir("bench_rt");
-  server::EngineOptions eo;
+  control::EngineOptions eo;
   eo.runtime.roots = {"scripts", "stdlib"};
   eo.runtime.journal = dir + "/journal";
   {
@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
   }
   eo.tick = tick;
   eo.realtimePriority = 20;  // SCHED_FIFO if permitted (printed)
-  server::Engine engine(eo, robot, robot);
+  control::Engine engine(eo, robot, robot);
   std::string why;
   if (!engine.open(why)) {
     std::fprintf(stderr, "bench_server_rt: %s\n", why.c_str());

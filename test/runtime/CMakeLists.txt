@@ -15,3 +15,4 @@ labseq_counts_allocations(test_alloc.cpp)
 
 add_subdirectory(state)
 add_subdirectory(server)
+add_subdirectory(sila)

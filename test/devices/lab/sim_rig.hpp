@@ -15,7 +15,7 @@ namespace labseq::test {
 
 struct SimRig {
   std::unique_ptr<lab::SimRobot> robot;
-  std::unique_ptr<server::Engine> engine;
+  std::unique_ptr<control::Engine> engine;
   std::unique_ptr<server::Server> srv;
   std::string dir, token = server::randomToken();
 
@@ -25,14 +25,14 @@ struct SimRig {
     dir = tmpDir(name);
     lo.chunk = tick > 0 ? tick * speed : 2.0;
     robot = std::make_unique<lab::SimRobot>(lo);
-    server::EngineOptions eo;
+    control::EngineOptions eo;
     eo.runtime.roots = roots;
     eo.runtime.journal = dir + "/journal";
     eo.runtime.createJournal = true;
     eo.runtime.scratchDir = dir + "/scratch";
     eo.tick = tick;
     eo.progressInterval = 0.05;
-    engine = std::make_unique<server::Engine>(eo, *robot, *robot);
+    engine = std::make_unique<control::Engine>(eo, *robot, *robot);
     std::string why;
     if (!engine->open(why)) throw std::runtime_error("engine: " + why);
     engine->start();

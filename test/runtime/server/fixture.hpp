@@ -11,7 +11,7 @@
 #include "test/runtime/fake_robot.hpp"
 #include "runtime/server/auth.hpp"
 #include "runtime/server/client.hpp"
-#include "runtime/server/engine.hpp"
+#include "runtime/control/engine.hpp"
 #include "runtime/server/server.hpp"
 
 namespace labseq::test {
@@ -27,7 +27,7 @@ inline std::string tmpDir(const std::string& name) {
 
 struct Rig {
   FakeRobot robot;
-  std::unique_ptr<server::Engine> engine;
+  std::unique_ptr<control::Engine> engine;
   std::unique_ptr<server::Server> srv;
   std::string dir, token = server::randomToken();
   std::vector<std::string> roots;
@@ -37,7 +37,7 @@ struct Rig {
                std::string cert = {}, std::string key = {}, const std::function<void(server::ServerOptions&)>& tune = {}) {
     dir = tmpDir(name);
     roots = dbRoots;
-    server::EngineOptions eo;
+    control::EngineOptions eo;
     eo.runtime.roots = roots;
     eo.runtime.journal = dir + "/journal";
     eo.runtime.createJournal = true;  // dir is fresh
@@ -45,7 +45,7 @@ struct Rig {
     eo.progressInterval = 0.02;
     eo.runtime.scratchDir = dir + "/scratch";
     eo.realtimePriority = 20;
-    engine = std::make_unique<server::Engine>(eo, robot, robot);
+    engine = std::make_unique<control::Engine>(eo, robot, robot);
     std::string why;
     if (!engine->open(why)) throw std::runtime_error("engine: " + why);
     engine->start();

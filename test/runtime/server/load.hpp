@@ -33,7 +33,7 @@ inline std::unique_ptr<server::Client> connectTo(uint16_t port, const std::strin
 
 // Invokes `function` and polls status from `clients` clients at `hz` each for `seconds`, while
 // `observers` more clients (without the lock) request `journal` (`journalLimit` records) as fast as they can.
-inline LoadResult runLoad(server::Engine& engine, uint16_t port, const std::string& token, const std::string& function, int clients,
+inline LoadResult runLoad(control::Engine& engine, uint16_t port, const std::string& token, const std::string& function, int clients,
                           double hz, double seconds, int observers = 0, int journalLimit = 50) {
   auto control = connectTo(port, token, true);
   std::vector<std::unique_ptr<server::Client>> cs, obs;
@@ -105,8 +105,8 @@ inline LoadResult runLoad(server::Engine& engine, uint16_t port, const std::stri
   res.journalSent = jSent;
   res.journalAnswered = jAnswered;
   res.journalErrors = jErrors;
-  res.boundaryP999Us = server::percentileUs(histogramSince(bw0, bw1), 0.999);
-  res.motionP999Us = server::percentileUs(histogramSince(mw0, mw1), 0.999);
+  res.boundaryP999Us = control::percentileUs(histogramSince(bw0, bw1), 0.999);
+  res.motionP999Us = control::percentileUs(histogramSince(mw0, mw1), 0.999);
   return res;
 }
 

@@ -37,7 +37,7 @@ inline Child spawnServer(const std::string& dir, const std::vector<std::string>&
   initJournal(dir);
   int out[2];
   REQUIRE(::pipe(out) == 0);
-  std::vector<std::string> args = {LABSEQ_BIN, "serve", "--plain", "--port", "0", "--db", "scripts", "--db", "stdlib",
+  std::vector<std::string> args = {LABSEQ_BIN, "serve", "--plain", "--port", "0", "--sila-port", "0", "--db", "scripts", "--db", "stdlib",
                                    "--journal", dir + "/lab.journal", "--token-file", dir + "/token"};
   args.insert(args.end(), extra.begin(), extra.end());
   Child c;

@@ -9,7 +9,7 @@
 
 #include "test/runtime/server/fixture.hpp"
 #include "runtime/server/protocol.hpp"
-#include "runtime/server/mpsc_ring.hpp"
+#include "runtime/control/mpsc_ring.hpp"
 
 using namespace labseq::server;
 
@@ -76,7 +76,7 @@ TEST_CASE("secretEquals compares the whole secret") {
 }
 
 TEST_CASE("MPSC ring: every item arrives once, in order per producer") {
-  MpscRing<std::pair<int, int>, 128> mpsc;
+  labseq::control::MpscRing<std::pair<int, int>, 128> mpsc;
   constexpr int P = 4, N = 20000;
   std::vector<std::thread> ps;
   for (int p = 0; p < P; ++p)
@@ -101,7 +101,7 @@ TEST_CASE("MPSC ring: every item arrives once, in order per producer") {
   CHECK(ordered);
   std::pair<int, int> extra;
   CHECK_FALSE(mpsc.pop(extra));
-  MpscRing<int, 4> small;
+  labseq::control::MpscRing<int, 4> small;
   for (int i = 0; i < 4; ++i) CHECK(small.push(int(i)));
   CHECK_FALSE(small.push(9));
 }

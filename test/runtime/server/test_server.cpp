@@ -341,7 +341,7 @@ TEST_CASE("TLS with the operator's certificate; a plain client cannot talk to it
   json r;
   CHECK_FALSE(plain.call("auth", {{"token", rig.token}}, r, why, 2));
   // Without --plain and without a certificate the server does not start.
-  server::EngineOptions eo;
+  control::EngineOptions eo;
   server::ServerOptions so;
   so.token = rig.token;
   so.port = 0;
