@@ -39,6 +39,7 @@ labseq_layer(state      2      labseq_state                                 runt
 labseq_layer(builtins   3      labseq_builtins                              builtins)
 labseq_layer(lang       3      "labseq_lang;labseq_lang_internals"          lang)
 labseq_layer(host       4      labseq_runtime                               runtime)
+labseq_layer(sila_discovery 4  labseq_sila_discovery                        runtime/sila/discovery)
 labseq_layer(lab        5      labseq_lab                                   devices/lab)
 labseq_layer(server     5      labseq_server                                runtime/server)
 labseq_layer(cli        6      labseq                                       cli)

@@ -8,3 +8,4 @@ labseq_add_library(labseq_runtime STATIC database.cpp tree_watch.cpp journaled_g
 target_link_libraries(labseq_runtime PUBLIC labseq_common labseq_vm labseq_lang labseq_state labseq_builtins)
 
 add_subdirectory(server)
+add_subdirectory(sila/discovery)

@@ -5,6 +5,6 @@
 add_library(labseq_doctest_main STATIC doctest_main.cpp)
 target_link_libraries(labseq_doctest_main PUBLIC doctest::doctest)
 
-foreach(area lang runtime devices cli editors docs fuzz install cmake)
+foreach(area lang runtime devices cli editors docs fuzz install cmake sila)
   add_subdirectory(${area})
 endforeach()

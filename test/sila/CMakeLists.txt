@@ -1,0 +1,21 @@
+# SiLA 2 beside the server (issue 16): the self-signed certificate, mDNS discovery through the Avahi
+# daemon, every feature definition against the standard's schema, and the standard client (Python
+# gRPC, stubs generated at test time) against `labseq serve`.
+find_package(OpenSSL REQUIRED)
+set(sila_tmp ${CMAKE_BINARY_DIR}/tmp/sila)
+file(MAKE_DIRECTORY ${sila_tmp})
+
+labseq_add_test(labseq_test_sila_certificate SOURCES test_certificate.cpp LIBS labseq_sila_discovery OpenSSL::Crypto)
+target_compile_definitions(labseq_test_sila_certificate PRIVATE LABSEQ_SILA_TEST_TMP="${sila_tmp}")
+
+# Its own main: exit code 77 (skipped, loudly) where no Avahi daemon runs at all.
+add_executable(labseq_test_sila_discovery test_discovery.cpp)
+target_link_libraries(labseq_test_sila_discovery PRIVATE labseq_sila_discovery doctest::doctest)
+labseq_target_defaults(labseq_test_sila_discovery)
+target_compile_definitions(labseq_test_sila_discovery PRIVATE LABSEQ_SILA_TEST_TMP="${sila_tmp}")
+add_test(NAME labseq_test_sila_discovery COMMAND labseq_test_sila_discovery WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(labseq_test_sila_discovery PROPERTIES SKIP_RETURN_CODE 77)
+add_test(NAME labseq_test_sila_discovery_no_daemon COMMAND labseq_test_sila_discovery -tc=*no?Avahi?daemon*
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(labseq_test_sila_discovery_no_daemon PROPERTIES
+  ENVIRONMENT "LABSEQ_SILA_NO_DAEMON=1;DBUS_SYSTEM_BUS_ADDRESS=unix:path=/nonexistent/labseq-no-dbus")
