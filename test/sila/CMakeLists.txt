@@ -19,3 +19,16 @@ add_test(NAME labseq_test_sila_discovery_no_daemon COMMAND labseq_test_sila_disc
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(labseq_test_sila_discovery_no_daemon PROPERTIES
   ENVIRONMENT "LABSEQ_SILA_NO_DAEMON=1;DBUS_SYSTEM_BUS_ADDRESS=unix:path=/nonexistent/labseq-no-dbus")
+
+# Every FDL in runtime/sila/ (the standard's and labseq's) against the standard's schema; and the
+# check itself fails on an invalid one. The FDLs the server generates at start are validated by the
+# client test, which fetches them with GetFeatureDefinition.
+set(fdl_schema ${CMAKE_SOURCE_DIR}/runtime/sila/standard/schema/FeatureDefinition.xsd)
+add_test(NAME labseq_test_sila_fdl_schema
+         COMMAND ${CMAKE_COMMAND} -DSCHEMA=${fdl_schema} -DROOTS=${CMAKE_SOURCE_DIR}/runtime/sila
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/validate_fdls.cmake)
+add_test(NAME labseq_test_sila_fdl_schema_rejects
+         COMMAND ${CMAKE_COMMAND} -DSCHEMA=${fdl_schema} -DROOTS=${CMAKE_CURRENT_SOURCE_DIR}/invalid
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/validate_fdls.cmake)
+set_tests_properties(labseq_test_sila_fdl_schema_rejects PROPERTIES
+  PASS_REGULAR_EXPRESSION "MissingIdentifier.sila.xml does not validate")
