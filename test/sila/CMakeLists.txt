@@ -32,3 +32,19 @@ add_test(NAME labseq_test_sila_fdl_schema_rejects
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/validate_fdls.cmake)
 set_tests_properties(labseq_test_sila_fdl_schema_rejects PROPERTIES
   PASS_REGULAR_EXPRESSION "MissingIdentifier.sila.xml does not validate")
+
+# The standard client: /usr/bin/python3 with Debian's grpcio, stubs generated at test time (into the
+# build tree) from the .proto files the server's build derives from the FDLs (LABSEQ_SILA_PROTOS,
+# runtime/sila), against `labseq serve`. Exit 77 (skipped, loudly) where no Avahi daemon runs.
+if(TARGET labseq AND DEFINED LABSEQ_SILA_PROTOS)
+  list(GET LABSEQ_SILA_PROTOS 0 sila_first_proto)
+  get_filename_component(sila_proto_dir ${sila_first_proto} DIRECTORY)
+  add_test(NAME labseq_test_sila_client
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sila_client_test.py
+                   --labseq $<TARGET_FILE:labseq> --protos ${sila_proto_dir}
+                   --fdl-to-proto ${CMAKE_SOURCE_DIR}/runtime/sila/fdl_to_proto.py --schema ${fdl_schema}
+                   --work ${sila_tmp}/client
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(labseq_test_sila_client PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
+    ENVIRONMENT "PYTHONPYCACHEPREFIX=${CMAKE_BINARY_DIR}/pycache")
+endif()
