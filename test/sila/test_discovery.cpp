@@ -50,6 +50,7 @@ std::string run(const std::string& command) {
 struct Resolved {
   std::string port;
   std::vector<std::string> txt;
+  std::vector<std::string> interfaces;  // where it was seen
 };
 
 std::vector<std::string> splitFields(const std::string& line, std::size_t count) {
@@ -77,19 +78,21 @@ std::vector<std::string> txtStrings(const std::string& field) {
   return out;
 }
 
-// The service `uuid` on the loopback interface over IPv4, polled for up to `seconds`; `present`
+// The service `uuid` as avahi-browse resolves it, polled for up to `seconds`; `present`
 // false waits for it to be gone instead.
 bool browse(const std::string& uuid, bool present, Resolved& found, int seconds = 8) {
   auto until = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
   while (std::chrono::steady_clock::now() < until) {
     std::istringstream lines(run("avahi-browse -rpt _sila._tcp 2>/dev/null"));
     bool seen = false;
+    found.interfaces.clear();
     for (std::string line; std::getline(lines, line);) {
       auto f = splitFields(line, 10);
       if (f.size() == 10 && f[0] == "=" && f[3] == uuid && f[4] == "_sila._tcp") {
         seen = true;
         found.port = f[8];
         found.txt = txtStrings(f[9]);
+        found.interfaces.push_back(f[1]);
       }
     }
     if (seen == present) return true;
@@ -230,6 +233,21 @@ TEST_CASE("discovery: avahi-browse finds <uuid>._sila._tcp with its records, the
 
   a.reset();
   CHECK_MESSAGE(browse(uuid, false, r), "the service stayed announced after the announcement was destroyed");
+}
+
+TEST_CASE("discovery: a server bound to 127.0.0.1 is announced on the loopback interface only") {
+  REQUIRE_DAEMON();
+  const std::string uuid = "6f1e0c3a-1234-4000-9000-" + std::to_string(100000000000 + ::getpid());
+  AnnounceOptions o = options(uuid, 50125);
+  o.address = "127.0.0.1";
+  std::string warning;
+  auto a = announce(o, warning);
+  REQUIRE_MESSAGE(a != nullptr, warning);
+  Resolved r;
+  REQUIRE_MESSAGE(browse(uuid, true, r), "avahi-browse did not find " << uuid);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // every interface has answered by now
+  REQUIRE(browse(uuid, true, r));
+  for (const auto& i : r.interfaces) CHECK(i == "lo");
 }
 
 int main(int argc, char** argv) {

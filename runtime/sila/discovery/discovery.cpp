@@ -5,6 +5,7 @@
 #include <avahi-common/error.h>
 #include <avahi-common/strlst.h>
 #include <avahi-common/thread-watch.h>
+#include <net/if.h>
 
 #include "runtime/sila/discovery/certificate.hpp"
 
@@ -23,11 +24,16 @@ std::string txtString(const std::string& key, const std::string& value) {
   return s;
 }
 
+bool isLoopback(const std::string& address) {
+  return address == "localhost" || address == "::1" || address.rfind("127.", 0) == 0;
+}
+
 class AvahiAnnouncement final : public Announcement {
  public:
-  AvahiAnnouncement(std::string serviceName, std::uint16_t port, std::vector<std::string> txt,
+  AvahiAnnouncement(std::string serviceName, std::uint16_t port, AvahiIfIndex interface, std::vector<std::string> txt,
                     std::function<void(const std::string&)> onProblem)
-      : name_(std::move(serviceName)), port_(port), txt_(std::move(txt)), onProblem_(std::move(onProblem)) {}
+      : name_(std::move(serviceName)), port_(port), interface_(interface), txt_(std::move(txt)),
+        onProblem_(std::move(onProblem)) {}
 
   ~AvahiAnnouncement() override {
     // Stopping the poll thread first: after it, no callback runs and the client is ours to free
@@ -109,7 +115,7 @@ class AvahiAnnouncement final : public Announcement {
     AvahiStringList* txt = nullptr;
     // avahi_string_list_add prepends: add in reverse for the records to read ca0, ca1, ... in order.
     for (auto it = txt_.rbegin(); it != txt_.rend(); ++it) txt = avahi_string_list_add(txt, it->c_str());
-    int rc = group_ ? avahi_entry_group_add_service_strlst(group_, AVAHI_IF_UNSPEC, AVAHI_PROTO_UNSPEC,
+    int rc = group_ ? avahi_entry_group_add_service_strlst(group_, interface_, AVAHI_PROTO_UNSPEC,
                                                            AvahiPublishFlags(0), name_.c_str(), kServiceType,
                                                            nullptr, nullptr, port_, txt)
                     : avahi_client_errno(client);
@@ -125,6 +131,7 @@ class AvahiAnnouncement final : public Announcement {
 
   std::string name_;
   std::uint16_t port_;
+  AvahiIfIndex interface_;
   std::vector<std::string> txt_;
   std::function<void(const std::string&)> onProblem_;
   AvahiThreadedPoll* poll_ = nullptr;
@@ -163,8 +170,17 @@ std::unique_ptr<Announcement> announce(const AnnounceOptions& options, std::stri
     warning = "SiLA discovery is off: no port to announce (announce after the port is bound)";
     return nullptr;
   }
-  auto announcement = std::make_unique<AvahiAnnouncement>(options.serverUuid, options.port, txtRecords(options),
-                                                          options.onProblem);
+  AvahiIfIndex interface = AVAHI_IF_UNSPEC;
+  if (isLoopback(options.address)) {
+    unsigned index = ::if_nametoindex("lo");
+    if (index == 0) {
+      warning = "SiLA discovery is off: the server listens on " + options.address + " and there is no loopback interface 'lo'";
+      return nullptr;
+    }
+    interface = static_cast<AvahiIfIndex>(index);
+  }
+  auto announcement = std::make_unique<AvahiAnnouncement>(options.serverUuid, options.port, interface,
+                                                          txtRecords(options), options.onProblem);
   if (!announcement->start(warning)) return nullptr;
   return announcement;
 }

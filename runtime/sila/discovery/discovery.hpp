@@ -20,6 +20,9 @@ namespace labseq::sila {
 struct AnnounceOptions {
   std::string serverUuid;   // the instance name; must be a UUID
   std::uint16_t port = 0;   // the bound SiLA port (not 0)
+  // The address the port is bound to: a loopback one (127.x.x.x, ::1, localhost) is announced on
+  // the loopback interface only, where a client can reach it; anything else on every interface.
+  std::string address;
   std::string serverName;   // SiLAService's ServerName
   std::string description;  // SiLAService's ServerDescription
   std::string version;      // SiLAService's ServerVersion (what sila_python publishes as `version`)
