@@ -14,12 +14,10 @@
 #include "runtime/server/auth.hpp"
 #include "runtime/server/local.hpp"
 #include "runtime/server/server.hpp"
-#include "runtime/sila/self_signed.hpp"
+#include "runtime/sila/discovery/certificate.hpp"
+#include "runtime/sila/discovery/discovery.hpp"
 #include "runtime/sila/server_identity.hpp"
 #include "runtime/sila/sila_server.hpp"
-#if LABSEQ_SILA_DISCOVERY
-#include "runtime/sila/discovery/discovery.hpp"
-#endif
 
 namespace labseq::server {
 
@@ -77,20 +75,14 @@ bool tlsMaterial(server::ServerOptions& net, sila::SilaOptions& so, bool& selfSi
     return false;
   }
   if (net.certFile.empty()) {
-#if LABSEQ_SILA_DISCOVERY
     sila::ServerIdentity id;
     if (!sila::loadOrCreateIdentity(so.identityFile, so.serverName, id, why)) return false;
     const std::filesystem::path dir = std::filesystem::absolute(so.identityFile).parent_path();
     if (!sila::loadOrCreateSelfSigned(dir, id.uuid, so.certPem, so.keyPem, why)) return false;
-    net.certFile = (dir / sila::kSelfSignedCertificateFile).string();
-    net.keyFile = (dir / sila::kSelfSignedKeyFile).string();
+    net.certFile = (dir / sila::kCertificateFile).string();
+    net.keyFile = (dir / sila::kKeyFile).string();
     selfSigned = true;
     return true;
-#else
-    (void)selfSigned;
-    why = "TLS needs a certificate and a key (--tls-cert, --tls-key): this build has no self-signed certificate; plain TCP only with --plain";
-    return false;
-#endif
   }
   return readText(net.certFile, so.certPem, why) && readText(net.keyFile, so.keyPem, why);
 }
@@ -183,7 +175,6 @@ void addServe(CLI::App& app, int& exitCode) {
               << "), " << lab->description << ", journal " << o->local.journal << ", token file " << o->tokenFile << std::endl;
     if (silaSrv)  // after the first line, which tests and scripts read for the JSON-RPC port
       std::cout << "labseq serve: SiLA 2 on " << o->sila.address << ":" << silaSrv->port() << " (" << (o->sila.plain ? "plain" : "TLS") << ")" << std::endl;
-#if LABSEQ_SILA_DISCOVERY
     std::unique_ptr<sila::Announcement> announcement;
     if (silaSrv) {  // announced once the port is bound; without an Avahi daemon the server runs on, warned
       sila::AnnounceOptions ao;
@@ -198,18 +189,12 @@ void addServe(CLI::App& app, int& exitCode) {
       announcement = sila::announce(ao, warning);
       if (!announcement) std::cerr << "labseq serve: WARNING: SiLA 2 without discovery: " << warning << "\n";
     }
-#else
-    if (silaSrv) std::cerr << "labseq serve: WARNING: SiLA 2 without discovery (this build has no runtime/sila/discovery)\n";
-    (void)selfSigned;
-#endif
     if (o->local.realtimePriority > 0 && !lab->engine->realtime())
       std::cerr << "labseq serve: the loop thread could not get SCHED_FIFO priority " << o->local.realtimePriority << "; running at normal priority\n";
     int sig = 0;
     sigwait(&set, &sig);
     std::cout << "labseq serve: stopping (signal " << sig << ")" << std::endl;
-#if LABSEQ_SILA_DISCOVERY
     announcement.reset();
-#endif
     if (silaSrv) silaSrv->stop();
     srv.stop();
     lab->engine->stop();

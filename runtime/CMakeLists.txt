@@ -11,4 +11,5 @@ target_link_libraries(labseq_runtime PUBLIC labseq_common labseq_vm labseq_lang 
 
 add_subdirectory(control)
 add_subdirectory(server)
+add_subdirectory(sila/discovery)
 add_subdirectory(sila)

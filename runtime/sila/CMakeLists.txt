@@ -69,4 +69,4 @@ add_custom_command(OUTPUT ${sila_gen}/builtin_features.cpp
   COMMENT "SiLA 2: embedding the feature definitions")
 
 labseq_add_library(labseq_sila STATIC sila_server.cpp sila_error.cpp server_identity.cpp actions_feature.cpp ${sila_gen}/builtin_features.cpp)
-target_link_libraries(labseq_sila PUBLIC labseq_control labseq_sila_proto PRIVATE labseq_lang gRPC::grpc++ nlohmann_json::nlohmann_json)
+target_link_libraries(labseq_sila PUBLIC labseq_control labseq_sila_proto PRIVATE labseq_sila_discovery labseq_lang gRPC::grpc++ nlohmann_json::nlohmann_json)

@@ -6,18 +6,9 @@
 #include <random>
 #include <sstream>
 
-namespace labseq::sila {
+#include "runtime/sila/discovery/certificate.hpp"  // isUuid
 
-namespace {
-bool looksLikeUuid(const std::string& s) {
-  if (s.size() != 36) return false;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const bool dash = i == 8 || i == 13 || i == 18 || i == 23;
-    if (dash ? s[i] != '-' : !std::isxdigit(static_cast<unsigned char>(s[i]))) return false;
-  }
-  return true;
-}
-}  // namespace
+namespace labseq::sila {
 
 std::string randomUuid() {
   std::random_device rd;  // getrandom(2) on Linux
@@ -68,7 +59,7 @@ bool loadOrCreateIdentity(const std::filesystem::path& file, const std::string& 
     return false;
   }
   out = {j["uuid"].get<std::string>(), j["name"].get<std::string>()};
-  if (!looksLikeUuid(out.uuid)) {
+  if (!isUuid(out.uuid)) {
     why = "the SiLA server identity '" + file.string() + "': \"" + out.uuid.substr(0, 40) + "\" is not a UUID (8-4-4-4-12 hex digits)";
     return false;
   }
