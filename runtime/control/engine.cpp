@@ -115,10 +115,17 @@ bool Engine::open(std::string& why) {
 }
 
 int Engine::openChannel() {
-  int n = opened_.load(std::memory_order_relaxed);
-  while (n < kMaxChannels && !opened_.compare_exchange_weak(n, n + 1, std::memory_order_acq_rel)) {
+  std::lock_guard<std::mutex> g(openMu_);
+  const int n = opened_.load(std::memory_order_relaxed);
+  if (n >= kMaxChannels) return -1;
+  opened_.store(n + 1, std::memory_order_release);
+  if (!thread_.joinable()) {  // the loop does not run yet: welcome it here
+    welcomeChannels();
+    flushEvents();
+    return n;
   }
-  return n < kMaxChannels ? n : -1;
+  while (welcomed_.load(std::memory_order_acquire) <= n) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  return n;
 }
 
 void Engine::start() {
@@ -137,9 +144,10 @@ void Engine::stop() {
 
 // Every welcomed channel gets the event (a copy each, the last one the original).
 void Engine::emit(Event&& e) {
-  for (int i = 0; i < welcomed_; ++i) {
+  const int n = welcomed_.load(std::memory_order_relaxed);
+  for (int i = 0; i < n; ++i) {
     Channel& ch = channels_[i];
-    Event copy = i + 1 < welcomed_ ? e : std::move(e);
+    Event copy = i + 1 < n ? e : std::move(e);
     if (!ch.overflow.empty() || !ch.ring.push(std::move(copy))) {
       ch.overflow.push_back(std::move(copy));
       stats_.overflow.fetch_add(1, std::memory_order_relaxed);
@@ -151,8 +159,8 @@ void Engine::emit(Event&& e) {
 // A channel opened since the last tick: the status as it is, the program, the recovered executions.
 void Engine::welcomeChannels() {
   const int opened = opened_.load(std::memory_order_acquire);
-  for (; welcomed_ < opened; ++welcomed_) {
-    Channel& ch = channels_[welcomed_];
+  for (int i = welcomed_.load(std::memory_order_relaxed); i < opened; ++i) {
+    Channel& ch = channels_[i];
     Event st;
     st.kind = EvKind::Status;
     st.body = statusJson();
@@ -163,11 +171,14 @@ void Engine::welcomeChannels() {
     ch.overflow.push_back(std::move(prog));
     for (const Event& x : recovered_) ch.overflow.push_back(x);
     ch.signalled = true;
+    while (!ch.overflow.empty() && ch.ring.push(std::move(ch.overflow.front()))) ch.overflow.pop_front();
+    welcomed_.store(i + 1, std::memory_order_release);  // its first events are in the ring
   }
 }
 
 void Engine::flushEvents() {
-  for (int i = 0; i < welcomed_; ++i) {
+  const int n = welcomed_.load(std::memory_order_relaxed);
+  for (int i = 0; i < n; ++i) {
     Channel& ch = channels_[i];
     while (!ch.overflow.empty() && ch.ring.push(std::move(ch.overflow.front()))) ch.overflow.pop_front();
     if (ch.signalled && ch.eventFd >= 0) {

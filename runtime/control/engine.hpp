@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
@@ -103,8 +104,9 @@ class Engine {
   // Any thread: a ticket no other transport uses.
   uint64_t newTicket() { return nextTicket_.fetch_add(1, std::memory_order_relaxed); }
   static constexpr int kMaxChannels = 4;
-  // Any thread, once per transport: its event channel, or -1 when all are taken. From its first
-  // tick on, the loop sends it the current status, program and the executions recovered at open().
+  // Any thread but the loop's, once per transport: its event channel, or -1 when all are taken.
+  // When it returns, the channel holds the current status, the program and the executions
+  // recovered at open() (a running loop puts them there at its next tick; this waits for it).
   int openChannel();
   // The one thread of the channel's transport.
   bool poll(int channel, Event& e) { return channels_[channel].ring.pop(e); }
@@ -161,8 +163,9 @@ class Engine {
     bool signalled = false;
   };
   std::array<Channel, kMaxChannels> channels_;
+  std::mutex openMu_;               // transports opening channels at once (never the loop)
   std::atomic<int> opened_{0};      // channels handed out
-  int welcomed_ = 0;                // loop side: channels that got their first snapshot
+  std::atomic<int> welcomed_{0};    // written by the loop (or before it runs): channels that got their first snapshot
   std::vector<Event> recovered_;    // the executions recovered at open(), for every channel
   std::atomic<uint64_t> nextTicket_{1};
   std::atomic<bool> estop_{false}, quit_{false}, realtime_{false};

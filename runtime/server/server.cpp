@@ -38,7 +38,6 @@ using control::Event;
 namespace {
 using tcp = asio::ip::tcp;
 using Clock = std::chrono::steady_clock;
-double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
 // Methods that need the control lock.
 bool needsLock(const std::string& m) {

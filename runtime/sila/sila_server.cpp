@@ -474,7 +474,8 @@ void SilaServer::Impl::serviceCall(Call& call, const std::string& feature, const
       std::lock_guard<std::mutex> g(mu);
       if (op == "Subscribe_Attributes") {
         smach::Subscribe_Attributes_Responses r;
-        for (auto& [k, v] : status.value("attributes", json::object()).items()) {
+        const json attributes = status.value("attributes", json::object());
+        for (auto& [k, v] : attributes.items()) {
           auto* a = r.add_attributes();
           *a->mutable_attribute() = str(k);
           *a->mutable_value() = str(v.is_string() ? v.get<std::string>() : v.dump());
@@ -511,6 +512,12 @@ void SilaServer::Impl::serviceCall(Call& call, const std::string& feature, const
   }
 
   if (feature == kCancel || feature == kPause) {
+    if (op == "Get_Paused") {  // a property: not lock protected
+      pausec::Get_Paused_Responses r;
+      std::lock_guard<std::mutex> g(mu);
+      r.mutable_paused()->set_value(status.value("state", "") == "paused");
+      return call.reply(r);
+    }
     if (!needLock()) return;
     std::string uuid;
     if (op == "CancelCommand") {
@@ -521,11 +528,6 @@ void SilaServer::Impl::serviceCall(Call& call, const std::string& feature, const
       pausec::Pause_Parameters p;  // Pause and Resume take the same parameter
       if (!call.parse(p)) return bad("Pause_Parameters");
       uuid = p.commandexecutionuuid().uuid().value();
-    } else if (op == "Get_Paused") {
-      pausec::Get_Paused_Responses r;
-      std::lock_guard<std::mutex> g(mu);
-      r.mutable_paused()->set_value(status.value("state", "") == "paused");
-      return call.reply(r);
     } else if (op != "CancelAll") {
       return unimplemented();
     }
@@ -536,6 +538,9 @@ void SilaServer::Impl::serviceCall(Call& call, const std::string& feature, const
       if (it == executions.end()) return call.finish(definedError(feature, "InvalidCommandExecutionUUID", "no execution '" + uuid + "' on this server"));
       if (it->second.state != fw::ExecutionInfo::running && it->second.state != fw::ExecutionInfo::waiting)
         return call.finish(definedError(feature, feature == kPause ? "InvalidCommandState" : "InvalidCommandExecutionUUID", "execution '" + uuid + "' has ended"));
+      const bool isPaused = status.value("state", "") == "paused" && status.value("execution", json()) == json(it->second.id);
+      if (op == "Pause" && isPaused) return call.finish(definedError(kPause, "InvalidCommandState", "execution '" + uuid + "' is paused already"));
+      if (op == "Resume" && !isPaused) return call.finish(definedError(kPause, "InvalidCommandState", "execution '" + uuid + "' is not paused"));
     }
     c.kind = op == "Pause" ? CmdKind::Pause : op == "Resume" ? CmdKind::Resume : CmdKind::Abort;
     if (c.kind == CmdKind::Abort) c.text = "cancelled by SiLA 2 client " + call.context().peer();
