@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_server: %s\n", e.what());
     return 1;
   }
-  server::Engine& engine = *lab->engine;
+  control::Engine& engine = *lab->engine;
   test::LoadResult r = test::runLoad(engine, lab->srv->port(), lab->token, "SampleManagement", clients, hz, seconds);
   std::printf("bench_server: %d clients x %.0f Hz status for %.1f s while SampleManagement runs on the simulated lab (tick %.0f ms, %.0fx real time)\n",
               clients, hz, seconds, tick * 1e3, speed);

@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_server_rt: %s\n", e.what());
     return 1;
   }
-  server::Engine& engine = *lab->engine;
+  control::Engine& engine = *lab->engine;
   test::LoadResult r = test::runLoad(engine, lab->srv->port(), lab->token, "SampleManagement", clients, hz, seconds, observers, journalLimit);
   std::printf("bench_server_rt: SampleManagement on the simulated lab, tick %.0f ms, %.0fx real time, %.1f s; %d clients x %.0f Hz status, %d journal observers (limit %d)\n",
               tick * 1e3, speed, seconds, clients, hz, observers, journalLimit);

@@ -20,7 +20,7 @@ namespace labseq::test {
 
 struct ServedLab {
   std::unique_ptr<lab::SimRobot> robot;
-  std::unique_ptr<server::Engine> engine;
+  std::unique_ptr<control::Engine> engine;
   std::unique_ptr<server::Server> srv;
   std::string token = server::randomToken();
 
@@ -34,7 +34,7 @@ struct ServedLab {
       std::filesystem::remove_all(dir);
       std::filesystem::create_directories(dir);
     }
-    server::EngineOptions eo;
+    control::EngineOptions eo;
     eo.runtime.roots = {"scripts", "stdlib"};
     eo.runtime.journal = dir + "/journal";
     eo.runtime.createJournal = true;  // dir is fresh
@@ -49,7 +49,7 @@ struct ServedLab {
     }
     eo.tick = tick;
     eo.realtimePriority = 20;  // SCHED_FIFO if permitted (realtime() says)
-    engine = std::make_unique<server::Engine>(eo, *robot, *robot);
+    engine = std::make_unique<control::Engine>(eo, *robot, *robot);
     std::string why;
     if (!engine->open(why)) throw std::runtime_error(why);
     engine->start();

@@ -1,4 +1,4 @@
-#include "runtime/server/engine.hpp"
+#include "runtime/control/engine.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -15,7 +15,7 @@
 #include "lang/diagnostics.hpp"
 #include "runtime/journaled_gate.hpp"
 
-namespace labseq::server {
+namespace labseq::control {
 
 namespace {
 using Clock = std::chrono::steady_clock;
@@ -93,12 +93,13 @@ struct Engine::Exec {
 
 Engine::Engine(EngineOptions options, builtins::Robot& robot, vm::Host& frames)
     : options_(std::move(options)), robot_(robot), frames_(frames) {
-  eventFd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+  for (auto& ch : channels_) ch.eventFd = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
 }
 
 Engine::~Engine() {
   stop();
-  if (eventFd_ >= 0) ::close(eventFd_);
+  for (auto& ch : channels_)
+    if (ch.eventFd >= 0) ::close(ch.eventFd);
 }
 
 bool Engine::open(std::string& why) {
@@ -109,12 +110,22 @@ bool Engine::open(std::string& why) {
   journalSchema_ = rt_->stateMachine().schema();
   publishProgram();
   recover();
-  Event st;  // the first snapshot is there before the first client
-  st.kind = EvKind::Status;
-  st.body = statusJson();
-  emit(std::move(st));
   statusDirty_ = true;
   return true;
+}
+
+int Engine::openChannel() {
+  std::lock_guard<std::mutex> g(openMu_);
+  const int n = opened_.load(std::memory_order_relaxed);
+  if (n >= kMaxChannels) return -1;
+  opened_.store(n + 1, std::memory_order_release);
+  if (!thread_.joinable()) {  // the loop does not run yet: welcome it here
+    welcomeChannels();
+    flushEvents();
+    return n;
+  }
+  while (welcomed_.load(std::memory_order_acquire) <= n) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  return n;
 }
 
 void Engine::start() {
@@ -131,20 +142,50 @@ void Engine::stop() {
 
 // ---- events ----------------------------------------------------------------------------------
 
+// Every welcomed channel gets the event (a copy each, the last one the original).
 void Engine::emit(Event&& e) {
-  if (!overflow_.empty() || !events_.push(std::move(e))) {
-    overflow_.push_back(std::move(e));
-    stats_.overflow.fetch_add(1, std::memory_order_relaxed);
+  const int n = welcomed_.load(std::memory_order_relaxed);
+  for (int i = 0; i < n; ++i) {
+    Channel& ch = channels_[i];
+    Event copy = i + 1 < n ? e : std::move(e);
+    if (!ch.overflow.empty() || !ch.ring.push(std::move(copy))) {
+      ch.overflow.push_back(std::move(copy));
+      stats_.overflow.fetch_add(1, std::memory_order_relaxed);
+    }
+    ch.signalled = true;
   }
-  signalled_ = true;
+}
+
+// A channel opened since the last tick: the status as it is, the program, the recovered executions.
+void Engine::welcomeChannels() {
+  const int opened = opened_.load(std::memory_order_acquire);
+  for (int i = welcomed_.load(std::memory_order_relaxed); i < opened; ++i) {
+    Channel& ch = channels_[i];
+    Event st;
+    st.kind = EvKind::Status;
+    st.body = statusJson();
+    ch.overflow.push_back(std::move(st));
+    Event prog;
+    prog.kind = EvKind::Program;
+    prog.program = published_;
+    ch.overflow.push_back(std::move(prog));
+    for (const Event& x : recovered_) ch.overflow.push_back(x);
+    ch.signalled = true;
+    while (!ch.overflow.empty() && ch.ring.push(std::move(ch.overflow.front()))) ch.overflow.pop_front();
+    welcomed_.store(i + 1, std::memory_order_release);  // its first events are in the ring
+  }
 }
 
 void Engine::flushEvents() {
-  while (!overflow_.empty() && events_.push(std::move(overflow_.front()))) overflow_.pop_front();
-  if (signalled_ && eventFd_ >= 0) {
-    uint64_t one = 1;
-    (void)!::write(eventFd_, &one, sizeof one);  // never blocks (EFD_NONBLOCK)
-    signalled_ = false;
+  const int n = welcomed_.load(std::memory_order_relaxed);
+  for (int i = 0; i < n; ++i) {
+    Channel& ch = channels_[i];
+    while (!ch.overflow.empty() && ch.ring.push(std::move(ch.overflow.front()))) ch.overflow.pop_front();
+    if (ch.signalled && ch.eventFd >= 0) {
+      uint64_t one = 1;
+      (void)!::write(ch.eventFd, &one, sizeof one);  // never blocks (EFD_NONBLOCK)
+      ch.signalled = false;
+    }
   }
 }
 
@@ -265,6 +306,7 @@ void Engine::loop() {
       robot_.halt();
       estopPending_ = true;
     }
+    welcomeChannels();
     Command c;
     for (int n = 0; n < 64 && commands_.pop(c); ++n) handle(c);
     if (estopPending_) doEstop("emergency stop");
@@ -647,8 +689,8 @@ void Engine::recover() {
     Event e;
     e.kind = EvKind::Execution;
     e.body = std::move(x);
-    emit(std::move(e));
+    recovered_.push_back(std::move(e));
   }
 }
 
-}  // namespace labseq::server
+}  // namespace labseq::control
