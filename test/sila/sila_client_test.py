@@ -196,8 +196,8 @@ def mission(client, args):
           f"InvokableFunctions lists SampleManagement and the actions ({len(functions)} functions)")
     if "HoldTubePipette" in functions:
         hold = functions["HoldTubePipette"]
-        check([r.value for r in hold.Requires] != [] and [c.value for c in hold.Changes] != [],
-              f"HoldTubePipette's REQUIRES {[r.value for r in hold.Requires]} and CHANGES {[c.value for c in hold.Changes]}")
+        check([r.value for r in hold.Requirements] != [] and [c.value for c in hold.Changes] != [],
+              f"HoldTubePipette's REQUIRES {[r.value for r in hold.Requirements]} and CHANGES {[c.value for c in hold.Changes]}")
 
     ok, why = refused(lambda: client.result("FunctionRunner", "RunFunction",
                                             fw.CommandExecutionUUID(value=str(uuidlib.uuid4()))),
