@@ -65,6 +65,7 @@ class Serve:
             stdout=subprocess.PIPE, stderr=open(self.err_path, "w"), text=True, env=env)
         self.lines = []
         self.sila = None
+        listening = False
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline:
             line = self.proc.stdout.readline()
@@ -74,7 +75,8 @@ class Serve:
             m = re.match(r"labseq serve: SiLA 2 on (\S+):(\d+) \((TLS|plain)\)", line)
             if m:
                 self.sila = (m.group(1), int(m.group(2)), m.group(3))
-            if line.startswith("labseq serve: listening on"):
+            listening = listening or line.startswith("labseq serve: listening on")
+            if listening and self.sila:  # the two start-up lines, in either order
                 break
         # Keep reading stdout so that the server never blocks on a full pipe.
         threading.Thread(target=lambda: [self.lines.append(l) for l in self.proc.stdout], daemon=True).start()
