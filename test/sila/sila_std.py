@@ -110,7 +110,9 @@ class Client:
             raise sila_error(e) from None
 
     def get(self, feature, prop):
-        return getattr(self.call(feature, f"Get_{prop}", lock_id=None), prop)
+        # The lock identifier goes with every call but SiLAService's (which takes no metadata);
+        # the server says which calls need it (Get_FCPAffectedByMetadata_LockIdentifier).
+        return getattr(self.call(feature, f"Get_{prop}", lock_id=None if feature == "SiLAService" else "__mine__"), prop)
 
     def start(self, feature, command, lock_id="__mine__", **fields):
         """Starts an observable command; its CommandExecutionUUID."""
