@@ -133,6 +133,9 @@ void addServe(CLI::App& app, int& exitCode) {
     sigaddset(&set, SIGINT);
     sigaddset(&set, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &set, nullptr);
+    // A reader of the start-up lines that goes away (a supervisor, a test reading the first line)
+    // must not kill the server with SIGPIPE: a failed write to stdout is not worth a stop.
+    std::signal(SIGPIPE, SIG_IGN);
     if (o->local.roots.empty()) o->local.roots = defaultRoots();
     if (o->tokenFile.empty()) o->tokenFile = o->local.journal + ".token";
     // Typed lines (the `exec` method, labseq repl --connect) are compiled from a scratch file here.
@@ -188,6 +191,7 @@ void addServe(CLI::App& app, int& exitCode) {
       ao.serverUuid = silaSrv->serverUuid();
       ao.port = silaSrv->port();
       ao.serverName = silaSrv->serverName();
+      ao.address = o->sila.address;  // loopback-only servers are announced on lo only
       ao.description = o->sila.description;
       ao.version = o->sila.version;
       if (selfSigned) ao.caPem = o->sila.certPem;

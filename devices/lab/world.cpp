@@ -1,6 +1,7 @@
 #include "devices/lab/world.hpp"
 
 #include <cstdlib>
+#include <thread>
 
 namespace labseq::lab {
 
@@ -124,6 +125,9 @@ RunResult World::run(const std::string& function, const std::vector<std::string>
   vm::RunState st = runtime_->run();
   journalInventory();
   while (st == vm::RunState::Suspended) {
+    // A look or an arm plan may be on its worker thread: give it the core (on one core the
+    // unpaced dry run would otherwise spin against it until its time slice ends).
+    std::this_thread::yield();
     st = runtime_->resume();
     journalInventory();
     if (progress) progress(r, robot_->time());
