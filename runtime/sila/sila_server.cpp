@@ -34,20 +34,13 @@
 #include "runtime/control/engine.hpp"
 #include "runtime/sila/actions_feature.hpp"
 #include "runtime/sila/features.hpp"
+#include "runtime/sila/proto_packages.hpp"
 #include "runtime/sila/server_identity.hpp"
 #include "runtime/sila/sila_error.hpp"
 
 namespace labseq::sila {
 
-namespace fw = sila2::org::silastandard;
-namespace svc = sila2::org::silastandard::core::silaservice::v1;
-namespace lockc = sila2::org::silastandard::core::lockcontroller::v1;
-namespace simc = sila2::org::silastandard::core::simulationcontroller::v1;
-namespace cancelc = sila2::org::silastandard::core::commands::cancelcontroller::v1;
-namespace pausec = sila2::org::silastandard::core::commands::pausecontroller::v1;
-namespace runner = sila2::org::labseq::robot::functionrunner::v1;
-namespace smach = sila2::org::labseq::robot::statemachineservice::v1;
-namespace estopc = sila2::org::labseq::robot::emergencystopcontroller::v1;
+using namespace labseq::sila::proto;  // fw, svc, lockc, ... (runtime/sila/proto_packages.hpp)
 using control::CmdKind;
 using control::Command;
 using control::EvKind;

@@ -20,15 +20,12 @@
 #include "LockController.grpc.pb.h"
 #include "PauseController.grpc.pb.h"
 #include "devices/lab/sim_robot.hpp"
+#include "runtime/sila/proto_packages.hpp"
 #include "runtime/sila/sila_server.hpp"
 #include "test/runtime/server/fixture.hpp"
 
 using namespace labseq;
-namespace fw = sila2::org::silastandard;
-namespace lockc = sila2::org::silastandard::core::lockcontroller::v1;
-namespace pausec = sila2::org::silastandard::core::commands::pausecontroller::v1;
-namespace runner = sila2::org::labseq::robot::functionrunner::v1;
-namespace estopc = sila2::org::labseq::robot::emergencystopcontroller::v1;
+using namespace labseq::sila::proto;  // fw, lockc, pausec, runner, estopc (runtime/sila/proto_packages.hpp)
 using Clock = std::chrono::steady_clock;
 
 namespace {

@@ -20,21 +20,14 @@
 #include "SimulationController.grpc.pb.h"
 #include "StateMachineService.grpc.pb.h"
 #include "runtime/sila/sila_error.hpp"
+#include "runtime/sila/proto_packages.hpp"
 #include "runtime/sila/sila_server.hpp"
 #include "test/runtime/server/fixture.hpp"
 
 namespace labseq::test {
 namespace {
 
-namespace fw = sila2::org::silastandard;
-namespace svc = sila2::org::silastandard::core::silaservice::v1;
-namespace lockc = sila2::org::silastandard::core::lockcontroller::v1;
-namespace simc = sila2::org::silastandard::core::simulationcontroller::v1;
-namespace cancelc = sila2::org::silastandard::core::commands::cancelcontroller::v1;
-namespace pausec = sila2::org::silastandard::core::commands::pausecontroller::v1;
-namespace runner = sila2::org::labseq::robot::functionrunner::v1;
-namespace smach = sila2::org::labseq::robot::statemachineservice::v1;
-namespace estopc = sila2::org::labseq::robot::emergencystopcontroller::v1;
+using namespace labseq::sila::proto;  // fw, svc, lockc, ... (runtime/sila/proto_packages.hpp)
 
 constexpr const char* kLockKey = "sila-org.silastandard-core-lockcontroller-v1-metadata-lockidentifier-bin";
 
