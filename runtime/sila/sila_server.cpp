@@ -538,11 +538,14 @@ void SilaServer::Impl::serviceCall(Call& call, const std::string& feature, const
     c.kind = op == "Pause" ? CmdKind::Pause : op == "Resume" ? CmdKind::Resume : CmdKind::Abort;
     if (c.kind == CmdKind::Abort) c.text = "cancelled by SiLA 2 client " + call.context().peer();
     const std::string f = feature;
-    return submit(call, std::move(c), [f, op](Call& k, const Event& e) {
+    return submit(call, std::move(c), [this, f, op](Call& k, const Event& e) {  // in onEvent, mu held
       if (!e.ok && !(op == "CancelAll" && e.error.code == control::code::kNotRunning))
         return k.finish(definedError(f, f == kPause ? "InvalidCommandState" : "OperationNotSupported", e.error.message));
       if (op == "CancelCommand") return k.reply(cancelc::CancelCommand_Responses());
       if (op == "CancelAll") return k.reply(cancelc::CancelAll_Responses());
+      // The loop's status snapshot follows its reply at the end of the tick: a Get_Paused right
+      // after the answer must already see what the answer says.
+      status["state"] = op == "Pause" ? "paused" : "running";
       if (op == "Pause") return k.reply(pausec::Pause_Responses());
       k.reply(pausec::Resume_Responses());
     });
