@@ -31,7 +31,7 @@ add_test(NAME labseq_test_sila_fdl_schema_rejects
          COMMAND ${CMAKE_COMMAND} -DSCHEMA=${fdl_schema} -DROOTS=${CMAKE_CURRENT_SOURCE_DIR}/invalid
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/validate_fdls.cmake)
 set_tests_properties(labseq_test_sila_fdl_schema_rejects PROPERTIES
-  PASS_REGULAR_EXPRESSION "MissingIdentifier.sila.xml does not validate")
+  PASS_REGULAR_EXPRESSION "does not validate: [^\n]*/MissingIdentifier\\.sila\\.xml\n[^\n]*Expected is \\( \\{http://www\\.sila-standard\\.org\\}Identifier")
 
 # The standard client: /usr/bin/python3 with Debian's grpcio, stubs generated at test time (into the
 # build tree) from the .proto files the server's build derives from the FDLs (LABSEQ_SILA_PROTOS,

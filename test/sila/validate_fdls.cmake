@@ -17,11 +17,13 @@ foreach(fdl IN LISTS files)
   execute_process(COMMAND ${XMLLINT} --noout --schema ${SCHEMA} ${fdl}
                   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)
-    message(SEND_ERROR "${fdl} does not validate against ${SCHEMA}:\n${err}")
+    # NOTICE is printed as is; the error modes re-wrap text to the terminal width, which splits a
+    # long path and defeats a test that looks for it.
+    message(NOTICE "does not validate: ${fdl}\n${err}")
     math(EXPR bad "${bad} + 1")
   endif()
 endforeach()
 if(bad GREATER 0)
-  message(FATAL_ERROR "${bad} of ${count} feature definitions do not validate")
+  message(FATAL_ERROR "${bad} of ${count} feature definitions do not validate against ${SCHEMA}")
 endif()
 message(STATUS "${count} feature definitions validate against ${SCHEMA}")
