@@ -10,12 +10,14 @@
 // and run by CTest as `docs_example_host` (test/docs/CMakeLists.txt).
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <string>
+#include <thread>
 
 #include "builtins/standard.hpp"
 #include "runtime/labseq.hpp"
@@ -193,7 +195,10 @@ end
 // Runs the started invocation to its end: one resume() per tick while a builtin is Running.
 vm::RunState runToEnd(Runtime& rt, int maxTicks = 1000) {
   vm::RunState s = rt.run();
-  while (s == vm::RunState::Suspended && maxTicks-- > 0) s = rt.resume();  // a real loop waits for the next tick here
+  while (s == vm::RunState::Suspended && maxTicks-- > 0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));  // the next tick
+    s = rt.resume();
+  }
   return s;
 }
 
@@ -270,18 +275,22 @@ int main() {
   EXPECT(rt->setAttribute("plate", "onshaker", "plate put back by hand", "example").ok());
   EXPECT(!rt->start("ShakePlate", {"shaker", "10s"}));
   vm::RunState s = rt->run();
-  for (int i = 0; i < 5 && s == vm::RunState::Suspended; ++i) s = rt->resume();
+  // Five ticks of shaking (the shake starts once the journal holds the checkstate before it).
+  for (int i = 0; i < 1000 && s == vm::RunState::Suspended && shaker.ticks < 5; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    s = rt->resume();
+  }
   EXPECT(s == vm::RunState::Suspended);
   EXPECT(rt->vm().runningBuiltin() == rt->builtins().indexOf("shake"));
   rt->abort("operator pressed stop");
-  EXPECT(rt->state() == vm::RunState::Aborted);
+  EXPECT(runToEnd(*rt) == vm::RunState::Aborted);  // reported once the journal holds it
   EXPECT(shaker.halts == 1);                   // the running builtin was halted
   EXPECT(valueOf(*rt, "plate") == "unknown");  // its CHANGES are unknown until an operator sets them
   EXPECT(trace.aborted == 1);
   EXPECT(trace.builtinStarts >= 5);
 
   // 4. The journal: every invocation, change, override and refusal, durably.
-  auto history = rt->stateMachine().journal().history(state::HistoryFilter{});
+  auto history = rt->stateMachine().history(state::HistoryFilter{});
   EXPECT(history.ok());
   int ends = 0;
   if (history) {

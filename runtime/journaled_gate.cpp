@@ -62,4 +62,15 @@ void JournaledGate::interrupted(uint32_t, const vm::Rule& rule, std::string_view
   if (!r) journalError_ = r.error().message;
 }
 
+vm::Durability JournaledGate::durable(vm::ErrorText& why) {
+  switch (machine_.flushed()) {
+    case state::StateMachine::Flush::Done: return vm::Durability::Durable;
+    case state::StateMachine::Flush::Pending: return vm::Durability::Pending;
+    case state::StateMachine::Flush::Failed: break;
+  }
+  if (journalError_.empty()) journalError_ = machine_.failure();
+  why.set("the journal cannot be written: " + journalError_);
+  return vm::Durability::Failed;
+}
+
 }  // namespace labseq

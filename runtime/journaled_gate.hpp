@@ -23,6 +23,9 @@ class JournaledGate : public vm::StateGate {
   bool require(uint32_t function, const vm::Rule& rule, vm::ErrorText& why) override;
   void complete(uint32_t function, const vm::Rule& rule) override;
   void interrupted(uint32_t function, const vm::Rule& rule, std::string_view why) override;
+  // The journal is written behind (StateMachine::writeBehind): a motion waits until it holds
+  // every state change before it.
+  vm::Durability durable(vm::ErrorText& why) override;
 
   // Before each invocation: the program whose names the journal records, and the arguments.
   void beginInvocation(const vm::Program* program, std::string arguments);

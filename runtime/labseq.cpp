@@ -200,6 +200,9 @@ std::unique_ptr<Runtime> Runtime::open(Options options, builtins::Robot& robot, 
   rt->loaded_ = program;
   rt->computeArmAttributes();
   rt->restoreMeasured();
+  // From here the realtime loop never waits for the disk: commits are written on the journal's
+  // thread, a motion waits until the state before it is durable, an end is reported once it is.
+  rt->machine_->writeBehind();
   return rt;
 }
 
@@ -369,8 +372,26 @@ std::optional<Refusal> Runtime::start(const RunRequest& request) {
 
 // ---- running -------------------------------------------------------------------------------
 
-vm::RunState Runtime::run() { return after(vm_.run()); }
-vm::RunState Runtime::resume() { return after(vm_.resume()); }
+vm::RunState Runtime::run() { return settling_ ? settle() : after(vm_.run()); }
+vm::RunState Runtime::resume() { return settling_ ? settle() : after(vm_.resume()); }
+
+vm::RunState Runtime::settle() {
+  switch (machine_->flushed()) {
+    case state::StateMachine::Flush::Pending: return vm::RunState::Suspended;
+    case state::StateMachine::Flush::Done: break;
+    case state::StateMachine::Flush::Failed:
+      // The end (or a change before it) is not in the journal: the invocation did not end as
+      // recorded. The state machine's values are back to what the journal holds.
+      if (outcome_.failure != Failure::Journal) {
+        outcome_.failure = Failure::Journal;
+        outcome_.message = "the journal cannot be written: " + machine_->failure();
+        if (ended_ == vm::RunState::Finished) ended_ = outcome_.state = vm::RunState::Failed;
+      }
+      break;
+  }
+  settling_ = false;
+  return ended_;
+}
 
 vm::RunState Runtime::after(vm::RunState st) {
   journalNotices();
@@ -381,15 +402,17 @@ vm::RunState Runtime::after(vm::RunState st) {
       gate_->aborting = true;
       vm_.abort("the journal cannot be written: " + gate_->journalError());
       finish(vm_.state());
+      return settle();
     }
     return vm_.state();
   }
-  if (st != vm::RunState::Idle) finish(st);
-  return vm_.state();
+  if (st == vm::RunState::Idle) return st;
+  finish(st);
+  return settle();
 }
 
 void Runtime::abort(std::string_view reason, std::string_view who) {
-  if (!running()) return;
+  if (!vmRunning()) return;
   gate_->aborting = true;
   request_.who = std::string(who);
   vm_.abort(reason);
@@ -527,6 +550,8 @@ void Runtime::finish(vm::RunState st) {
   rec["reestablished"] = outcome_.reestablished;
   (void)machine_->recordSample(kExecutionKey, rec.dump());
   if (request_.function == kLinesFunction) clearLines();
+  ended_ = st;
+  settling_ = true;  // reported once the journal holds it (settle())
 }
 
 void Runtime::markUnknown(std::vector<state::AttrIndex> attributes, const std::string& why) {
@@ -617,7 +642,7 @@ void Runtime::restoreMeasured() {
   state::HistoryFilter filter;
   filter.kind = state::RecordKind::Sample;
   filter.limit = 2000;
-  auto rows = machine_->journal().history(filter);
+  auto rows = machine_->history(filter);
   if (!rows) return;
   const state::Record* last = nullptr;
   for (const auto& r : *rows)
@@ -653,7 +678,9 @@ Result<> Runtime::setAttribute(std::string_view attribute, std::string_view valu
     if (!found) return found.error();
     v = *found;
   }
-  return machine_->overrideValue(*a, v, reason, who);
+  // An operator's action, answered when it is durable (or known not to be).
+  if (auto r = machine_->overrideValue(*a, v, reason, who); !r) return r;
+  return machine_->waitFlushed();
 }
 
 std::string Runtime::describeState() const {

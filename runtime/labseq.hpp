@@ -128,8 +128,12 @@ class Runtime {
   void abort(std::string_view reason, std::string_view who = "operator");
   // Halts the robot at once (aborting what runs) and journals who and why.
   void emergencyStop(std::string_view reason, std::string_view who);
-  vm::RunState state() const { return vm_.state(); }
-  bool running() const { return vm_.state() == vm::RunState::Suspended || vm_.state() == vm::RunState::Ready; }
+  // Suspended until the invocation has ended and the journal holds how (the journal is written on
+  // its own thread: an end is reported only once it is durable).
+  vm::RunState state() const { return settling_ ? vm::RunState::Suspended : vmRunning() ? vm_.state() : ended_; }
+  bool running() const { return settling_ || vmRunning(); }
+  // The invocation has ended; its journal records are being written.
+  bool settling() const { return settling_; }
   const Outcome& outcome() const { return outcome_; }  // of the last invocation that ended
   const RunRequest& request() const { return request_; }  // of the current or last invocation
   int64_t execution() const { return execution_; }     // its journal id
@@ -171,7 +175,9 @@ class Runtime {
   void forward(const vm::Event& e) {
     if (observer_) observer_(observerUser_, e);
   }
+  bool vmRunning() const { return vm_.state() == vm::RunState::Suspended || vm_.state() == vm::RunState::Ready; }
   vm::RunState after(vm::RunState st);
+  vm::RunState settle();
   std::optional<Refusal> load();
   Result<> writeLines(const RunRequest& request);
   void clearLines();
@@ -203,6 +209,8 @@ class Runtime {
   std::vector<state::Value> valuesAtStart_;
   std::chrono::steady_clock::time_point startedAt_{};
   bool drove_ = false;
+  bool settling_ = false;                 // ended; the journal is still writing how
+  vm::RunState ended_ = vm::RunState::Idle;  // how the last invocation ended, once settled
   std::string failFunction_, failFile_, failWhere_;
   uint32_t failLine_ = 0;
   uint16_t lastBuiltin_ = UINT16_MAX;

@@ -312,7 +312,9 @@ void Engine::loop() {
     if (estopPending_) doEstop("emergency stop");
     const bool running = exec_ && rt_->running();
     boundary_ = false;
-    if (running && !paused_ && !latched_) {
+    if (running && rt_->settling()) {
+      afterStep(rt_->resume());  // ended: reported once the journal holds it
+    } else if (running && !paused_ && !latched_) {
       if (estop_.load(std::memory_order_acquire)) {
         estop_.store(false);
         doEstop("emergency stop");
@@ -378,6 +380,10 @@ void Engine::loop() {
     }
   }
   if (exec_) abortRunning("the server is shutting down");
+  while (exec_ && rt_->running()) {  // the end is reported once the journal holds it
+    ::usleep(1000);
+    afterStep(rt_->resume());
+  }
   flushEvents();
 }
 
@@ -513,7 +519,7 @@ void Engine::afterStep(vm::RunState st) {
 void Engine::abortRunning(const std::string& reason, const std::string& who) {
   if (!exec_) return;
   rt_->abort(reason, who.empty() ? "operator" : who);
-  finish(rt_->state());
+  if (!rt_->running()) finish(rt_->state());  // else the loop reports it once the journal holds it
 }
 
 void Engine::doEstop(const std::string& reason, const std::string& who) {
@@ -521,7 +527,7 @@ void Engine::doEstop(const std::string& reason, const std::string& who) {
   latched_ = true;
   latchReason_ = reason;
   rt_->emergencyStop(reason, who.empty() ? "operator" : who);
-  if (exec_) finish(rt_->state());
+  if (exec_ && !rt_->running()) finish(rt_->state());
   statusDirty_ = true;
 }
 
@@ -647,7 +653,7 @@ void Engine::recover() {
   state::HistoryFilter filter;
   filter.kind = state::RecordKind::Sample;
   filter.limit = -1;
-  auto rows = sm.journal().history(filter);
+  auto rows = sm.history(filter);
   if (!rows) return;
   struct Found {
     json start, end;

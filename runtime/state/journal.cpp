@@ -418,7 +418,7 @@ Result<Seq> Journal::commit(std::span<Record> records, std::span<const SnapshotU
   const std::int64_t t = nowNs();
   for (Record& r : records) {
     r.seq = ++seq;
-    r.timeNs = t;
+    if (r.timeNs == 0) r.timeNs = t;
     bindRecord(j.insertEvent, r);
     const int irc = j.insertEvent.step();
     j.insertEvent.reset();

@@ -76,7 +76,7 @@ class Journal {
   // Where write failures are logged (one line each, when the journal stops writing); stderr by default.
   void setLog(std::function<void(const std::string&)> log);
 
-  // One durable transaction: assigns seq and time to every record, inserts them and applies the
+  // One durable transaction: assigns seq (and time, where a record has none) to every record, inserts them and applies the
   // snapshot updates. Returns only after COMMIT (and its fsync) returned; then the watermark is
   // written. Before and after the transaction it checks that the path still names the file it
   // opened. Any failure (ErrorCode::Io: disk full, I/O error, the journal deleted or replaced) is

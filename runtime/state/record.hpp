@@ -21,7 +21,7 @@ std::optional<Outcome> parseOutcome(std::string_view s);
 
 struct Record {
   Seq seq = 0;               // assigned by Journal::commit
-  std::int64_t timeNs = 0;  // wall clock, ns since the Unix epoch; assigned by Journal::commit
+  std::int64_t timeNs = 0;  // wall clock, ns since the Unix epoch; when 0, assigned by Journal::commit
   RecordKind kind = RecordKind::Sample;
   Seq invocation = 0;  // start/end/change rows: seq of the invocation's start row (0 = none)
   // start rows

@@ -1,5 +1,7 @@
 #include "runtime/state/state_machine.hpp"
 
+#include <chrono>
+
 #include <nlohmann/json.hpp>
 
 namespace labseq::state {
@@ -48,7 +50,90 @@ std::string Refusal::message(const Schema& schema) const {
 }
 
 StateMachine::StateMachine(Journal journal, std::vector<Value> values)
-    : journal_(std::move(journal)), values_(std::move(values)) {}
+    : journal_(std::move(journal)), values_(std::move(values)), lastSeq_(journal_.lastSeq()) {}
+
+namespace {
+// The writer must not be inside a commit of the journal that is being moved.
+Journal&& idleJournal(StateMachine& from, Journal& journal) {
+  (void)from.waitFlushed();
+  return std::move(journal);
+}
+}  // namespace
+
+StateMachine::StateMachine(StateMachine&& o) noexcept
+    : journal_(idleJournal(o, o.journal_)),
+      values_(std::move(o.values_)),
+      active_(std::move(o.active_)),
+      interrupted_(std::move(o.interrupted_)),
+      lastSeq_(o.lastSeq_),
+      writer_(std::move(o.writer_)),
+      failureApplied_(o.failureApplied_) {
+  if (writer_) writer_->rebind(journal_);
+}
+
+StateMachine& StateMachine::operator=(StateMachine&& o) noexcept {
+  if (this == &o) return *this;
+  writer_.reset();  // writes what this machine handed over, before its journal goes
+  journal_ = idleJournal(o, o.journal_);
+  values_ = std::move(o.values_);
+  active_ = std::move(o.active_);
+  interrupted_ = std::move(o.interrupted_);
+  lastSeq_ = o.lastSeq_;
+  writer_ = std::move(o.writer_);
+  failureApplied_ = o.failureApplied_;
+  if (writer_) writer_->rebind(journal_);
+  return *this;
+}
+
+StateMachine::~StateMachine() = default;  // the writer (declared after the journal) writes its queue first
+
+void StateMachine::writeBehind() {
+  if (!writer_) writer_ = std::make_unique<JournalWriter>(journal_, values_);
+}
+
+Result<Seq> StateMachine::commit(Batch batch) {
+  if (!writer_) {
+    auto c = journal_.commit(batch.records, batch.updates);
+    if (c) lastSeq_ = *c;
+    return c;
+  }
+  if (writer_->failed())
+    return Error{ErrorCode::Io, "journal " + journal_.path().string() + ": refusing to write after an earlier failure (" +
+                                    writer_->failure() + "); reopen it"};
+  // Stamped now: the time of the event, not of the disk write.
+  const auto now = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  for (Record& r : batch.records) r.timeNs = now;
+  lastSeq_ += static_cast<Seq>(batch.records.size());
+  writer_->submit(std::move(batch));
+  return lastSeq_;
+}
+
+StateMachine::Flush StateMachine::flushed() {
+  if (!writer_) return Flush::Done;
+  const bool idle = writer_->idle();  // read first: a failure is published before its commit counts
+  if (writer_->failed()) {
+    if (!failureApplied_) {
+      // Honest again: what the journal holds, not what was handed over after the failure.
+      writer_->waitIdle();
+      values_ = writer_->recoverableValues();
+      failureApplied_ = true;
+    }
+    return Flush::Failed;
+  }
+  return idle ? Flush::Done : Flush::Pending;
+}
+
+Result<void> StateMachine::waitFlushed() {
+  if (!writer_) return {};
+  writer_->waitIdle();
+  if (flushed() == Flush::Failed) return Error{ErrorCode::Io, writer_->failure()};
+  return {};
+}
+
+Result<std::vector<Record>> StateMachine::history(const HistoryFilter& filter) {
+  if (writer_) writer_->waitIdle();
+  return journal_.history(filter);
+}
 
 Result<StateMachine> StateMachine::open(const std::filesystem::path& path, const Schema& schema,
                                         SchemaChange change) {
@@ -123,7 +208,7 @@ Result<InvocationId> StateMachine::begin(std::string_view function, std::string_
   if (function.empty()) return invalid("begin: the function name is empty");
   if (auto r = schema().validate(required, std::string(function) + " REQUIRES"); !r) return r.error();
   if (auto r = schema().validate(changes, std::string(function) + " CHANGES"); !r) return r.error();
-  const InvocationId id = journal_.nextSeq();
+  const InvocationId id = lastSeq_ + 1;
   Record start;
   start.kind = RecordKind::Start;
   start.invocation = id;
@@ -133,14 +218,19 @@ Result<InvocationId> StateMachine::begin(std::string_view function, std::string_
   start.changes = schema().format(changes);
   const auto refusal = check(required);
   if (!refusal) {
-    auto c = journal_.commit(std::span(&start, 1), {});
-    if (!c) return c.error();
+    Batch batch;
+    batch.records.push_back(std::move(start));
+    batch.opens = id;
+    for (const Condition& c : changes) batch.opensChanges.push_back(c.attr);
+    if (auto c = commit(std::move(batch)); !c) return c.error();
     active_[id] = Active{std::string(function), std::vector<Condition>(changes.begin(), changes.end())};
     return id;
   }
   const std::string why = refusal->message(schema());
-  Record records[2] = {std::move(start), endRecord(id, Outcome::Refused, why)};
-  if (auto c = journal_.commit(records, {}); !c) return c.error();
+  Batch batch;
+  batch.records.push_back(std::move(start));
+  batch.records.push_back(endRecord(id, Outcome::Refused, why));
+  if (auto c = commit(std::move(batch)); !c) return c.error();
   return Error{ErrorCode::Refused, std::string(function) + " refused: " + why};
 }
 
@@ -165,8 +255,9 @@ Result<void> StateMachine::finish(InvocationId id, Outcome outcome, std::string_
   } else {
     for (const Condition& c : act.changes) change(c.attr, outcome == Outcome::Success ? c.value : kUnknown);
   }
-  if (auto r = journal_.commit(records, updates); !r) return r.error();
-  for (const SnapshotUpdate& u : updates) values_[u.attr] = u.value;  // only after the commit returned
+  Batch batch{std::move(records), updates, 0, {}, id};
+  if (auto r = commit(std::move(batch)); !r) return r.error();
+  for (const SnapshotUpdate& u : updates) values_[u.attr] = u.value;  // only after the commit returned (or was handed over)
   active_.erase(it);
   return {};
 }
@@ -200,8 +291,10 @@ Result<void> StateMachine::overrideValue(AttrIndex a, Value v, std::string_view 
   Record r = changeRecord(schema(), 0, a, values_[a], v, std::string(reason));
   r.kind = RecordKind::Override;
   r.who = std::string(who);
-  const SnapshotUpdate u{a, v};
-  if (auto c = journal_.commit(std::span(&r, 1), std::span(&u, 1)); !c) return c.error();
+  Batch batch;
+  batch.records.push_back(std::move(r));
+  batch.updates.push_back({a, v});
+  if (auto c = commit(std::move(batch)); !c) return c.error();
   values_[a] = v;
   return {};
 }
@@ -213,7 +306,9 @@ Result<Seq> StateMachine::recordSample(std::string_view key, std::string_view js
   r.kind = RecordKind::Sample;
   r.key = std::string(key);
   r.value = std::string(json);
-  return journal_.commit(std::span(&r, 1), {});
+  Batch batch;
+  batch.records.push_back(std::move(r));
+  return commit(std::move(batch));
 }
 
 }  // namespace labseq::state

@@ -1,8 +1,13 @@
-// The live attribute state, guarded by the journal: nothing changes in memory before it is committed.
+// The live attribute state, guarded by the journal. Written through (the default), nothing changes
+// in memory before it is committed. Written behind (writeBehind(), the host's realtime loop), the
+// values change at once and the commits are written on the journal's own thread; whoever is about
+// to act on the state (the VM before a motion, the host before it reports an end) asks flushed()
+// first, so nothing moves and nothing is reported before the state that allows it is durable.
 #pragma once
 
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -11,6 +16,7 @@
 
 #include "devices/common/result.hpp"
 #include "runtime/state/journal.hpp"
+#include "runtime/state/journal_writer.hpp"
 #include "runtime/state/record.hpp"
 #include "runtime/state/schema.hpp"
 
@@ -74,7 +80,28 @@ class StateMachine {
   // A lab data row (barcode, cell count, fridge position); `json` must be valid JSON text.
   Result<Seq> recordSample(std::string_view key, std::string_view json);
 
+  // The journal's file and schema (the writer's thread may be committing: read its records with
+  // history()).
   const Journal& journal() const { return journal_; }
+  // Journal::history, after everything handed over is written.
+  Result<std::vector<Record>> history(const HistoryFilter& filter);
+
+  // Write-behind from now on (call once the machine is in its final place; moves wait for the
+  // writer). Every method above keeps its contract, except that an I/O error of a queued commit is
+  // reported by flushed() (and by every later write, refused at once) instead of by the method.
+  void writeBehind();
+  enum class Flush { Done, Pending, Failed };
+  // Done: everything handed over is durable. Failed: a commit failed; the values are back to what
+  // a restart would recover from the journal (its values, the CHANGES of the invocations it holds
+  // open unknown), and failure() says why.
+  Flush flushed();
+  std::string failure() const { return writer_ ? writer_->failure() : std::string(); }
+  // Blocks until flushed() is not Pending; the error if it failed. For operator actions and tools.
+  Result<void> waitFlushed();
+
+  StateMachine(StateMachine&& other) noexcept;
+  StateMachine& operator=(StateMachine&& other) noexcept;
+  ~StateMachine();
 
  private:
   // Loads the snapshot and closes the invocations left open (open, create and acceptLoss end here).
@@ -86,11 +113,16 @@ class StateMachine {
   StateMachine(Journal journal, std::vector<Value> values);
   Result<void> finish(InvocationId id, Outcome outcome, std::string_view message, const std::span<const AttrIndex>* unknown = nullptr);
   Result<void> closeInterrupted(const Record& start);
+  // One transaction: written now, or handed to the writer; the last record's seq.
+  Result<Seq> commit(Batch batch);
 
   Journal journal_;
   std::vector<Value> values_;
   std::map<InvocationId, Active> active_;
   std::vector<Record> interrupted_;
+  Seq lastSeq_ = 0;  // the last seq written or handed over (the journal assigns the same, in order)
+  std::unique_ptr<JournalWriter> writer_;
+  bool failureApplied_ = false;
 };
 
 }  // namespace labseq::state

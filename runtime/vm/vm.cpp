@@ -186,6 +186,17 @@ RunState Vm::run() {
       case Op::BUILTIN: {
         const Builtin& b = builtinList[in.b];
         const Operand* ops = fn.operands.data() + in.c;
+        if (gate_ && (program_->builtinFlags[in.b] & (kMoves | kDrives))) {
+          const Durability d = gate_->durable(error_);
+          if (d == Durability::Failed) return fail();
+          if (d == Durability::Pending) {  // this instruction again at the next resume()
+            --f.pc;
+            --executed_;
+            waitingForJournal_ = true;
+            state_ = RunState::Suspended;
+            return state_;
+          }
+        }
         CallContext ctx(*this, fn, ops, in.a, b.self);
         emit(EventKind::BuiltinStart, in.b);
         ActionStatus s = b.start(ctx, action_);
@@ -258,6 +269,11 @@ RunState Vm::run() {
 
 RunState Vm::resume() {
   if (state_ != RunState::Suspended) return state_;
+  if (waitingForJournal_) {
+    waitingForJournal_ = false;
+    state_ = RunState::Ready;
+    return run();
+  }
   const Builtin& b = builtins_.at(runningBuiltin_);
   CallContext ctx(*this, *frames_[depth_ - 1].fn, runningOps_, runningArgc_, b.self);
   ActionStatus s = b.running ? b.running(ctx, action_) : ActionStatus::Succeeded;
@@ -274,11 +290,12 @@ RunState Vm::resume() {
 
 void Vm::abort(std::string_view reason) {
   if (state_ != RunState::Suspended && state_ != RunState::Ready) return;
-  if (state_ == RunState::Suspended) {
+  if (state_ == RunState::Suspended && !waitingForJournal_) {
     const Builtin& b = builtins_.at(runningBuiltin_);
     CallContext ctx(*this, *frames_[depth_ - 1].fn, runningOps_, runningArgc_, b.self);
     if (b.halted) b.halted(ctx, action_);
   }
+  waitingForJournal_ = false;
   error_.set(reason);
   unwind(reason);
   state_ = RunState::Aborted;

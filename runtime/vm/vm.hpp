@@ -3,7 +3,9 @@
 // loaded); invoking, running, resuming and aborting a function allocate nothing.
 //
 // A function runs until a builtin returns Running (a motion): the VM then suspends and the
-// runtime's loop calls resume() each tick until the builtin has Succeeded or Failed. No native
+// runtime's loop calls resume() each tick until the builtin has Succeeded or Failed. It also
+// suspends before a command that moves while the state gate's journal is still writing
+// (StateGate::durable), and starts the command at a later resume(). No native
 // stack is held across a motion, so abort() can stop an invocation at any instruction.
 #include <cstdint>
 #include <memory>
@@ -30,10 +32,18 @@ class Host {
   virtual Eigen::Isometry3d deviceFrame(uint32_t device) = 0;
 };
 
+enum class Durability : uint8_t { Durable, Pending, Failed };
+
 // The live state machine as the VM sees it (implemented over the journal by the runtime).
 class StateGate {
  public:
   virtual ~StateGate() = default;
+  // Before a command that moves or drives: is the state that allows it durable? Pending suspends
+  // the VM before the command (resume() asks again); Failed fails the invocation with `why`.
+  virtual Durability durable(ErrorText& why) {
+    (void)why;
+    return Durability::Durable;
+  }
   // CHECKSTATE: test the REQUIRES; false refuses the invocation with `why` filled in.
   virtual bool require(uint32_t function, const Rule& rule, ErrorText& why) = 0;
   // The function returned normally: apply its CHANGES.
@@ -112,6 +122,8 @@ class Vm {
   uint32_t depth() const { return depth_; }
   const Frame& frame(uint32_t i) const { return frames_[i]; }
   uint16_t runningBuiltin() const { return runningBuiltin_; }
+  // Suspended before a command, until the journal holds the state that allows it.
+  bool waitingForJournal() const { return waitingForJournal_; }
 
   // The global transforms (program().globalTrsfNames order). They keep their values between
   // invocations; load() and resetGlobals() set them to their declared values.
@@ -157,6 +169,7 @@ class Vm {
   // The builtin that is Running while suspended.
   uint16_t runningBuiltin_ = 0;
   bool stepping_ = false;
+  bool waitingForJournal_ = false;
   const Operand* runningOps_ = nullptr;
   uint8_t runningArgc_ = 0;
   ActionSlot action_;

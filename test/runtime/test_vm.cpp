@@ -229,6 +229,46 @@ TEST_CASE("a builtin that fails after the checkstate marks the rule interrupted"
   CHECK(w.gate.completes == 0);
 }
 
+TEST_CASE("a motion waits until the gate's journal holds the state before it; the others do not ask") {
+  World w(std::string(kDecls) + "function F\n  checkstate REQUIRES holding=a CHANGES holding=b\n  noop\n  poll 1\n  noop\nend\n");
+  w.gate.durability = vm::Durability::Pending;
+  CHECK(w.invoke("F") == RunState::Suspended);
+  CHECK(rec.noop == 1);    // not a motion: ran
+  CHECK(rec.starts == 0);  // the motion waits
+  CHECK(w.machine->waitingForJournal());
+  CHECK(w.gate.durableAsked == 1);
+  CHECK(w.machine->resume() == RunState::Suspended);  // still pending: asked again, still not started
+  CHECK(rec.starts == 0);
+  CHECK(w.gate.durableAsked == 2);
+  w.gate.durability = vm::Durability::Durable;
+  CHECK(w.machine->resume() == RunState::Suspended);  // started: `poll 1` runs for one poll
+  CHECK(!w.machine->waitingForJournal());
+  CHECK(rec.starts == 1);
+  CHECK(w.machine->resume() == RunState::Finished);
+  CHECK(rec.noop == 2);
+  CHECK(w.gate.durableAsked == 3);
+  CHECK(w.gate.completes == 1);
+}
+
+TEST_CASE("a journal that failed fails the invocation before the motion; an abort while waiting halts nothing") {
+  World w(std::string(kDecls) + "function F\n  checkstate REQUIRES holding=a CHANGES holding=b\n  poll 5\nend\n");
+  w.gate.durability = vm::Durability::Failed;
+  CHECK(w.invoke("F") == RunState::Failed);
+  CHECK(rec.starts == 0);
+  CHECK(std::string(w.machine->error()) == "the journal cannot be written: disk full");
+  CHECK(w.gate.interrupts == 1);
+
+  w.gate.state[0] = 0;
+  w.gate.durability = vm::Durability::Pending;
+  CHECK(w.invoke("F") == RunState::Suspended);
+  w.machine->abort("operator stop");
+  CHECK(w.machine->state() == RunState::Aborted);
+  CHECK(rec.starts == 0);
+  CHECK(rec.halted == 0);  // nothing was under way
+  CHECK(!w.machine->waitingForJournal());
+  CHECK(w.gate.interrupts == 2);
+}
+
 TEST_CASE("refused operations while an invocation is active") {
   World w(std::string(kDecls) + "function F\n  poll 5\nend\n");
   CHECK(w.invoke("F") == RunState::Suspended);

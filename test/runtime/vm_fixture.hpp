@@ -130,7 +130,8 @@ class TestGate : public vm::StateGate {
   static constexpr int kUnknown = 0xffff;
   uint16_t state[8] = {};
   bool refuseAll = false;
-  int requires_ = 0, completes = 0, interrupts = 0;
+  vm::Durability durability = vm::Durability::Durable;  // what durable() answers
+  int requires_ = 0, completes = 0, interrupts = 0, durableAsked = 0;
   uint32_t lastInterrupted = 0xffffffff, lastCompleted = 0xffffffff;
   char why[128] = {};
 
@@ -146,6 +147,11 @@ class TestGate : public vm::StateGate {
         return false;
       }
     return true;
+  }
+  vm::Durability durable(vm::ErrorText& whyText) override {
+    ++durableAsked;
+    if (durability == vm::Durability::Failed) whyText.set("the journal cannot be written: disk full");
+    return durability;
   }
   void complete(uint32_t function, const vm::Rule& rule) override {
     ++completes;

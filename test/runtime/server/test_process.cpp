@@ -51,15 +51,21 @@ TEST_CASE("SIGKILL of labseq serve mid-function; the restart recovers the state 
     json r = call(cl, "invoke", {{"function", "SampleManagement"}});
     REQUIRE_MESSAGE(!r.contains("error"), r.dump());
     id = r["result"]["execution"].get<int64_t>();
-    // Wait until the third action runs, then kill the server without warning.
+    // Wait until an action from the third on has run for 150 ms (it moves once the journal holds
+    // its start), then kill the server without warning.
     auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
     int step = 0;
-    while (step < 3 && std::chrono::steady_clock::now() < deadline) {
+    auto stepSince = std::chrono::steady_clock::now();
+    bool underWay = false;
+    while (!underWay && std::chrono::steady_clock::now() < deadline) {
       json m;
       if (!cl.next(m, 1, why)) continue;
-      if (m.value("method", "") == "progress") step = m["params"].value("step", 0);
+      if (m.value("method", "") != "progress") continue;
+      const int now = m["params"].value("step", 0);
+      if (now != step) step = now, stepSince = std::chrono::steady_clock::now();
+      underWay = step >= 3 && std::chrono::steady_clock::now() - stepSince >= std::chrono::milliseconds(150);
     }
-    REQUIRE(step >= 3);
+    REQUIRE(underWay);
   }
   stopChild(c, SIGKILL);
   Child again = spawnServer(dir, {"--tick", "0.01"});

@@ -233,6 +233,11 @@ TEST_CASE("pause, resume, abort; the emergency stop latches until reset, from an
   r = call(*c, "invoke", {{"function", "Drive"}});
   REQUIRE(!r.contains("error"));
   id = r["result"]["execution"].get<int64_t>();
+  // Under way first (the drive starts once the journal holds its checkstate): stopped before it
+  // moved, Drive would change nothing.
+  const int polled = rig.robot.polls;
+  for (int i = 0; i < 2000 && rig.robot.polls == polled; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  REQUIRE(rig.robot.polls > polled);
   json es = call(*observer, "estop", {{"reason", "test"}});  // no lock needed
   CHECK(es["result"]["estop"] == true);
   end = waitEnd(*c, id);
@@ -244,6 +249,30 @@ TEST_CASE("pause, resume, abort; the emergency stop latches until reset, from an
   CHECK(call(*c, "estop.reset")["result"]["estop"] == false);
   CHECK(call(*c, "status")["result"]["state"] == "idle");
   CHECK(attributes(*c)["holding"] == "unknown");  // Drive was aborted after its checkstate
+}
+
+TEST_CASE("a journal lost while a function runs: the invocation stops as a journal failure, the robot halted, the state as a restart finds it") {
+  Rig rig("journal-lost");
+  rig.robot.ticks = 20;
+  auto c = rig.client(true, true);
+  json r = call(*c, "invoke", {{"function", "Tour"}});
+  REQUIRE_MESSAGE(!r.contains("error"), r.dump());
+  const int64_t id = r["result"]["execution"].get<int64_t>();
+  const int polled = rig.robot.polls;
+  for (int i = 0; i < 2000 && rig.robot.polls == polled; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  REQUIRE(rig.robot.polls > polled);  // Drive is under way
+  const int halts = rig.robot.halts;
+  std::filesystem::remove(rig.dir + "/journal");  // its next commit finds the file gone
+  json end = waitEnd(*c, id);
+  REQUIRE(end.is_object());
+  INFO(end.dump());
+  CHECK(end["status"] == "failed");
+  CHECK(end["error"]["code"] == code::kExecutionFailed);
+  CHECK(end["error"]["message"].get<std::string>().find("the journal cannot be written") != std::string::npos);
+  CHECK(rig.robot.halts > halts);
+  // The journal holds Drive (or Tour's next function) started and never ended: unknown, not "free".
+  CHECK(attributes(*c)["holding"] == "unknown");
+  CHECK(errorCode(call(*c, "invoke", {{"function", "Tour"}})) != 0);  // nothing runs on a journal that stopped
 }
 
 TEST_CASE("the control lock lapses after its timeout without calls; the holder renews it by calling") {

@@ -5,6 +5,7 @@ labseq_target_defaults(labseq_state_crash_child)
 
 labseq_add_test(labseq_test_state
   SOURCES schema_test.cpp state_machine_test.cpp journal_test.cpp crash_test.cpp identity_test.cpp fault_test.cpp
+          write_behind_test.cpp
           failing_vfs.cpp raw_journal.cpp
   LIBS labseq_state SQLite::SQLite3)
 add_dependencies(labseq_test_state labseq_state_crash_child)
