@@ -12,6 +12,8 @@
 #include <cstdio>
 #include <cstring>
 
+#include "devices/common/copy_text.hpp"
+
 namespace labseq::arm {
 
 namespace rdt {
@@ -118,6 +120,11 @@ SensorHealth AtiNetFt::health() const { return health_.load(std::memory_order_ac
 std::string AtiNetFt::why() const {
   std::lock_guard lock(whyMutex_);
   return why_;
+}
+
+void AtiNetFt::healthDetail(char* out, std::size_t size) const {
+  std::lock_guard lock(whyMutex_);
+  copyText(why_, out, size);
 }
 
 void AtiNetFt::setHealth(SensorHealth health, const std::string& why) {

@@ -76,6 +76,8 @@ class AtiNetFt final : public ForceTorqueSensor {
   // Why the health is what it is, naming the sensor and its address ("" while all is well).
   // Not for the control step: it takes a lock and copies a string.
   std::string why() const;
+  // why(), into a fixed buffer: what the robot's error message quotes.
+  void healthDetail(char* out, std::size_t size) const override;
   uint32_t lostRecords() const { return lost_.load(std::memory_order_relaxed); }
 
  private:

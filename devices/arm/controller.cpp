@@ -307,7 +307,10 @@ bool ArmController::checkForceLimits() {
 bool ArmController::forceSensorFailed() {
   const SensorHealth h = forceTorque_.health();
   if (h == SensorHealth::Ok) return false;
-  say("fmove: the force/torque sensor is %s at %.0f%% of the path", healthName(h), 100 * s_);
+  char detail[160];
+  forceTorque_.healthDetail(detail, sizeof detail);
+  say("fmove: the force/torque sensor is %s%s%s%s at %.0f%% of the path", healthName(h), detail[0] ? " (" : "", detail, detail[0] ? ")" : "",
+      100 * s_);
   return true;
 }
 
@@ -356,7 +359,9 @@ ActionStatus ArmController::step() {
     case Mode::Gripper: {
       settleT_ += cfg_.dt;
       if (const GripperHealth h = gripper_.health(); h != GripperHealth::Ok) {
-        say("gripper: the gripper is %s", healthName(h));
+        char detail[160];
+        gripper_.healthDetail(detail, sizeof detail);
+        say("gripper: the gripper is %s%s%s%s", healthName(h), detail[0] ? " (" : "", detail, detail[0] ? ")" : "");
         finish(ActionStatus::Failed);
         break;
       }

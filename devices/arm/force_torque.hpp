@@ -3,6 +3,7 @@
 // the controller tares them (subtracts a reading taken at rest) before a force move.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "devices/arm/types.hpp"
@@ -18,6 +19,12 @@ class ForceTorqueSensor {
   // since the last call. Never blocks, never allocates.
   virtual bool read(Vector6& wrench) = 0;
   virtual SensorHealth health() const = 0;
+  // Why health() is not Ok, in the device's words (a driver's last error), written NUL-terminated
+  // into `out`; empty when it cannot say more than health(). Called on the failure path only (a
+  // driver may take its lock here).
+  virtual void healthDetail(char* out, std::size_t size) const {
+    if (size) out[0] = 0;
+  }
 };
 
 }  // namespace labseq::arm

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "devices/common/copy_text.hpp"
+
 namespace labseq::arm {
 
 namespace robotiq {
@@ -86,6 +88,11 @@ GripperHealth ModbusGripper::health() const { return health_.load(std::memory_or
 std::string ModbusGripper::why() const {
   std::lock_guard lock(whyMutex_);
   return why_;
+}
+
+void ModbusGripper::healthDetail(char* out, std::size_t size) const {
+  std::lock_guard lock(whyMutex_);
+  copyText(why_, out, size);
 }
 
 void ModbusGripper::setHealth(GripperHealth health, const std::string& why) {

@@ -85,6 +85,8 @@ class ModbusGripper final : public Gripper {
   // Why the health is what it is, naming the gripper and its address ("" while all is well).
   // Not for the control step: it takes a lock and copies a string.
   std::string why() const;
+  // why(), into a fixed buffer: what the robot's error message quotes.
+  void healthDetail(char* out, std::size_t size) const override;
 
  private:
   explicit ModbusGripper(ModbusGripperOptions options);

@@ -31,6 +31,12 @@ class LaserScanner {
   virtual bool takeScan(LaserScan& out) = 0;
   // Not Ok: the scanner cannot be trusted now; the platform stops and says why.
   virtual ScannerHealth health() const = 0;
+  // Why health() is not Ok, in the device's words (a driver's last error), written NUL-terminated
+  // into `out`; empty when it cannot say more than health(). Called on the failure path only (a
+  // driver may take its lock here).
+  virtual void healthDetail(char* out, std::size_t size) const {
+    if (size) out[0] = 0;
+  }
 };
 
 }  // namespace labseq::platform

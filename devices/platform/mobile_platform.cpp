@@ -61,7 +61,10 @@ bool MobilePlatform::sensorFault(char* buf, size_t size) const {
   }
   for (size_t k = 0; k < 2; ++k) {
     if (const ScannerHealth h = scanners_[k]->health(); h != ScannerHealth::Ok) {
-      std::snprintf(buf, size, "laser scanner %s: %s", kScannerName[k], healthText(h));
+      char detail[160];
+      scanners_[k]->healthDetail(detail, sizeof detail);
+      std::snprintf(buf, size, "laser scanner %s: %s%s%s%s", kScannerName[k], healthText(h), detail[0] ? " (" : "", detail,
+                    detail[0] ? ")" : "");
       return true;
     }
     if (now_ - lastScan_[k] > cfg_.scanTimeout) {

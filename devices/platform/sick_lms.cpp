@@ -13,6 +13,7 @@
 #include <fcntl.h>
 
 #include "devices/platform/sick_lms_telegram.hpp"
+#include "devices/common/copy_text.hpp"
 
 namespace labseq::platform {
 
@@ -72,6 +73,11 @@ ScannerHealth SickLms::health() const { return health_.load(std::memory_order_ac
 std::string SickLms::why() const {
   std::lock_guard lock(whyMutex_);
   return why_;
+}
+
+void SickLms::healthDetail(char* out, std::size_t size) const {
+  std::lock_guard lock(whyMutex_);
+  copyText(why_, out, size);
 }
 
 void SickLms::setHealth(ScannerHealth health, const std::string& why) {

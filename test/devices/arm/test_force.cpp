@@ -2,6 +2,7 @@
 
 #include <doctest/doctest.h>
 
+#include <cstdio>
 #include <string>
 
 using namespace labseq;
@@ -126,6 +127,7 @@ struct FailingSensor final : labseq::arm::ForceTorqueSensor {
     return samples-- > 0;
   }
   SensorHealth health() const override { return samples > 0 ? SensorHealth::Ok : SensorHealth::Silent; }
+  void healthDetail(char* out, std::size_t size) const override { std::snprintf(out, size, "no RDT record for 0.25 s from 192.0.2.7"); }
 };
 }  // namespace
 
@@ -143,6 +145,8 @@ TEST_CASE("fmove stops when the force/torque sensor falls silent, and says so") 
   for (int i = 0; i < 30000 && st == ActionStatus::Running; ++i) st = arm.step();
   CHECK(st == ActionStatus::Failed);
   CHECK(std::string(arm.message()).find("force/torque sensor is silent") != std::string::npos);
+  // The sensor's own words, as a driver gives them.
+  CHECK(std::string(arm.message()).find("(no RDT record for 0.25 s from 192.0.2.7)") != std::string::npos);
   CHECK_FALSE(arm.busy());
 }
 

@@ -203,6 +203,14 @@ TEST_CASE("ATI Net F/T driver: a datagram that is not one record is BadFrame") {
   sensor.paused = false;
   REQUIRE(waitFor([&] { return (*ft)->health() == SensorHealth::BadFrame; }));
   CHECK((*ft)->why() == deviceName(sensor.port()) + ": a datagram of 20 bytes; RDT records are 36 (record dropped)");
+  {
+    char detail[256];  // what the arm controller quotes, through the sensor interface
+    static_cast<const labseq::arm::ForceTorqueSensor&>(**ft).healthDetail(detail, sizeof detail);
+    CHECK(std::string(detail) == (*ft)->why());
+    char tiny[8];  // truncated, still terminated
+    (*ft)->healthDetail(tiny, sizeof tiny);
+    CHECK(std::string(tiny) == (*ft)->why().substr(0, 7));
+  }
   CHECK_FALSE((*ft)->read(w));
   sensor.paused = false;
   REQUIRE(waitFor([&] { return (*ft)->health() == SensorHealth::Ok; }));  // the next record is good

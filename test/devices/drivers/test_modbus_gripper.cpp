@@ -217,6 +217,11 @@ TEST_CASE("Modbus gripper driver: a fault bit is Fault with the manual's text, u
   hand.fault = 0x0E;
   REQUIRE(waitFor([&] { return (*gripper)->health() == GripperHealth::Fault; }));
   CHECK((*gripper)->why() == deviceName(hand.port()) + ": fault gFLT 0x0E: overcurrent triggered");
+  {
+    char detail[256];  // what the arm controller quotes, through the gripper interface
+    static_cast<const labseq::arm::Gripper&>(**gripper).healthDetail(detail, sizeof detail);
+    CHECK(std::string(detail) == (*gripper)->why());
+  }
   // A command while faulted is dropped: the gripper keeps what it holds.
   (*gripper)->command(true);
   test::sleepSeconds(0.05);

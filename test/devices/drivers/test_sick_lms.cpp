@@ -310,6 +310,11 @@ TEST_CASE("SICK LMS driver: a bad telegram is dropped with BadFrame, good ones b
   REQUIRE(waitFor([&] { return (*driver)->health() == ScannerHealth::BadFrame; }));
   CHECK((*driver)->why().find(deviceName(lms.port())) == 0);
   CHECK((*driver)->why().find("LMDscandata field") != std::string::npos);
+  {
+    char detail[512];  // what the platform quotes, through the scanner interface
+    static_cast<const labseq::platform::LaserScanner&>(**driver).healthDetail(detail, sizeof detail);
+    CHECK(std::string(detail) == (*driver)->why().substr(0, sizeof detail - 1));
+  }
   CHECK_FALSE((*driver)->takeScan(scan));
   CHECK((*driver)->badTelegrams() == 1);
 

@@ -4,6 +4,7 @@
 
 #include <doctest/doctest.h>
 
+#include <cstdio>
 #include <string>
 
 using namespace labseq::platform;
@@ -22,6 +23,16 @@ class StuckScanner : public LaserScanner {
  public:
   bool takeScan(LaserScan&) override { return false; }
   ScannerHealth health() const override { return ScannerHealth::Ok; }
+};
+
+// A scanner whose driver reports bad telegrams, in its own words.
+class GarbledScanner : public LaserScanner {
+ public:
+  bool takeScan(LaserScan&) override { return false; }
+  ScannerHealth health() const override { return ScannerHealth::BadFrame; }
+  void healthDetail(char* out, std::size_t size) const override {
+    std::snprintf(out, size, "SICK LMS 192.0.2.9:2111: 3 telegrams with a bad checksum in a row");
+  }
 };
 
 }  // namespace
@@ -77,6 +88,24 @@ TEST_CASE("a scanner fault while driving stops the platform and says which scann
   const auto again = dr.platform.startMove("fridge");
   REQUIRE_FALSE(again.ok());
   CHECK(again.error().message == "laser scanner back: disconnected");
+}
+
+TEST_CASE("a scanner's fault is told in the driver's words") {
+  const Map map = labMap();
+  VirtualCanBus bus;
+  SimPlatform sim(map, bus.openPort());
+  GarbledScanner garbled;
+  MobilePlatform platform(map, bus.openPort(), garbled, sim.scanner(1));
+  const Pose2 start = map.station("charger")->pose;
+  sim.setPose(start);
+  platform.setPose(start);
+  for (int i = 0; i < 5; ++i) {
+    sim.step(0.01);
+    platform.step(0.01);
+  }
+  const auto st = platform.startMove("waste");
+  REQUIRE_FALSE(st.ok());
+  CHECK(st.error().message == "laser scanner front: bad frames (SICK LMS 192.0.2.9:2111: 3 telegrams with a bad checksum in a row)");
 }
 
 TEST_CASE("a scanner that stops delivering scans is a fault: nothing starts") {
