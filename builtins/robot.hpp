@@ -60,6 +60,11 @@ class Robot {
     (void)out;
     return false;
   }
+  // What the robot knows of the lab's inventory by sample tracking (which places hold which tubes,
+  // what the gripper holds), as JSON; empty for a robot that keeps none. The host journals it at
+  // open and whenever the revision (a count of its changes) moves.
+  virtual std::string inventoryJson() const { return {}; }
+  virtual uint64_t inventoryRevision() const { return 0; }
 
   // Arm
   virtual ActionStatus armStart(ErrorText& err) = 0;   // release the brakes

@@ -40,6 +40,8 @@ class GuardedRobot final : public builtins::Robot {
   bool bind(const vm::Program& program, std::string& why) override { return inner_.bind(program, why); }
   builtins::Sensed sense() const override { return inner_.sense(); }
   bool nextNotice(builtins::Notice& out) override { return inner_.nextNotice(out); }
+  std::string inventoryJson() const override { return inner_.inventoryJson(); }
+  uint64_t inventoryRevision() const override { return inner_.inventoryRevision(); }
   ActionStatus armStart(ErrorText& err) override { return inner_.armStart(err); }
   ActionStatus armStop(ErrorText& err) override { return inner_.armStop(err); }
   ActionStatus beginApproach(const Eigen::Isometry3d& target, ErrorText& err) override { return inner_.beginApproach(target, err); }

@@ -200,6 +200,11 @@ std::unique_ptr<Runtime> Runtime::open(Options options, builtins::Robot& robot, 
   rt->loaded_ = program;
   rt->computeArmAttributes();
   rt->restoreMeasured();
+  // Where the robot starts from, as it knows the lab.
+  if (std::string inventory = rt->robot_.inventoryJson(); !inventory.empty()) {
+    (void)rt->machine_->recordSample(kInventoryKey, inventory);
+    rt->journaledInventory_ = rt->robot_.inventoryRevision();
+  }
   // From here the realtime loop never waits for the disk: commits are written on the journal's
   // thread, a motion waits until the state before it is durable, an end is reported once it is.
   rt->machine_->writeBehind();
@@ -395,6 +400,7 @@ vm::RunState Runtime::settle() {
 
 vm::RunState Runtime::after(vm::RunState st) {
   journalNotices();
+  journalInventory();
   if (st == vm::RunState::Suspended) suspendedOnLast_ = true;  // the running command got under way
   if (st == vm::RunState::Suspended || st == vm::RunState::Ready) {
     // A state change that could not be journaled must not be acted on: stop the invocation.
@@ -628,6 +634,15 @@ std::vector<std::pair<std::string, Eigen::Isometry3d>> Runtime::measured() const
   for (std::size_t i = 0; i < globals.size(); ++i)
     if (!globals[i].isApprox(loaded_->globalTrsfInit[i], 1e-12)) out.emplace_back(loaded_->globalTrsfNames[i], globals[i]);
   return out;
+}
+
+// Sample tracking: every change of the robot's inventory becomes a journal record, so the
+// journal always holds where each tube is (every front end alike).
+void Runtime::journalInventory() {
+  const uint64_t revision = robot_.inventoryRevision();
+  if (revision == journaledInventory_) return;
+  journaledInventory_ = revision;
+  (void)machine_->recordSample(kInventoryKey, robot_.inventoryJson());
 }
 
 void Runtime::journalMeasured() {

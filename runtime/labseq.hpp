@@ -95,6 +95,9 @@ struct SensorRules {
 
 class Runtime {
  public:
+  // The journal's sample records of the robot's inventory (sample tracking).
+  static constexpr const char* kInventoryKey = "inventory";
+
   struct Options {
     std::vector<std::string> roots;        // script database: directories and files
     std::filesystem::path journal;         // the durable state journal (SQLite); must exist unless createJournal
@@ -186,6 +189,7 @@ class Runtime {
   void reestablish();
   std::vector<state::AttrIndex> sensedAttributes() const;
   void journalNotices();
+  void journalInventory();
   void journalMeasured();
   void restoreMeasured();
   void computeArmAttributes();
@@ -209,6 +213,7 @@ class Runtime {
   std::vector<state::Value> valuesAtStart_;
   std::chrono::steady_clock::time_point startedAt_{};
   bool drove_ = false;
+  uint64_t journaledInventory_ = 0;       // the robot's inventory revision last journaled
   bool settling_ = false;                 // ended; the journal is still writing how
   vm::RunState ended_ = vm::RunState::Idle;  // how the last invocation ended, once settled
   std::string failFunction_, failFile_, failWhere_;

@@ -197,9 +197,9 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   const std::vector<Snapshot>& snapshots() const { return snapshots_; }
   std::string deviceSummary() const;  // one line per device: its physical state
   // The robot's inventory as a journal record: {"inventory": <inventory file>, "gripper": tube or null}.
-  std::string inventoryJson() const;
+  std::string inventoryJson() const override;
   const std::string& inventoryAtStart() const { return inventoryStart_; }
-  uint64_t inventoryRevision() const { return inventoryRevision_; }  // counts its changes
+  uint64_t inventoryRevision() const override { return inventoryRevision_; }  // counts its changes
   // The inventory against the simulated lab: per device its full places, and where they differ.
   std::string inventoryReport() const;
   std::string inventoryOrigin() const;

@@ -30,7 +30,6 @@ bool World::load(std::string& why) {
   runtime_ = Runtime::open(std::move(o), *robot_, *robot_, why);
   if (!runtime_) return false;
   runtime_->setObserver(&World::observe, this);
-  (void)runtime_->stateMachine().recordSample(kInventoryKey, robot_->inventoryJson());  // where the run starts from
   return true;
 }
 
@@ -97,14 +96,6 @@ void World::observe(void* self, const vm::Event& e) {
   }
 }
 
-// Sample tracking: every change of the robot's inventory becomes a journal record, so the
-// journal always holds where each tube is.
-void World::journalInventory() {
-  if (robot_->inventoryRevision() == journaledInventory_) return;
-  journaledInventory_ = robot_->inventoryRevision();
-  (void)runtime_->stateMachine().recordSample(kInventoryKey, robot_->inventoryJson());
-}
-
 RunResult World::run(const std::string& function, const std::vector<std::string>& args, const std::function<void(const RunResult&, double)>& progress) {
   RunResult r;
   const auto wall0 = std::chrono::steady_clock::now();
@@ -123,13 +114,11 @@ RunResult World::run(const std::string& function, const std::vector<std::string>
     return r;
   }
   vm::RunState st = runtime_->run();
-  journalInventory();
   while (st == vm::RunState::Suspended) {
     // A look or an arm plan may be on its worker thread: give it the core (on one core the
     // unpaced dry run would otherwise spin against it until its time slice ends).
     std::this_thread::yield();
     st = runtime_->resume();
-    journalInventory();
     if (progress) progress(r, robot_->time());
   }
   robot_->settle();

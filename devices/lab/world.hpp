@@ -45,8 +45,6 @@ struct RunResult {
 
 class World {
  public:
-  static constexpr const char* kInventoryKey = "inventory";  // the journal's sample records of the inventory
-
   explicit World(LabOptions options = {}, std::vector<std::string> roots = {"scripts", "stdlib"});
   ~World();
 
@@ -68,9 +66,7 @@ class World {
 
  private:
   static void observe(void* self, const vm::Event& e);
-  void journalInventory();
   LabOptions options_;
-  uint64_t journaledInventory_ = 0;
   std::vector<std::string> roots_;
   std::unique_ptr<SimRobot> robot_;
   std::filesystem::path journalDir_;

@@ -120,11 +120,11 @@ TEST_CASE("the lab runs from the inventory file; the freezer's free place comes 
   labseq::state::HistoryFilter filter;
   filter.kind = labseq::state::RecordKind::Sample;
   filter.limit = -1;
-  auto history = r.world->runtime().stateMachine().journal().history(filter);
+  auto history = r.world->runtime().stateMachine().history(filter);
   REQUIRE(history.ok());
   std::string last;
   for (const auto& rec : *history)
-    if (rec.key == World::kInventoryKey) last = rec.value;
+    if (rec.key == labseq::Runtime::kInventoryKey) last = rec.value;
   CHECK(last == now);
 }
 

@@ -291,6 +291,30 @@ TEST_CASE("finding 11: typed errors: no such function, state refused, operator o
   cl->close();
 }
 
+TEST_CASE("sample tracking over the server: the journal keeps the robot's inventory current, as in the dry run") {
+  std::string dir = tmpDir("fronts-inventory");
+  Child c = spawnServer(dir, {"--tick", "0"});
+  REQUIRE_MESSAGE(c.port != 0, c.output);
+  Stopped guard{c};
+  auto cl = connectTo(c, dir, true);
+  const std::vector<json> atStart = samples(*cl, "inventory");
+  REQUIRE(atStart.size() == 1);  // where the server starts from
+  CHECK(atStart[0]["value"].contains("inventory"));
+  CHECK(atStart[0]["value"]["gripper"].is_null());
+  json r = call(*cl, "invoke", {{"function", "SampleManagement"}});
+  REQUIRE_MESSAGE(!r.contains("error"), r.dump());
+  json end = waitEnd(*cl, r["result"]["execution"].get<int64_t>(), 120);
+  REQUIRE(end.is_object());
+  CHECK(end["status"] == "finished");
+  const std::vector<json> after = samples(*cl, "inventory");
+  CHECK(after.size() > 4);  // every grip and release of a tube
+  bool held = false;
+  for (const json& rec : after) held = held || !rec["value"]["gripper"].is_null();
+  CHECK(held);  // a record while the gripper held a tube
+  CHECK(after.back()["value"]["inventory"] != atStart[0]["value"]["inventory"]);  // tubes moved
+  cl->close();
+}
+
 TEST_CASE("finding 13: message texts and the emergency stop (who, why) are journaled") {
   std::string dir = tmpDir("fronts-journaled");
   Child c = spawnServer(dir, {"--tick", "0"});
