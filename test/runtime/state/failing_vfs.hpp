@@ -14,4 +14,10 @@ void injectFault(Fault fault, int okWrites = 0);
 // Number of faults injected since the last injectFault.
 int faultsInjected();
 
+// Armed for a scope: disarmed at its exit, also when a REQUIRE fails.
+struct Armed {
+  Armed(Fault f, int okWrites) { injectFault(f, okWrites); }
+  ~Armed() { injectFault(Fault::None); }
+};
+
 }  // namespace labseq::state::testing

@@ -16,18 +16,13 @@ using namespace labseq::state;
 using labseq::ErrorCode;
 using testing::Fault;
 using testing::TempDir;
+using testing::conds;
+using testing::Armed;
 
 namespace {
 
-std::vector<Condition> conds(const Schema& s, const char* text) { return s.parseConditions(text).value(); }
-
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
-// Disarms the shim at scope exit, also when a REQUIRE fails.
-struct Armed {
-  Armed(Fault f, int okWrites) { testing::injectFault(f, okWrites); }
-  ~Armed() { testing::injectFault(Fault::None); }
-};
 
 // Every kind of journal write, each failing at its first write: the error and what remains.
 void everyWriteFails(Fault fault, const char* sqliteWhy) {

@@ -11,10 +11,9 @@ using namespace labseq::state;
 using labseq::Error;
 using labseq::ErrorCode;
 using testing::TempDir;
+using testing::conds;
 
 namespace {
-
-std::vector<Condition> conds(const Schema& s, const char* text) { return s.parseConditions(text).value(); }
 
 StateMachine created(const std::filesystem::path& p) {
   auto sm = StateMachine::create(p, testing::labSchema());

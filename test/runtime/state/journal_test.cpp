@@ -14,10 +14,9 @@ using namespace labseq::state;
 using labseq::Error;
 using labseq::ErrorCode;
 using testing::TempDir;
+using testing::conds;
 
 namespace {
-
-std::vector<Condition> conds(const Schema& s, const char* text) { return s.parseConditions(text).value(); }
 
 // A journal with some history: unpark, pick (completed), then a failed hold.
 void makeHistory(const std::filesystem::path& p, int samples = 0) {

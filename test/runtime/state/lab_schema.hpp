@@ -17,4 +17,7 @@ inline std::vector<AttributeSpec> labSpecs() {
 
 inline Schema labSchema() { return Schema::create(labSpecs()).value(); }
 
+// "holding=charger, gripper=empty" as conditions of `s` (the text must parse).
+inline std::vector<Condition> conds(const Schema& s, const char* text) { return s.parseConditions(text).value(); }
+
 }  // namespace labseq::state::testing

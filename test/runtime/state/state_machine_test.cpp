@@ -7,10 +7,9 @@
 using namespace labseq::state;
 using labseq::ErrorCode;
 using testing::TempDir;
+using testing::conds;
 
 namespace {
-
-std::vector<Condition> conds(const Schema& s, const char* text) { return s.parseConditions(text).value(); }
 
 // A new journal at `p` (every caller passes a fresh directory).
 StateMachine openLab(const std::filesystem::path& p) {

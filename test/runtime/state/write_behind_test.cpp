@@ -11,10 +11,10 @@ using namespace labseq::state;
 using labseq::ErrorCode;
 using testing::Fault;
 using testing::TempDir;
+using testing::conds;
+using testing::Armed;
 
 namespace {
-
-std::vector<Condition> conds(const Schema& s, const char* text) { return s.parseConditions(text).value(); }
 
 StateMachine create(const std::filesystem::path& p) {
   auto sm = StateMachine::create(p, testing::labSchema());
@@ -50,10 +50,6 @@ std::vector<Seq> workload(StateMachine& sm) {
   return answered;
 }
 
-struct Armed {
-  Armed(Fault f, int okWrites) { testing::injectFault(f, okWrites); }
-  ~Armed() { testing::injectFault(Fault::None); }
-};
 
 }  // namespace
 
