@@ -19,13 +19,17 @@ int ScanScene::addObstacle(const Vec2& center, double radius) {
     c.c = center;
     c.r = radius;
     c.used = true;
+    ++revision_;
     return i;
   }
   return -1;
 }
 
 void ScanScene::removeObstacle(int id) {
-  if (id >= 0 && id < kMaxDiscs) circles_[firstDisc_ + static_cast<size_t>(id)].used = false;
+  if (id >= 0 && id < kMaxDiscs) {
+    circles_[firstDisc_ + static_cast<size_t>(id)].used = false;
+    ++revision_;
+  }
 }
 
 bool ScanScene::addSpuriousReflector(const Vec2& p) {
@@ -33,6 +37,7 @@ bool ScanScene::addSpuriousReflector(const Vec2& p) {
     if (!circles_[i].used) {
       circles_[i].c = p;
       circles_[i].used = true;
+      ++revision_;
       return true;
     }
   return false;

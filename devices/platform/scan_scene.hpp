@@ -40,6 +40,9 @@ class ScanScene {
   bool addSpuriousReflector(const Vec2& p);
 
   const std::vector<Segment>& segments() const { return segments_; }
+  // Changes whenever an obstacle or a spurious reflector is added or removed (the scanners keep
+  // their noise-free scan while it stays the same).
+  uint64_t revision() const { return revision_; }
   // Reflectors (map and spurious) first, then obstacle discs; entries with used == false are empty.
   const std::vector<Circle>& circles() const { return circles_; }
 
@@ -47,6 +50,7 @@ class ScanScene {
   std::vector<Segment> segments_;
   std::vector<Circle> circles_;  // fixed size after construction: no allocation while running
   size_t firstExtra_ = 0, firstDisc_ = 0;
+  uint64_t revision_ = 0;
 };
 
 }  // namespace labseq::platform

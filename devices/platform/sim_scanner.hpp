@@ -2,6 +2,11 @@
 // walls, reflectors and obstacles; ranges and intensities (RSSI) carry noise. Reflectors read
 // bright, walls and obstacles dim; a beam partly on a reflector reads a mix (beams are as wide as
 // the angular increment). Allocation-free per scan.
+//
+// The noise-free part of a scan (which surface each beam meets, where, how bright) is kept while
+// neither the scanner's pose nor the scene changed (ScanScene::revision): a standing platform
+// ray-casts once and every scan after it draws fresh noise on the kept geometry, as a real
+// scanner's every scan is new noise on the same room.
 #pragma once
 
 #include "devices/platform/ekf.hpp"
@@ -21,6 +26,14 @@ struct SimScannerConfig {
   double rangeSigma = 0.004;  // m, per beam
   // RSSI on an 8-bit scale: retro-reflective foil saturates, paint and clothing do not.
   float wallIntensity = 90, obstacleIntensity = 60, reflectorIntensity = 235, intensitySigma = 8;
+  // How the noise-free scan is found. Both give the same scan to the bit (test_sim_scanner.cpp);
+  // the reference is for tests and the benchmark.
+  enum class Cast : uint8_t {
+    Indexed,     // each segment and disc is turned into the beams its angular interval covers
+    BruteForce,  // every beam against every segment and disc (the reference)
+  };
+  Cast cast = Cast::Indexed;
+  bool reuseCast = true;  // keep the noise-free scan while neither the scanner's pose nor the scene moved
 };
 
 class SimScanner : public LaserScanner {
@@ -39,10 +52,14 @@ class SimScanner : public LaserScanner {
 
   const LaserScan& latest() const { return scan_; }
   const ScannerMount& mount() const { return mount_; }
+  // Ray-casts done so far (scans taken while nothing moved reuse the last one).
+  uint64_t casts() const { return casts_; }
 
  private:
-  template <class Hit>
+  template <bool kAllBeams, class Hit>
   void forBeams(double lo, double span, Hit&& hit);
+  template <bool kAllBeams>
+  void cast(const Pose2& platform);
   void normalPair(double& a, double& b);
 
   const ScanScene& scene_;
@@ -52,6 +69,14 @@ class SimScanner : public LaserScanner {
   std::array<double, LaserScan::kMaxBeams> hit_{};
   std::array<Surface, LaserScan::kMaxBeams> surface_{};
   std::array<double, LaserScan::kMaxBeams> cover_{}, reflectorRange_{};  // share of the beam on a reflector, its range
+  // The noise-free scan: per beam whether it has an echo, its range and intensity; valid for castPose_
+  // at castRevision_ of the scene.
+  std::array<bool, LaserScan::kMaxBeams> echo_{};
+  std::array<double, LaserScan::kMaxBeams> cleanRange_{};
+  std::array<float, LaserScan::kMaxBeams> cleanIntensity_{};
+  bool castValid_ = false;
+  Pose2 castPose_;
+  uint64_t castRevision_ = 0, casts_ = 0;
   LaserScan scan_;
   bool fresh_ = false;
   ScannerHealth health_ = ScannerHealth::Ok;
