@@ -8,7 +8,7 @@
 namespace labseq::platform {
 
 SimScanner::SimScanner(const ScanScene& scene, const ScannerMount& mount, const SimScannerConfig& config, uint32_t seed)
-    : scene_(scene), mount_(mount), cfg_(config), rng_(0x9E3779B97F4A7C15ULL * (seed + 1ULL)) {
+    : scene_(scene), mount_(mount), cfg_(config), noise_(0x9E3779B97F4A7C15ULL * (seed + 1ULL)) {
   if (cfg_.beams < 1 || cfg_.beams > LaserScan::kMaxBeams)
     throw std::invalid_argument("simulated scanner: " + std::to_string(cfg_.beams) + " beams (allowed 1.." +
                                 std::to_string(LaserScan::kMaxBeams) + ")");
@@ -24,20 +24,6 @@ SimScanner::SimScanner(const ScanScene& scene, const ScannerMount& mount, const 
   scan_.rangeMax = static_cast<float>(cfg_.rangeMax);
   scan_.count = cfg_.beams;
   scan_.sequence = 0;
-}
-
-// Two independent standard normal samples (Box-Muller on xorshift64*): a scan needs two per beam,
-// and std::normal_distribution on mt19937 cost a third of the scan's time.
-void SimScanner::normalPair(double& a, double& b) {
-  auto uniform = [this] {  // in (0, 1]
-    rng_ ^= rng_ >> 12;
-    rng_ ^= rng_ << 25;
-    rng_ ^= rng_ >> 27;
-    return static_cast<double>((rng_ * 0x2545F4914F6CDD1DULL) >> 11) * 0x1.0p-53 + 0x1.0p-54;
-  };
-  const double radius = std::sqrt(-2 * std::log(uniform())), angle = 2 * M_PI * uniform();
-  a = radius * std::cos(angle);
-  b = radius * std::sin(angle);
 }
 
 namespace {
@@ -183,8 +169,7 @@ void SimScanner::capture(const Pose2& p, double stamp) {
       scan_.ranges[k] = scan_.intensities[k] = 0;
       continue;
     }
-    double n1 = 0, n2 = 0;
-    normalPair(n1, n2);
+    const double n1 = noise_(), n2 = noise_();
     scan_.ranges[k] = static_cast<float>(std::max(0.001, cleanRange_[k] + cfg_.rangeSigma * n1));
     scan_.intensities[k] = std::clamp(cleanIntensity_[k] + cfg_.intensitySigma * static_cast<float>(n2), 0.0f, 255.0f);
   }

@@ -11,6 +11,7 @@
 
 #include "devices/platform/ekf.hpp"
 #include "devices/platform/laser_scan.hpp"
+#include "devices/platform/normal_noise.hpp"
 #include "devices/platform/scan_scene.hpp"
 
 #include <array>
@@ -60,7 +61,6 @@ class SimScanner : public LaserScanner {
   void forBeams(double lo, double span, Hit&& hit);
   template <bool kAllBeams>
   void cast(const Pose2& platform);
-  void normalPair(double& a, double& b);
 
   const ScanScene& scene_;
   ScannerMount mount_;
@@ -80,7 +80,7 @@ class SimScanner : public LaserScanner {
   LaserScan scan_;
   bool fresh_ = false;
   ScannerHealth health_ = ScannerHealth::Ok;
-  uint64_t rng_;  // xorshift64* state, never 0
+  NormalNoise noise_;  // per beam: range, then intensity
 };
 
 }  // namespace labseq::platform

@@ -8,6 +8,7 @@ labseq_add_test(labseq_test_platform
     test_alloc.cpp
     test_svg.cpp
     test_sim_scanner.cpp
+    test_normal_noise.cpp
     test_reflector_extraction.cpp
     test_scan_obstacles.cpp
     test_gyro.cpp
