@@ -77,6 +77,9 @@ class ArmController {
   // has finished the dropped plan (milliseconds).
   void cancelPlan();
   bool planning() const { return planning_; }
+  // Blocks until the worker has no plan in flight (an owner that may block: the dry run's loop;
+  // never the realtime one). pollPlan() then answers without Running for the plan.
+  void awaitPlan() const { planWorker_.wait(); }
   Result<> armStart();  // `arm start`: release the brakes
   Result<> armStop();   // `arm stop`: engage the brakes (only when idle)
   SpeedStack& speed() { return speed_; }

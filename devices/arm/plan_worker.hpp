@@ -35,6 +35,8 @@ class PlanWorker {
   const Motion& motion() const { return slot_.job().motion; }
   const PlanRequest& request() const { return slot_.job().request; }
   void cancel() { slot_.cancel(); }
+  // Blocks until no plan is in flight (the dry run's loop; never a realtime thread).
+  void wait() const { slot_.wait(); }
 
  private:
   struct Job {

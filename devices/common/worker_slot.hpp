@@ -3,7 +3,9 @@
 // thread (the server's realtime loop) submits, polls and cancels without allocating, locking or
 // blocking; only the worker waits. The job is a preallocated object with `void run()` that holds
 // its inputs and outputs: the owner writes the inputs while free() is true, the worker runs it,
-// and the owner reads the outputs once poll() says Succeeded (until the next submit).
+// and the owner reads the outputs once poll() says Succeeded (until the next submit). An owner
+// that may block (the dry run's own loop, never a realtime one) can wait() for the job instead of
+// polling.
 // The vision look worker and the arm's planning worker are built on it.
 #include <atomic>
 #include <thread>
@@ -50,6 +52,12 @@ class WorkerSlot {
       default: return ActionStatus::Idle;
     }
   }
+  // Blocks until no job is in flight (free()): at once when none is. Not for a realtime thread.
+  void wait() const {
+    for (int s = state_.load(std::memory_order_acquire); s == kPending || s == kWorking || s == kCancelled;
+         s = state_.load(std::memory_order_acquire))
+      state_.wait(s, std::memory_order_acquire);
+  }
   // Drops the job in flight: a job not yet started never runs; a running one finishes on the
   // worker (it cannot be interrupted) and its outputs are thrown away; free() is false until then.
   void cancel() {
@@ -77,6 +85,7 @@ class WorkerSlot {
       s = kWorking;
       if (!state_.compare_exchange_strong(s, kDone, std::memory_order_acq_rel) && s == kCancelled)
         state_.store(kIdle, std::memory_order_release);
+      state_.notify_all();  // an owner in wait(); no system call when none waits
     }
   }
 

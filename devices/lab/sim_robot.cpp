@@ -636,6 +636,11 @@ ActionStatus SimRobot::requestArm(const char* what, const Result<>& requested, E
   return ActionStatus::Running;
 }
 
+void SimRobot::awaitWorkers() const {
+  if (act_ == Act::Planning && ctrl_->planning()) ctrl_->awaitPlan();
+  if (act_ == Act::Look) looks_->wait();
+}
+
 ActionStatus SimRobot::pollPlanning(double until, ErrorText& err) {
   const ActionStatus s = ctrl_->pollPlan();
   if (s == ActionStatus::Running && ctrl_->planning()) return s;

@@ -188,6 +188,9 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   double time() const { return now_; }  // simulated seconds since the start
   const SampleRecord& sample() const { return sample_; }
   void settle();  // brings lazily computed device results (the CEDEX count) up to now()
+  // Blocks while the running action waits for a worker thread (an arm plan, a look), which takes
+  // no simulated time: the dry run's loop sleeps instead of spinning against the worker.
+  void awaitWorkers() const;
   const std::vector<std::string>& messages() const { return messages_; }  // "[  12.34 s] text"
   const std::vector<OperatorMessage>& operatorMessages() const { return operatorMessages_; }
   const std::vector<ScanRecord>& scans() const { return scans_; }

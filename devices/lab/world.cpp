@@ -1,7 +1,6 @@
 #include "devices/lab/world.hpp"
 
 #include <cstdlib>
-#include <thread>
 
 namespace labseq::lab {
 
@@ -125,9 +124,9 @@ RunResult World::run(const std::string& function, const std::vector<std::string>
   vm::RunState st = runtime_->run();
   journalInventory();
   while (st == vm::RunState::Suspended) {
-    // A look or an arm plan may be on its worker thread: give it the core (on one core the
-    // unpaced dry run would otherwise spin against it until its time slice ends).
-    std::this_thread::yield();
+    // A look or an arm plan may be on its worker thread: sleep until it is done (spinning
+    // against it cost as much CPU as the look itself on a second core, and its time slice on one).
+    robot_->awaitWorkers();
     st = runtime_->resume();
     journalInventory();
     if (progress) progress(r, robot_->time());

@@ -44,6 +44,8 @@ class LookWorker {
   ActionStatus poll() const { return slot_.poll(); }
   const LookOutcome& outcome() const { return slot_.job().out; }
   void cancel() { slot_.cancel(); }
+  // Blocks until no look is in flight (the dry run's loop; never a realtime thread).
+  void wait() const { slot_.wait(); }
 
  private:
   struct Job {

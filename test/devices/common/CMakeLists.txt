@@ -5,6 +5,7 @@ labseq_add_test(labseq_test_common
   SOURCES
     test_result.cpp
     test_spsc_ring.cpp
+    test_worker_slot.cpp
     test_units.cpp
     test_formats_agree.cpp
   LIBS labseq_common labseq_lab labseq_platform labseq_vision labseq_runtime labseq_builtins)
