@@ -397,8 +397,13 @@ bool SimRobot::bind(const vm::Program& program, std::string& why) {
       why = "moved device '" + h.device + "' is not a device of the scripts";
       return false;
     }
-    devs_[found].hand = planar(h.dx, h.dy, h.dtheta);
-    note(fmt("device %s moved by hand: %.1f mm, %.1f mm, %.2f deg", h.device.c_str(), h.dx * 1e3, h.dy * 1e3, h.dtheta / kDeg));
+    // the device frame's z points down into the device: raised is -z
+    devs_[found].hand = planar(h.dx, h.dy, h.dtheta) * translation(0, 0, -h.raised) *
+                        Eigen::Isometry3d(Eigen::AngleAxisd(h.tiltY, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(h.tiltX, Eigen::Vector3d::UnitX()));
+    note(fmt("device %s moved by hand: %.1f mm, %.1f mm, %.2f deg", h.device.c_str(), h.dx * 1e3, h.dy * 1e3, h.dtheta / kDeg) +
+         (h.raised != 0 || h.tiltX != 0 || h.tiltY != 0
+              ? fmt(", raised %.1f mm, tilted %.2f deg about x and %.2f deg about y", h.raised * 1e3, h.tiltX / kDeg, h.tiltY / kDeg)
+              : std::string()));
   }
   switch (opt_.fault) {
     case FaultKind::BarcodeUnreadable: faultCountdown_ = 1 + static_cast<int>(faultRng_() % 12); break;  // 1..12 failed reads
@@ -1202,15 +1207,10 @@ ActionStatus SimRobot::lookForModel(uint32_t device, builtins::Displacement& out
     }
   }
   vision::SimCamera& cam = *cameras_[seen >= 0 && !covered ? seen : device];
-  vision::Displacement d;
-  if (covered) {
-    d.x = 0.3;  // nothing of it in the field of view
-  } else {
-    d.x = res.translation().x();
-    d.y = res.translation().y();
-    d.theta = yaw(res);
-  }
-  cam.setDisplacement(d);
+  if (covered)
+    cam.setDisplacement({0.3, 0.0, 0.0});  // nothing of it in the field of view
+  else
+    cam.setResidual(res);  // the whole true residual: height and tilt too
   if (seen >= 0 && devs_[seen].kind == "rack")
     for (std::size_t p = 0; p < devs_[seen].places.size(); ++p) cam.setSlotFull(p, devs_[seen].places[p].tube >= 0);
   return startLook(LookFor::Model, looks_->confirmModel(cam, want.model), static_cast<int>(device), seen, false, out, err);
@@ -1257,7 +1257,7 @@ ActionStatus SimRobot::lookForRegion(uint32_t color, builtins::Displacement& out
     return ActionStatus::Failed;
   }
   vision::SimCamera& cam = *cameras_[seen];
-  cam.setDisplacement({res.translation().x(), res.translation().y(), yaw(res), 0, 0});
+  cam.setResidual(res);
   return startLook(LookFor::Region, looks_->centerRegion(cam, name), static_cast<int>(color), seen, false, out, err);
 }
 
@@ -1310,7 +1310,7 @@ ActionStatus SimRobot::lookForSlot(uint32_t device, bool full, builtins::Displac
   }
   if (d.kind == "rack" && cameras_[device]) {
     vision::SimCamera& cam = *cameras_[device];
-    cam.setDisplacement({res.translation().x(), res.translation().y(), yaw(res), 0, 0});
+    cam.setResidual(res);
     for (std::size_t p = 0; p < d.places.size(); ++p) cam.setSlotFull(p, d.places[p].tube >= 0);
     const vision::SlotState want = full ? vision::SlotState::Full : vision::SlotState::Free;
     return startLook(LookFor::Slot, looks_->selectSlot(cam, d.model, want), static_cast<int>(device), seen, full, out, err);

@@ -58,6 +58,8 @@ bool parseFault(const std::string& name, FaultKind& out);
 struct HandDisplacement {  // a device moved by hand, in its own frame (on the bench plane)
   std::string device;
   double dx = 0, dy = 0, dtheta = 0;
+  double raised = 0;             // m towards the camera (standing on something)
+  double tiltX = 0, tiltY = 0;   // rad about the device's own x and y axes (a shim under one side)
 };
 
 struct LabOptions {

@@ -77,6 +77,27 @@ TEST_CASE("vision compensates a CEDEX moved by hand by 8 mm and 4 deg (its disk 
   CHECK(r.world->robot().sample().counted);
 }
 
+TEST_CASE("the camera sees the whole residual: a CEDEX standing higher than taught is refused by its look, a slight tilt is not") {
+  SUBCASE("raised by 12 mm: its labels image 9 % larger, which the 2-d model cannot explain") {
+    LabOptions o;
+    o.moved.push_back({"cedex", 0.0, 0.0, 0.0, 0.012});
+    Run r = dryRun(o);
+    CHECK(hasEvent(r.world->robot(), "device cedex moved by hand: 0.0 mm, 0.0 mm, 0.00 deg, raised 12.0 mm"));
+    checkSafeStop(r, "device cedex: confirmmodel cedex does not match: LSE");
+    CHECK(r.result.error.find("above the limit") != std::string::npos);
+    CHECK(r.result.where.find("PickCedexCedex") != std::string::npos);
+    CHECK_FALSE(r.world->robot().sample().counted);
+  }
+  SUBCASE("raised by 0.5 mm and tilted by 0.3 deg: within what the look and the disk allow") {
+    LabOptions o;
+    o.moved.push_back({"cedex", 0.002, -0.001, 1.0 * 3.14159265358979 / 180, 0.0005, 0.3 * 3.14159265358979 / 180, 0.0});
+    Run r = dryRun(o);
+    INFO(r.result.error, " at ", r.result.where);
+    CHECK(r.result.ok);
+    CHECK(r.world->robot().sample().counted);
+  }
+}
+
 TEST_CASE("a tube inserted with more misalignment than the device allows is a collision fault") {
   const auto dir = std::filesystem::temp_directory_path() / "labseq_test_lab_misaligned";
   std::filesystem::create_directories(dir);
