@@ -70,6 +70,15 @@ Result<Inventory> Inventory::parse(std::string_view text, const std::string& ori
   if (!doc.contains("devices") || !doc["devices"].is_object()) return bad(origin, "devices", "missing: an object of device name -> what it holds");
   Inventory inv;
   inv.origin = origin;
+  // A barcode names one tube: the code given twice would make the scanner's reading ambiguous.
+  std::map<std::string, std::string> codes;  // code -> where it was given first
+  auto unique = [&](const InventoryTube& t, const std::string& where) -> Result<> {
+    if (t.barcode.empty()) return {};
+    const auto [it, fresh] = codes.emplace(t.barcode, where);
+    if (fresh) return {};
+    return bad(origin, where + ".barcode", "\"" + t.barcode + "\" is also the barcode of " + it->second +
+                                               " (a barcode names one tube; give each tube its own)");
+  };
   for (const auto& [name, entry] : doc["devices"].items()) {
     const std::string where = "devices." + name;
     if (!entry.is_object()) return bad(origin, where, "a device's entry is an object with \"empty\", \"fill\" or \"places\"");
@@ -82,6 +91,7 @@ Result<Inventory> Inventory::parse(std::string_view text, const std::string& ori
     if (entry.contains("fill")) {
       auto t = parseTube(entry["fill"], origin, where + ".fill");
       if (!t) return t.error();
+      if (auto st = unique(*t, where + ".fill"); !st) return st.error();
       d.fill = *t;
     }
     if (entry.contains("places")) {
@@ -89,6 +99,7 @@ Result<Inventory> Inventory::parse(std::string_view text, const std::string& ori
       for (const auto& [place, tube] : entry["places"].items()) {
         auto t = parseTube(tube, origin, where + ".places." + place);
         if (!t) return t.error();
+        if (auto st = unique(*t, where + ".places." + place); !st) return st.error();
         d.places[place] = *t;
       }
     }

@@ -355,10 +355,30 @@ bool SimRobot::bind(const vm::Program& program, std::string& why) {
         }
         add(found, t);
       }
-      if (entry.fill)
-        for (std::size_t p = 0; p < dv.places.size(); ++p)
-          if (dv.places[p].tube < 0) add(static_cast<int>(p), *entry.fill);
+      if (entry.fill) {
+        std::string first;  // a fill that gives a code: only one place may receive it (Inventory::parse checks the rest)
+        for (std::size_t p = 0; p < dv.places.size(); ++p) {
+          if (dv.places[p].tube >= 0) continue;
+          if (!entry.fill->barcode.empty() && !first.empty()) {
+            why = "inventory " + inv.origin + ": devices." + name + ".fill.barcode: \"" + entry.fill->barcode + "\" would label the tubes of " +
+                  first + " and " + name + " " + dv.places[p].name + " (a barcode names one tube; give each place its own)";
+            return false;
+          }
+          first = name + " " + dv.places[p].name;
+          add(static_cast<int>(p), *entry.fill);
+        }
+      }
     }
+    // The codes the lab makes up (for "barcode": true) must not repeat one the file gives.
+    for (std::size_t a = 0; a < tubes_.size(); ++a)
+      for (std::size_t b = 0; b < a; ++b)
+        if (tubes_[a].barcode && tubes_[b].barcode && tubes_[a].id == tubes_[b].id) {
+          why = "inventory " + inv.origin + ": barcode \"" + tubes_[a].id + "\" is on two tubes (" + devs_[tubes_[b].dev].name + " " +
+                devs_[tubes_[b].dev].places[tubes_[b].place].name + " and " + devs_[tubes_[a].dev].name + " " +
+                devs_[tubes_[a].dev].places[tubes_[a].place].name + "): the lab makes up the codes BC<6 digits> for \"barcode\": true; "
+                "give a code of another form";
+          return false;
+        }
   } else {  // the built-in inventory: full racks, an earlier sample in the freezer, the last CEDEX cup
     for (std::size_t i = 0; i < devs_.size(); ++i) {
       Dev& dv = devs_[i];

@@ -86,6 +86,49 @@ TEST_CASE("a bad inventory file is refused with the file, the entry and why") {
         std::string::npos);
 }
 
+TEST_CASE("a barcode given twice is refused when the inventory is loaded, naming both places and the code") {
+  // two places of two devices
+  const std::string two = parseError(R"({"format": 1, "devices": {
+      "barcodestorage": {"places": {"slot1": {"barcode": "BC777001"}}},
+      "freezer": {"places": {"slot1": {"barcode": "BC100001"}, "slot3": {"barcode": "BC777001", "contents": "supernatant"}}}}})");
+  CHECK(two == "inventory lab.json: devices.freezer.places.slot3.barcode: \"BC777001\" is also the barcode of "
+               "devices.barcodestorage.places.slot1 (a barcode names one tube; give each tube its own)");
+  // two places of one device
+  const std::string one = parseError(R"({"format": 1, "devices": {"freezer": {"places": {"slot1": {"barcode": "BC1"}, "slot2": {"barcode": "BC1"}}}}})");
+  CHECK(one.find("devices.freezer.places.slot2.barcode: \"BC1\" is also the barcode of devices.freezer.places.slot1") != std::string::npos);
+  // a fill's code and a place's
+  const std::string fill = parseError(R"({"format": 1, "devices": {"storage": {"fill": {"barcode": "BC9"}},
+      "freezer": {"places": {"slot4": {"barcode": "BC9"}}}}})");
+  CHECK(fill.find("devices.storage.fill.barcode: \"BC9\" is also the barcode of devices.freezer.places.slot4") != std::string::npos);
+  // labelled tubes whose codes the lab makes up, and distinct codes, are fine
+  CHECK(parsed(R"({"format": 1, "devices": {"storage": {"fill": {"barcode": true}}, "freezer": {"places": {"slot1": {"barcode": "A"}, "slot2": {"barcode": "B"}}}}})")
+            .devices.size() == 2);
+}
+
+TEST_CASE("when the lab is stocked, a fill's code on more than one place, or a made-up code the file also gives, is refused") {
+  std::string why;
+  LabOptions o;
+  o.inventory = parsed(R"({"format": 1, "devices": {"storage": {"places": {"slot1": {}}, "fill": {"barcode": "BC5"}}}})");
+  World w(o);
+  CHECK_FALSE(w.load(why));
+  CHECK(why == "inventory lab.json: devices.storage.fill.barcode: \"BC5\" would label the tubes of storage slot2 and storage slot3 "
+               "(a barcode names one tube; give each place its own)");
+  // one place left for the fill: its code names one tube
+  LabOptions p;
+  p.inventory = parsed(R"({"format": 1, "devices": {"freezer": {"places": {"slot1": {}, "slot2": {}, "slot3": {}}, "fill": {"barcode": "BC5"}}}})");
+  World w2(p);
+  CHECK_MESSAGE(w2.load(why), why);
+  // the lab makes up BC<6 digits> for "barcode": true (seed 1: BC001001, BC001002, ...)
+  LabOptions q;
+  q.inventory = parsed(R"({"format": 1, "devices": {"barcodestorage": {"fill": {"barcode": true}},
+      "freezer": {"places": {"slot1": {"barcode": "BC001001"}}}}})");
+  World w3(q);
+  CHECK_FALSE(w3.load(why));
+  CHECK(why.find("barcode \"BC001001\" is on two tubes (") != std::string::npos);
+  CHECK(why.find("barcodestorage slot1") != std::string::npos);
+  CHECK(why.find("freezer slot1") != std::string::npos);
+}
+
 TEST_CASE("an inventory that names what the scripts do not have is refused when the lab is set up") {
   LabOptions o;
   o.inventory = parsed(R"({"format": 1, "devices": {"incubator": {"empty": true}}})");
