@@ -209,7 +209,7 @@ void benchScans(const Map& map) {
   int found = 0;
   for (int i = 0; i < 3000; ++i) {
     auto t0 = Clock::now();
-    scanner.capture(at, 0.04 * i);
+    scanner.capture({at.x, at.y, at.phi + 1e-9 * i}, 0.04 * i);  // a new pose each scan: a full cast (bench_scan: standing still)
     benchmark::ClobberMemory();
     cast.push_back(usSince(t0));
     t0 = Clock::now();
@@ -224,7 +224,7 @@ void benchScans(const Map& map) {
   std::printf("FIGURE reflector_extraction_541_beams: median %.2f us (p95 %.2f us), %d reflectors in the scan\n", quantile(extract, 0.5),
               quantile(extract, 0.95), found);
   std::printf("FIGURE scan_obstacle_update_541_beams: median %.2f us; simulated ray-cast of the scan (%zu wall segments, %zu circles): "
-              "median %.1f us\n",
+              "median %.1f us (a new pose every scan)\n",
               quantile(update, 0.5), scene.segments().size(), scene.circles().size(), quantile(cast, 0.5));
 }
 
