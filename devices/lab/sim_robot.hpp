@@ -58,6 +58,8 @@ bool parseFault(const std::string& name, FaultKind& out);
 struct HandDisplacement {  // a device moved by hand, in its own frame (on the bench plane)
   std::string device;
   double dx = 0, dy = 0, dtheta = 0;
+  double raised = 0;             // m towards the camera (standing on something)
+  double tiltX = 0, tiltY = 0;   // rad about the device's own x and y axes (a shim under one side)
 };
 
 struct LabOptions {
@@ -188,6 +190,9 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   double time() const { return now_; }  // simulated seconds since the start
   const SampleRecord& sample() const { return sample_; }
   void settle();  // brings lazily computed device results (the CEDEX count) up to now()
+  // Blocks while the running action waits for a worker thread (an arm plan, a look), which takes
+  // no simulated time: the dry run's loop sleeps instead of spinning against the worker.
+  void awaitWorkers() const;
   const std::vector<std::string>& messages() const { return messages_; }  // "[  12.34 s] text"
   const std::vector<OperatorMessage>& operatorMessages() const { return operatorMessages_; }
   const std::vector<ScanRecord>& scans() const { return scans_; }

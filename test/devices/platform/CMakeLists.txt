@@ -8,6 +8,7 @@ labseq_add_test(labseq_test_platform
     test_alloc.cpp
     test_svg.cpp
     test_sim_scanner.cpp
+    test_normal_noise.cpp
     test_reflector_extraction.cpp
     test_scan_obstacles.cpp
     test_gyro.cpp
@@ -38,3 +39,4 @@ if(LABSEQ_BENCH)
   endif()
 endif()
 labseq_counts_allocations(test_alloc.cpp)
+labseq_add_bench(bench_scan SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_scan.cpp LIBS labseq_platform benchmark::benchmark)
