@@ -137,6 +137,11 @@ class Runtime {
   bool running() const { return settling_ || vmRunning(); }
   // The invocation has ended; its journal records are being written.
   bool settling() const { return settling_; }
+  // For a loop that need not keep a tick (the dry run on simulated time): blocks while a motion or
+  // the end waits for the journal, instead of resuming in a spin. Returns at once otherwise.
+  void awaitJournal() {
+    if (settling_ || vm_.waitingForJournal()) (void)machine_->waitFlushed();
+  }
   const Outcome& outcome() const { return outcome_; }  // of the last invocation that ended
   const RunRequest& request() const { return request_; }  // of the current or last invocation
   int64_t execution() const { return execution_; }     // its journal id

@@ -117,6 +117,7 @@ RunResult World::run(const std::string& function, const std::vector<std::string>
     // A look or an arm plan may be on its worker thread: sleep until it is done (spinning
     // against it cost as much CPU as the look itself on a second core, and its time slice on one).
     robot_->awaitWorkers();
+    runtime_->awaitJournal();  // and for the journal, when a motion or the end waits for it
     st = runtime_->resume();
     if (progress) progress(r, robot_->time());
   }

@@ -161,7 +161,9 @@ Result<> SimCamera::grab(YuvFrame& out) {
         const double lambda = -o.z() / d.z();
         const double bx = o.x() + lambda * d.x();
         const double by = o.y() + lambda * d.y();
-        Y = static_cast<float>(140.0 + 25.0 * std::sin(bx * 310.0) * std::sin(by * 230.0));
+        // In float: the texture needs no more, and float sin is several times cheaper than double
+        // (this line was a quarter of the dry run's CPU).
+        Y = 140.0F + 25.0F * std::sin(static_cast<float>(bx * 310.0)) * std::sin(static_cast<float>(by * 230.0));
         U = 3.0F;
         V = -2.0F;
       }
