@@ -210,7 +210,12 @@ TEST_CASE("damage to the WAL, the -shm, the main file or the watermark after a S
     if (std::filesystem::exists(p)) CHECK(testing::readBytes(p) == before);  // refused without writing
     if (d == Damage::DeleteWal || d == Damage::TruncateWal || d == Damage::CorruptWal || d == Damage::OlderCopy) {
       CHECK_MESSAGE(why.find("committed records were lost: records ") != std::string::npos, why);
-      CHECK_MESSAGE(why.find(".." + std::to_string(acked) + " are missing") != std::string::npos, why);
+      // Up to the watermark's seq: at least the last acknowledged one (the child may be killed
+      // between a commit's watermark and its acknowledgement, so the watermark can be one ahead).
+      const std::size_t dots = why.find("..", why.find("committed records were lost: records "));
+      REQUIRE_MESSAGE(dots != std::string::npos, why);
+      CHECK_MESSAGE(std::stoll(why.substr(dots + 2)) >= acked, why);
+      CHECK_MESSAGE(why.find(" are missing", dots) != std::string::npos, why);
       auto reader = Journal::open(p, schema, Access::ReadOnly);  // a reader shows the loss and what is left
       REQUIRE_MESSAGE(reader.ok(), reader.error().message);
       CHECK(reader->loss().find("are missing") != std::string::npos);
