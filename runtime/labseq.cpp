@@ -386,7 +386,7 @@ vm::RunState Runtime::settle() {
     case state::StateMachine::Flush::Done: break;
     case state::StateMachine::Flush::Failed:
       // The end (or a change before it) is not in the journal: the invocation did not end as
-      // recorded. The state machine's values are back to what the journal holds.
+      // recorded. The state machine's values are what a restart would recover from the journal.
       if (outcome_.failure != Failure::Journal) {
         outcome_.failure = Failure::Journal;
         outcome_.message = "the journal cannot be written: " + machine_->failure();
