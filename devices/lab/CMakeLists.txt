@@ -6,6 +6,7 @@ labseq_add_library(labseq_lab STATIC
   quantity.cpp
   inventory.cpp
   robot_setup.cpp
+  sim_barcode_scanner.cpp
   sim_robot.cpp
   world.cpp
   report.cpp

@@ -4,6 +4,7 @@
 #include <cstdarg>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -32,8 +33,8 @@ constexpr double kLookTime = 0.08;      // s: one frame grabbed and analysed
 constexpr double kFingerClearance = 0.004;  // m: open fingers around a standing tube
 constexpr double kGraspTolerance = 0.002;   // m: closing this far off the tube axis still centres it
 constexpr double kRotorRunDown = 15.0;      // s after the stop button
-constexpr double kCamHeight = 0.14;
-constexpr int kBarcodeTries = 24;             // two turns of the tube         // m: the camera's viewing height at a taught pose
+constexpr double kCamHeight = 0.14;         // m: the camera's viewing height at a taught pose
+constexpr int kBarcodeTries = 24;           // two turns of the tube
 
 Eigen::Isometry3d planar(double x, double y, double phi) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -104,7 +105,6 @@ struct SimRobot::Tube {
   bool barcode = false;
   double labelAngle = 0;   // rad, where the label faces relative to the gripper's x axis
   std::string content;     // "", "sample", "supernatant", "used"
-  std::string knownContents;  // what the robot's inventory says it holds (the devices tell it when they fill one)
   double spun = 0;         // s in the running centrifuge
   int dev = -1, place = -1;  // where it stands (-1: held, dropped or disposed)
   bool disposed = false, dropped = false;
@@ -113,8 +113,7 @@ struct SimRobot::Tube {
 struct SimRobot::Place {
   std::string name;
   Eigen::Isometry3d grip = Eigen::Isometry3d::Identity();  // tool pose gripping a tube standing there (device frame)
-  int tube = -1;      // the tube really standing there (the simulation's truth)
-  int believed = -1;  // the tube the robot's inventory puts there
+  int tube = -1;  // the tube really standing there (the simulation's truth)
 };
 
 struct SimRobot::Dev {
@@ -273,7 +272,6 @@ bool SimRobot::bind(const vm::Program& program, std::string& why) {
     t.cedex = cedex;
     t.barcode = barcode;
     t.content = content;
-    t.knownContents = content;
     char id[32];
     std::snprintf(id, sizeof id, "%s%06llu", barcode ? "BC" : cedex ? "CX" : "NU",
                   static_cast<unsigned long long>((opt_.seed * 1000 + static_cast<uint64_t>(++serial)) % 1000000));
@@ -283,7 +281,6 @@ bool SimRobot::bind(const vm::Program& program, std::string& why) {
   };
   auto stock = [&](int dev, int place, int tube) {
     devs_[dev].places[place].tube = tube;
-    devs_[dev].places[place].believed = tube;  // the robot starts from the same inventory
     tubes_[tube].dev = dev;
     tubes_[tube].place = place;
   };
@@ -306,19 +303,19 @@ bool SimRobot::bind(const vm::Program& program, std::string& why) {
         return false;
       }
       for (std::size_t s = 0; s < layout->slots.size(); ++s)
-        dv.places.push_back({fmt("slot%zu", s + 1), translation(layout->slots[s].x, layout->slots[s].y, 0) * grip, -1, -1});
+        dv.places.push_back({fmt("slot%zu", s + 1), translation(layout->slots[s].x, layout->slots[s].y, 0) * grip, -1});
     } else if (dv.kind == "fridge") {
       for (int s = 1; s <= 16; ++s) {
         auto it = dv.frames.find(fmt("slot%d", s));
         if (it == dv.frames.end()) break;
-        dv.places.push_back({it->first, it->second * grip, -1, -1});
+        dv.places.push_back({it->first, it->second * grip, -1});
       }
     } else if (dv.kind == "sampler" || dv.kind == "centrifuge" || dv.kind == "cedex") {
       if (!dv.hasFrame("grip")) {
         why = "device '" + dv.name + "' (" + dv.kind + ") needs a frame 'grip' (where a tube stands)";
         return false;
       }
-      dv.places.push_back({dv.kind == "centrifuge" ? "cage" : dv.kind == "cedex" ? "disk" : "holder", grip, -1, -1});
+      dv.places.push_back({dv.kind == "centrifuge" ? "cage" : dv.kind == "cedex" ? "disk" : "holder", grip, -1});
     }
     if (dv.kind == "charger") dv.docked = true;
   }
@@ -393,7 +390,7 @@ bool SimRobot::bind(const vm::Program& program, std::string& why) {
       }
     }
   }
-  believedHeld_ = -1;
+  startTracking();
   inventoryStart_ = inventoryJson();
 
   // --- faults that change the lab before the run
@@ -448,6 +445,10 @@ bool SimRobot::bind(const vm::Program& program, std::string& why) {
   arm::ControllerConfig cc;
   cc.dt = opt_.armDt;
   ctrl_ = std::make_unique<arm::ArmController>(*simArm_, simArm_->forceTorque(), simArm_->gripper(), *model_, cc);
+
+  // --- barcode scanner: it sees the held tube in the window of the scanner nearest the tool
+  scanner_ = std::make_unique<SimBarcodeScanner>(now_, [this] { return scannerView(); });
+  if (opt_.fault == FaultKind::BarcodeUnreadable) scanner_->failNextReads(faultCountdown_);
 
   // --- platform, at the charger
   platform::SimConfig ps;
@@ -545,105 +546,57 @@ Eigen::Isometry3d SimRobot::believedFrame(int dev) const {
   return d.hasStation ? reported_.inverse() * pose3(d.station) * d.base : d.base;
 }
 
-// The place at this station whose believed grip pose is nearest the TCP (5 mm across, 10 mm in
-// height), among those the inventory says are full (or free).
-bool SimRobot::believedPlace(bool full, int& dev, int& place) const {
-  const Eigen::Isometry3d tcp = ctrl_->tcp();
-  double best = 0.005;
-  dev = place = -1;
-  for (std::size_t i = 0; i < devs_.size(); ++i) {
-    if (!sameStation(static_cast<int>(i), stationDev_)) continue;
-    for (std::size_t p = 0; p < devs_[i].places.size(); ++p) {
-      if ((devs_[i].places[p].believed >= 0) != full) continue;
-      const Eigen::Isometry3d e = (believedFrame(static_cast<int>(i)) * devs_[i].places[p].grip).inverse() * tcp;
-      if (lateral(e) < best && std::abs(e.translation().z()) < 0.010) {
-        best = lateral(e);
-        dev = static_cast<int>(i);
-        place = static_cast<int>(p);
-      }
-    }
+// The robot starts from the inventory the lab was stocked from: the same devices, places and
+// tubes (a tube's index is the same in both).
+void SimRobot::startTracking() {
+  tracker_ = robot::SampleTracker{};
+  for (const Dev& d : devs_) {
+    const int dev = tracker_.addDevice(d.name, d.kind == "waste", d.declaredEmpty);
+    for (const Place& p : d.places) tracker_.addPlace(dev, p.name, p.grip);
   }
-  return dev >= 0;
+  for (const Tube& t : tubes_) tracker_.addTube({t.id, t.cedex, t.barcode, t.content});
+  for (std::size_t i = 0; i < devs_.size(); ++i)
+    for (std::size_t p = 0; p < devs_[i].places.size(); ++p)
+      if (devs_[i].places[p].tube >= 0) tracker_.stock(static_cast<int>(i), static_cast<int>(p), devs_[i].places[p].tube);
 }
 
 // Sample tracking: the robot's inventory follows what the robot did (a grasp the gripper felt, a
 // release), at the places where it believes it did them.
 void SimRobot::trackInventory(const std::string& kind) {
-  int dev = -1, place = -1;
-  if (kind == "close" && believedHeld_ < 0 && ctrl_->grasped()) {
-    if (believedPlace(true, dev, place)) {
-      believedHeld_ = devs_[dev].places[place].believed;
-      devs_[dev].places[place].believed = -1;
-      ++inventoryRevision_;
-    } else {
-      note("inventory: the gripper closed on a tube at no place the inventory knows at " + where(stationDev_));
-    }
-  }
-  if (kind == "open" && believedHeld_ >= 0) {
-    const int tube = believedHeld_;
-    believedHeld_ = -1;
-    ++inventoryRevision_;
-    if (believedPlace(false, dev, place)) {
-      devs_[dev].places[place].believed = tube;
-      return;
-    }
-    for (std::size_t i = 0; i < devs_.size(); ++i)
-      if (devs_[i].kind == "waste" && sameStation(static_cast<int>(i), stationDev_)) return;  // disposed of
-    note("inventory: tube " + tubes_[tube].id + " was released at no place the inventory knows at " + where(stationDev_));
-  }
+  const robot::Whereabouts here{[this](int dev) { return sameStation(dev, stationDev_); }, [this](int dev) { return believedFrame(dev); }};
+  std::string why;
+  const bool gripping = kind == "close" && tracker_.held() == robot::SampleTracker::kNone && ctrl_->grasped();
+  const bool releasing = kind == "open" && tracker_.held() != robot::SampleTracker::kNone;
+  if ((gripping && !tracker_.grasped(ctrl_->tcp(), here, why)) || (releasing && !tracker_.released(ctrl_->tcp(), here, why)))
+    note("inventory: " + why + " at " + where(stationDev_));
 }
 
-namespace {
-nlohmann::json tubeJson(const std::string& id, bool cedex, bool labelled, const std::string& contents) {
-  nlohmann::json t = {{"type", cedex ? "cedex" : "nunc"}};
-  if (labelled) t["barcode"] = id;
-  if (!contents.empty()) t["contents"] = contents;
-  return t;
-}
-}  // namespace
-
-std::string SimRobot::inventoryJson() const {
-  nlohmann::json devices = nlohmann::json::object();
-  for (const Dev& d : devs_) {
-    if (d.places.empty()) continue;
-    nlohmann::json places = nlohmann::json::object();
-    for (const Place& p : d.places)
-      if (p.believed >= 0) {
-        const Tube& t = tubes_[p.believed];
-        places[p.name] = tubeJson(t.id, t.cedex, t.barcode, t.knownContents);
-      }
-    devices[d.name] = places.empty() ? nlohmann::json{{"empty", true}} : nlohmann::json{{"places", places}};
-  }
-  nlohmann::json inv = {{"format", 1}, {"devices", devices}};
-  nlohmann::json held = nullptr;
-  if (believedHeld_ >= 0) {
-    const Tube& t = tubes_[believedHeld_];
-    held = tubeJson(t.id, t.cedex, t.barcode, t.knownContents);
-  }
-  return nlohmann::json{{"inventory", inv}, {"gripper", held}}.dump();
-}
+std::string SimRobot::inventoryJson() const { return tracker_.json(); }
 
 std::string SimRobot::inventoryReport() const {
   std::ostringstream o;
   int mismatches = 0;
-  for (const Dev& d : devs_) {
+  auto name = [this](int tube, const char* none) { return tube >= 0 ? tubes_[tube].id : std::string(none); };
+  for (std::size_t i = 0; i < devs_.size(); ++i) {
+    const Dev& d = devs_[i];
     if (d.places.empty()) continue;
     int believed = 0, real = 0;
-    for (const Place& p : d.places) {
-      believed += p.believed >= 0;
-      real += p.tube >= 0;
+    for (std::size_t p = 0; p < d.places.size(); ++p) {
+      believed += tracker_.at(static_cast<int>(i), static_cast<int>(p)) >= 0;
+      real += d.places[p].tube >= 0;
     }
     o << "  " << d.name << ": " << believed << "/" << d.places.size() << " places full by the inventory" << (d.declaredEmpty ? " (declared empty)" : "");
     if (real != believed) o << ", " << real << " really";
     o << "\n";
-    for (const Place& p : d.places)
-      if (p.believed != p.tube) {
-        ++mismatches;
-        o << "    differs at " << p.name << ": the inventory says " << (p.believed >= 0 ? tubes_[p.believed].id : std::string("free")) << ", it holds "
-          << (p.tube >= 0 ? tubes_[p.tube].id : std::string("nothing")) << "\n";
-      }
+    for (std::size_t p = 0; p < d.places.size(); ++p) {
+      const int thought = tracker_.at(static_cast<int>(i), static_cast<int>(p));
+      if (thought == d.places[p].tube) continue;
+      ++mismatches;
+      o << "    differs at " << d.places[p].name << ": the inventory says " << name(thought, "free") << ", it holds " << name(d.places[p].tube, "nothing")
+        << "\n";
+    }
   }
-  o << "  gripper: " << (believedHeld_ >= 0 ? tubes_[believedHeld_].id : std::string("empty")) << " by the inventory\n";
+  o << "  gripper: " << name(tracker_.held(), "empty") << " by the inventory\n";
   o << "  " << mismatches << (mismatches == 1 ? " place differs" : " places differ") << " from the lab (" << inventoryOrigin() << ")\n";
   return o.str();
 }
@@ -1013,7 +966,10 @@ void SimRobot::afterMotion() {
           tubes_[t].spun += now_ - d.runStart;
           if (tubes_[t].content == "sample") {
             sample_.spunSeconds = tubes_[t].spun;
-            if (tubes_[t].spun >= 0.5 * d.runtime) tubes_[t].content = tubes_[t].knownContents = "spun";
+            if (tubes_[t].spun >= 0.5 * d.runtime) {
+              tubes_[t].content = "spun";
+              tracker_.placeNowHolds(pressDev_, 0, "spun");  // the centrifuge tells the robot its run spun the tube
+            }
           }
         }
         note(fmt("centrifuge stopped after %.0f s", now_ - d.runStart));
@@ -1045,7 +1001,8 @@ void SimRobot::afterMotion() {
       if (seated && d.seatedSince < 0) d.seatedSince = now_;
       if (!seated && d.seatedSince >= 0) {
         if (heldTube_ >= 0 && now_ - d.seatedSince >= d.runtime && tubes_[heldTube_].content.empty()) {
-          tubes_[heldTube_].content = tubes_[heldTube_].knownContents = "sample";
+          tubes_[heldTube_].content = "sample";
+          tracker_.heldNowHolds("sample");  // the sampler tells the robot it filled the tube
           sample_.sampleTube = tubes_[heldTube_].id;
           sample_.sampled = true;
           note("sampler filled tube " + tubes_[heldTube_].id);
@@ -1068,7 +1025,8 @@ void SimRobot::afterMotion() {
           d.pipette = t.content == "sample" ? "sample" : "supernatant";
           note("pipette took " + d.pipette + " from tube " + t.id);
         } else if (!d.pipette.empty() && t.content.empty()) {
-          t.content = t.knownContents = d.pipette;
+          t.content = d.pipette;
+          tracker_.heldNowHolds(d.pipette);  // the pipette tells the robot what it gave
           if (t.cedex) sample_.cedexTube = t.id;
           note("pipette gave " + d.pipette + " to tube " + t.id);
           d.pipette.clear();
@@ -1317,7 +1275,7 @@ ActionStatus SimRobot::lookForSlot(uint32_t device, bool full, builtins::Displac
   if (lookBusy(err)) return ActionStatus::Failed;
   now_ += kLookTime;
   Dev& d = devs_[device];
-  if (full && !d.places.empty() && std::none_of(d.places.begin(), d.places.end(), [](const Place& p) { return p.believed >= 0; })) {
+  if (full && !d.places.empty() && tracker_.holdsNone(static_cast<int>(device))) {
     err.format("selectslot %s FULL: %s holds no tube by the inventory (%s)%s", d.name.c_str(), d.name.c_str(), inventoryOrigin().c_str(),
                d.declaredEmpty ? ", which declares it empty" : "");
     return ActionStatus::Failed;
@@ -1339,9 +1297,8 @@ ActionStatus SimRobot::lookForSlot(uint32_t device, bool full, builtins::Displac
   // the device block where they are in the device's frame; the scripts compose that with the frame
   // they measured (dev * d * s * grip). Nothing here asks where the device truly is.
   const Eigen::Isometry3d grip = d.hasFrame("grip") ? d.frames["grip"] : Eigen::Isometry3d::Identity();
-  for (std::size_t p = 0; p < d.places.size(); ++p) {
-    if ((d.places[p].believed >= 0) != full) continue;
-    out.pose = planarPart(d.places[p].grip * grip.inverse());
+  if (const int p = tracker_.firstPlace(static_cast<int>(device), full); p != robot::SampleTracker::kNone) {
+    out.pose = planarPart(tracker_.placeGrip(static_cast<int>(device), p) * grip.inverse());
     return ActionStatus::Succeeded;
   }
   err.format("selectslot: %s has no %s place by the inventory (%s; %zu places)", d.name.c_str(), full ? "full" : "free",
@@ -1537,7 +1494,7 @@ ActionStatus SimRobot::beginReadBarcode(uint32_t device, ErrorText& err) {
     err.format("readbarcode: %s is not a barcode scanner with a window frame", d.name.c_str());
     return ActionStatus::Failed;
   }
-  if (heldTube_ < 0) {
+  if (!ctrl_->grasped()) {
     err.format("readbarcode %s: the gripper holds no tube", d.name.c_str());
     return ActionStatus::Failed;
   }
@@ -1545,48 +1502,79 @@ ActionStatus SimRobot::beginReadBarcode(uint32_t device, ErrorText& err) {
   barcodeStart_ = ctrl_->tcp();
   barcodeTries_ = 0;
   barcodePhase_ = 0;
-  barcodeUntil_ = now_ + 0.25;
+  scanner_->trigger();
   act_ = Act::Barcode;
   return ActionStatus::Running;
 }
 
+// What the window of the scanner nearest the tool shows: the held tube, its label, where it is.
+ScannerView SimRobot::scannerView() const {
+  ScannerView v;
+  if (heldTube_ < 0) return v;
+  const Eigen::Isometry3d tcp = ctrl_->tcp();
+  double nearest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < devs_.size(); ++i) {
+    const Dev& d = devs_[i];
+    if (d.kind != "scanner" || !d.hasFrame("window") || !sameStation(static_cast<int>(i), stationDev_)) continue;
+    const Eigen::Isometry3d e = (trueFrame(static_cast<int>(i)) * d.frames.at("window")).inverse() * tcp;
+    if (e.translation().norm() >= nearest) continue;
+    nearest = e.translation().norm();
+    const Tube& t = tubes_[heldTube_];
+    v = {true, t.barcode, t.id, lateral(e), e.translation().z(), wrap(t.labelAngle + yaw(e)), d.window};
+  }
+  return v;
+}
+
+// What the simulated scanner saw at its last read, as the lab's truth, for the dry run's events.
+void SimRobot::noteBarcodeView(const char* what) {
+  const ScannerView& v = scanner_->lastView();
+  note(fmt("scanner %s: tube %s (%s, label %.0f deg from the window, %.1f mm off)", what, v.code.c_str(), v.labelled ? "labelled" : "no label",
+           v.facing / kDeg, v.lateral * 1e3));
+}
+
+// Reads through the barcode backend: trigger, wait for its answer, and after a no-read turn the
+// tube to the next orientation and trigger again, up to kBarcodeTries reads.
 ActionStatus SimRobot::stepBarcode(double until, ErrorText& err) {
+  using Read = robot::BarcodeScanner::Read;
   if (barcodePhase_ == 1) {  // turning the tube
     ActionStatus s = stepArm(until, err);
     if (s != ActionStatus::Succeeded) return s;
     act_ = Act::Barcode;
     barcodePhase_ = 0;
-    barcodeUntil_ = now_ + 0.25;
+    scanner_->trigger();
     return ActionStatus::Running;
   }
-  if (until < barcodeUntil_) {
-    now_ = until;
-    return ActionStatus::Running;
-  }
-  now_ = barcodeUntil_;
   const Dev& d = devs_[barcodeDev_];
-  const Eigen::Isometry3d e = (trueFrame(barcodeDev_) * devs_[barcodeDev_].frames.at("window")).inverse() * ctrl_->tcp();
-  const Tube& t = tubes_[heldTube_];
-  const double facing = wrap(t.labelAngle + yaw(e));
-  bool readable = t.barcode && lateral(e) <= d.window / 2 && std::abs(e.translation().z()) <= d.window / 2 && std::abs(facing) <= 30 * kDeg;
-  ++barcodeTries_;
-  if (opt_.fault == FaultKind::BarcodeUnreadable && faultCountdown_ > 0) {
-    --faultCountdown_;
-    note(fmt("fault: the scanner failed to read tube %s (%d more)", t.id.c_str(), faultCountdown_));
-    readable = false;
+  char code[64];
+  Read read;
+  // the scanner answers in its own time; the simulated clock runs in control periods meanwhile
+  while ((read = scanner_->poll(code, sizeof code)) == Read::Pending) {
+    if (now_ >= until) return ActionStatus::Running;
+    now_ = std::min(until, now_ + opt_.platformDt);
   }
-  if (readable) {
-    sample_.supernatantTube = t.id;
+  ++barcodeTries_;
+  if (read == Read::Fault) {
+    char why[160];
+    scanner_->healthDetail(why, sizeof why);
+    act_ = Act::None;
+    err.format("readbarcode %s: the scanner fails: %s", d.name.c_str(), why);
+    return ActionStatus::Failed;
+  }
+  if (read == Read::Code) {
+    sample_.supernatantTube = code;
     sample_.barcodeRead = true;
-    scans_.push_back({now_, d.name, t.id, t.content, barcodeTries_});
-    note(fmt("scanner read %s after %d tries", t.id.c_str(), barcodeTries_));
+    scans_.push_back({now_, d.name, code, heldTube_ >= 0 ? tubes_[heldTube_].content : std::string(), barcodeTries_});
+    note(fmt("scanner read %s after %d tries", code, barcodeTries_));
     act_ = Act::None;
     return ActionStatus::Succeeded;
   }
+  if (scanner_->lastSpoiled())
+    note(fmt("fault: the scanner failed to read tube %s (%d more)", scanner_->lastView().code.c_str(), scanner_->failuresLeft()));
   if (barcodeTries_ >= kBarcodeTries) {
     act_ = Act::None;
-    err.format("readbarcode %s: no barcode read in %d tries on tube %s (%s, label %.0f deg from the window, %.1f mm off)", d.name.c_str(),
-               barcodeTries_, t.id.c_str(), t.barcode ? "labelled" : "no label", facing / kDeg, lateral(e) * 1e3);
+    noteBarcodeView("gave up");
+    err.format("readbarcode %s: no barcode read in %d tries (the tube turned to every orientation the arm reaches in the window)", d.name.c_str(),
+               barcodeTries_);
     return ActionStatus::Failed;
   }
   // turn the tube about its axis to the next of 0, +30, -30, +60, ... +180 deg and read again;
@@ -1702,7 +1690,8 @@ std::string SimRobot::deviceSummary() const {
 }
 
 void SimRobot::settle() {
-  for (Dev& d : devs_) {
+  for (std::size_t i = 0; i < devs_.size(); ++i) {
+    Dev& d = devs_[i];
     if (d.kind == "centrifuge" && d.running && now_ - d.runStart >= d.runtime) {
       d.running = false;
       d.runStop = d.runStart + d.runtime;
@@ -1711,7 +1700,8 @@ void SimRobot::settle() {
         tubes_[t].spun += d.runtime;
         if (tubes_[t].content == "sample") {
           sample_.spunSeconds = tubes_[t].spun;
-          tubes_[t].content = tubes_[t].knownContents = "spun";
+          tubes_[t].content = "spun";
+          tracker_.placeNowHolds(static_cast<int>(i), 0, "spun");  // the centrifuge tells the robot its run ended
         }
       }
       note(fmt("centrifuge run of %.0f s ended", d.runtime));

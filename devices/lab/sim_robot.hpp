@@ -14,6 +14,8 @@
 #include "builtins/robot.hpp"
 #include "devices/common/result.hpp"
 #include "devices/lab/inventory.hpp"
+#include "devices/lab/sim_barcode_scanner.hpp"
+#include "devices/robot/sample_tracker.hpp"
 #include "runtime/vm/bytecode.hpp"
 #include "runtime/vm/vm.hpp"
 
@@ -204,7 +206,7 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   // The robot's inventory as a journal record: {"inventory": <inventory file>, "gripper": tube or null}.
   std::string inventoryJson() const override;
   const std::string& inventoryAtStart() const { return inventoryStart_; }
-  uint64_t inventoryRevision() const override { return inventoryRevision_; }  // counts its changes
+  uint64_t inventoryRevision() const override { return tracker_.revision(); }  // counts its changes
   // The inventory against the simulated lab: per device its full places, and where they differ.
   std::string inventoryReport() const;
   std::string inventoryOrigin() const;
@@ -255,8 +257,10 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   std::string where(int dev) const;
   void forgetMeasured();
   Eigen::Isometry3d believedFrame(int dev) const;
-  bool believedPlace(bool full, int& dev, int& place) const;
+  void startTracking();
   void trackInventory(const std::string& kind);
+  ScannerView scannerView() const;
+  void noteBarcodeView(const char* what);
   void note(std::string text);
 
   LabOptions opt_;
@@ -271,6 +275,8 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   std::unique_ptr<vision::VisionEngine> vision_;
   std::vector<std::unique_ptr<vision::SimCamera>> cameras_;  // per device (null if no model)
   std::unique_ptr<vision::LookWorker> looks_;  // after vision_ and cameras_: joined before they go
+  std::unique_ptr<SimBarcodeScanner> scanner_;  // the barcode backend: the robot side sees only robot::BarcodeScanner
+  robot::SampleTracker tracker_;  // the robot's inventory (sample tracking): never the simulation's truth
   std::vector<Dev> devs_;
   std::vector<Tube> tubes_;
   std::mt19937_64 rng_, faultRng_;
@@ -283,8 +289,6 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   int stationDev_ = -1;  // where the platform last stopped (a device index), -1 elsewhere
   Eigen::Isometry3d reported_ = Eigen::Isometry3d::Identity(), truth_ = Eigen::Isometry3d::Identity();  // platform poses (world)
   int heldTube_ = -1;
-  int believedHeld_ = -1;  // the tube the robot's inventory puts in the gripper
-  uint64_t inventoryRevision_ = 0;
   std::string inventoryStart_;
   // the running arm motion
   std::string motionKind_;
@@ -296,9 +300,8 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   double maxForce_ = 0;
   int stepCount_ = 0;
   double lastTcpSample_ = 0;
-  // barcode reading
+  // barcode reading: the tube held in the window, turned between reads
   int barcodeDev_ = -1, barcodeTries_ = 0, barcodePhase_ = 0;
-  double barcodeUntil_ = 0;
   Eigen::Isometry3d barcodeStart_ = Eigen::Isometry3d::Identity();
   // faults
   int faultCountdown_ = 0;    // fault-specific counter

@@ -182,3 +182,20 @@ TEST_CASE("a rack declared empty makes selectslot FULL fail, naming the device, 
   CHECK(r.world->robot().brakesOn());
   CHECK_FALSE(r.world->robot().platformMoving());
 }
+
+TEST_CASE("a barcode rack of unlabelled tubes: the scanner reads nothing, the robot turns the tube through every orientation and stops") {
+  // The inventory says the barcode rack's tubes carry no label: the robot cannot know that, and
+  // asks its barcode backend until it gives up; the lab's events say what the window showed.
+  const std::string file = R"({"format": 1, "devices": {"storage": {"fill": {}}, "cedexstorage": {"fill": {"type": "cedex"}},
+                                "barcodestorage": {"fill": {"type": "nunc"}}}})";
+  Run r = dryRun(parsed(file));
+  INFO(r.result.error, " at ", r.result.where);
+  CHECK_FALSE(r.result.ok);
+  CHECK(r.result.error.find("readbarcode scanner: no barcode read in 24 tries") != std::string::npos);
+  CHECK(r.result.where.find("HoldTubeScanner") != std::string::npos);
+  bool told = false;
+  for (const auto& e : r.world->robot().events()) told = told || e.find("scanner gave up: tube NU") != std::string::npos;
+  CHECK(told);
+  CHECK(r.world->robot().scans().empty());
+  CHECK(r.world->robot().brakesOn());
+}
