@@ -38,7 +38,9 @@ SimGripper::SimGripper(const SimWorld& world, const SimConfig& c) : world_(world
 void SimGripper::advance(double dt, const Eigen::Vector3d& tcp) {
   const double target = close_ ? 0.0 : openWidth_;
   double stopAt = target;
-  if (close_) {
+  if (!close_) heldWidth_ = 0;
+  if (close_ && heldWidth_ > 0) stopAt = heldWidth_;  // it moves with the fingers: no longer where it was grasped
+  if (close_ && heldWidth_ == 0) {
     for (const auto& o : world_.objects)
       if ((o.position - tcp).norm() < o.capture && o.width < state_.width + 1e-9) stopAt = std::max(stopAt, o.width);
   }
@@ -47,6 +49,7 @@ void SimGripper::advance(double dt, const Eigen::Vector3d& tcp) {
   state_.width = std::abs(d) <= step ? stopAt : state_.width + std::copysign(step, d);
   state_.moving = state_.width != stopAt;
   state_.grasped = close_ && !state_.moving && stopAt > 0.0;
+  if (state_.grasped) heldWidth_ = stopAt;
 }
 
 SimArm::SimArm(const ArmModel& m, const SimWorld& world, const Joints& q0, SimConfig c)

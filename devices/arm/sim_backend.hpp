@@ -72,11 +72,14 @@ class SimGripper final : public Gripper {
   GripperReading read() const override { return state_; }
   GripperHealth health() const override { return GripperHealth::Ok; }
   void advance(double dt, const Eigen::Vector3d& tcp);
+  // The object between the fingers slips out (the dry run's fault TubeDropped): they close fully.
+  void slip() { heldWidth_ = 0; }
 
  private:
   const SimWorld& world_;
   double openWidth_, speed_;
   bool close_ = false;
+  double heldWidth_ = 0;  // m: the object the fingers closed on, carried with them until they open
   GripperReading state_;
 };
 

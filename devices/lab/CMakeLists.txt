@@ -7,6 +7,7 @@ labseq_add_library(labseq_lab STATIC
   inventory.cpp
   robot_setup.cpp
   sim_barcode_scanner.cpp
+  sim_lab_devices.cpp
   sim_robot.cpp
   world.cpp
   report.cpp

@@ -35,6 +35,7 @@ constexpr double kGraspTolerance = 0.002;   // m: closing this far off the tube 
 constexpr double kRotorRunDown = 15.0;      // s after the stop button
 constexpr double kCamHeight = 0.14;         // m: the camera's viewing height at a taught pose
 constexpr int kBarcodeTries = 24;           // two turns of the tube
+constexpr double kCupOrTubeWidth = 0.0145;  // m between the fingers: below, a CEDEX cup (12 mm); above, a nunc tube (17 mm)
 
 Eigen::Isometry3d planar(double x, double y, double phi) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -512,6 +513,8 @@ Eigen::Isometry3d SimRobot::toolPose() const { return ctrl_->tcp(); }
 bool SimRobot::parked() const { return (ctrl_->joints() - model_->park).cwiseAbs().maxCoeff() < 0.05; }
 
 bool SimRobot::brakesOn() const { return simArm_->brakesEngaged(); }
+const arm::Gripper& SimRobot::gripper() const { return simArm_->gripper(); }
+robot::LabDevices& SimRobot::labDevices() { return labDevices_; }
 bool SimRobot::platformMoving() const {
   return std::abs(plat_->sim.wheelSpeedLeft()) > 1e-3 || std::abs(plat_->sim.wheelSpeedRight()) > 1e-3;
 }
@@ -823,6 +826,7 @@ bool SimRobot::checkMotion(std::string& why) {
     t.dropped = true;
     heldTube_ = -1;
     world_->objects.clear();
+    simArm_->gripper().slip();
     why = fmt("tube %s slipped out of the gripper (the gripper closed fully) at %s", t.id.c_str(), where(stationDev_).c_str());
     note("fault: " + why);
     return false;
@@ -968,7 +972,7 @@ void SimRobot::afterMotion() {
             sample_.spunSeconds = tubes_[t].spun;
             if (tubes_[t].spun >= 0.5 * d.runtime) {
               tubes_[t].content = "spun";
-              tracker_.placeNowHolds(pressDev_, 0, "spun");  // the centrifuge tells the robot its run spun the tube
+              labDevices_.reportAtPlace(pressDev_, 0, "spun");
             }
           }
         }
@@ -1002,7 +1006,7 @@ void SimRobot::afterMotion() {
       if (!seated && d.seatedSince >= 0) {
         if (heldTube_ >= 0 && now_ - d.seatedSince >= d.runtime && tubes_[heldTube_].content.empty()) {
           tubes_[heldTube_].content = "sample";
-          tracker_.heldNowHolds("sample");  // the sampler tells the robot it filled the tube
+          labDevices_.reportHeld(static_cast<int>(i), "sample");
           sample_.sampleTube = tubes_[heldTube_].id;
           sample_.sampled = true;
           note("sampler filled tube " + tubes_[heldTube_].id);
@@ -1026,7 +1030,7 @@ void SimRobot::afterMotion() {
           note("pipette took " + d.pipette + " from tube " + t.id);
         } else if (!d.pipette.empty() && t.content.empty()) {
           t.content = d.pipette;
-          tracker_.heldNowHolds(d.pipette);  // the pipette tells the robot what it gave
+          labDevices_.reportHeld(static_cast<int>(i), d.pipette);
           if (t.cedex) sample_.cedexTube = t.id;
           note("pipette gave " + d.pipette + " to tube " + t.id);
           d.pipette.clear();
@@ -1035,6 +1039,13 @@ void SimRobot::afterMotion() {
       }
     }
   }
+  readDeviceReports();
+}
+
+// The robot's side learns what the devices did to its tubes through robot::LabDevices only.
+void SimRobot::readDeviceReports() {
+  robot::DeviceReport r;
+  while (labDevices().nextReport(r)) tracker_.apply(r);
 }
 
 ActionStatus SimRobot::stepArm(double until, ErrorText& err) {
@@ -1641,8 +1652,7 @@ void SimRobot::halt() {
   if (!ctrl_->busy()) (void)ctrl_->armStop();
 }
 
-// The simulated sensors: the gripper's width tells a nunc tube from a CEDEX cup, the charger's
-// contacts tell docking, the arm's joint encoders and brakes tell the park position.
+// Notices for the operator, as they happened (an obstacle on the path, ...).
 bool SimRobot::nextNotice(builtins::Notice& out) {
   if (notices_.empty()) return false;
   out.set(notices_.front());
@@ -1650,9 +1660,13 @@ bool SimRobot::nextNotice(builtins::Notice& out) {
   return true;
 }
 
+// What the sensors say: the gripper's width tells a nunc tube from a CEDEX cup, the charger's
+// contacts tell docking, the arm's joint encoders and brakes tell the park position.
 builtins::Sensed SimRobot::sense() const {
   builtins::Sensed s;
-  s.gripperHolds = heldTube_ < 0 ? std::string() : std::string(tubes_[static_cast<std::size_t>(heldTube_)].cedex ? "cedex" : "nunc");
+  // The fingers stopped on something: its width tells a CEDEX cup (12 mm) from a nunc tube (17 mm).
+  const arm::GripperReading g = gripper().read();
+  s.gripperHolds = !g.grasped ? std::string() : std::string(g.width < kCupOrTubeWidth ? "cedex" : "nunc");
   bool docked = false;
   for (const auto& d : devs_)
     if (d.kind == "charger" && d.docked) docked = true;
@@ -1701,7 +1715,7 @@ void SimRobot::settle() {
         if (tubes_[t].content == "sample") {
           sample_.spunSeconds = tubes_[t].spun;
           tubes_[t].content = "spun";
-          tracker_.placeNowHolds(static_cast<int>(i), 0, "spun");  // the centrifuge tells the robot its run ended
+          labDevices_.reportAtPlace(static_cast<int>(i), 0, "spun");
         }
       }
       note(fmt("centrifuge run of %.0f s ended", d.runtime));
@@ -1718,6 +1732,7 @@ void SimRobot::settle() {
     sample_.cellCount = 2.4e6 * (1 + 0.1 * n(r));
     sample_.viability = std::min(99.5, 93.0 + 2.0 * n(r));
   }
+  readDeviceReports();
 }
 
 }  // namespace labseq::lab

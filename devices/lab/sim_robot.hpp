@@ -15,12 +15,14 @@
 #include "devices/common/result.hpp"
 #include "devices/lab/inventory.hpp"
 #include "devices/lab/sim_barcode_scanner.hpp"
+#include "devices/lab/sim_lab_devices.hpp"
 #include "devices/robot/sample_tracker.hpp"
 #include "runtime/vm/bytecode.hpp"
 #include "runtime/vm/vm.hpp"
 
 namespace labseq::arm {
 class ArmController;
+class Gripper;
 class SimArm;
 struct SimWorld;
 struct ArmModel;
@@ -256,6 +258,9 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   void keepSnapshot(Snapshot s, const vision::YuvFrame& frame);  // with the engine's regions of the last look
   std::string where(int dev) const;
   void forgetMeasured();
+  const arm::Gripper& gripper() const;  // the gripper backend (its reading, never the held tube)
+  robot::LabDevices& labDevices();      // the lab devices backend (their reports)
+  void readDeviceReports();
   Eigen::Isometry3d believedFrame(int dev) const;
   void startTracking();
   void trackInventory(const std::string& kind);
@@ -276,6 +281,7 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   std::vector<std::unique_ptr<vision::SimCamera>> cameras_;  // per device (null if no model)
   std::unique_ptr<vision::LookWorker> looks_;  // after vision_ and cameras_: joined before they go
   std::unique_ptr<SimBarcodeScanner> scanner_;  // the barcode backend: the robot side sees only robot::BarcodeScanner
+  SimLabDevices labDevices_;      // the lab's physics posts, the robot's side reads robot::LabDevices
   robot::SampleTracker tracker_;  // the robot's inventory (sample tracking): never the simulation's truth
   std::vector<Dev> devs_;
   std::vector<Tube> tubes_;

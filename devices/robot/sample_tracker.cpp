@@ -101,6 +101,16 @@ void SampleTracker::placeNowHolds(int dev, int place, std::string contents) {
   ++revision_;
 }
 
+void SampleTracker::apply(const DeviceReport& report) {
+  if (report.tube == DeviceReport::Tube::InGripper) {
+    heldNowHolds(report.contents);
+    return;
+  }
+  if (report.device < 0 || static_cast<std::size_t>(report.device) >= devices_.size()) return;
+  if (report.place < 0 || static_cast<std::size_t>(report.place) >= devices_[report.device].places.size()) return;
+  placeNowHolds(report.device, report.place, report.contents);
+}
+
 int SampleTracker::firstPlace(int dev, bool full) const {
   const auto& places = devices_[dev].places;
   for (std::size_t p = 0; p < places.size(); ++p)

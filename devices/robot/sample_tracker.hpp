@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "devices/robot/lab_devices.hpp"
+
 namespace labseq::robot {
 
 struct TrackedTube {
@@ -46,6 +48,7 @@ class SampleTracker {
   // What a device reports it did to a tube: to the tube the robot holds, or to the one at a place.
   void heldNowHolds(std::string contents);
   void placeNowHolds(int dev, int place, std::string contents);
+  void apply(const DeviceReport& report);  // one of the two, as the device said
 
   int held() const { return held_; }
   int at(int dev, int place) const { return devices_[dev].places[place].tube; }

@@ -203,3 +203,20 @@ TEST_CASE("gripper reports whether something was grasped") {
   CHECK(r.arm.grasped());
   CHECK(r.sim.gripper().read().width == doctest::Approx(0.016));
 }
+
+TEST_CASE("a grasped object moves with the fingers until they open, or until it slips") {
+  Rig r;
+  r.world.addObject(r.arm.tcp().translation(), 0.016);
+  REQUIRE(r.arm.startGripper(true).ok());
+  REQUIRE(r.run() == ActionStatus::Succeeded);
+  Eigen::Isometry3d away = r.arm.tcp();
+  away.translation().z() += 0.05;  // 5 cm: far beyond where the object was grasped
+  REQUIRE(r.arm.startMove(away).ok());
+  REQUIRE(r.run() == ActionStatus::Succeeded);
+  CHECK(r.sim.gripper().read().grasped);
+  CHECK(r.sim.gripper().read().width == doctest::Approx(0.016));
+  r.sim.gripper().slip();
+  r.sim.endPeriod(0.5);  // the fingers close on nothing
+  CHECK_FALSE(r.sim.gripper().read().grasped);
+  CHECK(r.sim.gripper().read().width < 0.001);
+}

@@ -1,4 +1,4 @@
-labseq_add_test(labseq_test_lab SOURCES test_lab.cpp test_sim_barcode_scanner.cpp LIBS labseq_lab labseq_runtime)
+labseq_add_test(labseq_test_lab SOURCES test_lab.cpp test_sim_barcode_scanner.cpp test_sim_lab_devices.cpp LIBS labseq_lab labseq_runtime)
 labseq_add_test(labseq_test_lab_report SOURCES test_report.cpp LIBS labseq_lab labseq_runtime)
 labseq_add_test(labseq_test_lab_inventory SOURCES test_inventory.cpp LIBS labseq_lab labseq_runtime labseq_state)
 

@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <nlohmann/json.hpp>
+#include <cstdio>
 #include <string>
 
 #include "devices/robot/sample_tracker.hpp"
@@ -124,4 +125,31 @@ TEST_CASE("the first full or free place, and a device that holds none") {
   CHECK(lab.tracker.holdsNone(empty));
   CHECK(lab.tracker.declaredEmpty(empty));
   CHECK(lab.record()["inventory"]["devices"]["cedexstorage"]["empty"] == true);
+}
+
+TEST_CASE("a device's report reaches the tube it names; one naming no place the robot knows is dropped") {
+  Lab lab;
+  DeviceReport spun;
+  spun.device = lab.rack;
+  spun.tube = DeviceReport::Tube::AtPlace;
+  spun.place = 1;
+  std::snprintf(spun.contents, sizeof spun.contents, "spun");
+  lab.tracker.apply(spun);
+  CHECK(lab.tracker.tube(lab.tubeB).contents == "spun");
+  DeviceReport wrong = spun;
+  wrong.place = 7;
+  std::snprintf(wrong.contents, sizeof wrong.contents, "sample");
+  lab.tracker.apply(wrong);
+  wrong.place = 1;
+  wrong.device = 9;
+  lab.tracker.apply(wrong);
+  CHECK(lab.tracker.tube(lab.tubeB).contents == "spun");
+  CHECK(lab.tracker.revision() == 1);
+  std::string why;
+  REQUIRE(lab.tracker.grasped(at(0.5, 0, 0), lab.here, why));
+  DeviceReport filled;
+  filled.device = lab.rack;
+  std::snprintf(filled.contents, sizeof filled.contents, "sample");
+  lab.tracker.apply(filled);
+  CHECK(lab.tracker.tube(lab.tubeA).contents == "sample");
 }
