@@ -8,6 +8,7 @@ labseq_add_library(labseq_lab STATIC
   robot_setup.cpp
   sim_barcode_scanner.cpp
   sim_lab_devices.cpp
+  sim_tool_camera.cpp
   sim_robot.cpp
   world.cpp
   report.cpp

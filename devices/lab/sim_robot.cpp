@@ -264,6 +264,9 @@ bool SimRobot::bind(const vm::Program& program, std::string& why) {
     const vision::DeviceLayout* layout = labData_->device(devs_[i].model);
     if (layout) cameras_[i] = std::make_unique<vision::SimCamera>(*labData_, *layout, vision::CameraModel{}, opt_.seed * 31 + i);
   }
+  std::vector<vision::SimCamera*> renderers;
+  for (const auto& c : cameras_) renderers.push_back(c.get());
+  toolCamera_ = std::make_unique<SimToolCamera>(std::move(renderers), [this] { return cameraScene(); });
 
   // --- places, then the tubes in them (from the inventory, or the built-in lab of docs/lab.md)
   tubes_.clear();
@@ -1116,13 +1119,26 @@ int SimRobot::visibleDevice(Eigen::Isometry3d& residual) const {
   return best;
 }
 
-namespace {
-struct Look {
-  vision::YuvFrame frame;
-  int dev = -1;
-  Eigen::Isometry3d residual = Eigen::Isometry3d::Identity();
-};
-}  // namespace
+// What the camera at the tool sees when a look is handed over (the simulation's truth, asked by
+// SimToolCamera only): the device in view, where it truly is, its rack slots, the model fault.
+CameraScene SimRobot::cameraScene() {
+  CameraScene s;
+  s.device = visibleDevice(s.residual);
+  if (s.device >= 0 && devs_[s.device].kind == "rack" && cameras_[s.device])
+    for (std::size_t p = 0; p < devs_[s.device].places.size(); ++p) cameras_[s.device]->setSlotFull(p, devs_[s.device].places[p].tube >= 0);
+  if (opt_.fault == FaultKind::ModelNotFound && faultCountdown_ > 0) {
+    // the labels in view at the n-th stop the camera looks at are covered, for that first look
+    const int stop = static_cast<int>(driveLog_.size());
+    if (lookStop_ != stop) {
+      lookStop_ = stop;
+      if (--faultCountdown_ == 0) {
+        s.covered = true;
+        note("fault: the labels of " + where(s.device) + " are covered");
+      }
+    }
+  }
+  return s;
+}
 
 void SimRobot::keepSnapshot(Snapshot s, const vision::YuvFrame& frame) {
   s.time = now_;
@@ -1143,14 +1159,13 @@ bool SimRobot::lookBusy(ErrorText& err) const {
   return true;
 }
 
-ActionStatus SimRobot::startLook(LookFor kind, bool submitted, int device, int seen, bool full, builtins::Displacement& out, ErrorText& err) {
+ActionStatus SimRobot::startLook(LookFor kind, bool submitted, int device, bool full, builtins::Displacement& out, ErrorText& err) {
   if (!submitted) {
     err.set(kLookBusy);
     return ActionStatus::Failed;
   }
   lookFor_ = kind;
   lookDev_ = device;
-  lookSeen_ = seen;
   lookFull_ = full;
   lookOut_ = &out;
   act_ = Act::Look;
@@ -1175,34 +1190,12 @@ ActionStatus SimRobot::finishLook(ErrorText& err) {
 ActionStatus SimRobot::lookForModel(uint32_t device, builtins::Displacement& out, ErrorText& err) {
   if (lookBusy(err)) return ActionStatus::Failed;
   now_ += kLookTime;
-  Eigen::Isometry3d res;
-  const int seen = visibleDevice(res);
   const Dev& want = devs_[device];
-  if (!cameras_[device]) {
+  if (vision_->matcher().find(want.model) < 0) {
     err.format("centermodel: device '%s' has no vision model '%s' in %s", want.name.c_str(), want.model.c_str(), opt_.modelDir.c_str());
     return ActionStatus::Failed;
   }
-  bool covered = seen < 0;
-  if (opt_.fault == FaultKind::ModelNotFound && faultCountdown_ > 0 && want.name != "") {
-    // count devices located (first look at each stop)
-    const int stop = static_cast<int>(driveLog_.size());
-    if (lookStop_ != stop) {
-      lookStop_ = stop;
-      if (--faultCountdown_ == 0) faultArmed_ = true;
-    }
-    if (faultArmed_) {
-      covered = true;
-      note("fault: the labels of " + want.name + " are covered");
-    }
-  }
-  vision::SimCamera& cam = *cameras_[seen >= 0 && !covered ? seen : device];
-  if (covered)
-    cam.setDisplacement({0.3, 0.0, 0.0});  // nothing of it in the field of view
-  else
-    cam.setResidual(res);  // the whole true residual: height and tilt too
-  if (seen >= 0 && devs_[seen].kind == "rack")
-    for (std::size_t p = 0; p < devs_[seen].places.size(); ++p) cam.setSlotFull(p, devs_[seen].places[p].tube >= 0);
-  return startLook(LookFor::Model, looks_->confirmModel(cam, want.model), static_cast<int>(device), seen, false, out, err);
+  return startLook(LookFor::Model, looks_->confirmModel(*toolCamera_, want.model), static_cast<int>(device), false, out, err);
 }
 
 ActionStatus SimRobot::finishModelLook(ErrorText& err) {
@@ -1238,26 +1231,16 @@ ActionStatus SimRobot::finishModelLook(ErrorText& err) {
 ActionStatus SimRobot::lookForRegion(uint32_t color, builtins::Displacement& out, ErrorText& err) {
   if (lookBusy(err)) return ActionStatus::Failed;
   now_ += kLookTime;
-  Eigen::Isometry3d res;
-  const int seen = visibleDevice(res);
-  const std::string& name = prog_->colors[color].name;
-  if (seen < 0) {
-    err.format("centerregion %s: no device in the camera's view at %s", name.c_str(), where(stationDev_).c_str());
-    return ActionStatus::Failed;
-  }
-  vision::SimCamera& cam = *cameras_[seen];
-  cam.setResidual(res);
-  return startLook(LookFor::Region, looks_->centerRegion(cam, name), static_cast<int>(color), seen, false, out, err);
+  return startLook(LookFor::Region, looks_->centerRegion(*toolCamera_, prog_->colors[color].name), static_cast<int>(color), false, out, err);
 }
 
 ActionStatus SimRobot::finishRegionLook(ErrorText& err) {
-  const int seen = lookSeen_;
   const std::string& name = prog_->colors[static_cast<std::size_t>(lookDev_)].name;
   const vision::YuvFrame& frame = looks_->outcome().frame;
   const Result<Eigen::Isometry3d>& r = *looks_->outcome().region;
   if (!opt_.snapshotDir.empty()) {
     Snapshot s;
-    s.device = devs_[seen].name;
+    s.device = where(stationDev_);
     s.what = "region";
     s.ok = r.ok();
     s.result = r ? name : r.error().message;
@@ -1274,7 +1257,7 @@ ActionStatus SimRobot::finishRegionLook(ErrorText& err) {
     keepSnapshot(std::move(s), frame);
   }
   if (!r) {
-    err.format("device %s: %s", devs_[seen].name.c_str(), r.error().message.c_str());
+    err.format("centerregion %s at %s: %s", name.c_str(), where(stationDev_).c_str(), r.error().message.c_str());
     return ActionStatus::Failed;
   }
   lookOut_->pose = *r;
@@ -1291,18 +1274,9 @@ ActionStatus SimRobot::lookForSlot(uint32_t device, bool full, builtins::Displac
                d.declaredEmpty ? ", which declares it empty" : "");
     return ActionStatus::Failed;
   }
-  Eigen::Isometry3d res;
-  const int seen = visibleDevice(res);
-  if (seen != static_cast<int>(device)) {
-    err.format("selectslot: the camera does not see %s (%s)", d.name.c_str(), seen < 0 ? "nothing in view" : devs_[seen].name.c_str());
-    return ActionStatus::Failed;
-  }
-  if (d.kind == "rack" && cameras_[device]) {
-    vision::SimCamera& cam = *cameras_[device];
-    cam.setResidual(res);
-    for (std::size_t p = 0; p < d.places.size(); ++p) cam.setSlotFull(p, d.places[p].tube >= 0);
+  if (d.kind == "rack" && vision_->matcher().find(d.model) >= 0) {  // the camera sees which slots hold a tube
     const vision::SlotState want = full ? vision::SlotState::Full : vision::SlotState::Free;
-    return startLook(LookFor::Slot, looks_->selectSlot(cam, d.model, want), static_cast<int>(device), seen, full, out, err);
+    return startLook(LookFor::Slot, looks_->selectSlot(*toolCamera_, d.model, want), static_cast<int>(device), full, out, err);
   }
   // Places the camera cannot see (under a lid): the robot's inventory says which are free or full,
   // the device block where they are in the device's frame; the scripts compose that with the frame

@@ -16,6 +16,7 @@
 #include "devices/lab/inventory.hpp"
 #include "devices/lab/sim_barcode_scanner.hpp"
 #include "devices/lab/sim_lab_devices.hpp"
+#include "devices/lab/sim_tool_camera.hpp"
 #include "devices/robot/sample_tracker.hpp"
 #include "runtime/vm/bytecode.hpp"
 #include "runtime/vm/vm.hpp"
@@ -238,7 +239,7 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   ActionStatus pollPlanning(double until, ErrorText& err);
   ActionStatus startArm(const char* what, const Result<>& planned, ErrorText& err);
   bool lookBusy(ErrorText& err) const;
-  ActionStatus startLook(LookFor kind, bool submitted, int device, int seen, bool full, builtins::Displacement& out, ErrorText& err);
+  ActionStatus startLook(LookFor kind, bool submitted, int device, bool full, builtins::Displacement& out, ErrorText& err);
   ActionStatus finishLook(ErrorText& err);
   ActionStatus finishModelLook(ErrorText& err);
   ActionStatus finishRegionLook(ErrorText& err);
@@ -255,6 +256,7 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   Eigen::Isometry3d trueFrame(int dev) const;
   Eigen::Isometry3d placePose(int dev, int place) const;  // true grip pose in the arm base frame
   int visibleDevice(Eigen::Isometry3d& residual) const;
+  CameraScene cameraScene();
   void keepSnapshot(Snapshot s, const vision::YuvFrame& frame);  // with the engine's regions of the last look
   std::string where(int dev) const;
   void forgetMeasured();
@@ -278,8 +280,9 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   std::unique_ptr<platform::DryRun> plat_;
   std::unique_ptr<vision::LabData> labData_;
   std::unique_ptr<vision::VisionEngine> vision_;
-  std::vector<std::unique_ptr<vision::SimCamera>> cameras_;  // per device (null if no model)
-  std::unique_ptr<vision::LookWorker> looks_;  // after vision_ and cameras_: joined before they go
+  std::vector<std::unique_ptr<vision::SimCamera>> cameras_;  // per device, the renderer of its labels (null if no layout)
+  std::unique_ptr<SimToolCamera> toolCamera_;  // the camera backend: the robot side sees only vision::Camera
+  std::unique_ptr<vision::LookWorker> looks_;  // after vision_ and the cameras: joined before they go
   std::unique_ptr<SimBarcodeScanner> scanner_;  // the barcode backend: the robot side sees only robot::BarcodeScanner
   SimLabDevices labDevices_;      // the lab's physics posts, the robot's side reads robot::LabDevices
   robot::SampleTracker tracker_;  // the robot's inventory (sample tracking): never the simulation's truth
@@ -318,7 +321,7 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   int lookStop_ = -1;
   // the look in flight (Act::Look): what for, the device wanted and seen, where its answer goes
   LookFor lookFor_ = LookFor::Model;
-  int lookDev_ = -1, lookSeen_ = -1;
+  int lookDev_ = -1;
   bool lookFull_ = false;
   builtins::Displacement* lookOut_ = nullptr;
 

@@ -9,6 +9,7 @@ bool LookWorker::submit(LookKind kind, Camera& camera, std::string_view target, 
   j.kind = kind;
   j.target = target;
   j.state = state;
+  camera.expose();  // the picture shows the scene now, not when the worker gets to it
   return slot_.submit();
 }
 
