@@ -4,6 +4,8 @@
 // so that each can be simulated or a driver. Implementations: SimArm (sim_backend.hpp); the real
 // PA-10 over ARCNET is out of scope (docs/arm.md says how to put another 7-DOF arm here).
 // Every call is made from the control step and must not block or allocate.
+#include <cstddef>
+
 #include "devices/arm/types.hpp"
 
 namespace labseq::arm {
@@ -18,6 +20,10 @@ class ArmBackend {
   virtual bool brakesEngaged() const = 0;
   // End of one control period of length dt: the simulation integrates, hardware flushes the bus.
   virtual void endPeriod(double dt) = 0;
+  // A protective stop the arm made on its own in the period just ended (a collision its joints
+  // felt, a servo fault): true once, with why NUL-terminated into why[0..size). The controller
+  // stops the action that runs and fails it with that reason.
+  virtual bool protectiveStop(char* why, std::size_t size) = 0;
 };
 
 }  // namespace labseq::arm

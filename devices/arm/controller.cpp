@@ -330,6 +330,8 @@ void ArmController::finish(ActionStatus result) {
 }
 
 ActionStatus ArmController::step() {
+  const bool ran = busy();
+  lastAction_ = mode_ == Mode::Gripper ? "gripper" : to_string(motion_.kind);
   backend_.readJoints(qMeas_);
   (void)forceTorque_.read(raw_);  // no new sample: the last one stands (the health check below stops a force move)
   wrench_ += cfg_.forceFilter * ((raw_ - tare_) - wrench_);
@@ -348,6 +350,13 @@ ActionStatus ArmController::step() {
   if (haltReq_.exchange(false, std::memory_order_acq_rel) &&
       (mode_ == Mode::Run || mode_ == Mode::Tare || mode_ == Mode::Settle)) {
     say("%s halted at %.0f%% of the path", to_string(motion_.kind), 100 * s_);
+    beginStop(ActionStatus::Failed);
+  }
+
+  if (grasped_ && (mode_ == Mode::Run || mode_ == Mode::Settle) && !gripper_.read().grasped) {
+    grasped_ = false;  // the fingers closed on nothing: what they held is gone
+    say("%s: what the gripper held slipped out of the gripper (the fingers closed on nothing) at %.0f%% of the path; the arm stopped",
+        to_string(motion_.kind), 100 * s_);
     beginStop(ActionStatus::Failed);
   }
 
@@ -476,7 +485,33 @@ ActionStatus ArmController::step() {
   }
   backend_.commandJoints(qCmd_, qdCmd_);
   backend_.endPeriod(cfg_.dt);
+  if (char why[200]; backend_.protectiveStop(why, sizeof why)) onProtectiveStop(why, ran);
   return result_;
+}
+
+// The arm stopped on its own in this period: the action that ran (or ended in it) fails with why.
+void ArmController::onProtectiveStop(const char* why, bool ran) {
+  switch (mode_) {
+    case Mode::Run:
+    case Mode::Tare:
+    case Mode::Settle:
+      say("%s: %s; the arm stopped", to_string(motion_.kind), why);
+      beginStop(ActionStatus::Failed);
+      break;
+    case Mode::Gripper:
+      say("gripper: %s; the arm stopped", why);
+      finish(ActionStatus::Failed);
+      break;
+    case Mode::Idle:
+      if (ran && result_ == ActionStatus::Succeeded) {  // it ended in this very period, on the stop
+        say("%s: %s; the arm stopped", lastAction_, why);
+        result_ = ActionStatus::Failed;
+      }
+      break;
+    case Mode::Stopping:  // already coming to rest for another reason, which it reports
+    case Mode::EStopped:
+      break;
+  }
 }
 
 }  // namespace labseq::arm

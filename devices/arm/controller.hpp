@@ -119,6 +119,7 @@ class ArmController {
   bool forceSensorFailed();
   void beginStop(ActionStatus result);
   void finish(ActionStatus result);
+  void onProtectiveStop(const char* why, bool ran);
   template <typename... A>
   void say(const char* fmt, A... a);
 
@@ -133,6 +134,7 @@ class ArmController {
   std::atomic<bool> haltReq_{false}, estopReq_{false}, planHaltReq_{false};
 
   Mode mode_ = Mode::Idle;
+  const char* lastAction_ = "";  // the action this step began with, for a protective stop that ends it
   ActionStatus result_ = ActionStatus::Idle;
   ActionStatus stopResult_ = ActionStatus::Failed;
   std::array<char, kMessageSize> msg_{};

@@ -1,6 +1,7 @@
 #include "devices/arm/sim_backend.hpp"
 
 #include "devices/arm/kinematics.hpp"
+#include "devices/common/copy_text.hpp"
 
 #include <cmath>
 
@@ -57,6 +58,13 @@ SimArm::SimArm(const ArmModel& m, const SimWorld& world, const Joints& q0, SimCo
 
 void SimArm::commandJoints(const Joints& q, const Joints& /*qd*/) { qCmd_ = q; }
 
+bool SimArm::protectiveStop(char* why, std::size_t size) {
+  if (!stopped_) return false;
+  stopped_ = false;
+  copyText(stopWhy_, why, size);
+  return true;
+}
+
 void SimArm::endPeriod(double dt) {
   t_ += dt;
   if (!brakes_) q_ += (qCmd_ - q_) * (1.0 - std::exp(-dt / cfg_.jointLag));
@@ -71,6 +79,7 @@ void SimArm::endPeriod(double dt) {
   contact_.head<3>() = tcp.linear().transpose() * f;
   contact_.tail<3>().setZero();
   gripper_.advance(dt, tcp.translation());
+  if (guard_ && !stopped_ && !guard_(tcp, stopWhy_)) stopped_ = true;
 }
 
 }  // namespace labseq::arm

@@ -9,6 +9,8 @@
 #include "devices/arm/pa10_model.hpp"
 
 #include <cstdint>
+#include <functional>
+#include <string>
 #include <vector>
 
 namespace labseq::arm {
@@ -93,6 +95,12 @@ class SimArm final : public ArmBackend {
   void setBrakes(bool engaged) override { brakes_ = engaged; }
   bool brakesEngaged() const override { return brakes_; }
   void endPeriod(double dt) override;
+  bool protectiveStop(char* why, std::size_t size) override;
+
+  // The world the arm moves in, asked at the end of every period with the TCP reached: false with
+  // why is a collision, and the arm makes its protective stop. A lab's physics sets it (lab::SimRobot).
+  using Guard = std::function<bool(const Eigen::Isometry3d& tcp, std::string& why)>;
+  void setGuard(Guard guard) { guard_ = std::move(guard); }
 
   SimForceTorque& forceTorque() { return fts_; }
   SimGripper& gripper() { return gripper_; }
@@ -111,6 +119,9 @@ class SimArm final : public ArmBackend {
   SimForceTorque fts_;
   SimGripper gripper_;
   double t_ = 0;
+  Guard guard_;
+  std::string stopWhy_;  // the protective stop not yet reported
+  bool stopped_ = false;
 };
 
 }  // namespace labseq::arm

@@ -446,6 +446,7 @@ bool SimRobot::bind(const vm::Program& program, std::string& why) {
   sc.seed = opt_.seed;
   simArm_ = std::make_unique<arm::SimArm>(*model_, *world_, model_->park, sc);
   simArm_->setBrakes(true);
+  simArm_->setGuard([this](const Eigen::Isometry3d& tcp, std::string& reason) { return guardArm(tcp, reason); });
   arm::ControllerConfig cc;
   cc.dt = opt_.armDt;
   ctrl_ = std::make_unique<arm::ArmController>(*simArm_, simArm_->forceTorque(), simArm_->gripper(), *model_, cc);
@@ -645,7 +646,7 @@ ActionStatus SimRobot::startArm(const char* what, const Result<>& planned, Error
   act_ = Act::Arm;
   motionKind_ = what;
   maxForce_ = 0;
-  stepCount_ = 0;
+  guardPeriods_ = 0;
   ArmMotionRecord r;
   r.start = now_;
   r.kind = what;
@@ -821,18 +822,17 @@ ActionStatus SimRobot::popSpeed(ErrorText& err) {
 }
 
 // Physical checks along an arm motion: a held tube entering a place, the needle entering a tube.
-bool SimRobot::checkMotion(std::string& why) {
-  const Eigen::Isometry3d tcp = ctrl_->tcp();
+bool SimRobot::checkMotion(const Eigen::Isometry3d& tcp, std::string& why) {
   if (faultArmed_ && heldTube_ >= 0 && now_ - armLog_.back().start > 0.3) {
+    // the tube slips out: the fingers close on nothing, which the robot's gripper reading tells it
     faultArmed_ = false;
     Tube& t = tubes_[heldTube_];
     t.dropped = true;
     heldTube_ = -1;
     world_->objects.clear();
     simArm_->gripper().slip();
-    why = fmt("tube %s slipped out of the gripper (the gripper closed fully) at %s", t.id.c_str(), where(stationDev_).c_str());
-    note("fault: " + why);
-    return false;
+    note(fmt("fault: tube %s slipped out of the gripper at %s", t.id.c_str(), where(stationDev_).c_str()));
+    return true;
   }
   for (std::size_t i = 0; i < devs_.size(); ++i) {
     if (!sameStation(static_cast<int>(i), stationDev_)) continue;
@@ -1056,46 +1056,38 @@ ActionStatus SimRobot::stepArm(double until, ErrorText& err) {
   while (now_ < until) {
     ActionStatus st = ctrl_->step();
     now_ += dt;
-    ++stepCount_;
-    const double f = ctrl_->wrench().head<3>().norm();
-    if (f > maxForce_) maxForce_ = f;
     if (opt_.record && now_ - lastTcpSample_ >= 0.02) {
       armLog_.back().tcp.push_back(ctrl_->tcp().translation());
       lastTcpSample_ = now_;
     }
-    if (st != ActionStatus::Running) {
-      armLog_.back().end = now_;
-      if (halting_) {
-        halting_ = false;
-        act_ = Act::None;
-        err.format("%s", pendingFailure_.c_str());
-        pendingFailure_.clear();
-        return ActionStatus::Failed;
-      }
-      if (st == ActionStatus::Failed) {
-        act_ = Act::None;
-        err.format("%s (the arm at %s)", ctrl_->message(), where(stationDev_).c_str());
-        return ActionStatus::Failed;
-      }
-      afterMotion();
-      act_ = Act::None;
-      if (!pendingFailure_.empty()) {
-        err.format("%s", pendingFailure_.c_str());
-        pendingFailure_.clear();
-        return ActionStatus::Failed;
-      }
-      return ActionStatus::Succeeded;
+    if (st == ActionStatus::Running) continue;
+    armLog_.back().end = now_;
+    act_ = Act::None;
+    if (st == ActionStatus::Failed) {
+      // a tube the gripper no longer holds fell: it is in no place the robot knows
+      if (tracker_.held() != robot::SampleTracker::kNone && !gripper().read().grasped) tracker_.lost();
+      err.format("%s (the arm at %s)", ctrl_->message(), where(stationDev_).c_str());
+      return ActionStatus::Failed;
     }
-    if (!halting_ && stepCount_ % 5 == 0) {
-      std::string why;
-      if (!checkMotion(why)) {
-        pendingFailure_ = motionKind_ + ": " + why + "; the arm stopped";
-        halting_ = true;
-        ctrl_->halt();
-      }
+    afterMotion();
+    if (!pendingFailure_.empty()) {
+      err.format("%s", pendingFailure_.c_str());
+      pendingFailure_.clear();
+      return ActionStatus::Failed;
     }
+    return ActionStatus::Succeeded;
   }
   return ActionStatus::Running;
+}
+
+// The lab's physics behind the arm backend, at the end of every control period: the largest true
+// force of the motion (a button pressed), and every 5 periods the checks of checkMotion, whose
+// failure is a collision the arm's protective stop answers.
+bool SimRobot::guardArm(const Eigen::Isometry3d& tcp, std::string& why) {
+  const bool moving = act_ == Act::Arm || (act_ == Act::Barcode && barcodePhase_ == 1);
+  if (!moving) return true;
+  maxForce_ = std::max(maxForce_, simArm_->trueWrench().head<3>().norm());
+  return ++guardPeriods_ % 5 != 0 || checkMotion(tcp, why);
 }
 
 // ------------------------------------------------------------------------------------------ vision
@@ -1622,7 +1614,6 @@ void SimRobot::halt() {
     reported_ = pose3(plat_->platform.pose());
   }
   act_ = Act::None;
-  halting_ = false;
   if (!ctrl_->busy()) (void)ctrl_->armStop();
 }
 

@@ -249,7 +249,8 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   ActionStatus stepArm(double until, ErrorText& err);
   ActionStatus stepPlatform(double until, ErrorText& err);
   ActionStatus stepBarcode(double until, ErrorText& err);
-  bool checkMotion(std::string& why);     // physical checks while the arm moves
+  bool guardArm(const Eigen::Isometry3d& tcp, std::string& why);  // behind the arm backend, every period
+  bool checkMotion(const Eigen::Isometry3d& tcp, std::string& why);  // physical checks while the arm moves
   void afterMotion();
   int atStation() const;                  // device the platform stands at, or -1
   bool sameStation(int a, int b) const;
@@ -294,7 +295,6 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   Act act_ = Act::None;
   double actEnd_ = 0;
   std::string pendingFailure_;
-  bool halting_ = false;
   int stationDev_ = -1;  // where the platform last stopped (a device index), -1 elsewhere
   Eigen::Isometry3d reported_ = Eigen::Isometry3d::Identity(), truth_ = Eigen::Isometry3d::Identity();  // platform poses (world)
   int heldTube_ = -1;
@@ -307,7 +307,7 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   bool pressing_ = false;     // an fmove against a button
   int pressDev_ = -1;
   double maxForce_ = 0;
-  int stepCount_ = 0;
+  int guardPeriods_ = 0;
   double lastTcpSample_ = 0;
   // barcode reading: the tube held in the window, turned between reads
   int barcodeDev_ = -1, barcodeTries_ = 0, barcodePhase_ = 0;

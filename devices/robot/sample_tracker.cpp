@@ -101,6 +101,12 @@ void SampleTracker::placeNowHolds(int dev, int place, std::string contents) {
   ++revision_;
 }
 
+void SampleTracker::lost() {
+  if (held_ == kNone) return;
+  held_ = kNone;
+  ++revision_;
+}
+
 void SampleTracker::apply(const DeviceReport& report) {
   if (report.tube == DeviceReport::Tube::InGripper) {
     heldNowHolds(report.contents);

@@ -49,6 +49,8 @@ class SampleTracker {
   void heldNowHolds(std::string contents);
   void placeNowHolds(int dev, int place, std::string contents);
   void apply(const DeviceReport& report);  // one of the two, as the device said
+  // The gripper no longer holds the tube it held (it slipped out): it is in no place the robot knows.
+  void lost();
 
   int held() const { return held_; }
   int at(int dev, int place) const { return devices_[dev].places[place].tube; }

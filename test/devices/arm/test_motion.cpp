@@ -4,6 +4,7 @@
 
 #include <numbers>
 #include <string>
+#include <utility>
 
 using namespace labseq::arm;
 using labseq::ActionStatus;
@@ -219,4 +220,49 @@ TEST_CASE("a grasped object moves with the fingers until they open, or until it 
   r.sim.endPeriod(0.5);  // the fingers close on nothing
   CHECK_FALSE(r.sim.gripper().read().grasped);
   CHECK(r.sim.gripper().read().width < 0.001);
+}
+
+TEST_CASE("a protective stop of the arm backend fails the motion with its reason, and the arm comes to rest") {
+  Rig r;
+  const Eigen::Isometry3d start = r.arm.tcp();
+  r.sim.setGuard([&](const Eigen::Isometry3d& tcp, std::string& why) {
+    if ((tcp.translation() - start.translation()).norm() < 0.02) return true;
+    why = "collision: the tool met the bench";
+    return false;
+  });
+  REQUIRE(r.arm.startMove(r.shifted({0.10, 0, 0})).ok());
+  CHECK(r.run() == ActionStatus::Failed);
+  const std::string message = r.arm.message();
+  CHECK(message.find("move: collision: the tool met the bench; the arm stopped") == 0);
+  CHECK_FALSE(r.arm.busy());
+  const double moved = (r.arm.tcp().translation() - start.translation()).norm();
+  CHECK(moved > 0.02);
+  CHECK(moved < 0.06);  // stopped on the way, well short of the 10 cm goal
+  char why[64];
+  CHECK_FALSE(r.sim.protectiveStop(why, sizeof why));  // reported once
+
+  // A stop while nothing runs is reported and fails nothing later.
+  bool stop = true;
+  r.sim.setGuard([&](const Eigen::Isometry3d&, std::string& reason) {
+    reason = "a bump while idle";
+    return !std::exchange(stop, false);
+  });
+  CHECK(r.arm.step() == ActionStatus::Failed);  // idle: the last result stands
+  REQUIRE(r.arm.startMove(r.shifted({0, 0.03, 0})).ok());
+  CHECK(r.run() == ActionStatus::Succeeded);
+}
+
+TEST_CASE("a held object slipping out during a motion stops it: the gripper's reading tells") {
+  Rig r;
+  r.world.addObject(r.arm.tcp().translation(), 0.016);
+  REQUIRE(r.arm.startGripper(true).ok());
+  REQUIRE(r.run() == ActionStatus::Succeeded);
+  REQUIRE(r.arm.grasped());
+  REQUIRE(r.arm.startMove(r.shifted({0, 0, 0.10})).ok());
+  for (int i = 0; i < 200; ++i) REQUIRE(r.arm.step() == ActionStatus::Running);
+  r.world.objects.clear();  // it is gone from where it was grasped, and from the fingers
+  r.sim.gripper().slip();
+  CHECK(r.run() == ActionStatus::Failed);
+  CHECK(std::string(r.arm.message()).find("move: what the gripper held slipped out of the gripper") == 0);
+  CHECK_FALSE(r.arm.grasped());
 }
