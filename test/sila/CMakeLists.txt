@@ -45,6 +45,6 @@ if(TARGET labseq AND DEFINED LABSEQ_SILA_PROTOS)
                    --fdl-to-proto ${CMAKE_SOURCE_DIR}/runtime/sila/fdl_to_proto.py --schema ${fdl_schema}
                    --work ${sila_tmp}/client
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(labseq_test_sila_client PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
+  set_tests_properties(labseq_test_sila_client PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 COST 500
     ENVIRONMENT "PYTHONPYCACHEPREFIX=${CMAKE_BINARY_DIR}/pycache")
 endif()
