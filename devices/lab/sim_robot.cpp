@@ -15,9 +15,7 @@
 #include "devices/arm/pa10_model.hpp"
 #include "devices/arm/sim_backend.hpp"
 #include "devices/vision/engine.hpp"
-#include "devices/vision/image_io.hpp"
 #include "devices/vision/lab_data.hpp"
-#include "devices/vision/look_worker.hpp"
 #include "devices/vision/sim_camera.hpp"
 #include "devices/lab/quantity.hpp"
 #include "devices/platform/can_protocol.hpp"
@@ -242,7 +240,6 @@ bool SimRobot::bind(const vm::Program& program, std::string& why) {
   }
   looks_.reset();  // a look still in flight finishes before its engine and cameras go
   vision_ = std::make_unique<vision::VisionEngine>(std::move(*colors));
-  looks_ = std::make_unique<vision::LookWorker>(*vision_);
   if (auto st = vision_->loadModels(opt_.modelDir); !st) {
     why = st.error().message;
     return false;
@@ -267,6 +264,7 @@ bool SimRobot::bind(const vm::Program& program, std::string& why) {
   std::vector<vision::SimCamera*> renderers;
   for (const auto& c : cameras_) renderers.push_back(c.get());
   toolCamera_ = std::make_unique<SimToolCamera>(std::move(renderers), [this] { return cameraScene(); });
+  looks_ = std::make_unique<robot::Looks>(*vision_, *toolCamera_, opt_.snapshotDir);
 
   // --- places, then the tubes in them (from the inventory, or the built-in lab of docs/lab.md)
   tubes_.clear();
@@ -518,6 +516,11 @@ bool SimRobot::parked() const { return (ctrl_->joints() - model_->park).cwiseAbs
 
 bool SimRobot::brakesOn() const { return simArm_->brakesEngaged(); }
 const arm::Gripper& SimRobot::gripper() const { return simArm_->gripper(); }
+
+const std::vector<Snapshot>& SimRobot::snapshots() const {
+  static const std::vector<Snapshot> none;
+  return looks_ ? looks_->snapshots() : none;
+}
 robot::LabDevices& SimRobot::labDevices() { return labDevices_; }
 bool SimRobot::platformMoving() const {
   return std::abs(plat_->sim.wheelSpeedLeft()) > 1e-3 || std::abs(plat_->sim.wheelSpeedRight()) > 1e-3;
@@ -1132,143 +1135,66 @@ CameraScene SimRobot::cameraScene() {
   return s;
 }
 
-void SimRobot::keepSnapshot(Snapshot s, const vision::YuvFrame& frame) {
-  s.time = now_;
-  s.file = fmt("%s/look%03zu_%s.png", opt_.snapshotDir.c_str(), snapshots_.size(), s.device.c_str());
-  s.width = frame.width();
-  s.height = frame.height();
-  for (const vision::Region& g : vision_->regions()) s.regions.push_back({g.x, g.y, g.area, vision_->colors().color(g.color).name});
-  if (vision::saveImage(frame, s.file)) snapshots_.push_back(std::move(s));
-}
-
-// A look renders the camera's frame and runs the engine on the vision worker (no simulated time
-// passes there): begin prepares the camera, poll() collects the answer (finishLook).
-constexpr const char* kLookBusy = "vision: the camera is still busy with a cancelled look; look again";
-
+// A look is handed to the robot's vision (robot::Looks, on its worker: no simulated time passes
+// there) and collected by poll(); a model look tells the robot where the device is.
 bool SimRobot::lookBusy(ErrorText& err) const {
   if (!looks_->busy()) return false;
-  err.set(kLookBusy);
+  err.set("vision: the camera is still busy with a cancelled look; look again");
   return true;
 }
 
-ActionStatus SimRobot::startLook(LookFor kind, bool submitted, int device, bool full, builtins::Displacement& out, ErrorText& err) {
-  if (!submitted) {
-    err.set(kLookBusy);
-    return ActionStatus::Failed;
-  }
-  lookFor_ = kind;
-  lookDev_ = device;
-  lookFull_ = full;
-  lookOut_ = &out;
-  act_ = Act::Look;
-  return ActionStatus::Running;
+ActionStatus SimRobot::startLook(ActionStatus begun) {
+  if (begun == ActionStatus::Running) act_ = Act::Look;
+  return begun;
 }
 
 ActionStatus SimRobot::finishLook(ErrorText& err) {
+  const ActionStatus st = looks_->poll(now_, err);
+  if (st == ActionStatus::Running) return st;
   act_ = Act::None;
-  const vision::LookOutcome& o = looks_->outcome();
-  if (!o.grabbed) {
-    err.format("camera: %s", o.grabbed.error().message.c_str());
-    return ActionStatus::Failed;
+  if (st == ActionStatus::Succeeded && lookModel_) {
+    // The robot now knows where the device is (its inventory's places follow it): the tool at the
+    // look, the displacement seen, and back up from the viewing height to the labels.
+    devs_[lookDev_].seenFrame = ctrl_->tcp() * lookOut_->pose * translation(0, 0, kCamHeight);
+    devs_[lookDev_].seen = true;
   }
-  switch (lookFor_) {
-    case LookFor::Model: return finishModelLook(err);
-    case LookFor::Region: return finishRegionLook(err);
-    case LookFor::Slot: return finishSlotLook(err);
-  }
-  return ActionStatus::Failed;
+  return st;
 }
 
 ActionStatus SimRobot::lookForModel(uint32_t device, builtins::Displacement& out, ErrorText& err) {
   if (lookBusy(err)) return ActionStatus::Failed;
   now_ += kLookTime;
   const Dev& want = devs_[device];
-  if (vision_->matcher().find(want.model) < 0) {
+  if (!looks_->knowsModel(want.model)) {
     err.format("centermodel: device '%s' has no vision model '%s' in %s", want.name.c_str(), want.model.c_str(), opt_.modelDir.c_str());
     return ActionStatus::Failed;
   }
-  return startLook(LookFor::Model, looks_->confirmModel(*toolCamera_, want.model), static_cast<int>(device), false, out, err);
-}
-
-ActionStatus SimRobot::finishModelLook(ErrorText& err) {
-  const Dev& want = devs_[lookDev_];
-  const vision::YuvFrame& frame = looks_->outcome().frame;
-  const Result<vision::Confirmation>& c = *looks_->outcome().model;
-  if (!opt_.snapshotDir.empty()) {
-    Snapshot s;
-    s.device = want.name;
-    s.what = "model";
-    s.ok = c.ok();
-    s.result = c ? "LSE " + vision::formatPixels(c->lse) : c.error().message;
-    // the wanted model where the match put it (also when the match was refused: it shows why)
-    if (const int m = vision_->matcher().find(want.model); m >= 0 && vision_->analyse(frame).ok())
-      for (const vision::DeviceMatch& dm : vision_->ranking())
-        if (dm.model == m && dm.found)
-          for (const vision::ModelPoint& p : vision_->matcher().model(m).points) s.modelPoints.push_back(vision_->matcher().project(dm.fit, p.x, p.y));
-    keepSnapshot(std::move(s), frame);
-  }
-  if (!c) {
-    err.format("device %s: %s", want.name.c_str(), c.error().message.c_str());
-    return ActionStatus::Failed;
-  }
-  lookOut_->pose = c->displacement;
-  lookOut_->lse = c->lse;
-  // The robot now knows where the device is (its inventory's places follow it): the tool at the
-  // look, the displacement seen, and back up from the viewing height to the labels.
-  devs_[lookDev_].seenFrame = ctrl_->tcp() * c->displacement * translation(0, 0, kCamHeight);
-  devs_[lookDev_].seen = true;
-  return ActionStatus::Succeeded;
+  lookDev_ = static_cast<int>(device);
+  lookModel_ = true;
+  lookOut_ = &out;
+  return startLook(looks_->beginModel(want.name, want.model, out, err));
 }
 
 ActionStatus SimRobot::lookForRegion(uint32_t color, builtins::Displacement& out, ErrorText& err) {
   if (lookBusy(err)) return ActionStatus::Failed;
   now_ += kLookTime;
-  return startLook(LookFor::Region, looks_->centerRegion(*toolCamera_, prog_->colors[color].name), static_cast<int>(color), false, out, err);
-}
-
-ActionStatus SimRobot::finishRegionLook(ErrorText& err) {
-  const std::string& name = prog_->colors[static_cast<std::size_t>(lookDev_)].name;
-  const vision::YuvFrame& frame = looks_->outcome().frame;
-  const Result<Eigen::Isometry3d>& r = *looks_->outcome().region;
-  if (!opt_.snapshotDir.empty()) {
-    Snapshot s;
-    s.device = where(stationDev_);
-    s.what = "region";
-    s.ok = r.ok();
-    s.result = r ? name : r.error().message;
-    if (r) {  // the centred region: the one of that color nearest the image centre
-      const vision::CameraModel& cm = vision_->camera();
-      const int want = vision_->colors().find(name);
-      double best = 1e300;
-      for (const vision::Region& g : vision_->regions())
-        if (g.color == want && std::hypot(g.x - cm.cx, g.y - cm.cy) < best) {
-          best = std::hypot(g.x - cm.cx, g.y - cm.cy);
-          s.target = {g.x, g.y};
-        }
-    }
-    keepSnapshot(std::move(s), frame);
-  }
-  if (!r) {
-    err.format("centerregion %s at %s: %s", name.c_str(), where(stationDev_).c_str(), r.error().message.c_str());
-    return ActionStatus::Failed;
-  }
-  lookOut_->pose = *r;
-  lookOut_->lse = 0;
-  return ActionStatus::Succeeded;
+  lookModel_ = false;
+  return startLook(looks_->beginRegion(prog_->colors[color].name, stationDev_ >= 0 ? std::string_view(devs_[stationDev_].name) : "no device", out, err));
 }
 
 ActionStatus SimRobot::lookForSlot(uint32_t device, bool full, builtins::Displacement& out, ErrorText& err) {
   if (lookBusy(err)) return ActionStatus::Failed;
   now_ += kLookTime;
   Dev& d = devs_[device];
+  lookModel_ = false;
   if (full && !d.places.empty() && tracker_.holdsNone(static_cast<int>(device))) {
     err.format("selectslot %s FULL: %s holds no tube by the inventory (%s)%s", d.name.c_str(), d.name.c_str(), inventoryOrigin().c_str(),
                d.declaredEmpty ? ", which declares it empty" : "");
     return ActionStatus::Failed;
   }
-  if (d.kind == "rack" && vision_->matcher().find(d.model) >= 0) {  // the camera sees which slots hold a tube
-    const vision::SlotState want = full ? vision::SlotState::Full : vision::SlotState::Free;
-    return startLook(LookFor::Slot, looks_->selectSlot(*toolCamera_, d.model, want), static_cast<int>(device), full, out, err);
+  if (d.kind == "rack" && looks_->knowsModel(d.model)) {  // the camera sees which slots hold a tube
+    lookDev_ = static_cast<int>(device);
+    return startLook(looks_->beginSlot(d.name, d.model, full, out, err));
   }
   // Places the camera cannot see (under a lid): the robot's inventory says which are free or full,
   // the device block where they are in the device's frame; the scripts compose that with the frame
@@ -1281,33 +1207,6 @@ ActionStatus SimRobot::lookForSlot(uint32_t device, bool full, builtins::Displac
   err.format("selectslot: %s has no %s place by the inventory (%s; %zu places)", d.name.c_str(), full ? "full" : "free",
              inventoryOrigin().c_str(), d.places.size());
   return ActionStatus::Failed;
-}
-
-ActionStatus SimRobot::finishSlotLook(ErrorText& err) {
-  const Dev& d = devs_[lookDev_];
-  const bool full = lookFull_;
-  const vision::YuvFrame& frame = looks_->outcome().frame;
-  const Result<vision::SlotSelection>& s = *looks_->outcome().slot;
-  if (!opt_.snapshotDir.empty()) {
-    Snapshot sn;
-    sn.device = d.name;
-    sn.what = "slot";
-    sn.ok = s.ok();
-    sn.result = s ? fmt("%s slot %d", full ? "full" : "free", s->slot + 1) : s.error().message;
-    if (s) {
-      const vision::Model& m = vision_->matcher().model(vision_->matcher().find(d.model));
-      for (const vision::ModelPoint& p : m.points) sn.modelPoints.push_back(vision_->matcher().project(s->device.fit, p.x, p.y));
-      if (s->slot >= 0 && static_cast<std::size_t>(s->slot) < m.slots.size())
-        sn.target = vision_->matcher().project(s->device.fit, m.slots[s->slot].x, m.slots[s->slot].y);
-    }
-    keepSnapshot(std::move(sn), frame);
-  }
-  if (!s) {
-    err.format("device %s: %s", d.name.c_str(), s.error().message.c_str());
-    return ActionStatus::Failed;
-  }
-  lookOut_->pose = s->pose;
-  return ActionStatus::Succeeded;
 }
 
 // ------------------------------------------------------------------------------------------ platform
@@ -1579,7 +1478,7 @@ ActionStatus SimRobot::poll(ErrorText& err) {
   switch (act_) {
     case Act::None: return ActionStatus::Succeeded;
     case Act::Planning: return pollPlanning(until, err);
-    case Act::Look: return looks_->poll() == ActionStatus::Running ? ActionStatus::Running : finishLook(err);
+    case Act::Look: return finishLook(err);
     case Act::Arm: return stepArm(until, err);
     case Act::Platform: return stepPlatform(until, err);
     case Act::Barcode: return stepBarcode(until, err);

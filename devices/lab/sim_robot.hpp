@@ -17,6 +17,7 @@
 #include "devices/lab/sim_barcode_scanner.hpp"
 #include "devices/lab/sim_lab_devices.hpp"
 #include "devices/lab/sim_tool_camera.hpp"
+#include "devices/robot/looks.hpp"
 #include "devices/robot/sample_tracker.hpp"
 #include "runtime/vm/bytecode.hpp"
 #include "runtime/vm/vm.hpp"
@@ -35,10 +36,8 @@ struct Pose2;
 }  // namespace labseq::platform
 namespace labseq::vision {
 class VisionEngine;
-class LookWorker;
 class SimCamera;
 struct LabData;
-struct YuvFrame;
 }  // namespace labseq::vision
 
 namespace labseq::lab {
@@ -120,24 +119,9 @@ struct PlatformRecord {
   double dx = 0, dy = 0, dphi = 0;                   // reported deviation
 };
 
-// What the vision engine found in a look, in the image's luma pixels (for the report's overlay).
-struct SnapshotRegion {
-  double x = 0, y = 0, area = 0;  // centre of gravity and area
-  std::string color;
-};
-
-struct Snapshot {  // a vision look, for the report
-  double time = 0;
-  std::string device;
-  std::string what;   // the kind of look: "model" (centermodel, confirmmodel), "region" (centerregion), "slot" (selectslot)
-  std::string file;   // PNG written when LabOptions::snapshotDir is set
-  int width = 0, height = 0;                 // of the image
-  std::vector<SnapshotRegion> regions;       // every region the engine found
-  std::vector<Eigen::Vector2d> modelPoints;  // the wanted model's points where the match put them (empty: no match)
-  Eigen::Vector2d target{-1, -1};            // centerregion: the region it centres; selectslot: the chosen slot (image px)
-  std::string result;                        // "LSE 0.42 px", "slot 3" or the engine's refusal
-  bool ok = false;
-};
+// The robot's vision looks, kept for the report (devices/robot/looks.hpp).
+using robot::Snapshot;
+using robot::SnapshotRegion;
 
 struct ScanRecord {  // a barcode read by a scanner
   double time = 0;
@@ -204,7 +188,7 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   const std::vector<std::string>& events() const { return events_; }  // fault and recovery notes
   const std::vector<ArmMotionRecord>& armMotions() const { return armLog_; }
   const std::vector<PlatformRecord>& drives() const { return driveLog_; }
-  const std::vector<Snapshot>& snapshots() const { return snapshots_; }
+  const std::vector<Snapshot>& snapshots() const;
   std::string deviceSummary() const;  // one line per device: its physical state
   // The robot's inventory as a journal record: {"inventory": <inventory file>, "gripper": tube or null}.
   std::string inventoryJson() const override;
@@ -234,16 +218,12 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   // Planning and Look run on worker threads (the arm's planner, the vision look) and take no
   // simulated time of their own: poll() collects them.
   enum class Act : uint8_t { None, Planning, Arm, Platform, Wait, Barcode, Look };
-  enum class LookFor : uint8_t { Model, Region, Slot };
   ActionStatus requestArm(const char* what, const Result<>& requested, ErrorText& err);
   ActionStatus pollPlanning(double until, ErrorText& err);
   ActionStatus startArm(const char* what, const Result<>& planned, ErrorText& err);
   bool lookBusy(ErrorText& err) const;
-  ActionStatus startLook(LookFor kind, bool submitted, int device, bool full, builtins::Displacement& out, ErrorText& err);
+  ActionStatus startLook(ActionStatus begun);
   ActionStatus finishLook(ErrorText& err);
-  ActionStatus finishModelLook(ErrorText& err);
-  ActionStatus finishRegionLook(ErrorText& err);
-  ActionStatus finishSlotLook(ErrorText& err);
   ActionStatus failNow(ErrorText& err);
   ActionStatus armFinished(bool ok, ErrorText& err);
   ActionStatus stepArm(double until, ErrorText& err);
@@ -258,7 +238,6 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   Eigen::Isometry3d placePose(int dev, int place) const;  // true grip pose in the arm base frame
   int visibleDevice(Eigen::Isometry3d& residual) const;
   CameraScene cameraScene();
-  void keepSnapshot(Snapshot s, const vision::YuvFrame& frame);  // with the engine's regions of the last look
   std::string where(int dev) const;
   void forgetMeasured();
   const arm::Gripper& gripper() const;  // the gripper backend (its reading, never the held tube)
@@ -283,7 +262,7 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   std::unique_ptr<vision::VisionEngine> vision_;
   std::vector<std::unique_ptr<vision::SimCamera>> cameras_;  // per device, the renderer of its labels (null if no layout)
   std::unique_ptr<SimToolCamera> toolCamera_;  // the camera backend: the robot side sees only vision::Camera
-  std::unique_ptr<vision::LookWorker> looks_;  // after vision_ and the cameras: joined before they go
+  std::unique_ptr<robot::Looks> looks_;  // after vision_ and the cameras: joined before they go
   std::unique_ptr<SimBarcodeScanner> scanner_;  // the barcode backend: the robot side sees only robot::BarcodeScanner
   SimLabDevices labDevices_;      // the lab's physics posts, the robot's side reads robot::LabDevices
   robot::SampleTracker tracker_;  // the robot's inventory (sample tracking): never the simulation's truth
@@ -319,10 +298,9 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   double obstacleUntil_ = 0;
   bool canMuted_ = false;
   int lookStop_ = -1;
-  // the look in flight (Act::Look): what for, the device wanted and seen, where its answer goes
-  LookFor lookFor_ = LookFor::Model;
+  // the look in flight (Act::Look): a model look tells where its device is
+  bool lookModel_ = false;
   int lookDev_ = -1;
-  bool lookFull_ = false;
   builtins::Displacement* lookOut_ = nullptr;
 
   SampleRecord sample_;
@@ -330,7 +308,6 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   std::deque<std::string> notices_;  // for the operator, at once (nextNotice)
   std::vector<ArmMotionRecord> armLog_;
   std::vector<PlatformRecord> driveLog_;
-  std::vector<Snapshot> snapshots_;
   std::vector<OperatorMessage> operatorMessages_;
   std::vector<ScanRecord> scans_;
 };
