@@ -367,6 +367,7 @@ void addRepl(CLI::App& app, int& exitCode) {
   CLI::App* sub = app.add_subcommand("repl", "Interactive: type script statements and run them at once (docs/repl.md)");
   sub->add_option("--db", o->local.roots, "Script database roots (default: scripts stdlib)");
   sub->add_option("--robot", o->local.robotFile, "Local mode: the robot file (docs/robot.md; default: the simulated lab)");
+  sub->add_option("--inventory", o->local.inventoryFile, "Local mode: what the lab holds (docs/robot.md; default: the robot file's, else the built-in lab)");
   sub->add_option("--speed", o->local.speed, "Simulated lab: simulated seconds per wall second (default 1)");
   sub->add_option("--tick", o->local.tick, "Loop period in s (local mode, default 0.01)");
   sub->add_option("--connect", o->connect, "HOST:PORT of a running labseq serve");
@@ -380,6 +381,11 @@ void addRepl(CLI::App& app, int& exitCode) {
     std::unique_ptr<server::Server> srv;
     std::string why, token, host = "127.0.0.1", scratch;
     uint16_t port = 0;
+    if (!o->connect.empty() && !o->local.inventoryFile.empty()) {
+      std::cerr << "labseq repl: --inventory is for local mode; a server takes its inventory when it starts (labseq serve --inventory FILE)\n";
+      exitCode = 2;
+      return;
+    }
     if (o->connect.empty()) {
       if (o->local.roots.empty()) o->local.roots = defaultRoots();
       char dir[] = "/tmp/labseq-repl-XXXXXX";
@@ -415,6 +421,7 @@ void addRepl(CLI::App& app, int& exitCode) {
       }
       lab->engine->start();
       port = srv->port();
+      std::cerr << "labseq repl: inventory from " << lab->inventorySource << "\n";
       std::cout << "labseq repl: " << lab->description << ", its own journal for this session (:help for help)\n";
     } else {
       auto colon = o->connect.rfind(':');

@@ -38,6 +38,15 @@ std::unique_ptr<LocalLab> openLocalLab(const LocalOptions& o, std::string& why) 
       why = st.error().message;
       return nullptr;
     }
+  // Where the tubes stand: --inventory FILE, else the last inventory record of the journal this
+  // host reopens, else the robot file's (docs/robot.md, "The inventory"). Read before anything starts.
+  lab::InventorySources sources{o.inventoryFile, o.journal, o.createJournal, o.roots};
+  auto source = lab::chooseInventory(sources, lo);
+  if (!source) {
+    why = source.error().message;
+    return nullptr;
+  }
+  lab->inventorySource = std::move(*source);
   auto robot = std::make_shared<lab::SimRobot>(lo);
   lab->robotOwner = robot;
   control::EngineOptions eo;
@@ -108,6 +117,8 @@ void addServe(CLI::App& app, int& exitCode) {
   sub->add_option("--db", o->local.roots, "Script database roots (default: scripts stdlib)");
   sub->add_option("--robot", o->local.robotFile, "The robot file: each backend sim or a driver, the map, the models, the inventory (docs/robot.md; default: the simulated lab)");
   sub->add_option("--journal", o->local.journal, "The state journal (default: $LABSEQ_JOURNAL or ./labseq.journal)");
+  sub->add_option("--inventory", o->local.inventoryFile,
+                  "What the lab holds now (docs/robot.md; default: the journal's last inventory record, else the robot file's, else the built-in lab)");
   sub->add_option("--address", o->net.address, "Address to listen on (default 127.0.0.1, loopback)");
   sub->add_option("--port", o->net.port, "TCP port (default 7878; 0 = any free port, printed)");
   sub->add_option("--token-file", o->tokenFile, "Access token file, created 0600 at the first start (default: <journal>.token)");
@@ -153,6 +164,7 @@ void addServe(CLI::App& app, int& exitCode) {
       exitCode = 2;
       return;
     }
+    std::cerr << "labseq serve: inventory from " << lab->inventorySource << "\n";
     if (created) std::cerr << "labseq serve: generated a new access token in " << o->tokenFile << " (mode 0600)\n";
     o->net.roots = o->local.roots;
     o->sila.address = o->net.address;

@@ -27,7 +27,7 @@ Result<> onlyKeys(const json& j, std::initializer_list<const char*> known, const
   return {};
 }
 
-Result<InventoryTube> parseTube(const json& j, const std::string& origin, const std::string& where) {
+Result<InventoryTube> readTube(const json& j, const std::string& origin, const std::string& where) {
   if (!j.is_object()) return bad(origin, where, "a tube is an object like {\"type\": \"nunc\", \"barcode\": \"BC0042\", \"contents\": \"supernatant\"}");
   if (auto st = onlyKeys(j, {"type", "barcode", "contents"}, origin, where); !st) return st.error();
   InventoryTube t;
@@ -89,7 +89,7 @@ Result<Inventory> Inventory::parse(std::string_view text, const std::string& ori
       d.declaredEmpty = entry["empty"].get<bool>();
     }
     if (entry.contains("fill")) {
-      auto t = parseTube(entry["fill"], origin, where + ".fill");
+      auto t = readTube(entry["fill"], origin, where + ".fill");
       if (!t) return t.error();
       if (auto st = unique(*t, where + ".fill"); !st) return st.error();
       d.fill = *t;
@@ -97,7 +97,7 @@ Result<Inventory> Inventory::parse(std::string_view text, const std::string& ori
     if (entry.contains("places")) {
       if (!entry["places"].is_object()) return bad(origin, where + ".places", "an object of place name -> tube");
       for (const auto& [place, tube] : entry["places"].items()) {
-        auto t = parseTube(tube, origin, where + ".places." + place);
+        auto t = readTube(tube, origin, where + ".places." + place);
         if (!t) return t.error();
         if (auto st = unique(*t, where + ".places." + place); !st) return st.error();
         d.places[place] = *t;
@@ -107,6 +107,16 @@ Result<Inventory> Inventory::parse(std::string_view text, const std::string& ori
     inv.devices[name] = std::move(d);
   }
   return inv;
+}
+
+Result<InventoryTube> Inventory::parseTube(std::string_view text, const std::string& origin, const std::string& where) {
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    return Error{ErrorCode::Invalid, "inventory " + origin + ": " + where + ": not JSON: " + e.what()};
+  }
+  return readTube(doc, origin, where);
 }
 
 Result<Inventory> Inventory::load(const std::string& path) {

@@ -33,6 +33,8 @@ struct Inventory {
   // The text of an inventory file; every error names the origin, the entry and why.
   static Result<Inventory> parse(std::string_view text, const std::string& origin);
   static Result<Inventory> load(const std::string& path);
+  // One tube's JSON text (as in a place), with the same checks; errors name the origin and `where`.
+  static Result<InventoryTube> parseTube(std::string_view text, const std::string& origin, const std::string& where);
 };
 
 }  // namespace labseq::lab

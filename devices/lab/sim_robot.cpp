@@ -394,6 +394,18 @@ bool SimRobot::bind(const vm::Program& program, std::string& why) {
     }
   }
   believedHeld_ = -1;
+  int held = -1;  // the tube in the gripper at the start: the robot's inventory holds it there too
+  if (opt_.held) {
+    held = newTube(opt_.held->cedex, opt_.held->labelled, opt_.held->contents);
+    if (!opt_.held->barcode.empty()) tubes_[held].id = opt_.held->barcode;
+    for (std::size_t t = 0; t + 1 < tubes_.size(); ++t)
+      if (tubes_[t].barcode && tubes_[held].barcode && tubes_[t].id == tubes_[held].id) {
+        why = "inventory " + inventoryOrigin() + ": barcode \"" + tubes_[held].id + "\" is on the tube in the gripper and on the one in " +
+              devs_[tubes_[t].dev].name + " " + devs_[tubes_[t].dev].places[tubes_[t].place].name + " (a barcode names one tube)";
+        return false;
+      }
+    believedHeld_ = held;
+  }
   inventoryStart_ = inventoryJson();
 
   // --- faults that change the lab before the run
@@ -474,7 +486,14 @@ bool SimRobot::bind(const vm::Program& program, std::string& why) {
   reported_ = truth_ = pose3(start);
   now_ = 0;
   act_ = Act::None;
-  heldTube_ = -1;
+  heldTube_ = held;
+  if (held >= 0) {  // the parked arm's gripper closed on it, as a grasp leaves it
+    const Eigen::Vector3d at = ctrl_->tcp().translation();
+    world_->addObject(at, geometry(tubes_[held].cedex).diameter, 0.01);
+    simArm_->gripper().command(true);
+    for (int i = 0; i < 100000 && (i == 0 || simArm_->gripper().read().moving); ++i) simArm_->gripper().advance(opt_.armDt, at);
+    note("tube " + tubes_[held].id + " is in the gripper at the start (" + inventoryOrigin() + ")");
+  }
   return true;
 }
 

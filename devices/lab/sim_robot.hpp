@@ -70,6 +70,7 @@ struct LabOptions {
   uint64_t faultSeed = 1;
   std::vector<HandDisplacement> moved;
   std::optional<Inventory> inventory;  // what the lab holds at the start; none: the built-in lab (docs/lab.md)
+  std::optional<InventoryTube> held;   // a tube in the gripper at the start (a restart from the journal's record); the arm starts parked holding it
   double armDt = 0.001;          // s per arm control step
   double platformDt = 0.01;      // s per platform control step
   double chunk = 2.0;            // s of simulated time one poll() may advance at most

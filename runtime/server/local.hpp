@@ -23,12 +23,15 @@ struct LocalOptions {
   int realtimePriority = 0;
   bool keepLastGood = false;
   std::string robotFile;            // --robot FILE (docs/robot.md); empty: the built-in simulated lab
+  std::string inventoryFile;        // --inventory FILE: what the lab holds now; else an existing journal's last
+                                    // inventory record, else the robot file's (docs/robot.md, "The inventory")
 };
 
 struct LocalLab {
   std::shared_ptr<void> robotOwner;  // the robot (and device-frame) object
   std::unique_ptr<control::Engine> engine;
   std::string description;           // "simulated lab (seed 1, 20x real time)"
+  std::string inventorySource;       // where the inventory came from: "FILE", "the journal (record seq N, TIME)", ...
 };
 
 // Builds the robot, opens the engine (the host registers the commands) (not started). Null with why.

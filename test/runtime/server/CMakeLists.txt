@@ -66,3 +66,15 @@ if(TARGET labseq_lab AND TARGET labseq)
     LABSEQ_SERVER_TEST_TMP="${server_tmp}"
     LABSEQ_BIN="$<TARGET_FILE:labseq>")
 endif()
+
+# A restart of labseq serve on its journal: the lab and the robot's inventory start from the
+# journal's last inventory record; --inventory FILE wins; a damaged record stops the start.
+if(TARGET labseq_lab AND TARGET labseq)
+  labseq_add_test(labseq_test_server_restart_inventory
+    SOURCES test_restart_inventory.cpp
+    LIBS labseq_server labseq_builtins labseq_runtime)
+  add_dependencies(labseq_test_server_restart_inventory labseq)
+  target_compile_definitions(labseq_test_server_restart_inventory PRIVATE
+    LABSEQ_SERVER_TEST_TMP="${server_tmp}"
+    LABSEQ_BIN="$<TARGET_FILE:labseq>")
+endif()
