@@ -120,14 +120,21 @@ std::string JournalInventory::describe() const { return "the journal (record seq
 Result<std::optional<JournalInventory>> lastJournalInventory(const std::filesystem::path& journal, const state::Schema& schema) {
   auto j = state::Journal::open(journal, schema, state::Access::ReadOnly);
   if (!j) return j.error();
+  // The latest sample records first (every start and every grip journals one, so it is nearly
+  // always among them); all of them only if it is not (the history has no key filter).
   state::HistoryFilter filter;
   filter.kind = state::RecordKind::Sample;
-  filter.limit = -1;
-  auto history = j->history(filter);
-  if (!history) return history.error();
+  std::vector<state::Record> history;
   const state::Record* last = nullptr;
-  for (const state::Record& rec : *history)
-    if (rec.key == Runtime::kInventoryKey) last = &rec;
+  for (const int64_t limit : {int64_t{1024}, int64_t{-1}}) {
+    filter.limit = limit;
+    auto page = j->history(filter);
+    if (!page) return page.error();
+    history = std::move(*page);
+    for (const state::Record& rec : history)
+      if (rec.key == Runtime::kInventoryKey) last = &rec;
+    if (last || static_cast<int64_t>(history.size()) < limit) break;
+  }
   if (!last) return std::optional<JournalInventory>{};
   auto parsed = parseRecord(*last, journal.string());
   if (!parsed) return parsed.error();
