@@ -105,6 +105,8 @@ class ArmController {
   Eigen::Isometry3d tcp() const;       // measured
   const Vector6& wrench() const { return wrench_; }  // tared, filtered, tool frame
   bool grasped() const { return grasped_; }
+  // Reads what the fingers hold now (at start-up: a gripper may already be closed on a tube).
+  void senseGripper() { grasped_ = gripper_.read().grasped; }
   double time() const { return time_; }  // s of controller time (steps * dt)
   const Planner& planner() const { return planner_; }
   const ControllerConfig& config() const { return cfg_; }

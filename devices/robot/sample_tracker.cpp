@@ -36,6 +36,7 @@ int SampleTracker::addTube(TrackedTube tube) {
 }
 
 void SampleTracker::stock(int dev, int place, int tube) { devices_[dev].places[place].tube = tube; }
+void SampleTracker::stockGripper(int tube) { held_ = tube; }
 
 bool SampleTracker::nearestPlace(bool full, const Eigen::Isometry3d& tcp, const Whereabouts& where, int& dev, int& place) const {
   double best = kAcross;

@@ -38,6 +38,7 @@ class SampleTracker {
   void addPlace(int dev, std::string name, const Eigen::Isometry3d& grip);  // grip: the tool pose gripping there (device frame)
   int addTube(TrackedTube tube);                                            // its index
   void stock(int dev, int place, int tube);                                 // the inventory puts it there
+  void stockGripper(int tube);                                              // ... or in the gripper
 
   // After a gripper close that felt a tube: the tube of the full place nearest the tool (5 mm
   // across, 10 mm in height) is held now. False with why if no place it knows is there.
