@@ -157,6 +157,7 @@ Result<> ArmController::start(const Motion& m) {
 
 Result<> ArmController::startGripper(bool close) {
   if (!loadGripper(close)) return Error{ErrorCode::Refused, msg_.data()};
+  gripperAction_ = close ? "close" : "open";
   return {};
 }
 
@@ -331,7 +332,7 @@ void ArmController::finish(ActionStatus result) {
 
 ActionStatus ArmController::step() {
   const bool ran = busy();
-  lastAction_ = mode_ == Mode::Gripper ? "gripper" : to_string(motion_.kind);
+  lastAction_ = mode_ == Mode::Gripper ? gripperAction_ : to_string(motion_.kind);
   backend_.readJoints(qMeas_);
   (void)forceTorque_.read(raw_);  // no new sample: the last one stands (the health check below stops a force move)
   wrench_ += cfg_.forceFilter * ((raw_ - tare_) - wrench_);
@@ -499,7 +500,7 @@ void ArmController::onProtectiveStop(const char* why, bool ran) {
       beginStop(ActionStatus::Failed);
       break;
     case Mode::Gripper:
-      say("gripper: %s; the arm stopped", why);
+      say("%s: %s; the arm stopped", gripperAction_, why);
       finish(ActionStatus::Failed);
       break;
     case Mode::Idle:

@@ -136,7 +136,8 @@ class ArmController {
   std::atomic<bool> haltReq_{false}, estopReq_{false}, planHaltReq_{false};
 
   Mode mode_ = Mode::Idle;
-  const char* lastAction_ = "";  // the action this step began with, for a protective stop that ends it
+  const char* lastAction_ = "";     // the action this step began with, for a protective stop that ends it
+  const char* gripperAction_ = "";  // "close" or "open": the gripper action that runs
   ActionStatus result_ = ActionStatus::Idle;
   ActionStatus stopResult_ = ActionStatus::Failed;
   std::array<char, kMessageSize> msg_{};

@@ -61,7 +61,7 @@ void SimArm::commandJoints(const Joints& q, const Joints& /*qd*/) { qCmd_ = q; }
 bool SimArm::protectiveStop(char* why, std::size_t size) {
   if (!stopped_) return false;
   stopped_ = false;
-  copyText(stopWhy_, why, size);
+  copyText(stopWhy_.data(), why, size);
   return true;
 }
 
@@ -79,7 +79,7 @@ void SimArm::endPeriod(double dt) {
   contact_.head<3>() = tcp.linear().transpose() * f;
   contact_.tail<3>().setZero();
   gripper_.advance(dt, tcp.translation());
-  if (guard_ && !stopped_ && !guard_(tcp, stopWhy_)) stopped_ = true;
+  if (guard_ && !stopped_ && !guard_(tcp, stopWhy_.data(), stopWhy_.size())) stopped_ = true;
 }
 
 }  // namespace labseq::arm

@@ -8,9 +8,10 @@
 #include "devices/arm/gripper.hpp"
 #include "devices/arm/pa10_model.hpp"
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
-#include <string>
 #include <vector>
 
 namespace labseq::arm {
@@ -99,7 +100,7 @@ class SimArm final : public ArmBackend {
 
   // The world the arm moves in, asked at the end of every period with the TCP reached: false with
   // why is a collision, and the arm makes its protective stop. A lab's physics sets it (lab::SimRobot).
-  using Guard = std::function<bool(const Eigen::Isometry3d& tcp, std::string& why)>;
+  using Guard = std::function<bool(const Eigen::Isometry3d& tcp, char* why, std::size_t size)>;
   void setGuard(Guard guard) { guard_ = std::move(guard); }
 
   SimForceTorque& forceTorque() { return fts_; }
@@ -120,7 +121,7 @@ class SimArm final : public ArmBackend {
   SimGripper gripper_;
   double t_ = 0;
   Guard guard_;
-  std::string stopWhy_;  // the protective stop not yet reported
+  std::array<char, 200> stopWhy_{};  // the protective stop not yet reported
   bool stopped_ = false;
 };
 

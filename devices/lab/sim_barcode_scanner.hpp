@@ -3,7 +3,6 @@
 // truth (which tube is in the window, where its label faces), after the time a real read takes on
 // the simulated clock. The robot side sees only the interface.
 #include <functional>
-#include <string>
 
 #include "devices/robot/barcode_scanner.hpp"
 
@@ -13,7 +12,7 @@ namespace labseq::lab {
 struct ScannerView {
   bool tube = false;      // a tube is held in front of the window
   bool labelled = false;  // it carries a label
-  std::string code;       // the label's code
+  char code[40] = {};     // the label's code (fixed: the scanner's answer never allocates)
   double lateral = 0;     // m, the tube's axis from the window's centre line
   double height = 0;      // m, along the window
   double facing = 0;      // rad, the label from the window's normal

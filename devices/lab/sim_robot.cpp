@@ -14,6 +14,7 @@
 #include "devices/arm/kinematics.hpp"
 #include "devices/arm/pa10_model.hpp"
 #include "devices/arm/sim_backend.hpp"
+#include "devices/common/copy_text.hpp"
 #include "devices/vision/engine.hpp"
 #include "devices/vision/lab_data.hpp"
 #include "devices/vision/sim_camera.hpp"
@@ -456,7 +457,7 @@ bool SimRobot::bind(const vm::Program& program, std::string& why) {
   sc.seed = opt_.seed;
   simArm_ = std::make_unique<arm::SimArm>(*model_, *world_, model_->park, sc);
   simArm_->setBrakes(true);
-  simArm_->setGuard([this](const Eigen::Isometry3d& tcp, std::string& reason) { return guardArm(tcp, reason); });
+  simArm_->setGuard([this](const Eigen::Isometry3d& tcp, char* reason, std::size_t size) { return guardArm(tcp, reason, size); });
   arm::ControllerConfig cc;
   cc.dt = opt_.armDt;
   ctrl_ = std::make_unique<arm::ArmController>(*simArm_, simArm_->forceTorque(), simArm_->gripper(), *model_, cc);
@@ -1106,11 +1107,15 @@ ActionStatus SimRobot::stepArm(double until, ErrorText& err) {
 // The lab's physics behind the arm backend, at the end of every control period: the largest true
 // force of the motion (a button pressed), and every 5 periods the checks of checkMotion, whose
 // failure is a collision the arm's protective stop answers.
-bool SimRobot::guardArm(const Eigen::Isometry3d& tcp, std::string& why) {
+bool SimRobot::guardArm(const Eigen::Isometry3d& tcp, char* why, std::size_t size) {
   const bool moving = act_ == Act::Arm || (act_ == Act::Barcode && barcodePhase_ == 1);
   if (!moving) return true;
   maxForce_ = std::max(maxForce_, simArm_->trueWrench().head<3>().norm());
-  return ++guardPeriods_ % 5 != 0 || checkMotion(tcp, why);
+  if (++guardPeriods_ % 5 != 0) return true;
+  std::string collision;  // composed only when there is one
+  if (checkMotion(tcp, collision)) return true;
+  copyText(collision, why, size);
+  return false;
 }
 
 // ------------------------------------------------------------------------------------------ vision
@@ -1141,8 +1146,8 @@ CameraScene SimRobot::cameraScene() {
   s.device = visibleDevice(s.residual);
   if (s.device >= 0 && devs_[s.device].kind == "rack" && cameras_[s.device])
     for (std::size_t p = 0; p < devs_[s.device].places.size(); ++p) cameras_[s.device]->setSlotFull(p, devs_[s.device].places[p].tube >= 0);
-  if (opt_.fault == FaultKind::ModelNotFound && faultCountdown_ > 0) {
-    // the labels in view at the n-th stop the camera looks at are covered, for that first look
+  if (opt_.fault == FaultKind::ModelNotFound && faultCountdown_ > 0 && lookModel_ && s.device >= 0) {
+    // the labels of the device located first at the n-th stop are covered, for that look
     const int stop = static_cast<int>(driveLog_.size());
     if (lookStop_ != stop) {
       lookStop_ = stop;
@@ -1156,15 +1161,12 @@ CameraScene SimRobot::cameraScene() {
 }
 
 // A look is handed to the robot's vision (robot::Looks, on its worker: no simulated time passes
-// there) and collected by poll(); a model look tells the robot where the device is.
-bool SimRobot::lookBusy(ErrorText& err) const {
-  if (!looks_->busy()) return false;
-  err.set("vision: the camera is still busy with a cancelled look; look again");
-  return true;
-}
-
+// there, the frame's time is taken here) and collected by poll(); a model look tells the robot
+// where the device is.
 ActionStatus SimRobot::startLook(ActionStatus begun) {
-  if (begun == ActionStatus::Running) act_ = Act::Look;
+  if (begun != ActionStatus::Running) return begun;
+  now_ += kLookTime;
+  act_ = Act::Look;
   return begun;
 }
 
@@ -1182,8 +1184,6 @@ ActionStatus SimRobot::finishLook(ErrorText& err) {
 }
 
 ActionStatus SimRobot::lookForModel(uint32_t device, builtins::Displacement& out, ErrorText& err) {
-  if (lookBusy(err)) return ActionStatus::Failed;
-  now_ += kLookTime;
   const Dev& want = devs_[device];
   if (!looks_->knowsModel(want.model)) {
     err.format("centermodel: device '%s' has no vision model '%s' in %s", want.name.c_str(), want.model.c_str(), opt_.modelDir.c_str());
@@ -1196,15 +1196,12 @@ ActionStatus SimRobot::lookForModel(uint32_t device, builtins::Displacement& out
 }
 
 ActionStatus SimRobot::lookForRegion(uint32_t color, builtins::Displacement& out, ErrorText& err) {
-  if (lookBusy(err)) return ActionStatus::Failed;
-  now_ += kLookTime;
   lookModel_ = false;
-  return startLook(looks_->beginRegion(prog_->colors[color].name, stationDev_ >= 0 ? std::string_view(devs_[stationDev_].name) : "no device", out, err));
+  const std::string_view station = stationDev_ >= 0 ? std::string_view(devs_[stationDev_].name) : std::string_view("nowhere");
+  return startLook(looks_->beginRegion(prog_->colors[color].name, station, out, err));
 }
 
 ActionStatus SimRobot::lookForSlot(uint32_t device, bool full, builtins::Displacement& out, ErrorText& err) {
-  if (lookBusy(err)) return ActionStatus::Failed;
-  now_ += kLookTime;
   Dev& d = devs_[device];
   lookModel_ = false;
   if (full && !d.places.empty() && tracker_.holdsNone(static_cast<int>(device))) {
@@ -1220,6 +1217,7 @@ ActionStatus SimRobot::lookForSlot(uint32_t device, bool full, builtins::Displac
   // the device block where they are in the device's frame; the scripts compose that with the frame
   // they measured (dev * d * s * grip). Nothing here asks where the device truly is.
   const Eigen::Isometry3d grip = d.hasFrame("grip") ? d.frames["grip"] : Eigen::Isometry3d::Identity();
+  now_ += kLookTime;  // the camera looked, at the closed lid
   if (const int p = tracker_.firstPlace(static_cast<int>(device), full); p != robot::SampleTracker::kNone) {
     out.pose = planarPart(tracker_.placeGrip(static_cast<int>(device), p) * grip.inverse());
     return ActionStatus::Succeeded;
@@ -1404,6 +1402,8 @@ ActionStatus SimRobot::beginReadBarcode(uint32_t device, ErrorText& err) {
 }
 
 // What the window of the scanner nearest the tool shows: the held tube, its label, where it is.
+// The physical scanner at the tube reads it, whichever device the script named: the robot has one
+// barcode backend, as the real robot has one scanner.
 ScannerView SimRobot::scannerView() const {
   ScannerView v;
   if (heldTube_ < 0) return v;
@@ -1416,7 +1416,13 @@ ScannerView SimRobot::scannerView() const {
     if (e.translation().norm() >= nearest) continue;
     nearest = e.translation().norm();
     const Tube& t = tubes_[heldTube_];
-    v = {true, t.barcode, t.id, lateral(e), e.translation().z(), wrap(t.labelAngle + yaw(e)), d.window};
+    v.tube = true;
+    v.labelled = t.barcode;
+    copyText(t.id, v.code, sizeof v.code);
+    v.lateral = lateral(e);
+    v.height = e.translation().z();
+    v.facing = wrap(t.labelAngle + yaw(e));
+    v.window = d.window;
   }
   return v;
 }
@@ -1424,7 +1430,7 @@ ScannerView SimRobot::scannerView() const {
 // What the simulated scanner saw at its last read, as the lab's truth, for the dry run's events.
 void SimRobot::noteBarcodeView(const char* what) {
   const ScannerView& v = scanner_->lastView();
-  note(fmt("scanner %s: tube %s (%s, label %.0f deg from the window, %.1f mm off)", what, v.code.c_str(), v.labelled ? "labelled" : "no label",
+  note(fmt("scanner %s: tube %s (%s, label %.0f deg from the window, %.1f mm off)", what, v.code, v.labelled ? "labelled" : "no label",
            v.facing / kDeg, v.lateral * 1e3));
 }
 
@@ -1465,12 +1471,11 @@ ActionStatus SimRobot::stepBarcode(double until, ErrorText& err) {
     return ActionStatus::Succeeded;
   }
   if (scanner_->lastSpoiled())
-    note(fmt("fault: the scanner failed to read tube %s (%d more)", scanner_->lastView().code.c_str(), scanner_->failuresLeft()));
+    note(fmt("fault: the scanner failed to read tube %s (%d more)", scanner_->lastView().code, scanner_->failuresLeft()));
   if (barcodeTries_ >= kBarcodeTries) {
     act_ = Act::None;
     noteBarcodeView("gave up");
-    err.format("readbarcode %s: no barcode read in %d tries (the tube turned to every orientation the arm reaches in the window)", d.name.c_str(),
-               barcodeTries_);
+    err.format("readbarcode %s: no barcode read in %d tries", d.name.c_str(), barcodeTries_);
     return ActionStatus::Failed;
   }
   // turn the tube about its axis to the next of 0, +30, -30, +60, ... +180 deg and read again;

@@ -222,7 +222,6 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   ActionStatus requestArm(const char* what, const Result<>& requested, ErrorText& err);
   ActionStatus pollPlanning(double until, ErrorText& err);
   ActionStatus startArm(const char* what, const Result<>& planned, ErrorText& err);
-  bool lookBusy(ErrorText& err) const;
   ActionStatus startLook(ActionStatus begun);
   ActionStatus finishLook(ErrorText& err);
   ActionStatus failNow(ErrorText& err);
@@ -230,7 +229,7 @@ class SimRobot final : public builtins::Robot, public vm::Host {
   ActionStatus stepArm(double until, ErrorText& err);
   ActionStatus stepPlatform(double until, ErrorText& err);
   ActionStatus stepBarcode(double until, ErrorText& err);
-  bool guardArm(const Eigen::Isometry3d& tcp, std::string& why);  // behind the arm backend, every period
+  bool guardArm(const Eigen::Isometry3d& tcp, char* why, std::size_t size);  // behind the arm backend, every period
   bool checkMotion(const Eigen::Isometry3d& tcp, std::string& why);  // physical checks while the arm moves
   void afterMotion();
   int atStation() const;                  // device the platform stands at, or -1

@@ -52,7 +52,12 @@ ActionStatus Looks::beginSlot(std::string_view device, std::string_view model, b
 }
 
 ActionStatus Looks::poll(double now, vm::ErrorText& err) {
-  if (worker_->poll() == ActionStatus::Running) return ActionStatus::Running;
+  const ActionStatus st = worker_->poll();
+  if (st == ActionStatus::Running) return ActionStatus::Running;
+  if (st != ActionStatus::Succeeded) {  // nothing asked, or the look was cancelled: no answer to read
+    err.set("vision: no look in flight");
+    return ActionStatus::Failed;
+  }
   const vision::LookOutcome& o = worker_->outcome();
   if (!o.grabbed) {
     err.format("camera: %s", o.grabbed.error().message.c_str());

@@ -56,8 +56,10 @@ class Looks {
   ActionStatus beginModel(std::string_view device, std::string_view model, builtins::Displacement& out, vm::ErrorText& err);
   ActionStatus beginRegion(std::string_view color, std::string_view where, builtins::Displacement& out, vm::ErrorText& err);
   ActionStatus beginSlot(std::string_view device, std::string_view model, bool full, builtins::Displacement& out, vm::ErrorText& err);
-  // Running while the worker looks; then Succeeded (the answer is in `out`) or Failed with why.
-  // now: the robot's time, for the snapshot.
+  // Running while the worker looks; then Succeeded (the answer is in `out`) or Failed with why
+  // (also when no look is in flight). now: the robot's time, for the snapshot. With a snapshot
+  // folder the picture is analysed and written here, on the polling thread: the dry run's report
+  // asks for it; a server has no snapshot folder.
   ActionStatus poll(double now, vm::ErrorText& err);
   void cancel();      // drops the look in flight: nothing moved for it
   void wait() const;  // blocks until no look is in flight (the dry run's loop, never a realtime thread)

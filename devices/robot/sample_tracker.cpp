@@ -89,16 +89,16 @@ bool SampleTracker::released(const Eigen::Isometry3d& tcp, const Whereabouts& wh
   return false;
 }
 
-void SampleTracker::heldNowHolds(std::string contents) {
+void SampleTracker::heldNowHolds(std::string_view contents) {
   if (held_ == kNone || tubes_[held_].contents == contents) return;
-  tubes_[held_].contents = std::move(contents);
+  tubes_[held_].contents = contents;
   ++revision_;
 }
 
-void SampleTracker::placeNowHolds(int dev, int place, std::string contents) {
+void SampleTracker::placeNowHolds(int dev, int place, std::string_view contents) {
   const int t = devices_[dev].places[place].tube;
   if (t == kNone || tubes_[t].contents == contents) return;
-  tubes_[t].contents = std::move(contents);
+  tubes_[t].contents = contents;
   ++revision_;
 }
 

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "devices/robot/lab_devices.hpp"
@@ -47,8 +48,8 @@ class SampleTracker {
   // disposed of (a waste bin here). False with why if neither.
   bool released(const Eigen::Isometry3d& tcp, const Whereabouts& where, std::string& why);
   // What a device reports it did to a tube: to the tube the robot holds, or to the one at a place.
-  void heldNowHolds(std::string contents);
-  void placeNowHolds(int dev, int place, std::string contents);
+  void heldNowHolds(std::string_view contents);
+  void placeNowHolds(int dev, int place, std::string_view contents);
   void apply(const DeviceReport& report);  // one of the two, as the device said
   // The gripper no longer holds the tube it held (it slipped out): it is in no place the robot knows.
   void lost();

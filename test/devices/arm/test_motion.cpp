@@ -2,6 +2,7 @@
 
 #include <doctest/doctest.h>
 
+#include <cstdio>
 #include <numbers>
 #include <string>
 #include <utility>
@@ -225,9 +226,9 @@ TEST_CASE("a grasped object moves with the fingers until they open, or until it 
 TEST_CASE("a protective stop of the arm backend fails the motion with its reason, and the arm comes to rest") {
   Rig r;
   const Eigen::Isometry3d start = r.arm.tcp();
-  r.sim.setGuard([&](const Eigen::Isometry3d& tcp, std::string& why) {
+  r.sim.setGuard([&](const Eigen::Isometry3d& tcp, char* why, std::size_t size) {
     if ((tcp.translation() - start.translation()).norm() < 0.02) return true;
-    why = "collision: the tool met the bench";
+    std::snprintf(why, size, "collision: the tool met the bench");
     return false;
   });
   REQUIRE(r.arm.startMove(r.shifted({0.10, 0, 0})).ok());
@@ -241,14 +242,19 @@ TEST_CASE("a protective stop of the arm backend fails the motion with its reason
   char why[64];
   CHECK_FALSE(r.sim.protectiveStop(why, sizeof why));  // reported once
 
-  // A stop while nothing runs is reported and fails nothing later.
+  // A stop while nothing runs is reported and fails nothing: not the motion that ended before it,
+  // nor the next one.
+  r.sim.setGuard(nullptr);
+  REQUIRE(r.arm.startMove(r.shifted({0, 0.03, 0})).ok());
+  REQUIRE(r.run() == ActionStatus::Succeeded);
   bool stop = true;
-  r.sim.setGuard([&](const Eigen::Isometry3d&, std::string& reason) {
-    reason = "a bump while idle";
+  r.sim.setGuard([&](const Eigen::Isometry3d&, char* reason, std::size_t size) {
+    std::snprintf(reason, size, "a bump while idle");
     return !std::exchange(stop, false);
   });
-  CHECK(r.arm.step() == ActionStatus::Failed);  // idle: the last result stands
-  REQUIRE(r.arm.startMove(r.shifted({0, 0.03, 0})).ok());
+  CHECK(r.arm.step() == ActionStatus::Succeeded);  // idle: the last result stands
+  CHECK_FALSE(stop);                               // the stop was made, and read
+  REQUIRE(r.arm.startMove(r.shifted({0, -0.03, 0})).ok());
   CHECK(r.run() == ActionStatus::Succeeded);
 }
 

@@ -1,4 +1,4 @@
-labseq_add_test(labseq_test_lab SOURCES test_lab.cpp test_sim_barcode_scanner.cpp test_sim_lab_devices.cpp LIBS labseq_lab labseq_runtime)
+labseq_add_test(labseq_test_lab SOURCES test_lab.cpp test_sim_barcode_scanner.cpp test_sim_lab_devices.cpp test_sim_tool_camera.cpp LIBS labseq_lab labseq_runtime)
 # The two longest tests (full dry runs; 2-3 min each under ASan) start first, so that ctest -j2
 # runs the short ones beside them instead of after them.
 set_tests_properties(labseq_test_lab PROPERTIES COST 1000)

@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "devices/lab/sim_barcode_scanner.hpp"
@@ -14,9 +15,20 @@ namespace {
 
 struct Bench {
   double clock = 100;
-  ScannerView view{true, true, "BC123456", 0.001, 0.002, 0.1, 0.02};
+  ScannerView view = inView("BC123456");
   SimBarcodeScanner scanner{clock, [this] { return view; }};
   char code[32] = {};
+
+  static ScannerView inView(const char* code) {
+    ScannerView v;
+    v.tube = v.labelled = true;
+    std::snprintf(v.code, sizeof v.code, "%s", code);
+    v.lateral = 0.001;
+    v.height = 0.002;
+    v.facing = 0.1;
+    v.window = 0.02;
+    return v;
+  }
 
   // Triggers, then steps the clock in 10 ms control periods until the scanner answers.
   Read readOnce(double* took = nullptr) {
@@ -75,7 +87,7 @@ TEST_CASE("the fault spoils the first n reads, then the scanner reads again") {
   CHECK(b.readOnce() == Read::NoRead);
   CHECK(b.scanner.lastSpoiled());
   CHECK(b.scanner.failuresLeft() == 1);
-  CHECK(b.scanner.lastView().code == "BC123456");
+  CHECK(std::string(b.scanner.lastView().code) == "BC123456");
   CHECK(b.readOnce() == Read::NoRead);
   CHECK(b.readOnce() == Read::Code);
   CHECK_FALSE(b.scanner.lastSpoiled());
@@ -83,7 +95,7 @@ TEST_CASE("the fault spoils the first n reads, then the scanner reads again") {
 
 TEST_CASE("a code longer than the caller's buffer is cut, never overrun") {
   Bench b;
-  b.view.code = std::string(40, '7');
+  b.view = Bench::inView(std::string(39, '7').c_str());
   char small[8];
   small[7] = 'x';
   b.scanner.trigger();

@@ -3,6 +3,9 @@
 // look at a time; the engine's refusal names the device; snapshots when a folder is given.
 #include <doctest/doctest.h>
 
+#include <unistd.h>
+
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <numbers>
@@ -30,6 +33,18 @@ struct CountingCamera final : vision::Camera {
   explicit CountingCamera(vision::SimCamera& r) : renderer(r) {}
   void expose() override { ++exposures; }
   Result<> grab(vision::YuvFrame& out) override { return renderer.grab(out); }
+};
+
+// A camera whose frame waits until the test lets it go: a look stays in flight as long as needed.
+struct GatedCamera final : vision::Camera {
+  vision::SimCamera& renderer;
+  std::atomic<bool> open{false};
+  explicit GatedCamera(vision::SimCamera& r) : renderer(r) {}
+  Result<> grab(vision::YuvFrame& out) override {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (!open.load() && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(std::chrono::microseconds(100));
+    return renderer.grab(out);
+  }
 };
 
 ActionStatus collect(robot::Looks& looks, vm::ErrorText& err) {
@@ -68,26 +83,41 @@ TEST_CASE("a model look answers the displacement the camera shows, once collecte
   CHECK(looks.snapshots().empty());                       // no folder: no pictures
 }
 
-TEST_CASE("one look at a time; the refusal of the engine names the device") {
+TEST_CASE("one look at a time; no answer without a look; the refusal of the engine names the device") {
   Bench b;
-  robot::Looks looks(b.engine, b.camera, "");
+  GatedCamera gated(b.renderer);
+  robot::Looks looks(b.engine, gated, "");
   builtins::Displacement out;
   vm::ErrorText err;
+  CHECK(looks.poll(0, err) == ActionStatus::Failed);  // nothing asked: nothing to read
+  CHECK(std::string(err.view()) == "vision: no look in flight");
   REQUIRE(looks.beginModel("pipette", "pipette", out, err) == ActionStatus::Running);
   vm::ErrorText busy;
-  CHECK(looks.beginModel("pipette", "pipette", out, busy) == ActionStatus::Failed);
+  CHECK(looks.beginModel("pipette", "pipette", out, busy) == ActionStatus::Failed);  // the first is held at the camera
   CHECK(std::string(busy.view()).find("still busy") != std::string::npos);
+  CHECK(looks.poll(0, err) == ActionStatus::Running);
+  gated.open = true;
   REQUIRE(collect(looks, err) == ActionStatus::Succeeded);
 
-  b.renderer.setDisplacement({0.3, 0, 0});  // nothing of the pipette in view
+  // a cancelled look gives no answer, not an earlier one
+  gated.open = false;
   REQUIRE(looks.beginModel("pipette", "pipette", out, err) == ActionStatus::Running);
-  CHECK(collect(looks, err) == ActionStatus::Failed);
+  looks.cancel();
+  gated.open = true;
+  looks.wait();
+  CHECK(looks.poll(0, err) == ActionStatus::Failed);
+
+  robot::Looks direct(b.engine, b.camera, "");
+
+  b.renderer.setDisplacement({0.3, 0, 0});  // nothing of the pipette in view
+  REQUIRE(direct.beginModel("pipette", "pipette", out, err) == ActionStatus::Running);
+  CHECK(collect(direct, err) == ActionStatus::Failed);
   CHECK(std::string(err.view()).rfind("device pipette: ", 0) == 0);
 }
 
 TEST_CASE("with a snapshot folder every look is kept as a picture with what the engine found") {
   Bench b;
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "labseq_test_looks";
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("labseq_test_looks_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   robot::Looks looks(b.engine, b.camera, dir.string());
