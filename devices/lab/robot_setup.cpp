@@ -1,6 +1,5 @@
 #include "devices/lab/robot_setup.hpp"
 
-#include <ctime>
 #include <nlohmann/json.hpp>
 #include <system_error>
 
@@ -9,6 +8,7 @@
 #include "runtime/journaled_gate.hpp"
 #include "runtime/labseq.hpp"
 #include "runtime/state/journal.hpp"
+#include "runtime/state/record.hpp"
 
 namespace labseq::lab {
 
@@ -42,22 +42,11 @@ Result<> applyInventory(const std::string& path, LabOptions& options) {
 
 namespace {
 
-std::string isoTime(int64_t ns) {
-  const std::time_t secs = static_cast<std::time_t>(ns / 1'000'000'000);
-  std::tm tm{};
-  gmtime_r(&secs, &tm);
-  char buf[40];
-  const auto n = std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
-  char ms[16];
-  std::snprintf(ms, sizeof ms, ".%03dZ", static_cast<int>((ns / 1'000'000) % 1000));
-  return std::string(buf, n) + ms;
-}
-
 // The record's value as the robot's inventory: every part checked, nothing taken on trust.
 Result<JournalInventory> parseRecord(const state::Record& rec, const std::string& journal) {
   const std::string origin = "journal " + journal + " record seq " + std::to_string(rec.seq);
   auto bad = [&](const std::string& why) {
-    return Error{ErrorCode::Corrupt, "journal " + journal + ": the last inventory record (seq " + std::to_string(rec.seq) + ", " + isoTime(rec.timeNs) +
+    return Error{ErrorCode::Corrupt, "journal " + journal + ": the last inventory record (seq " + std::to_string(rec.seq) + ", " + state::isoTime(rec.timeNs) +
                                          ") is not the robot's inventory: " + why +
                                          "; nothing was started: say what the lab holds with --inventory FILE (docs/robot.md)"};
   };
@@ -115,7 +104,7 @@ std::optional<state::Schema> scriptSchema(const std::vector<std::string>& roots)
 
 }  // namespace
 
-std::string JournalInventory::describe() const { return "the journal (record seq " + std::to_string(seq) + ", " + isoTime(timeNs) + ")"; }
+std::string JournalInventory::describe() const { return "the journal (record seq " + std::to_string(seq) + ", " + state::isoTime(timeNs) + ")"; }
 
 Result<std::optional<JournalInventory>> lastJournalInventory(const std::filesystem::path& journal, const state::Schema& schema) {
   auto j = state::Journal::open(journal, schema, state::Access::ReadOnly);

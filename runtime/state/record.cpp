@@ -11,17 +11,6 @@ constexpr std::array<std::string_view, 8> kKinds{"created", "start",  "end",    
                                                  "override", "sample", "migrated", "loss"};
 constexpr std::array<std::string_view, 5> kOutcomes{"success", "failed", "aborted", "refused", "interrupted"};
 
-std::string isoTime(std::int64_t ns) {
-  const std::time_t secs = static_cast<std::time_t>(ns / 1'000'000'000);
-  std::tm tm{};
-  gmtime_r(&secs, &tm);
-  char buf[40];
-  const auto n = std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
-  char ms[16];
-  std::snprintf(ms, sizeof ms, ".%03dZ", static_cast<int>((ns / 1'000'000) % 1000));
-  return std::string(buf, n) + ms;
-}
-
 std::string valueText(const std::optional<std::string>& v) { return v ? escapeText(*v) : "unknown"; }
 
 // The length of the valid UTF-8 sequence at the start of `s` (2..4), or 0.
@@ -38,6 +27,17 @@ std::size_t utf8Length(std::string_view s) {
 }
 
 }  // namespace
+
+std::string isoTime(std::int64_t ns) {
+  const std::time_t secs = static_cast<std::time_t>(ns / 1'000'000'000);
+  std::tm tm{};
+  gmtime_r(&secs, &tm);
+  char buf[40];
+  const auto n = std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
+  char ms[16];
+  std::snprintf(ms, sizeof ms, ".%03dZ", static_cast<int>((ns / 1'000'000) % 1000));
+  return std::string(buf, n) + ms;
+}
 
 std::string escapeText(std::string_view text) {
   std::string out;

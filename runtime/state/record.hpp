@@ -18,6 +18,8 @@ std::string_view to_string(RecordKind k);
 std::string_view to_string(Outcome o);
 std::optional<RecordKind> parseKind(std::string_view s);
 std::optional<Outcome> parseOutcome(std::string_view s);
+// A record's time as people read it: "2026-12-17T19:10:15.123Z" (UTC, milliseconds).
+std::string isoTime(std::int64_t ns);
 
 struct Record {
   Seq seq = 0;               // assigned by Journal::commit
