@@ -7,26 +7,15 @@
 #include <string>
 #include <unistd.h>
 
-#include "builtins/standard.hpp"
 #include "devices/lab/robot_setup.hpp"
-#include "runtime/database.hpp"
-#include "runtime/journaled_gate.hpp"
 #include "runtime/state/state_machine.hpp"
+#include "test/devices/lab/script_schema.hpp"
 
 using namespace labseq;
 
 namespace {
 
-state::Schema scriptSchema() {
-  vm::BuiltinTable table;
-  builtins::registerStandard(table, nullptr);
-  Database db({"scripts", "stdlib"}, table, ChangeDetection::StatEveryFile);
-  db.refresh();
-  REQUIRE(db.lastGood());
-  auto schema = schemaOf(*db.lastGood());
-  REQUIRE(schema.ok());
-  return std::move(*schema);
-}
+using test::scriptSchema;
 
 struct Journal {
   std::filesystem::path dir, path;

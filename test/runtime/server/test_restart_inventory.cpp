@@ -12,10 +12,8 @@
 #include <sys/wait.h>
 #include <thread>
 
-#include "builtins/standard.hpp"
-#include "runtime/database.hpp"
-#include "runtime/journaled_gate.hpp"
 #include "runtime/state/state_machine.hpp"
+#include "test/devices/lab/script_schema.hpp"
 #include "test/runtime/server/fixture.hpp"
 #include "test/runtime/server/serve_child.hpp"
 
@@ -91,14 +89,7 @@ int exitCodeOf(Child& c) {
 
 // Appends a sample record `inventory` to the (stopped) server's journal, as a damaged one would read.
 int64_t appendInventoryRecord(const std::string& journal, const std::string& value) {
-  vm::BuiltinTable table;
-  builtins::registerStandard(table, nullptr);
-  Database db({"scripts", "stdlib"}, table, ChangeDetection::StatEveryFile);
-  db.refresh();
-  REQUIRE(db.lastGood());
-  auto schema = schemaOf(*db.lastGood());
-  REQUIRE(schema.ok());
-  auto sm = state::StateMachine::open(journal, *schema);
+  auto sm = state::StateMachine::open(journal, test::scriptSchema());
   REQUIRE_MESSAGE(sm.ok(), sm.error().message);
   auto seq = sm->recordSample("inventory", value);
   REQUIRE_MESSAGE(seq.ok(), seq.error().message);
