@@ -57,7 +57,7 @@ std::unique_ptr<LocalLab> openLocalLab(const LocalOptions& o, std::string& why) 
   eo.runtime.scratchDir = o.scratchDir;
   eo.tick = o.tick;
   eo.realtimePriority = o.realtimePriority;
-  lab->engine = std::make_unique<control::Engine>(std::move(eo), *robot, *robot);
+  lab->engine = std::make_unique<control::Engine>(std::move(eo), robot->robot(), robot->robot());
   if (!lab->engine->open(why)) return nullptr;
   lab->description = "simulated lab (seed " + std::to_string(o.seed) + ", " +
                      (o.tick > 0 ? std::to_string(o.speed).substr(0, std::to_string(o.speed).find('.') + 2) + "x real time" : std::string("unpaced")) + ")";

@@ -9,6 +9,7 @@ labseq_add_library(labseq_lab STATIC
   sim_barcode_scanner.cpp
   sim_lab_devices.cpp
   sim_tool_camera.cpp
+  sim_lab.cpp
   sim_robot.cpp
   world.cpp
   report.cpp

@@ -49,7 +49,7 @@ bool prepareReportDir(const std::string& dir, std::string& why) { return makeDir
 
 bool writeReport(const std::string& dir, World& world, const RunResult& run, std::string& why) {
   SimRobot& robot = world.robot();
-  const MapPicture map = mapPicture(robot.map(), &robot.platformSim().platform.planner(), robot.drives());
+  const MapPicture map = mapPicture(robot.map(), &robot.planner(), robot.drives());
   {
     std::ofstream svg(dir + "/platform.svg");
     if (!(svg << map.svg)) {

@@ -26,7 +26,7 @@ bool World::load(std::string& why) {
   o.journal = journalDir_ / "dryrun.journal";
   o.createJournal = true;
   o.changes = ChangeDetection::StatEveryFile;
-  runtime_ = Runtime::open(std::move(o), *robot_, *robot_, why);
+  runtime_ = Runtime::open(std::move(o), robot_->robot(), robot_->robot(), why);
   if (!runtime_) return false;
   runtime_->setObserver(&World::observe, this);
   return true;

@@ -18,6 +18,7 @@
 #include "devices/platform/scan_obstacles.hpp"
 
 #include <array>
+#include <cmath>
 #include <functional>
 #include <string_view>
 
@@ -74,6 +75,7 @@ class MobilePlatform {
   double time() const { return now_; }
   const Path& path() const { return path_; }
   bool waitingForObstacle() const { return blocked_; }
+  bool wheelsTurning() const { return std::abs(wr_) > 1e-3 || std::abs(wl_) > 1e-3; }  // by the latest odometry
   void onObstacle(std::function<void(const ObstacleEvent&)> callback) { onObstacle_ = std::move(callback); }
 
   const Map& map() const { return map_; }

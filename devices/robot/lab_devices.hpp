@@ -3,7 +3,7 @@
 // device with its arm (a button, a lid, a seat for a tube) and needs from each only what it reports
 // of a tube it worked on: the sampler filled the tube seated in it, the pipette gave liquid to the
 // tube at its needle, the centrifuge's run spun the tube in its cage. One interface serves all of
-// them, since each report has the same shape; a real lab connects each device's own output (a
+// them, since each report has the same shape (and the charger its contacts); a real lab connects each device's own output (a
 // status line, a result file) to it. The robot's sample tracking applies the reports
 // (robot::SampleTracker::heldNowHolds, placeNowHolds).
 #include <cstdint>
@@ -27,6 +27,8 @@ class LabDevices {
   // The next report since the last call, in the order the devices made them; false when there is
   // none. Never blocks or allocates: the realtime loop drains it.
   virtual bool nextReport(DeviceReport& out) = 0;
+  // The charger's contacts are closed: the platform stands docked (it charges).
+  virtual bool charging() const = 0;
 };
 
 }  // namespace labseq::robot

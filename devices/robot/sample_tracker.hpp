@@ -40,6 +40,9 @@ class SampleTracker {
   int addTube(TrackedTube tube);                                            // its index
   void stock(int dev, int place, int tube);                                 // the inventory puts it there
   void stockGripper(int tube);                                              // ... or in the gripper
+  void declareEmpty(int dev) { devices_[dev].declaredEmpty = true; }        // the inventory says it holds nothing, on purpose
+  void setOrigin(std::string origin) { origin_ = std::move(origin); }       // where it started from ("lab.json"), for messages
+  const std::string& origin() const { return origin_; }
 
   // After a gripper close that felt a tube: the tube of the full place nearest the tool (5 mm
   // across, 10 mm in height) is held now. False with why if no place it knows is there.
@@ -86,6 +89,7 @@ class SampleTracker {
   std::vector<TrackedTube> tubes_;
   int held_ = kNone;
   uint64_t revision_ = 0;
+  std::string origin_ = "the built-in inventory";
 };
 
 }  // namespace labseq::robot

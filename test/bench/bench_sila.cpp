@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
   eo.runtime.createJournal = true;
   eo.tick = tick;
   eo.realtimePriority = 20;
-  control::Engine engine(eo, robot, robot);
+  control::Engine engine(eo, robot.robot(), robot.robot());
   std::string why;
   if (!engine.open(why)) return fail(why);
   engine.start();

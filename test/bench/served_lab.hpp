@@ -40,7 +40,7 @@ struct ServedLab {
     eo.runtime.createJournal = true;  // dir is fresh
     if (history > 0) {
       std::string why;
-      auto rt = Runtime::open(eo.runtime, *robot, *robot, why);
+      auto rt = Runtime::open(eo.runtime, robot->robot(), robot->robot(), why);
       if (!rt) throw std::runtime_error(why);
       for (int i = 0; i < history; ++i)
         if (auto r = rt->stateMachine().recordSample("bench.history", "{\"i\":" + std::to_string(i) + "}"); !r)
@@ -49,7 +49,7 @@ struct ServedLab {
     }
     eo.tick = tick;
     eo.realtimePriority = 20;  // SCHED_FIFO if permitted (realtime() says)
-    engine = std::make_unique<control::Engine>(eo, *robot, *robot);
+    engine = std::make_unique<control::Engine>(eo, robot->robot(), robot->robot());
     std::string why;
     if (!engine->open(why)) throw std::runtime_error(why);
     engine->start();

@@ -32,7 +32,7 @@ struct SimRig {
     eo.runtime.scratchDir = dir + "/scratch";
     eo.tick = tick;
     eo.progressInterval = 0.05;
-    engine = std::make_unique<control::Engine>(eo, *robot, *robot);
+    engine = std::make_unique<control::Engine>(eo, robot->robot(), robot->robot());
     std::string why;
     if (!engine->open(why)) throw std::runtime_error("engine: " + why);
     engine->start();

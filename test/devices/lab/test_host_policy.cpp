@@ -122,7 +122,7 @@ TEST_CASE("finding 1: a reopened host restores what was measured, unless the las
   {
     SimRobot robot(lo);
     std::string why;
-    auto rt = Runtime::open(o, robot, robot, why);
+    auto rt = Runtime::open(o, robot.robot(), robot.robot(), why);
     REQUIRE_MESSAGE(rt, why);
     for (const char* step : {"UnparkCharger", "PickCedexCedex", "PlaceCedexWaste", "PickTubeStorage", "HoldTubeSampler"}) {
       RunRequest r;
@@ -137,7 +137,7 @@ TEST_CASE("finding 1: a reopened host restores what was measured, unless the las
   {
     SimRobot robot(lo);
     std::string why;
-    auto rt = Runtime::open(o, robot, robot, why);
+    auto rt = Runtime::open(o, robot.robot(), robot.robot(), why);
     REQUIRE_MESSAGE(rt, why);
     auto after = rt->measured();
     REQUIRE(after.size() == before.size());
@@ -153,7 +153,7 @@ TEST_CASE("finding 1: a reopened host restores what was measured, unless the las
   {
     SimRobot robot(lo);
     std::string why;
-    auto rt = Runtime::open(o, robot, robot, why);
+    auto rt = Runtime::open(o, robot.robot(), robot.robot(), why);
     REQUIRE_MESSAGE(rt, why);
     CHECK(rt->measured().empty());
   }

@@ -99,7 +99,7 @@ TEST_CASE("the report rounds every number: no figure with more than three decima
 TEST_CASE("the map has a legend, a scale and station labels that do not overlap") {
   const Report& r = fullReport();
   SimRobot& robot = r.world->robot();
-  const MapPicture pic = mapPicture(robot.map(), &robot.platformSim().platform.planner(), robot.drives());
+  const MapPicture pic = mapPicture(robot.map(), &robot.planner(), robot.drives());
   CHECK(pic.svg == r.map);
   CHECK(r.map.find("class='legend'") != std::string::npos);
   CHECK(r.map.find("class='scale'") != std::string::npos);
