@@ -127,6 +127,12 @@ void addDryrun(CLI::App& app, int& exitCode) {
         exitCode = 2;
         return;
       }
+    if (robot::anyDriver(lo.backends)) {  // simulated time runs as fast as the CPU: no real device keeps up
+      std::cerr << "labseq dryrun: robot file " << opts->robotFile << " names drivers (" << robot::describeDrivers(lo.backends)
+                << "): a dry run simulates every backend; run it with `labseq serve --robot` or `labseq repl --robot`\n";
+      exitCode = 2;
+      return;
+    }
     if (!opts->inventory.empty())
       if (auto st = lab::applyInventory(opts->inventory, lo); !st) {
         std::cerr << "labseq dryrun: " << st.error().message << "\n";

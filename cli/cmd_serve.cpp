@@ -38,6 +38,12 @@ std::unique_ptr<LocalLab> openLocalLab(const LocalOptions& o, std::string& why) 
       why = st.error().message;
       return nullptr;
     }
+  // A real device runs on the wall clock: the simulated rest of the robot must keep its pace.
+  if (robot::anyDriver(lo.backends) && (o.tick <= 0 || o.speed != 1)) {
+    why = "robot file " + o.robotFile + " names drivers (" + robot::describeDrivers(lo.backends) +
+          "): they run in real time, so run with --speed 1 and a --tick above 0";
+    return nullptr;
+  }
   // Where the tubes stand: --inventory FILE, else the last inventory record of the journal this
   // host reopens, else the robot file's (docs/robot.md, "The inventory"). Read before anything starts.
   lab::InventorySources sources{o.inventoryFile, o.journal, o.createJournal, o.roots};
@@ -60,7 +66,8 @@ std::unique_ptr<LocalLab> openLocalLab(const LocalOptions& o, std::string& why) 
   lab->engine = std::make_unique<control::Engine>(std::move(eo), robot->robot(), robot->robot());
   if (!lab->engine->open(why)) return nullptr;
   lab->description = "simulated lab (seed " + std::to_string(o.seed) + ", " +
-                     (o.tick > 0 ? std::to_string(o.speed).substr(0, std::to_string(o.speed).find('.') + 2) + "x real time" : std::string("unpaced")) + ")";
+                     (o.tick > 0 ? std::to_string(o.speed).substr(0, std::to_string(o.speed).find('.') + 2) + "x real time" : std::string("unpaced")) +
+                     (robot::anyDriver(lo.backends) ? "; drivers: " + robot::describeDrivers(lo.backends) : std::string()) + ")";
   return lab;
 }
 

@@ -99,7 +99,7 @@ class SimArm final : public ArmBackend {
   bool protectiveStop(char* why, std::size_t size) override;
 
   // The world the arm moves in, asked at the end of every period with the TCP reached: false with
-  // why is a collision, and the arm makes its protective stop. A lab's physics sets it (lab::SimRobot).
+  // why is a collision, and the arm makes its protective stop. A lab's physics sets it (lab::SimLab).
   using Guard = std::function<bool(const Eigen::Isometry3d& tcp, char* why, std::size_t size)>;
   void setGuard(Guard guard) { guard_ = std::move(guard); }
 

@@ -13,13 +13,8 @@
 namespace labseq::lab {
 
 Result<> applyRobotFile(const robot::RobotFile& file, LabOptions& options) {
-  for (std::size_t i = 0; i < robot::kBackendCount; ++i) {
-    const auto b = static_cast<robot::Backend>(i);
-    const robot::BackendChoice& c = file.backend(b);
-    if (!c.simulated())
-      return Error{ErrorCode::Refused, "robot file " + file.origin + ": backend '" + robot::backendName(b) + "': driver '" + c.driver + "' at " +
-                                           c.address + " is not in this labseq yet; only 'sim' runs here (docs/robot.md)"};
-  }
+  options.backends = file.backends;
+  options.robotFile = file.origin;
   if (!file.mapFile.empty()) options.mapFile = file.mapFile;
   if (!file.modelDir.empty()) options.modelDir = file.modelDir;
   if (!file.inventoryFile.empty()) return applyInventory(file.inventoryFile, options);

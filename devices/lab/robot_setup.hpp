@@ -1,7 +1,7 @@
 #pragma once
 // From the command line's --robot FILE and --inventory FILE to the simulated lab's options
-// (docs/robot.md). The simulated lab is the robot this labseq builds, so every backend of the
-// robot file must be `sim`: a driver is refused with the backend, the driver and its address.
+// (docs/robot.md): the map, the models, the inventory and, per backend, the simulated twin or a
+// driver (started when the robot binds; lab::LabOptions::backends).
 // A server restarted on its journal starts from the journal's last inventory record instead.
 #include <cstdint>
 #include <filesystem>
@@ -17,7 +17,7 @@
 
 namespace labseq::lab {
 
-// The robot file's map, models and inventory over `options`; refused if a backend is a driver.
+// The robot file's map, models, inventory and backends over `options`.
 Result<> applyRobotFile(const robot::RobotFile& file, LabOptions& options);
 // Reads FILE and applies it (labseq serve|repl|dryrun --robot FILE).
 Result<> applyRobotFile(const std::string& path, LabOptions& options);

@@ -139,8 +139,9 @@ SimLab::~SimLab() = default;
 void SimLab::note(std::string text) { events_.push_back(fmt("[%8.2f s] ", now_) + text); }
 
 robot::Backends SimLab::backends() {
-  return {*simArm_, simArm_->forceTorque(), simArm_->gripper(), *controllerPort_, plat_->scanner(0), plat_->scanner(1),
+  const robot::Backends twins{*simArm_, simArm_->forceTorque(), simArm_->gripper(), *controllerPort_, plat_->scanner(0), plat_->scanner(1),
           *toolCamera_, *scanner_, labDevices_, *this, this};
+  return drivers_ ? drivers_->over(twins) : twins;
 }
 
 // ------------------------------------------------------------------------------------------ building
@@ -175,6 +176,15 @@ bool SimLab::bringUp(const vm::Program& program, std::string& why) {
   buildArm();
   buildPlatform();
   holdAtStart();
+  drivers_.reset();
+  if (robot::anyDriver(opt_.backends)) {
+    auto d = robot::Drivers::start(opt_.backends);
+    if (!d) {
+      why = (opt_.robotFile.empty() ? std::string() : "robot file " + opt_.robotFile + ": ") + d.error().message;
+      return false;
+    }
+    drivers_ = std::move(*d);
+  }
   return true;
 }
 
@@ -467,7 +477,7 @@ void SimLab::elapse(robot::Loop loop, double dt) {
     obstacleId_ = -1;
     note("the person on the path stepped away");
   }
-  if (faultArmed_ && opt_.fault == FaultKind::CanTimeout && now_ - driveStart_ > 2.0) {
+  if (driving_ && faultArmed_ && opt_.fault == FaultKind::CanTimeout && now_ - driveStart_ > 2.0) {
     faultArmed_ = false;
     canMuted_ = true;
     bus_->mute(platform::can::kOdometry, true);
@@ -500,7 +510,10 @@ void SimLab::driveBegins(int target, const platform::Path& path) {
   driveStart_ = now_;
   trails_.emplace_back();
   trailSteps_ = 0;
-  if ((opt_.fault == FaultKind::Obstacle || opt_.fault == FaultKind::CanTimeout) && faultCountdown_ > 0 && --faultCountdown_ == 0) faultArmed_ = true;
+  driving_ = true;
+  // the drive faults strike on the n-th drive to a device (`mobile move`)
+  if (target >= 0 && (opt_.fault == FaultKind::Obstacle || opt_.fault == FaultKind::CanTimeout) && faultCountdown_ > 0 && --faultCountdown_ == 0)
+    faultArmed_ = true;
   if (faultArmed_ && opt_.fault == FaultKind::Obstacle) {
     faultArmed_ = false;
     const auto& pts = path.points;
@@ -517,6 +530,7 @@ void SimLab::driveBegins(int target, const platform::Path& path) {
 }
 
 void SimLab::driveEnded(bool ok) {
+  driving_ = false;
   if (canMuted_) {
     bus_->mute(platform::can::kOdometry, false);
     canMuted_ = false;

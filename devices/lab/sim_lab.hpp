@@ -17,6 +17,7 @@
 #include "devices/lab/sim_lab_devices.hpp"
 #include "devices/lab/sim_tool_camera.hpp"
 #include "devices/robot/clock.hpp"
+#include "devices/robot/drivers.hpp"
 #include "devices/robot/observer.hpp"
 #include "devices/robot/robot.hpp"
 #include "devices/robot/sample_tracker.hpp"
@@ -77,6 +78,11 @@ struct LabOptions {
   double obstacleTimeout = 300;  // s the platform waits for an obstacle (a person) before it gives up
   bool record = false;           // keep trajectories for a report
   std::string snapshotDir;       // if set: every vision look is saved there as a PNG
+  // Per backend, the simulated twin or a driver (the robot file's backends; docs/robot.md). A
+  // driver replaces its twin in the robot's backends: the simulated world does not see what that
+  // device does. Only with the wall clock's pace (serve, repl: --speed 1).
+  robot::BackendChoices backends{};
+  std::string robotFile;  // where they were named, for messages
   double centerTolerance = 0.4e-3;
   double centerToleranceAngle = 0.3 * 3.14159265358979 / 180;
   int centerMaxTries = 6;
@@ -176,6 +182,7 @@ class SimLab final : public robot::Hardware, public robot::Clock, public robot::
   std::vector<std::unique_ptr<vision::SimCamera>> cameras_;  // per device, the renderer of its labels (null if no layout)
   std::unique_ptr<SimToolCamera> toolCamera_;
   std::unique_ptr<SimBarcodeScanner> scanner_;
+  std::unique_ptr<robot::Drivers> drivers_;  // the robot file's, in place of their twins
   SimLabDevices labDevices_;
   std::vector<Dev> devs_;
   std::vector<Tube> tubes_;
@@ -185,6 +192,7 @@ class SimLab final : public robot::Hardware, public robot::Clock, public robot::
   int station_ = -1;  // the device whose station the platform truly drove to (-1: elsewhere)
   int driveTarget_ = -1;
   double driveStart_ = 0;
+  bool driving_ = false;
   int drives_ = 0;
   int heldTube_ = -1;
   // the running arm motion

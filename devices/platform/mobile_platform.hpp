@@ -75,7 +75,8 @@ class MobilePlatform {
   double time() const { return now_; }
   const Path& path() const { return path_; }
   bool waitingForObstacle() const { return blocked_; }
-  bool wheelsTurning() const { return std::abs(wr_) > 1e-3 || std::abs(wl_) > 1e-3; }  // by the latest odometry
+  // By the latest odometry, above the encoders' noise (the threshold of settling).
+  bool wheelsTurning() const { return std::abs(wr_) + std::abs(wl_) > 0.02; }
   void onObstacle(std::function<void(const ObstacleEvent&)> callback) { onObstacle_ = std::move(callback); }
 
   const Map& map() const { return map_; }

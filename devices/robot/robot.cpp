@@ -80,6 +80,8 @@ void Robot::message(std::string_view text) {
 bool Robot::bind(const vm::Program& program, std::string& why) {
   prog_ = &program;
   looks_.reset();  // a look still in flight finishes before its engine and camera go
+  ctrl_.reset();   // the engines go before the hardware they run over is brought up anew
+  platform_.reset();
   hw_.reset();
   if (!bindDevices(program, why) || !hardware_.bringUp(program, why)) return false;
   hw_ = std::make_unique<Backends>(hardware_.backends());
@@ -403,6 +405,7 @@ ActionStatus Robot::stepArm(double until, vm::ErrorText& err) {
     if (st == ActionStatus::Failed) {
       // a tube the gripper no longer holds fell: it is in no place the robot knows
       if (tracker_.held() != SampleTracker::kNone && !hw_->gripper.read().grasped) tracker_.lost();
+      readDeviceReports();
       err.format("%s (the arm at %s)", ctrl_->message(), where(station_).c_str());
       return ActionStatus::Failed;
     }
@@ -705,15 +708,16 @@ void Robot::halt() {
   }
   if (act_ == Act::Platform) {
     platform_->halt();
-    for (int i = 0; i < 500; ++i) {
+    for (int i = 0; i < 500; ++i) {  // until the controller stopped and the wheels came to rest
       hw_->clock.elapse(Loop::Platform, cfg_.platformDt);
-      if (platform_->step(cfg_.platformDt) != ActionStatus::Running) break;
+      if (platform_->step(cfg_.platformDt) != ActionStatus::Running && !platform_->wheelsTurning()) break;
     }
     reported_ = pose3(platform_->pose());
     if (hw_->observer) hw_->observer->driveEnded(false);
   }
   act_ = Act::None;
   if (!ctrl_->busy()) (void)ctrl_->armStop();
+  readDeviceReports();
 }
 
 // Notices for the operator, as they happened (an obstacle on the path, ...).

@@ -48,4 +48,8 @@ if(TARGET labseq)
   labseq_add_test(labseq_test_dryrun_cli SOURCES test_dryrun_cli.cpp)
   add_dependencies(labseq_test_dryrun_cli labseq)
   target_compile_definitions(labseq_test_dryrun_cli PRIVATE LABSEQ_BIN="$<TARGET_FILE:labseq>")
+  # A robot file's drivers through dryrun and serve as processes.
+  labseq_add_test(labseq_test_robot_file_cli SOURCES test_robot_file_cli.cpp)
+  add_dependencies(labseq_test_robot_file_cli labseq)
+  target_compile_definitions(labseq_test_robot_file_cli PRIVATE LABSEQ_BIN="$<TARGET_FILE:labseq>")
 endif()

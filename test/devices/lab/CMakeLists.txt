@@ -6,6 +6,8 @@ labseq_add_test(labseq_test_lab_report SOURCES test_report.cpp LIBS labseq_lab l
 labseq_add_test(labseq_test_lab_inventory SOURCES test_inventory.cpp LIBS labseq_lab labseq_runtime labseq_state)
 # Which inventory serve and the REPL start from: the journal's last inventory record, --inventory FILE.
 labseq_add_test(labseq_test_lab_journal_inventory SOURCES test_journal_inventory.cpp LIBS labseq_lab labseq_runtime labseq_state)
+# A robot file's drivers in place of their simulated twins.
+labseq_add_test(labseq_test_lab_drivers SOURCES test_robot_drivers.cpp LIBS labseq_lab labseq_runtime)
 
 labseq_add_bench(bench_lab SOURCES ${CMAKE_SOURCE_DIR}/test/bench/bench_lab.cpp LIBS labseq_lab labseq_runtime)
 

@@ -1,4 +1,4 @@
-labseq_add_test(labseq_test_robot SOURCES test_robot_file.cpp test_sample_tracker.cpp test_looks.cpp LIBS labseq_robot nlohmann_json::nlohmann_json)
+labseq_add_test(labseq_test_robot SOURCES test_robot_file.cpp test_sample_tracker.cpp test_looks.cpp test_robot.cpp LIBS labseq_robot nlohmann_json::nlohmann_json)
 
 # The host side cannot reach simulation truth: labseq_robot's whole link closure (what it links,
 # and what those link, transitively) must not hold the simulated lab. The closure is taken here,
