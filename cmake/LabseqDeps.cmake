@@ -11,12 +11,13 @@ if(NOT benchmark_FOUND)
   set(LABSEQ_BENCH OFF)
 endif()
 
-# Debian splits OpenCV into per-module -dev packages without a CMake config; import the three we
-# use. Image files go through libpng instead of imgcodecs (see devices/vision/png_file.hpp); videoio
-# serves only the V4L2 camera, and --as-needed keeps it out of programs that do not use that.
+# Debian splits OpenCV into per-module -dev packages without a CMake config; import the two we
+# use. Image files go through libpng instead of imgcodecs (see devices/vision/png_file.hpp) and the
+# camera through the V4L2 API itself instead of videoio (devices/vision/v4l2_camera.hpp): either
+# would load a hundred or more shared libraries into every labseq start.
 add_library(labseq_opencv INTERFACE)
 find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
-foreach(mod core imgproc videoio)
+foreach(mod core imgproc)
   find_library(OPENCV_${mod}_LIB opencv_${mod} REQUIRED)
   target_link_libraries(labseq_opencv INTERFACE ${OPENCV_${mod}_LIB})
 endforeach()

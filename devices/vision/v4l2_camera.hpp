@@ -1,29 +1,50 @@
-// Real camera through cv::VideoCapture (V4L2), converted to planar YUV 4:2:0.
+// The real camera at the tool: a Video4Linux2 capture device (/dev/videoN) streaming YUYV 4:2:2
+// through memory-mapped buffers (the V4L2 API, "Streaming I/O (Memory Mapping)"). The vision
+// engine works in YUV, so a frame is the camera's own luma and its chroma averaged over each two
+// rows into 4:2:0: no colour conversion on the way.
 #pragma once
 
-#include <memory>
+#include <array>
+#include <cstddef>
+#include <cstdint>
 #include <string>
 
 #include "devices/vision/camera.hpp"
 
-namespace cv {
-class VideoCapture;
-}
-
 namespace labseq::vision {
+
+// YUYV 4:2:2 (Y0 U Y1 V per two pixels, bytesPerLine per row) into a 4:2:0 frame: luma as is,
+// each chroma sample the mean of the two rows it covers. width and height must be even.
+Result<> fromYuyv(const uint8_t* data, int width, int height, std::size_t bytesPerLine, YuvFrame& out);
 
 class V4l2Camera : public Camera {
  public:
-  V4l2Camera();
+  V4l2Camera() = default;
   ~V4l2Camera() override;
-  // Opens /dev/video<index> at width x height; an error names the device when it cannot be opened.
+  V4l2Camera(const V4l2Camera&) = delete;
+  V4l2Camera& operator=(const V4l2Camera&) = delete;
+
+  // Opens /dev/video<index> and starts streaming YUYV at width x height (or the nearest size the
+  // device offers); an error names the device and why when it cannot.
   Result<> open(int index, int width = 640, int height = 480);
-  bool isOpen() const;
+  bool isOpen() const { return fd_ >= 0; }
+  // The next frame, waiting at most one second for it.
   Result<> grab(YuvFrame& out) override;
 
  private:
-  std::unique_ptr<cv::VideoCapture> capture_;
+  Result<> fail(const std::string& what);  // closes, with errno's words
+  void close();
+
+  struct Buffer {
+    void* start = nullptr;
+    std::size_t length = 0;
+  };
+  int fd_ = -1;
   std::string device_;
+  std::array<Buffer, 4> buffers_{};
+  unsigned count_ = 0;
+  int width_ = 0, height_ = 0;
+  std::size_t bytesPerLine_ = 0;
 };
 
 }  // namespace labseq::vision

@@ -112,3 +112,31 @@ TEST_CASE("the V4L2 camera fails cleanly without a device") {
   CHECK_FALSE(cam.isOpen());
   CHECK_FALSE(cam.grab(f));
 }
+
+TEST_CASE("a V4L2 camera's YUYV 4:2:2 lines become the engine's 4:2:0 frame: luma as is, chroma the mean of two rows") {
+  // 4 x 4 pixels, 12 bytes per line (4 of them padding the device adds)
+  const uint8_t yuyv[48] = {10, 100, 11, 200, 12, 50, 13, 60, 0xEE, 0xEE, 0xEE, 0xEE,
+                            20, 101, 21, 203, 22, 70, 23, 90, 0xEE, 0xEE, 0xEE, 0xEE,
+                            30, 0, 31, 0, 32, 255, 33, 255, 0xEE, 0xEE, 0xEE, 0xEE,
+                            40, 1, 41, 2, 42, 255, 43, 254, 0xEE, 0xEE, 0xEE, 0xEE};
+  YuvFrame f;
+  REQUIRE(fromYuyv(yuyv, 4, 4, 12, f));
+  REQUIRE(f.width() == 4);
+  REQUIRE(f.height() == 4);
+  CHECK(f.y.at<uint8_t>(3, 3) == 43);
+  CHECK(f.u.at<uint8_t>(1, 0) == 1);    // (0 + 1 + 1) / 2
+  CHECK(f.v.at<uint8_t>(1, 1) == 255);  // (255 + 254 + 1) / 2
+  CHECK(f.y.at<uint8_t>(0, 0) == 10);
+  CHECK(f.y.at<uint8_t>(0, 3) == 13);
+  CHECK(f.y.at<uint8_t>(1, 1) == 21);
+  CHECK(f.y.at<uint8_t>(1, 2) == 22);
+  CHECK(f.u.at<uint8_t>(0, 0) == 101);  // (100 + 101 + 1) / 2
+  CHECK(f.v.at<uint8_t>(0, 0) == 202);  // (200 + 203 + 1) / 2
+  CHECK(f.u.at<uint8_t>(0, 1) == 60);
+  CHECK(f.v.at<uint8_t>(0, 1) == 75);
+  CHECK(validate(f));
+  const Result<> odd = fromYuyv(yuyv, 3, 2, 12, f);
+  CHECK_FALSE(odd);
+  CHECK(odd.error().message.find("must be even") != std::string::npos);
+  CHECK_FALSE(fromYuyv(yuyv, 4, 2, 6, f));  // a line shorter than 2 bytes per pixel
+}
