@@ -127,7 +127,7 @@ void ModbusGripper::run() {
 bool ModbusGripper::connectOnce() {
   ctx_ = options_.host.empty()
              ? modbus_new_rtu(options_.serialDevice.c_str(), options_.baud, options_.parity, options_.dataBits, options_.stopBits)
-             : modbus_new_tcp(options_.host.c_str(), options_.port);
+             : modbus_new_tcp_pi(options_.host.c_str(), std::to_string(options_.port).c_str());  // a name or an IPv4/IPv6 address
   if (!ctx_) {
     setHealth(GripperHealth::Disconnected, device_ + ": cannot create the Modbus context: " + modbus_strerror(errno));
     return false;

@@ -147,6 +147,7 @@ robot::Backends SimLab::backends() {
 // ------------------------------------------------------------------------------------------ building
 
 bool SimLab::bringUp(const vm::Program& program, std::string& why) {
+  drivers_.reset();  // a second bring-up lets the first one's devices go, whatever fails after
   auto m = platform::Map::load(opt_.mapFile);
   if (!m) {
     why = m.error().message;
@@ -176,7 +177,6 @@ bool SimLab::bringUp(const vm::Program& program, std::string& why) {
   buildArm();
   buildPlatform();
   holdAtStart();
-  drivers_.reset();
   if (robot::anyDriver(opt_.backends)) {
     auto d = robot::Drivers::start(opt_.backends);
     if (!d) {

@@ -1,6 +1,7 @@
 #include "devices/robot/drivers.hpp"
 
 #include <charconv>
+#include <string_view>
 
 #include "devices/arm/ati_netft.hpp"
 #include "devices/arm/modbus_gripper.hpp"
@@ -18,18 +19,32 @@ Error refused(Backend b, const BackendChoice& c, const std::string& why) {
   return Error{ErrorCode::Refused, std::string("backend '") + backendName(b) + "': " + c.driver + " at " + c.address + ": " + why};
 }
 
-// "host" or "host:port" (the port defaults to the protocol's).
-bool hostPort(const std::string& text, std::string& host, uint16_t& port) {
-  const std::size_t colon = text.rfind(':');
-  host = text.substr(0, colon);
-  if (colon == std::string::npos) return !host.empty();
+bool parsePort(std::string_view text, uint16_t& port) {
   unsigned value = 0;
-  const char* first = text.data() + colon + 1;
-  const char* last = text.data() + text.size();
-  const auto [end, ec] = std::from_chars(first, last, value);
-  if (ec != std::errc{} || end != last || value == 0 || value > 65535) return false;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc{} || end != text.data() + text.size() || value == 0 || value > 65535) return false;
   port = static_cast<uint16_t>(value);
-  return !host.empty();
+  return true;
+}
+
+// "host", "host:port", an IPv6 address alone, or "[IPv6]" / "[IPv6]:port" (the port defaults to
+// the protocol's).
+bool hostPort(std::string_view text, std::string& host, uint16_t& port) {
+  if (!text.empty() && text.front() == '[') {
+    const std::size_t close = text.find(']');
+    if (close == std::string_view::npos || close == 1) return false;
+    host = std::string(text.substr(1, close - 1));
+    const std::string_view rest = text.substr(close + 1);
+    return rest.empty() || (rest.front() == ':' && parsePort(rest.substr(1), port));
+  }
+  const std::size_t colon = text.find(':');
+  if (colon != std::string_view::npos && text.find(':', colon + 1) != std::string_view::npos) {  // IPv6 without a port
+    host = std::string(text);
+    return true;
+  }
+  host = std::string(text.substr(0, colon));
+  if (host.empty() || host.find_first_of(" \t,") != std::string::npos) return false;
+  return colon == std::string_view::npos || parsePort(text.substr(colon + 1), port);
 }
 
 }  // namespace
@@ -88,7 +103,7 @@ Result<std::unique_ptr<Drivers>> Drivers::start(const BackendChoices& choices) {
   }
   if (const BackendChoice& c = choice(choices, Backend::Lasers); !c.simulated()) {
     const std::size_t comma = c.address.find(',');
-    if (comma == std::string::npos)
+    if (comma == std::string::npos || c.address.find(',', comma + 1) != std::string::npos)
       return refused(Backend::Lasers, c, "name both scanners, the front one first: FRONT-HOST[:PORT],BACK-HOST[:PORT]");
     const std::string parts[2] = {c.address.substr(0, comma), c.address.substr(comma + 1)};
     std::unique_ptr<platform::LaserScanner>* slots[2] = {&d->front_, &d->back_};

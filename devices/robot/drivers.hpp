@@ -1,9 +1,10 @@
 #pragma once
 // The drivers a robot file names (docs/robot.md, "The robot file"), started when the robot's
-// hardware comes up. Each replaces its backend's simulated twin in the robot's backends; a driver
-// connects in the background, so a device that does not answer yet shows in its health (and the
-// engine using it stops safely with the driver's words), while an address that cannot be used at
-// all (no such host, no CAN in this kernel, no such video device) is refused here.
+// hardware comes up. Each replaces its backend's simulated twin in the robot's backends. The
+// network drivers resolve and connect in the background, so a device that does not answer (or a
+// host name that does not resolve) shows in its health, and the engine using it stops safely with
+// the driver's words; an address that cannot be used at all (malformed, no CAN in this kernel, no
+// such video device) is refused here.
 #include <array>
 #include <memory>
 

@@ -694,6 +694,7 @@ ActionStatus Robot::poll(vm::ErrorText& err) {
 }
 
 void Robot::halt() {
+  if (!ctrl_) return;  // not bound: nothing runs
   // A controlled stop of whatever runs, stepped to rest; then brakes on. A plan or a look in
   // flight is dropped: nothing moved for it.
   if (act_ == Act::Planning) ctrl_->cancelPlan();
@@ -732,6 +733,7 @@ bool Robot::nextNotice(builtins::Notice& out) {
 // contacts tell docking, the arm's joint encoders and brakes tell the park position.
 builtins::Sensed Robot::sense() const {
   builtins::Sensed s;
+  if (!ctrl_) return s;  // not bound: the sensors say nothing
   const arm::GripperReading g = hw_->gripper.read();
   s.gripperHolds = !g.grasped ? std::string() : std::string(g.width < kCupOrTubeWidth ? "cedex" : "nunc");
   s.dockedAtCharger = docked();

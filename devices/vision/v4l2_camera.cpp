@@ -8,7 +8,9 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstring>
+#include <ctime>
 
 namespace labseq::vision {
 
@@ -59,10 +61,9 @@ void V4l2Camera::close() {
   if (fd_ < 0) return;
   v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   (void)xioctl(fd_, VIDIOC_STREAMOFF, &type);
-  for (unsigned i = 0; i < count_; ++i)
-    if (buffers_[i].start) ::munmap(buffers_[i].start, buffers_[i].length);
-  buffers_ = {};
-  count_ = 0;
+  for (const Buffer& b : buffers_)
+    if (b.start) ::munmap(b.start, b.length);
+  buffers_.clear();
   ::close(fd_);
   fd_ = -1;
 }
@@ -92,26 +93,37 @@ Result<> V4l2Camera::open(int index, int width, int height) {
   fmt.fmt.pix.pixelformat = V4L2_PIX_FMT_YUYV;
   fmt.fmt.pix.field = V4L2_FIELD_NONE;
   if (xioctl(fd_, VIDIOC_S_FMT, &fmt) < 0) return fail("cannot set YUYV " + std::to_string(width) + " x " + std::to_string(height));
-  if (fmt.fmt.pix.pixelformat != V4L2_PIX_FMT_YUYV) {
-    const std::string got = fourcc(fmt.fmt.pix.pixelformat);
+  std::string refusal;
+  if (fmt.fmt.pix.pixelformat != V4L2_PIX_FMT_YUYV) refusal = "offers " + fourcc(fmt.fmt.pix.pixelformat) + ", not YUYV";
+  else if (fmt.fmt.pix.width != static_cast<uint32_t>(width) || fmt.fmt.pix.height != static_cast<uint32_t>(height))
+    refusal = "offers " + std::to_string(fmt.fmt.pix.width) + " x " + std::to_string(fmt.fmt.pix.height) + ", not the " + std::to_string(width) + " x " +
+              std::to_string(height) + " the camera model is calibrated for";
+  else if (fmt.fmt.pix.field != V4L2_FIELD_NONE && fmt.fmt.pix.field != V4L2_FIELD_ANY)
+    refusal = "delivers interlaced fields, not progressive frames";
+  if (!refusal.empty()) {
     close();
-    return Error{ErrorCode::Refused, "camera " + device_ + " offers " + got + ", not YUYV"};
+    return Error{ErrorCode::Refused, "camera " + device_ + " " + refusal};
   }
-  width_ = static_cast<int>(fmt.fmt.pix.width);
-  height_ = static_cast<int>(fmt.fmt.pix.height);
-  bytesPerLine_ = fmt.fmt.pix.bytesperline;
+  width_ = width;
+  height_ = height;
+  // some drivers leave bytesperline 0: then lines are packed
+  bytesPerLine_ = std::max<std::size_t>(fmt.fmt.pix.bytesperline, static_cast<std::size_t>(width) * 2);
   v4l2_requestbuffers req{};
-  req.count = buffers_.size();
+  req.count = 4;
   req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   req.memory = V4L2_MEMORY_MMAP;
   if (xioctl(fd_, VIDIOC_REQBUFS, &req) < 0 || req.count == 0) return fail("no memory-mapped buffers (VIDIOC_REQBUFS)");
-  count_ = std::min<unsigned>(req.count, buffers_.size());
-  for (unsigned i = 0; i < count_; ++i) {
+  buffers_.assign(req.count, Buffer{});  // the driver may give more than asked: all of them are queued
+  for (unsigned i = 0; i < req.count; ++i) {
     v4l2_buffer buf{};
     buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     buf.memory = V4L2_MEMORY_MMAP;
     buf.index = i;
     if (xioctl(fd_, VIDIOC_QUERYBUF, &buf) < 0) return fail("VIDIOC_QUERYBUF");
+    if (buf.length < bytesPerLine_ * static_cast<std::size_t>(height_)) {
+      errno = EINVAL;
+      return fail("a frame buffer of " + std::to_string(buf.length) + " bytes is too small for the frame");
+    }
     void* p = ::mmap(nullptr, buf.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, buf.m.offset);
     if (p == MAP_FAILED) return fail("mmap of a frame buffer");
     buffers_[i] = {p, buf.length};
@@ -122,23 +134,43 @@ Result<> V4l2Camera::open(int index, int width, int height) {
   return {};
 }
 
+void V4l2Camera::expose() {
+  timespec now{};
+  ::clock_gettime(CLOCK_MONOTONIC, &now);
+  exposedAt_.store(static_cast<int64_t>(now.tv_sec) * 1000000000 + now.tv_nsec, std::memory_order_release);
+}
+
 Result<> V4l2Camera::grab(YuvFrame& out) {
   if (fd_ < 0) return Error{ErrorCode::Io, "camera " + (device_.empty() ? std::string("(none)") : device_) + " is not open"};
-  pollfd p{fd_, POLLIN, 0};
-  int r;
-  do r = ::poll(&p, 1, 1000);
-  while (r < 0 && errno == EINTR);
-  if (r == 0) return Error{ErrorCode::Fault, "camera " + device_ + " delivered no frame within 1 s"};
-  if (r < 0) return Error{ErrorCode::Io, "camera " + device_ + ": poll: " + std::strerror(errno)};
-  v4l2_buffer buf{};
-  buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-  buf.memory = V4L2_MEMORY_MMAP;
-  if (xioctl(fd_, VIDIOC_DQBUF, &buf) < 0) return Error{ErrorCode::Io, "camera " + device_ + ": VIDIOC_DQBUF: " + std::strerror(errno)};
-  Result<> st = Error{ErrorCode::Fault, "camera " + device_ + " delivered a short frame (" + std::to_string(buf.bytesused) + " bytes)"};
-  if (buf.index < count_ && buf.bytesused >= bytesPerLine_ * static_cast<std::size_t>(height_) && !(buf.flags & V4L2_BUF_FLAG_ERROR))
-    st = fromYuyv(static_cast<const uint8_t*>(buffers_[buf.index].start), width_, height_, bytesPerLine_, out);
-  if (xioctl(fd_, VIDIOC_QBUF, &buf) < 0) return Error{ErrorCode::Io, "camera " + device_ + ": VIDIOC_QBUF: " + std::strerror(errno)};
-  return st;
+  const int64_t after = exposedAt_.load(std::memory_order_acquire);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
+    if (left <= 0) return Error{ErrorCode::Fault, "camera " + device_ + " delivered no frame within 1 s"};
+    pollfd p{fd_, POLLIN, 0};
+    const int r = ::poll(&p, 1, static_cast<int>(left));
+    if (r < 0 && errno == EINTR) continue;
+    if (r < 0) return Error{ErrorCode::Io, "camera " + device_ + ": poll: " + std::strerror(errno)};
+    if (r == 0) continue;
+    if (p.revents & (POLLERR | POLLHUP | POLLNVAL)) return Error{ErrorCode::Io, "camera " + device_ + " is gone or failing (poll)"};
+    v4l2_buffer buf{};
+    buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+    buf.memory = V4L2_MEMORY_MMAP;
+    if (xioctl(fd_, VIDIOC_DQBUF, &buf) < 0) {
+      if (errno == EAGAIN) continue;
+      return Error{ErrorCode::Io, "camera " + device_ + ": VIDIOC_DQBUF: " + std::strerror(errno)};
+    }
+    const int64_t captured = static_cast<int64_t>(buf.timestamp.tv_sec) * 1000000000 + static_cast<int64_t>(buf.timestamp.tv_usec) * 1000;
+    // a frame with an error, or captured before the exposure (on the monotonic clock, which the
+    // timestamps of nearly every capture driver use): back to the driver, wait for the next
+    const bool monotonic = (buf.flags & V4L2_BUF_FLAG_TIMESTAMP_MASK) == V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC;
+    const bool usable = buf.index < buffers_.size() && !(buf.flags & V4L2_BUF_FLAG_ERROR) && (!monotonic || captured >= after) &&
+                        buf.bytesused >= bytesPerLine_ * static_cast<std::size_t>(height_);
+    Result<> st;
+    if (usable) st = fromYuyv(static_cast<const uint8_t*>(buffers_[buf.index].start), width_, height_, bytesPerLine_, out);
+    if (xioctl(fd_, VIDIOC_QBUF, &buf) < 0) return Error{ErrorCode::Io, "camera " + device_ + ": VIDIOC_QBUF: " + std::strerror(errno)};
+    if (usable) return st;
+  }
 }
 
 }  // namespace labseq::vision

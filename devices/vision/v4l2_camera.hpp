@@ -1,13 +1,16 @@
 // The real camera at the tool: a Video4Linux2 capture device (/dev/videoN) streaming YUYV 4:2:2
 // through memory-mapped buffers (the V4L2 API, "Streaming I/O (Memory Mapping)"). The vision
 // engine works in YUV, so a frame is the camera's own luma and its chroma averaged over each two
-// rows into 4:2:0: no colour conversion on the way.
+// rows into 4:2:0: no colour conversion on the way. The device streams all the time; a grab after
+// expose() skips the frames captured before it, so a look never sees the scene before the arm
+// arrived. An unplugged camera fails every grab with the kernel's words until it is opened again.
 #pragma once
 
-#include <array>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "devices/vision/camera.hpp"
 
@@ -24,11 +27,12 @@ class V4l2Camera : public Camera {
   V4l2Camera(const V4l2Camera&) = delete;
   V4l2Camera& operator=(const V4l2Camera&) = delete;
 
-  // Opens /dev/video<index> and starts streaming YUYV at width x height (or the nearest size the
-  // device offers); an error names the device and why when it cannot.
+  // Opens /dev/video<index> and starts streaming progressive YUYV at exactly width x height (the
+  // vision's camera model is calibrated for it); an error names the device and why when it cannot.
   Result<> open(int index, int width = 640, int height = 480);
   bool isOpen() const { return fd_ >= 0; }
-  // The next frame, waiting at most one second for it.
+  void expose() override;  // the next grab delivers a frame captured after this call
+  // The next frame (after expose(): the first one captured after it), waiting at most one second.
   Result<> grab(YuvFrame& out) override;
 
  private:
@@ -41,8 +45,8 @@ class V4l2Camera : public Camera {
   };
   int fd_ = -1;
   std::string device_;
-  std::array<Buffer, 4> buffers_{};
-  unsigned count_ = 0;
+  std::vector<Buffer> buffers_;
+  std::atomic<int64_t> exposedAt_{0};  // ns on CLOCK_MONOTONIC, the buffers' clock; 0: any frame
   int width_ = 0, height_ = 0;
   std::size_t bytesPerLine_ = 0;
 };
