@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 #include <limits>
 #include <map>
@@ -10,6 +9,7 @@
 #include <sstream>
 
 #include "devices/arm/kinematics.hpp"
+#include "devices/common/format_text.hpp"
 #include "devices/arm/pa10_model.hpp"
 #include "devices/arm/sim_backend.hpp"
 #include "devices/common/copy_text.hpp"
@@ -19,12 +19,18 @@
 #include "devices/platform/sim.hpp"
 #include "devices/platform/virtual_can.hpp"
 #include "devices/robot/places.hpp"
+#include "devices/robot/planar.hpp"
 #include "devices/vision/lab_data.hpp"
 #include "devices/vision/sim_camera.hpp"
 
 namespace labseq::lab {
 
 namespace {
+
+using robot::planar;
+using robot::pose3;
+using robot::wrap;
+using robot::yaw;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kExposure = 0.08;          // s: the camera takes one frame
@@ -35,31 +41,13 @@ constexpr double kCamHeight = 0.14;         // m: the camera's viewing height at
 constexpr double kDockDistance = 0.02;      // m and ...
 constexpr double kDockAngle = 2 * kDeg;     // ... rad from the charger's station: its contacts close
 
-Eigen::Isometry3d planar(double x, double y, double phi) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translation() = Eigen::Vector3d(x, y, 0);
-  t.linear() = Eigen::AngleAxisd(phi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  return t;
-}
-Eigen::Isometry3d pose3(const platform::Pose2& p) { return planar(p.x, p.y, p.phi); }
 Eigen::Isometry3d translation(double x, double y, double z) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.translation() = Eigen::Vector3d(x, y, z);
   return t;
 }
-double yaw(const Eigen::Isometry3d& t) { return std::atan2(t.linear()(1, 0), t.linear()(0, 0)); }
-double wrap(double a) { return std::remainder(a, 2 * std::numbers::pi); }
 double lateral(const Eigen::Isometry3d& e) { return std::hypot(e.translation().x(), e.translation().y()); }
 
-std::string fmt(const char* f, ...) __attribute__((format(printf, 1, 2)));
-std::string fmt(const char* f, ...) {
-  char buf[512];
-  va_list ap;
-  va_start(ap, f);
-  std::vsnprintf(buf, sizeof buf, f, ap);
-  va_end(ap);
-  return buf;
-}
 
 struct TubeGeometry {
   double diameter, top, below;  // m: width; top above and bottom below the grip point
@@ -136,7 +124,7 @@ struct SimLab::Dev {
 SimLab::SimLab(LabOptions options) : opt_(std::move(options)), rng_(opt_.seed * 7919 + 1), faultRng_(opt_.faultSeed * 104729 + 17) {}
 SimLab::~SimLab() = default;
 
-void SimLab::note(std::string text) { events_.push_back(fmt("[%8.2f s] ", now_) + text); }
+void SimLab::note(std::string text) { events_.push_back(formatText("[%8.2f s] ", now_) + text); }
 
 robot::Backends SimLab::backends() {
   const robot::Backends twins{*simArm_, simArm_->forceTorque(), simArm_->gripper(), *controllerPort_, plat_->scanner(0), plat_->scanner(1),
@@ -354,9 +342,9 @@ bool SimLab::applyFaults(std::string& why) {
     // the device frame's z points down into the device: raised is -z
     devs_[found].hand = planar(h.dx, h.dy, h.dtheta) * translation(0, 0, -h.raised) *
                         Eigen::Isometry3d(Eigen::AngleAxisd(h.tiltY, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(h.tiltX, Eigen::Vector3d::UnitX()));
-    note(fmt("device %s moved by hand: %.1f mm, %.1f mm, %.2f deg", h.device.c_str(), h.dx * 1e3, h.dy * 1e3, h.dtheta / kDeg) +
+    note(formatText("device %s moved by hand: %.1f mm, %.1f mm, %.2f deg", h.device.c_str(), h.dx * 1e3, h.dy * 1e3, h.dtheta / kDeg) +
          (h.raised != 0 || h.tiltX != 0 || h.tiltY != 0
-              ? fmt(", raised %.1f mm, tilted %.2f deg about x and %.2f deg about y", h.raised * 1e3, h.tiltX / kDeg, h.tiltY / kDeg)
+              ? formatText(", raised %.1f mm, tilted %.2f deg about x and %.2f deg about y", h.raised * 1e3, h.tiltX / kDeg, h.tiltY / kDeg)
               : std::string()));
   }
   switch (opt_.fault) {
@@ -370,7 +358,7 @@ bool SimLab::applyFaults(std::string& why) {
     default: break;
   }
   if (opt_.fault != FaultKind::None && opt_.fault != FaultKind::DeviceMoved)
-    note(fmt("fault armed: %s (seed %llu, n = %d)", faultName(opt_.fault), static_cast<unsigned long long>(opt_.faultSeed), faultCountdown_));
+    note(formatText("fault armed: %s (seed %llu, n = %d)", faultName(opt_.fault), static_cast<unsigned long long>(opt_.faultSeed), faultCountdown_));
   return true;
 }
 
@@ -524,7 +512,7 @@ void SimLab::driveBegins(int target, const platform::Path& path) {
       obstacleId_ = plat_->addObstacle(at, 0.2);
       const double hold = 5 + static_cast<double>(faultRng_() % 36);  // 5..40 s
       obstacleUntil_ = now_ + hold;
-      note(fmt("fault: a person stands on the path to %s at %.2f m %.2f m for %.0f s", where(target).c_str(), at.x(), at.y(), hold));
+      note(formatText("fault: a person stands on the path to %s at %.2f m %.2f m for %.0f s", where(target).c_str(), at.x(), at.y(), hold));
     }
   }
 }
@@ -589,7 +577,7 @@ void SimLab::hookLids(const robot::ArmMotionStart& motion) {
       if (!d.lidOpen && hooked < 0.004) {
         settle();
         if (d.running || now_ < d.runStop + kRotorRunDown)  // the lock holds the hook: the arm stops at once
-          pendingStop_ = fmt("the centrifuge lid is locked while the rotor turns (%s, %.0f s since the stop button)",
+          pendingStop_ = formatText("the centrifuge lid is locked while the rotor turns (%s, %.0f s since the stop button)",
                              d.running ? "running" : "running down", now_ - d.runStop);
         lidDev_ = dev;
         lidMotion_ = 1;
@@ -643,7 +631,7 @@ void SimLab::closeFingers() {
       if (lat <= kGraspTolerance && dz <= 0.004) {
         world_->addObject(at.translation(), geometry(tubes_[t].cedex).diameter, 0.01);
       } else if (lat < 0.006 && dz < 0.02) {
-        pendingStop_ = fmt("collision: the fingers closed %.1f mm off the axis and %.1f mm off the grip height of tube %s in %s %s "
+        pendingStop_ = formatText("collision: the fingers closed %.1f mm off the axis and %.1f mm off the grip height of tube %s in %s %s "
                            "(they need <= %.1f mm)",
                            lat * 1e3, dz * 1e3, tubes_[t].id.c_str(), devs_[i].name.c_str(), devs_[i].places[p].name.c_str(), kGraspTolerance * 1e3);
       }
@@ -679,7 +667,7 @@ bool SimLab::checkMotion(const Eigen::Isometry3d& at, std::string& why) {
     heldTube_ = -1;
     world_->objects.clear();
     simArm_->gripper().slip();
-    note(fmt("fault: tube %s slipped out of the gripper at %s", t.id.c_str(), where(station_).c_str()));
+    note(formatText("fault: tube %s slipped out of the gripper at %s", t.id.c_str(), where(station_).c_str()));
     return true;
   }
   for (std::size_t i = 0; i < devs_.size(); ++i) {
@@ -692,28 +680,28 @@ bool SimLab::checkMotion(const Eigen::Isometry3d& at, std::string& why) {
         const double depth = std::min(0.03, geometry(tubes_[heldTube_].cedex).below);
         if (z > -depth && lat < 0.006) {  // the tube's lower end is in the place's opening
           if (d.places[p].tube >= 0) {
-            why = fmt("collision: tube %s hit tube %s standing in %s %s", tubes_[heldTube_].id.c_str(), tubes_[d.places[p].tube].id.c_str(),
+            why = formatText("collision: tube %s hit tube %s standing in %s %s", tubes_[heldTube_].id.c_str(), tubes_[d.places[p].tube].id.c_str(),
                       d.name.c_str(), d.places[p].name.c_str());
             return false;
           }
           if ((d.kind == "centrifuge" || d.kind == "fridge") && !d.lidOpen) {
-            why = fmt("collision: tube %s hit the closed lid of %s", tubes_[heldTube_].id.c_str(), d.name.c_str());
+            why = formatText("collision: tube %s hit the closed lid of %s", tubes_[heldTube_].id.c_str(), d.name.c_str());
             return false;
           }
           if (lat > d.clearance) {
-            why = fmt("collision: tube %s entered %s %s %.2f mm off its axis (the device allows %.2f mm)", tubes_[heldTube_].id.c_str(),
+            why = formatText("collision: tube %s entered %s %s %.2f mm off its axis (the device allows %.2f mm)", tubes_[heldTube_].id.c_str(),
                       d.name.c_str(), d.places[p].name.c_str(), lat * 1e3, d.clearance * 1e3);
             return false;
           }
           if (z > 0.004) {
-            why = fmt("collision: tube %s pushed %.1f mm into the bottom of %s %s", tubes_[heldTube_].id.c_str(), z * 1e3, d.name.c_str(),
+            why = formatText("collision: tube %s pushed %.1f mm into the bottom of %s %s", tubes_[heldTube_].id.c_str(), z * 1e3, d.name.c_str(),
                       d.places[p].name.c_str());
             return false;
           }
         }
       } else if (d.places[p].tube >= 0 && simArm_->gripper().read().width > 0.03) {
         if (z > -0.015 && lat < 0.006 && lat > kFingerClearance) {
-          why = fmt("collision: the open fingers hit tube %s in %s %s (%.1f mm off its axis, they allow %.1f mm)",
+          why = formatText("collision: the open fingers hit tube %s in %s %s (%.1f mm off its axis, they allow %.1f mm)",
                     tubes_[d.places[p].tube].id.c_str(), d.name.c_str(), d.places[p].name.c_str(), lat * 1e3, kFingerClearance * 1e3);
           return false;
         }
@@ -725,7 +713,7 @@ bool SimLab::checkMotion(const Eigen::Isometry3d& at, std::string& why) {
       const double lat = std::hypot(tip.x(), tip.y());
       // the tip within the tube's cross-section and height, off its axis: it meets the rim or the wall
       if (tip.z() > -g.top && tip.z() < g.below && lat < g.diameter / 2 + 0.001 && lat > std::min(d.clearance, g.diameter / 2 - 0.001)) {
-        why = fmt("collision: the pipette needle hit the rim of tube %s (%.2f mm off its axis, allowed %.2f mm)", tubes_[heldTube_].id.c_str(),
+        why = formatText("collision: the pipette needle hit the rim of tube %s (%.2f mm off its axis, allowed %.2f mm)", tubes_[heldTube_].id.c_str(),
                   lat * 1e3, std::min(d.clearance, g.diameter / 2 - 0.001) * 1e3);
         return false;
       }
@@ -733,7 +721,7 @@ bool SimLab::checkMotion(const Eigen::Isometry3d& at, std::string& why) {
   }
   if (lidMotion_ == 1 && opt_.fault == FaultKind::LidStuck && faultCountdown_ > 0 && now_ - motionStart_ > 0.2) {
     faultCountdown_ = 0;
-    why = fmt("the lid of %s does not open: stuck (the hook met more than 40 N after 2 mm)", where(lidDev_).c_str());
+    why = formatText("the lid of %s does not open: stuck (the hook met more than 40 N after 2 mm)", where(lidDev_).c_str());
     note("fault: " + why);
     return false;
   }
@@ -839,13 +827,13 @@ void SimLab::lidsAndButtonsEnded() {
           }
         }
       }
-      note(fmt("centrifuge stopped after %.0f s", now_ - d.runStart));
+      note(formatText("centrifuge stopped after %.0f s", now_ - d.runStart));
     } else if (d.lidOpen) {
       note("centrifuge: start refused, the lid is open");
     } else {
       d.running = true;
       d.runStart = now_;
-      note(fmt("centrifuge started (%.0f s run)", d.runtime));
+      note(formatText("centrifuge started (%.0f s run)", d.runtime));
     }
   } else if (d.kind == "cedex") {
     const int t = d.places.empty() ? -1 : d.places[0].tube;
@@ -875,7 +863,7 @@ void SimLab::samplerAndPipette() {
           sample_.sampled = true;
           note("sampler filled tube " + tubes_[heldTube_].id);
         } else if (heldTube_ >= 0) {
-          note(fmt("sampler: tube left after %.1f s, not filled (needs %.1f s)", now_ - d.seatedSince, d.runtime));
+          note(formatText("sampler: tube left after %.1f s, not filled (needs %.1f s)", now_ - d.seatedSince, d.runtime));
         }
         d.seatedSince = -1;
       }
@@ -920,7 +908,7 @@ void SimLab::settle() {
           labDevices_.reportAtPlace(static_cast<int>(i), 0, "spun");
         }
       }
-      note(fmt("centrifuge run of %.0f s ended", d.runtime));
+      note(formatText("centrifuge run of %.0f s ended", d.runtime));
     }
   }
   for (Dev& d : devs_) {
@@ -1007,9 +995,9 @@ ScannerView SimLab::scannerView() const {
 // What the simulated scanner saw at a read that gave no code, as the lab's truth, for the events.
 void SimLab::barcodeMissed(bool givingUp) {
   const ScannerView& v = scanner_->lastView();
-  if (scanner_->lastSpoiled()) note(fmt("fault: the scanner failed to read tube %s (%d more)", v.code, scanner_->failuresLeft()));
+  if (scanner_->lastSpoiled()) note(formatText("fault: the scanner failed to read tube %s (%d more)", v.code, scanner_->failuresLeft()));
   if (givingUp)
-    note(fmt("scanner gave up: tube %s (%s, label %.0f deg from the window, %.1f mm off)", v.code, v.labelled ? "labelled" : "no label",
+    note(formatText("scanner gave up: tube %s (%s, label %.0f deg from the window, %.1f mm off)", v.code, v.labelled ? "labelled" : "no label",
              v.facing / kDeg, v.lateral * 1e3));
 }
 
@@ -1038,7 +1026,7 @@ std::string SimLab::deviceSummary() const {
     disposed += t.disposed;
     dropped += t.dropped;
   }
-  o << "  waste: " << disposed << " tubes disposed" << (dropped ? fmt(", %d tubes DROPPED", dropped) : std::string()) << "\n";
+  o << "  waste: " << disposed << " tubes disposed" << (dropped ? formatText(", %d tubes DROPPED", dropped) : std::string()) << "\n";
   return o.str();
 }
 

@@ -2,17 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 #include <numbers>
 
 #include "devices/arm/controller.hpp"
 #include "devices/arm/kinematics.hpp"
+#include "devices/common/format_text.hpp"
 #include "devices/arm/pa10_model.hpp"
 #include "devices/platform/map.hpp"
 #include "devices/platform/mobile_platform.hpp"
 #include "devices/robot/barcode_scanner.hpp"
 #include "devices/robot/lab_devices.hpp"
+#include "devices/robot/planar.hpp"
 #include "devices/vision/engine.hpp"
 #include "devices/vision/lab_data.hpp"
 
@@ -20,20 +21,12 @@ namespace labseq::robot {
 
 namespace {
 
+
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kCamHeight = 0.14;         // m: the camera's viewing height at a taught pose
 constexpr int kBarcodeTries = 24;           // two turns of the tube
 constexpr double kCupOrTubeWidth = 0.0145;  // m between the fingers: below, a CEDEX cup (12 mm); above, a nunc tube (17 mm)
 
-Eigen::Isometry3d planar(double x, double y, double phi) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translation() = Eigen::Vector3d(x, y, 0);
-  t.linear() = Eigen::AngleAxisd(phi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  return t;
-}
-Eigen::Isometry3d pose3(const platform::Pose2& p) { return planar(p.x, p.y, p.phi); }
-double yaw(const Eigen::Isometry3d& t) { return std::atan2(t.linear()(1, 0), t.linear()(0, 0)); }
-double wrap(double a) { return std::remainder(a, 2 * std::numbers::pi); }
 Eigen::Isometry3d planarPart(const Eigen::Isometry3d& t) { return planar(t.translation().x(), t.translation().y(), yaw(t)); }
 Eigen::Isometry3d lift(double z) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -41,15 +34,6 @@ Eigen::Isometry3d lift(double z) {
   return t;
 }
 
-std::string fmt(const char* f, ...) __attribute__((format(printf, 1, 2)));
-std::string fmt(const char* f, ...) {
-  char buf[512];
-  va_list ap;
-  va_start(ap, f);
-  std::vsnprintf(buf, sizeof buf, f, ap);
-  va_end(ap);
-  return buf;
-}
 
 ActionStatus failWith(vm::ErrorText& err, const Result<>& st) {
   err.format("%s", st.error().message.c_str());
@@ -68,10 +52,10 @@ Robot::Robot(Hardware& hardware, RobotConfig config) : hardware_(hardware), cfg_
 Robot::~Robot() = default;
 
 double Robot::time() const { return hw_ ? hw_->clock.now() : 0.0; }
-void Robot::note(std::string text) { events_.push_back(fmt("[%8.2f s] ", time()) + text); }
+void Robot::note(std::string text) { events_.push_back(formatText("[%8.2f s] ", time()) + text); }
 
 void Robot::message(std::string_view text) {
-  messages_.push_back(fmt("[%8.2f s] ", time()) + std::string(text));
+  messages_.push_back(formatText("[%8.2f s] ", time()) + std::string(text));
   operatorMessages_.push_back({time(), std::string(text)});
 }
 
@@ -113,9 +97,9 @@ bool Robot::bind(const vm::Program& program, std::string& why) {
   platform_->setPose(start_, cfg_.startSigmaXy, cfg_.startSigmaPhi);
   platform_->onObstacle([this](const platform::ObstacleEvent& e) {
     const bool blocked = e.kind == platform::ObstacleEvent::Blocked;
-    std::string text = blocked ? fmt("the platform stopped for an obstacle at %.2f m %.2f m; it waits up to %.0f s for the path to clear", e.pose.x,
+    std::string text = blocked ? formatText("the platform stopped for an obstacle at %.2f m %.2f m; it waits up to %.0f s for the path to clear", e.pose.x,
                                      e.pose.y, cfg_.obstacleTimeout)
-                               : fmt("the obstacle at %.2f m %.2f m is gone: the platform drives on", e.pose.x, e.pose.y);
+                               : formatText("the obstacle at %.2f m %.2f m is gone: the platform drives on", e.pose.x, e.pose.y);
     note(text);
     notices_.push_back(std::move(text));
   });
@@ -150,7 +134,7 @@ bool Robot::bindDevices(const vm::Program& program, std::string& why) {
         const double dp = std::hypot(s->pose.x - dv.station.x, s->pose.y - dv.station.y);
         const double da = std::abs(wrap(s->pose.phi - dv.station.phi));
         if (dp > 1e-3 || da > 0.05 * kDeg) {
-          why = fmt("station of device '%s' conflicts: the script says %.3f m %.3f m %.2f deg, %s says %.3f m %.3f m %.2f deg",
+          why = formatText("station of device '%s' conflicts: the script says %.3f m %.3f m %.2f deg, %s says %.3f m %.3f m %.2f deg",
                     d.name.c_str(), dv.station.x, dv.station.y, dv.station.phi / kDeg, s->origin.c_str(), s->pose.x, s->pose.y,
                     s->pose.phi / kDeg);
           return false;
@@ -169,7 +153,7 @@ bool Robot::bindDevices(const vm::Program& program, std::string& why) {
           const double dp = (t.translation() - f.pose.translation()).norm();
           const double da = Eigen::AngleAxisd(t.linear().transpose() * f.pose.linear()).angle();
           if (dp > 1e-4 || da > 1e-3) {
-            why = fmt("transform '%s' differs from frame '%s' of device '%s' by %.2f mm and %.3f deg", tname.c_str(), f.name.c_str(),
+            why = formatText("transform '%s' differs from frame '%s' of device '%s' by %.2f mm and %.3f deg", tname.c_str(), f.name.c_str(),
                       d.name.c_str(), dp * 1e3, da / kDeg);
             return false;
           }
@@ -203,7 +187,7 @@ bool Robot::bindVision(const vm::Program& program, std::string& why) {
       return false;
     }
     if (std::abs(wrap(*a - c.angle)) > 0.5 * kDeg) {
-      why = fmt("color '%s': the scripts say %.1f deg, the vision models %.1f deg", c.name.c_str(), c.angle / kDeg, *a / kDeg);
+      why = formatText("color '%s': the scripts say %.1f deg, the vision models %.1f deg", c.name.c_str(), c.angle / kDeg, *a / kDeg);
       return false;
     }
   }
@@ -533,7 +517,7 @@ ActionStatus Robot::beginDriveForward(double distance, vm::ErrorText& err) {
     err.set("mobile forward: the arm is not in its park position (arm retreat first)");
     return ActionStatus::Failed;
   }
-  return beginDrive(fmt("forward %.2f m", distance), -1, platform_->startForward(distance), err);
+  return beginDrive(formatText("forward %.2f m", distance), -1, platform_->startForward(distance), err);
 }
 
 // The platform's control loop: the period passes (the drive, gyro and scanners run), then the
@@ -638,7 +622,7 @@ ActionStatus Robot::stepBarcode(double until, vm::ErrorText& err) {
   if (read == Read::Code) {
     const int held = tracker_.held();
     scans_.push_back({time(), d.name, code, held != SampleTracker::kNone ? tracker_.tube(held).contents : std::string(), barcodeTries_});
-    note(fmt("scanner read %s after %d tries", code, barcodeTries_));
+    note(formatText("scanner read %s after %d tries", code, barcodeTries_));
     act_ = Act::None;
     return ActionStatus::Succeeded;
   }

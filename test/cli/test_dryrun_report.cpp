@@ -2,32 +2,17 @@
 // .ci/main writes it to out/report).
 #include <doctest/doctest.h>
 
-#include <sys/wait.h>
-
-#include <cstdio>
 #include <filesystem>
 #include <string>
+
+#include "test/cli/shell.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Ran {
-  int exit = -1;
-  std::string output;
-};
-
-Ran shell(const std::string& cmd) {
-  Ran r;
-  FILE* p = ::popen((cmd + " </dev/null 2>&1").c_str(), "r");
-  REQUIRE(p != nullptr);
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  const int status = ::pclose(p);
-  r.exit = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using cli_test::Ran;
+using cli_test::shell;
 
 int count(const std::string& text, const std::string& what) {
   int n = 0;

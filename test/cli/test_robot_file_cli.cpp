@@ -3,34 +3,20 @@
 // or sped-up clock for them, and serve stops before it listens when a driver cannot start.
 #include <doctest/doctest.h>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
+#include "test/cli/shell.hpp"
+
 namespace {
 
-struct Ran {
-  int exit = -1;
-  std::string output;
-};
+using cli_test::has;
+using cli_test::Ran;
 
-Ran run(const std::string& args) {
-  Ran r;
-  FILE* p = ::popen((std::string(LABSEQ_BIN) + " " + args + " </dev/null 2>&1").c_str(), "r");
-  REQUIRE(p != nullptr);
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  const int status = ::pclose(p);
-  r.exit = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-bool has(const Ran& r, const std::string& text) { return r.output.find(text) != std::string::npos; }
+Ran run(const std::string& args) { return cli_test::shell(std::string(LABSEQ_BIN) + " " + args); }
 
 // A folder of its own with a robot file whose drive is a SocketCAN interface that no kernel here has.
 std::string robotFile() {
