@@ -218,7 +218,7 @@ void Server::indexFiles() {
 void Server::publish(const std::string& path, const std::function<std::string()>& uri, json diagnostics, bool always) {
   auto it = published_.find(path);
   if (!always && diagnostics.empty() && (it == published_.end() || it->second == "[]")) return;
-  std::string text = diagnostics.dump();
+  std::string text = diagnostics.dump(-1, ' ', false, json::error_handler_t::replace);
   if (!always && it != published_.end() && it->second == text) return;
   published_[path] = std::move(text);
   send({{"jsonrpc", "2.0"}, {"method", "textDocument/publishDiagnostics"}, {"params", {{"uri", uri()}, {"diagnostics", std::move(diagnostics)}}}});

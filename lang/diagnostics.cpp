@@ -74,10 +74,17 @@ std::string printableLine(std::string_view line) {
       ++i;
       continue;
     }
-    // Accept well-formed multi-byte UTF-8 as is.
-    std::size_t n = c >= 0xf0 && c <= 0xf4 ? 4 : c >= 0xe0 ? 3 : c >= 0xc2 && c < 0xe0 ? 2 : 0;
+    // Accept well-formed multi-byte UTF-8 as is (Unicode's table 3-7: no overlong forms, no
+    // surrogates, nothing above U+10FFFF); every other byte is shown as \xNN.
+    std::size_t n = c >= 0xc2 && c <= 0xdf ? 2 : c >= 0xe0 && c <= 0xef ? 3 : c >= 0xf0 && c <= 0xf4 ? 4 : 0;
     bool ok = n > 0 && i + n <= line.size();
-    for (std::size_t k = 1; ok && k < n; ++k) ok = (static_cast<unsigned char>(line[i + k]) & 0xc0) == 0x80;
+    if (ok) {
+      auto second = static_cast<unsigned char>(line[i + 1]);
+      unsigned char lo = c == 0xe0 ? 0xa0 : c == 0xf0 ? 0x90 : 0x80;
+      unsigned char hi = c == 0xed ? 0x9f : c == 0xf4 ? 0x8f : 0xbf;
+      ok = second >= lo && second <= hi;
+    }
+    for (std::size_t k = 2; ok && k < n; ++k) ok = (static_cast<unsigned char>(line[i + k]) & 0xc0) == 0x80;
     if (ok) {
       out.append(line.substr(i, n));
       i += n;
@@ -213,7 +220,7 @@ void printDiagnostics(std::ostream& out, const SourceSet& sources, const Diagnos
     return;
   }
   if (format == DiagnosticFormat::Sarif) {
-    out << sarif(sources, shown).dump(2) << '\n';
+    out << sarif(sources, shown).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
     return;
   }
   nlohmann::json arr = nlohmann::json::array();
@@ -233,7 +240,7 @@ void printDiagnostics(std::ostream& out, const SourceSet& sources, const Diagnos
   }
   nlohmann::json doc{{"diagnostics", arr}, {"errors", diags.errorCount()}, {"warnings", diags.warningCount()}};
   if (shown.errorsLeft) doc["not_shown"] = notShownJson(shown);
-  out << doc.dump(2) << '\n';
+  out << doc.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
 }
 
 }  // namespace labseq::lang

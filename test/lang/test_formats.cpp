@@ -128,3 +128,11 @@ TEST_CASE("hostile bytes are escaped in every format") {
   CHECK(json::parse(o.json).is_object());
   CHECK(json::parse(o.sarif).is_object());
 }
+
+TEST_CASE("a file name that is not UTF-8 still gives valid JSON and SARIF") {
+  Out o = allFormats({{"caf\xe9.seq", "function F\n  opne\nend\n"}});
+  auto j = json::parse(o.json);
+  REQUIRE(j["diagnostics"].size() == 1);
+  CHECK(j["diagnostics"][0]["file"].get<std::string>().find("caf\xef\xbf\xbd.seq") != std::string::npos);  // U+FFFD for the byte
+  CHECK(json::parse(o.sarif)["runs"][0]["results"].size() == 1);
+}

@@ -91,6 +91,18 @@ TEST_CASE("invalid UTF-8 outside and inside strings and comments") {
                "t.seq:3:11: error: string is not valid UTF-8 text [E-utf8]"});
 }
 
+TEST_CASE("UTF-8 that only looks well formed is refused in a string") {
+  // An overlong slash, a UTF-16 surrogate, a code point above U+10FFFF, a lead byte no UTF-8
+  // uses, and a bad byte after a tab: each would make the JSON and SARIF outputs invalid text.
+  for (std::string bad : {"\xe0\x80\xaf", "\xed\xa0\x80", "\xf4\x90\x80\x80", "\xf5\x80\x80", "\t\xff"}) {
+    CAPTURE(bad);
+    auto r = lintBody("  message \"a" + bad + "\"\n");
+    CHECK_DIAGS(r, {"t.seq:2:11: error: string is not valid UTF-8 text [E-utf8]"});
+  }
+  auto ok = lintBody("  message \"\xef\xbf\xbd \xf0\x9f\x94\xac \xed\x9f\xbf\tend\"\n");  // U+FFFD, U+1F52C, U+D7FF
+  CHECK(ok.errors == 0);
+}
+
 TEST_CASE("NUL bytes") {
   std::string s = "function F\n  open";
   s += '\0';
