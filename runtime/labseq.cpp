@@ -280,7 +280,7 @@ std::optional<Refusal> Runtime::load() {
   auto program = db_.program();
   if (!program && options_.keepLastGood) program = db_.lastGood();
   if (!program)
-    return Refusal{Refused::CheckFailed, "refused: the script database does not pass the check (" + std::to_string(db_.diagnostics().errorCount()) + " errors)"};
+    return Refusal{Refused::CheckFailed, "refused: the script database does not pass the check (" + std::to_string(db_.diagnostics().errorCount()) + (db_.diagnostics().errorCount() == 1 ? " error" : " errors") + ")"};
   if (program == loaded_) return std::nullopt;
   // The journal records the attributes it was opened with: scripts whose attributes changed since
   // would have the live state read against the wrong domains.
@@ -307,6 +307,16 @@ Result<> Runtime::writeLines(const RunRequest& request) {
   return writeOwnedFile(options_.scratchDir / "repl.seq", text);
 }
 
+// An operator's lines that do not compile make the database fail the check, but the scripts are
+// fine: the refusal says it is the lines (their diagnostics follow it).
+bool Runtime::onlyLinesFail() const {
+  const auto lines = (options_.scratchDir / "repl.seq").string();
+  std::size_t inLines = 0;
+  for (const auto& d : db_.diagnostics().all())
+    if (d.severity == lang::Severity::Error) inLines += db_.sources().path(d.loc.file) == lines;
+  return inLines > 0 && inLines == db_.diagnostics().errorCount();
+}
+
 void Runtime::clearLines() {
   if (!options_.scratchDir.empty()) (void)writeOwnedFile(options_.scratchDir / "repl.seq", "# labseq: an operator's lines are written here while they run\n");
 }
@@ -323,6 +333,7 @@ std::optional<Refusal> Runtime::start(const RunRequest& request) {
   }
   auto refused = load();
   if (refused) {
+    if (lines && refused->reason == Refused::CheckFailed && onlyLinesFail()) refused->message = "refused: these lines do not pass the check";
     if (lines) clearLines();
     return refused;
   }

@@ -189,6 +189,7 @@ class Runtime {
   std::optional<Refusal> load();
   Result<> writeLines(const RunRequest& request);
   void clearLines();
+  bool onlyLinesFail() const;
   void finish(vm::RunState st);
   void markUnknown(std::vector<state::AttrIndex> attributes, const std::string& why);
   void reestablish();

@@ -117,7 +117,7 @@ TEST_CASE("the REPL under tmux: checked lines, completion, :state, Ctrl-C stops 
 
   tmux("send-keys -t " + session + " 'mobile forwrd 0.1m' Enter");
   CHECK_MESSAGE(waitFor(session, "forwrd", 20), capture(session));
-  CHECK_MESSAGE(waitFor(session, "error -32005", 20), capture(session));
+  CHECK_MESSAGE(waitFor(session, "error -32005: refused: these lines do not pass the check", 20), capture(session));
 
   tmux("send-keys -t " + session + " 'wait 0.5s' Enter");
   CHECK_MESSAGE(waitFor(session, "ok (", 30), capture(session));

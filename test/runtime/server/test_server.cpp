@@ -337,6 +337,7 @@ TEST_CASE("exec: a typed line is checked like a script before it runs") {
   auto c = rig.client(true, true);
   json r = call(*c, "exec", {{"source", "mobile forwrd 0.1m"}});
   CHECK(errorCode(r) == code::kCheckRefused);
+  CHECK(r["error"]["message"] == "refused: these lines do not pass the check");  // not the scripts
   CHECK(rig.robot.begun == 0);
   r = call(*c, "exec", {{"source", "mobile forward 120"}});  // no unit
   CHECK(errorCode(r) == code::kCheckRefused);
