@@ -98,7 +98,7 @@ Result<std::unique_ptr<Drivers>> Drivers::start(const BackendChoices& choices) {
     }
     if (index < 0) return refused(Backend::Cameras, c, "write the address as /dev/videoN");
     auto cam = std::make_unique<vision::V4l2Camera>();
-    if (auto st = cam->open(index); !st) return refused(Backend::Cameras, c, st.error().message);
+    if (auto st = cam->open(c.address); !st) return refused(Backend::Cameras, c, st.error().message);
     d->camera_ = std::move(cam);
   }
   if (const BackendChoice& c = choice(choices, Backend::Lasers); !c.simulated()) {

@@ -74,9 +74,16 @@ Result<> V4l2Camera::fail(const std::string& what) {
   return Error{ErrorCode::Io, "camera " + device_ + ": " + what + ": " + why};
 }
 
-Result<> V4l2Camera::open(int index, int width, int height) {
+Result<> V4l2Camera::open(const std::string& device, int width, int height) {
   close();
-  device_ = "/dev/video" + std::to_string(index);
+  device_ = device;
+  width_ = width;
+  height_ = height;
+  return start();
+}
+
+Result<> V4l2Camera::start() {
+  const int width = width_, height = height_;
   fd_ = ::open(device_.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);
   if (fd_ < 0) return Error{ErrorCode::Io, "cannot open camera " + device_ + ": " + std::strerror(errno)};
   v4l2_capability cap{};
@@ -104,8 +111,6 @@ Result<> V4l2Camera::open(int index, int width, int height) {
     close();
     return Error{ErrorCode::Refused, "camera " + device_ + " " + refusal};
   }
-  width_ = width;
-  height_ = height;
   // some drivers leave bytesperline 0: then lines are packed
   bytesPerLine_ = std::max<std::size_t>(fmt.fmt.pix.bytesperline, static_cast<std::size_t>(width) * 2);
   v4l2_requestbuffers req{};
@@ -141,7 +146,17 @@ void V4l2Camera::expose() {
 }
 
 Result<> V4l2Camera::grab(YuvFrame& out) {
-  if (fd_ < 0) return Error{ErrorCode::Io, "camera " + (device_.empty() ? std::string("(none)") : device_) + " is not open"};
+  if (device_.empty()) return Error{ErrorCode::Io, "camera (none) is not open"};
+  if (fd_ < 0)
+    if (auto st = start(); !st) return st;
+  Result<> st = capture(out);
+  // Whatever failed (the device unplugged, a driver error), the next grab starts from a fresh open;
+  // a frame that is only late leaves the stream as it is.
+  if (!st && st.error().code == ErrorCode::Io) close();
+  return st;
+}
+
+Result<> V4l2Camera::capture(YuvFrame& out) {
   const int64_t after = exposedAt_.load(std::memory_order_acquire);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(1);
   for (;;) {

@@ -3,7 +3,8 @@
 // engine works in YUV, so a frame is the camera's own luma and its chroma averaged over each two
 // rows into 4:2:0: no colour conversion on the way. The device streams all the time; a grab after
 // expose() skips the frames captured before it, so a look never sees the scene before the arm
-// arrived. An unplugged camera fails every grab with the kernel's words until it is opened again.
+// arrived. A camera that fails (unplugged, a driver error) fails that grab with the kernel's words
+// and is closed; the next grab opens it again, so a camera plugged back in serves the next look.
 #pragma once
 
 #include <atomic>
@@ -27,16 +28,20 @@ class V4l2Camera : public Camera {
   V4l2Camera(const V4l2Camera&) = delete;
   V4l2Camera& operator=(const V4l2Camera&) = delete;
 
-  // Opens /dev/video<index> and starts streaming progressive YUYV at exactly width x height (the
-  // vision's camera model is calibrated for it); an error names the device and why when it cannot.
-  Result<> open(int index, int width = 640, int height = 480);
+  // Opens the device (/dev/videoN) and starts streaming progressive YUYV at exactly width x height
+  // (the vision's camera model is calibrated for it); an error names the device and why when it
+  // cannot. The device is kept: grab() opens it again after a failure.
+  Result<> open(const std::string& device, int width = 640, int height = 480);
   bool isOpen() const { return fd_ >= 0; }
   void expose() override;  // the next grab delivers a frame captured after this call
   // The next frame (after expose(): the first one captured after it), waiting at most one second.
+  // A closed camera that was opened before is opened again first.
   Result<> grab(YuvFrame& out) override;
 
  private:
   Result<> fail(const std::string& what);  // closes, with errno's words
+  Result<> start();                          // opens device_ and streams at width_ x height_
+  Result<> capture(YuvFrame& out);           // one grab on an open device
   void close();
 
   struct Buffer {

@@ -1,6 +1,10 @@
 #include <doctest/doctest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
 
 #include "devices/vision/sim_camera.hpp"
@@ -106,11 +110,30 @@ TEST_CASE("the V4L2 camera fails cleanly without a device") {
   const Result<> notOpen = cam.grab(f);
   CHECK_FALSE(notOpen);
   CHECK(notOpen.error().message.find("not open") != std::string::npos);
-  const Result<> open = cam.open(97);
+  const Result<> open = cam.open("/dev/video97");
   CHECK_FALSE(open);
   CHECK(open.error().message.find("/dev/video97") != std::string::npos);
   CHECK_FALSE(cam.isOpen());
   CHECK_FALSE(cam.grab(f));
+}
+
+TEST_CASE("a V4L2 camera that failed is opened again by the next grab") {
+  // No capture device here: a path that appears between two grabs shows the grab opening it again
+  // (it then fails one step further on, at the V4L2 query a plain file cannot answer).
+  const auto dir = std::filesystem::temp_directory_path() / ("labseq_v4l2_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string device = (dir / "video0").string();
+  V4l2Camera cam;
+  YuvFrame f;
+  const Result<> first = cam.open(device);
+  REQUIRE_FALSE(first);
+  CHECK(first.error().message == "cannot open camera " + device + ": No such file or directory");
+  std::ofstream(device) << "not a camera";
+  const Result<> again = cam.grab(f);
+  REQUIRE_FALSE(again);
+  CHECK(again.error().message.find("camera " + device + ": not a V4L2 device") == 0);
+  CHECK_FALSE(cam.isOpen());  // closed again: the next grab tries once more
+  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("a V4L2 camera's YUYV 4:2:2 lines become the engine's 4:2:0 frame: luma as is, chroma the mean of two rows") {
