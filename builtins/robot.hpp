@@ -11,6 +11,7 @@
 #include <string>
 #include <string_view>
 
+#include "devices/common/copy_text.hpp"
 #include "runtime/vm/builtin.hpp"
 #include "runtime/vm/bytecode.hpp"
 
@@ -34,15 +35,11 @@ struct Sensed {
 // Something the operator must be told at once (an obstacle on the platform's path, and that it
 // has gone), as fixed-size text: the robot raises it in the realtime loop.
 struct Notice {
-  std::array<char, 240> text{};  // NUL-terminated, cut at 239 bytes
+  std::array<char, 240> text{};  // NUL-terminated, cut at 239 bytes between characters
   void set(std::string_view s);
 };
 
-inline void Notice::set(std::string_view s) {
-  const std::size_t n = std::min(s.size(), text.size() - 1);
-  std::memcpy(text.data(), s.data(), n);
-  text[n] = '\0';
-}
+inline void Notice::set(std::string_view s) { copyText(s, text.data(), text.size()); }
 
 class Robot {
  public:

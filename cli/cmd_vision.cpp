@@ -144,7 +144,10 @@ void addVision(CLI::App& app, int& exitCode) {
       }
       if (!image->empty()) {
         std::filesystem::path parent = std::filesystem::path(*image).parent_path();
-        if (!parent.empty()) std::filesystem::create_directories(parent);
+        if (std::error_code ec; !parent.empty() && (std::filesystem::create_directories(parent, ec), ec)) {
+          std::cerr << "labseq vision: cannot make the folder " << parent.string() << " for the image: " << ec.message() << '\n';
+          return;
+        }
         if (auto s = vision::saveImage(frame, *image); !s) {
           std::cerr << "labseq vision: " << s.error().message << '\n';
           return;

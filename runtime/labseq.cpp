@@ -31,6 +31,10 @@ constexpr const char* kMessageKey = "host.message";
 constexpr const char* kEstopKey = "host.estop";
 constexpr const char* kNoticeKey = "host.notice";
 
+// A journal record's text. What it quotes (a caller's name, a file name, a device's or the OS's
+// words) need not be UTF-8: such bytes become U+FFFD rather than an exception mid-invocation.
+std::string journalText(const json& record) { return record.dump(-1, ' ', false, json::error_handler_t::replace); }
+
 bool sameAttributes(const vm::Program& program, const state::Schema& schema) {
   if (program.attributes.size() != schema.size()) return false;
   for (std::size_t i = 0; i < program.attributes.size(); ++i) {
@@ -360,7 +364,7 @@ std::optional<Refusal> Runtime::start(const RunRequest& request) {
   json rec = {{"event", "start"}, {"function", lines ? std::string(kLinesFunction) : function}, {"args", request.args},
               {"who", request.who}, {"caller", request.caller == Caller::Operator ? "operator" : "process control"}};
   if (lines) rec["lines"] = request.lines;
-  auto seq = machine_->recordSample(kExecutionKey, rec.dump());
+  auto seq = machine_->recordSample(kExecutionKey, journalText(rec));
   if (!seq) {
     if (lines) clearLines();
     return Refusal{Refused::Journal, "the journal cannot be written: " + seq.error().message};
@@ -439,7 +443,7 @@ void Runtime::abort(std::string_view reason, std::string_view who) {
 void Runtime::emergencyStop(std::string_view reason, std::string_view who) {
   robot_.halt();  // first: nothing is journaled before the robot stands
   json rec = {{"reason", reason}, {"who", who}, {"execution", running() ? json(execution_) : json(nullptr)}};
-  (void)machine_->recordSample(kEstopKey, rec.dump());
+  (void)machine_->recordSample(kEstopKey, journalText(rec));
   if (running()) abort(reason, who);
 }
 
@@ -565,7 +569,7 @@ void Runtime::finish(vm::RunState st) {
   }
   rec["unknown"] = outcome_.unknown;
   rec["reestablished"] = outcome_.reestablished;
-  (void)machine_->recordSample(kExecutionKey, rec.dump());
+  (void)machine_->recordSample(kExecutionKey, journalText(rec));
   if (request_.function == kLinesFunction) clearLines();
   ended_ = st;
   settling_ = true;  // reported once the journal holds it (settle())
@@ -625,7 +629,7 @@ void Runtime::journalNotices() {
       rec["function"] = loaded_->functions[function]->name;
       rec["line"] = line;
     }
-    (void)machine_->recordSample(key, rec.dump());
+    (void)machine_->recordSample(key, journalText(rec));
     t.fromScript = script;
     (void)told_.push(t);  // a front end that does not read keeps the journal's copy only
   };
@@ -675,7 +679,7 @@ void Runtime::restoreMeasured() {
     if (r.key == kMeasuredKey) last = &r;
   if (!last) return;
   json v = json::parse(last->value, nullptr, false);
-  if (!v.is_object() || !v.contains("transforms")) return;
+  if (!v.is_object() || !v.contains("transforms") || !v["transforms"].is_object()) return;  // another shape: nothing to restore
   if (!machine_->interruptedAtOpen().empty()) {
     // The process stopped while a function ran: the platform may have driven since.
     lastMeasured_ = "{}";

@@ -1,6 +1,8 @@
 #include "devices/lab/world.hpp"
 
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 
 namespace labseq::lab {
 
@@ -15,9 +17,12 @@ World::~World() {
 }
 
 bool World::load(std::string& why) {
-  std::string dir = (std::filesystem::temp_directory_path() / "labseq-dryrun-XXXXXX").string();
+  std::error_code ec;
+  std::filesystem::path tmp = std::filesystem::temp_directory_path(ec);  // TMPDIR, if it is a folder
+  if (ec) tmp = "/tmp";
+  std::string dir = (tmp / "labseq-dryrun-XXXXXX").string();
   if (!::mkdtemp(dir.data())) {
-    why = "cannot create a temporary folder for the dry run's journal";
+    why = "cannot create a temporary folder for the dry run's journal in " + tmp.string() + ": " + std::strerror(errno);
     return false;
   }
   journalDir_ = dir;

@@ -633,18 +633,30 @@ json Engine::statusJson() {
   return s;
 }
 
+// Journal records are read back as they are: another version or a hand's edit may have given a
+// field another type, which is then taken as absent rather than thrown over at startup.
+std::string textOf(const json& o, const char* key, const char* otherwise = "") {
+  return o.is_object() && o.contains(key) && o[key].is_string() ? o[key].get<std::string>() : otherwise;
+}
+
+std::optional<int64_t> integerOf(const json& o, const char* key) {
+  if (!o.is_object() || !o.contains(key) || !o[key].is_number_integer()) return std::nullopt;
+  return o[key].get<int64_t>();
+}
+
 // An end record's error as the server reports errors: the host's record names the failure kind.
 json storedError(const json& e, const json& unknown) {
+  if (!e.is_object()) return {{"code", code::kExecutionFailed}, {"message", e.is_string() ? e.get<std::string>() : e.dump()}};
   if (e.contains("code")) return e;
   static const std::pair<const char*, Failure> kinds[] = {{"state refused", Failure::StateRefused}, {"device fault", Failure::DeviceFault},
                                                           {"script failed", Failure::ScriptFailed}, {"aborted", Failure::Aborted},
                                                           {"journal", Failure::Journal}};
   Failure f = Failure::ScriptFailed;
   for (const auto& [name, kind] : kinds)
-    if (e.value("failure", "") == name) f = kind;
-  json data = {{"function", e.value("function", "")}, {"file", e.value("file", "")}, {"line", e.value("line", 0)}, {"unknown_attributes", unknown}};
-  if (e.contains("command")) data["command"] = e["command"], data["device"] = e.value("device", "");
-  return {{"code", codeOf(f)}, {"message", e.value("message", "")}, {"data", data}};
+    if (textOf(e, "failure") == name) f = kind;
+  json data = {{"function", textOf(e, "function")}, {"file", textOf(e, "file")}, {"line", integerOf(e, "line").value_or(0)}, {"unknown_attributes", unknown}};
+  if (e.contains("command")) data["command"] = e["command"], data["device"] = textOf(e, "device");
+  return {{"code", codeOf(f)}, {"message", textOf(e, "message")}, {"data", data}};
 }
 
 void Engine::recover() {
@@ -663,11 +675,11 @@ void Engine::recover() {
     if (r.key != kExecKey) continue;
     json v = json::parse(r.value, nullptr, false);
     if (!v.is_object()) continue;
-    if (v.value("event", "") == "start") {
+    if (textOf(v, "event") == "start") {
       found.push_back({r.seq, {v, nullptr}});
-    } else if (v.value("event", "") == "end" && v.contains("execution")) {
+    } else if (auto execution = integerOf(v, "execution"); textOf(v, "event") == "end" && execution) {
       for (auto& f : found)
-        if (f.first == v["execution"].get<int64_t>()) f.second.end = v;
+        if (f.first == *execution) f.second.end = v;
     }
   }
   json interruptedFunctions = json::array();
@@ -675,7 +687,7 @@ void Engine::recover() {
   std::size_t from = found.size() > 100 ? found.size() - 100 : 0;
   for (std::size_t i = from; i < found.size(); ++i) {
     auto& [id, f] = found[i];
-    json x = {{"execution", id}, {"function", f.start.value("function", "")}, {"args", f.start.value("args", json::array())}, {"recovered", true}};
+    json x = {{"execution", id}, {"function", textOf(f.start, "function")}, {"args", f.start.value("args", json::array())}, {"recovered", true}};
     if (f.end.is_null()) {
       x["status"] = "interrupted";
       json unknown = json::array();
@@ -686,9 +698,9 @@ void Engine::recover() {
                     {"message", "the server stopped while this function ran; the functions it was in are closed as interrupted and their changes are unknown"},
                     {"data", {{"interrupted", interruptedFunctions}, {"unknown_attributes", unknown}}}};
       json rec = {{"event", "end"}, {"execution", id}, {"outcome", "interrupted"}, {"error", x["error"]}};
-      (void)sm.recordSample(kExecKey, rec.dump());
+      (void)sm.recordSample(kExecKey, rec.dump(-1, ' ', false, json::error_handler_t::replace));
     } else {
-      x["status"] = f.end.value("outcome", "finished");
+      x["status"] = textOf(f.end, "outcome", "finished");
       if (f.end.contains("error")) x["error"] = storedError(f.end["error"], f.end.value("unknown", json::array()));
       if (f.end.contains("seconds")) x["elapsed_s"] = f.end["seconds"];
     }

@@ -867,11 +867,13 @@ json lintSource(const std::vector<std::string>& roots, const vm::BuiltinTable& b
       for (auto it = fs::recursive_directory_iterator(root, fs::directory_options::skip_permission_denied, ec); it != fs::recursive_directory_iterator(); it.increment(ec)) {
         if (ec) break;
         const auto& p = it->path();
+        // a link that loops or leads where the server may not look is skipped, as the database does
+        std::error_code kind;
         if (p.filename().string().starts_with(".")) {
-          if (it->is_directory()) it.disable_recursion_pending();
+          if (it->is_directory(kind)) it.disable_recursion_pending();
           continue;
         }
-        if (it->is_regular_file() && p.extension() == ".seq") files.push_back(p.string());
+        if (it->is_regular_file(kind) && p.extension() == ".seq") files.push_back(p.string());
       }
     } else {
       files.push_back(root);

@@ -6,14 +6,14 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "devices/common/copy_text.hpp"
 #include "runtime/vm/vm.hpp"
 
 namespace labseq::vm {
 
 void ErrorText::set(std::string_view text) {
-  len_ = std::min(text.size(), sizeof buf_ - 1);
-  std::memcpy(buf_, text.data(), len_);
-  buf_[len_] = 0;
+  copyText(text, buf_, sizeof buf_);
+  len_ = std::strlen(buf_);
 }
 
 void ErrorText::format(const char* fmt, ...) {
@@ -21,7 +21,10 @@ void ErrorText::format(const char* fmt, ...) {
   va_start(ap, fmt);
   int n = std::vsnprintf(buf_, sizeof buf_, fmt, ap);
   va_end(ap);
-  len_ = n < 0 ? 0 : std::min<std::size_t>(static_cast<std::size_t>(n), sizeof buf_ - 1);
+  if (n < 0) n = 0;
+  // vsnprintf cuts at a byte: take the cut back to the last whole character
+  len_ = static_cast<std::size_t>(n) < sizeof buf_ ? static_cast<std::size_t>(n) : utf8Complete({buf_, sizeof buf_ - 1});
+  buf_[len_] = 0;
 }
 
 const char* argKindName(ArgKind k) {

@@ -1,5 +1,7 @@
 // labseq dryrun as a process (cli/cmd_dryrun.cpp): a function with a starting state, an unknown
-// function, a refusal before anything moved, and the options shared with the other commands.
+// function, a refusal before anything moved, the options shared with the other commands, and the
+// environment or paths that cannot be used (a TMPDIR that is not a folder, an image where no folder
+// can be made).
 #include <doctest/doctest.h>
 
 #include <string>
@@ -81,4 +83,18 @@ TEST_CASE("a failure after nothing moved says so; a run that moved the arm repor
   const double deg = std::stod(full.output.substr(at + 21));
   CHECK(deg > 0);
   CHECK(deg < 360);
+}
+
+TEST_CASE("a TMPDIR that is not a folder: the dry run keeps its journal in /tmp") {
+  const Ran r = cli_test::shell("TMPDIR=/nonexistent/labseq " + std::string(LABSEQ_BIN) + " dryrun --no-progress UnparkCharger");
+  INFO(r.output);
+  CHECK(r.exit == 0);
+  CHECK(has(r, "final state: holding=false "));
+}
+
+TEST_CASE("labseq vision --simulate to an image where no folder can be made says so and exits 1") {
+  const Ran r = cli_test::shell(std::string(LABSEQ_BIN) + " vision --simulate cedex /proc/labseq/cedex.png --out /tmp");
+  INFO(r.output);
+  CHECK(r.exit == 1);
+  CHECK(has(r, "labseq vision: cannot make the folder /proc/labseq for the image: "));
 }

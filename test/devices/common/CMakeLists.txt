@@ -8,4 +8,5 @@ labseq_add_test(labseq_test_common
     test_worker_slot.cpp
     test_units.cpp
     test_formats_agree.cpp
+    test_copy_text.cpp
   LIBS labseq_common labseq_lab labseq_platform labseq_vision labseq_runtime labseq_builtins)

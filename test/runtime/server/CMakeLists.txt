@@ -5,7 +5,7 @@ set(server_tmp ${CMAKE_BINARY_DIR}/tmp/server)
 file(MAKE_DIRECTORY ${server_tmp})
 
 labseq_add_test(labseq_test_server
-  SOURCES test_protocol.cpp test_server.cpp test_load.cpp
+  SOURCES test_protocol.cpp test_server.cpp test_load.cpp test_untrusted_text.cpp
   LIBS labseq_server labseq_builtins)
 target_compile_definitions(labseq_test_server PRIVATE LABSEQ_SERVER_TEST_TMP="${server_tmp}")
 

@@ -25,6 +25,10 @@ inline std::string tmpDir(const std::string& name) {
   return d;
 }
 
+// Rig(name, ..., tune, kReopen) starts on the journal a Rig of that name left, as a restart does.
+enum class RigJournal { Fresh, Reopen };
+constexpr RigJournal kReopen = RigJournal::Reopen;
+
 struct Rig {
   FakeRobot robot;
   std::unique_ptr<control::Engine> engine;
@@ -34,13 +38,14 @@ struct Rig {
   std::string logText;
 
   explicit Rig(const std::string& name, double tick = 0.002, std::vector<std::string> dbRoots = {"test/runtime/server/scripts"}, bool plain = true,
-               std::string cert = {}, std::string key = {}, const std::function<void(server::ServerOptions&)>& tune = {}) {
-    dir = tmpDir(name);
+               std::string cert = {}, std::string key = {}, const std::function<void(server::ServerOptions&)>& tune = {},
+               RigJournal journal = RigJournal::Fresh) {
+    dir = journal == RigJournal::Fresh ? tmpDir(name) : std::string(LABSEQ_SERVER_TEST_TMP) + "/" + name + "-" + std::to_string(::getpid());
     roots = dbRoots;
     control::EngineOptions eo;
     eo.runtime.roots = roots;
     eo.runtime.journal = dir + "/journal";
-    eo.runtime.createJournal = true;  // dir is fresh
+    eo.runtime.createJournal = journal == RigJournal::Fresh;
     eo.tick = tick;
     eo.progressInterval = 0.02;
     eo.runtime.scratchDir = dir + "/scratch";
