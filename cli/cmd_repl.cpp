@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "cli/commands.hpp"
+#include "lang/diagnostics.hpp"
 #include "runtime/server/auth.hpp"
 #include "runtime/server/client.hpp"
 #include "runtime/server/local.hpp"
@@ -480,6 +481,11 @@ void addRepl(CLI::App& app, int& exitCode) {
         if (b == std::string::npos) continue;
         line = line.substr(b, e - b + 1);
         add_history(line.c_str());
+        if (const std::size_t bad = lang::firstUnprintable(line); bad != std::string::npos) {  // a terminal not set to UTF-8
+          std::cout << "error: the line is not UTF-8 text: byte " << lang::printableLine(line.substr(bad, 1)) << " at column " << bad + 1
+                    << " (set the terminal to UTF-8)\n";
+          continue;
+        }
         if (line[0] == ':') repl.colon(line);
         else repl.runLine(line);
         std::cout.flush();

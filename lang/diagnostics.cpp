@@ -58,42 +58,52 @@ const std::string& SourceSet::path(uint32_t index) const {
   return index < paths_.size() && !paths_[index].empty() ? paths_[index] : unknown;
 }
 
+namespace {
+
+// The length of the printable character at line[i]: 1 for a tab or printable ASCII, 2 to 4 for
+// well-formed UTF-8 (Unicode's table 3-7: no overlong forms, no surrogates, nothing above
+// U+10FFFF); 0 for a byte that is not one.
+std::size_t printableAt(std::string_view line, std::size_t i) {
+  const auto c = static_cast<unsigned char>(line[i]);
+  if (c == '\t' || (c >= 0x20 && c < 0x7f)) return 1;
+  const std::size_t n = c >= 0xc2 && c <= 0xdf ? 2 : c >= 0xe0 && c <= 0xef ? 3 : c >= 0xf0 && c <= 0xf4 ? 4 : 0;
+  if (n == 0 || i + n > line.size()) return 0;
+  const auto second = static_cast<unsigned char>(line[i + 1]);
+  const unsigned char lo = c == 0xe0 ? 0xa0 : c == 0xf0 ? 0x90 : 0x80;
+  const unsigned char hi = c == 0xed ? 0x9f : c == 0xf4 ? 0x8f : 0xbf;
+  if (second < lo || second > hi) return 0;
+  for (std::size_t k = 2; k < n; ++k)
+    if ((static_cast<unsigned char>(line[i + k]) & 0xc0) != 0x80) return 0;
+  return n;
+}
+
+}  // namespace
+
 std::string printableLine(std::string_view line) {
   std::string out;
   out.reserve(line.size());
   static const char* hex = "0123456789abcdef";
-  auto escape = [&](unsigned char c) {
-    out += "\\x";
-    out += hex[c >> 4];
-    out += hex[c & 15];
-  };
   for (std::size_t i = 0; i < line.size();) {
-    auto c = static_cast<unsigned char>(line[i]);
-    if (c == '\t' || (c >= 0x20 && c < 0x7f)) {
-      out += static_cast<char>(c);
-      ++i;
-      continue;
-    }
-    // Accept well-formed multi-byte UTF-8 as is (Unicode's table 3-7: no overlong forms, no
-    // surrogates, nothing above U+10FFFF); every other byte is shown as \xNN.
-    std::size_t n = c >= 0xc2 && c <= 0xdf ? 2 : c >= 0xe0 && c <= 0xef ? 3 : c >= 0xf0 && c <= 0xf4 ? 4 : 0;
-    bool ok = n > 0 && i + n <= line.size();
-    if (ok) {
-      auto second = static_cast<unsigned char>(line[i + 1]);
-      unsigned char lo = c == 0xe0 ? 0xa0 : c == 0xf0 ? 0x90 : 0x80;
-      unsigned char hi = c == 0xed ? 0x9f : c == 0xf4 ? 0x8f : 0xbf;
-      ok = second >= lo && second <= hi;
-    }
-    for (std::size_t k = 2; ok && k < n; ++k) ok = (static_cast<unsigned char>(line[i + k]) & 0xc0) == 0x80;
-    if (ok) {
+    if (const std::size_t n = printableAt(line, i)) {
       out.append(line.substr(i, n));
       i += n;
     } else {
-      escape(c);
-      ++i;
+      const auto c = static_cast<unsigned char>(line[i++]);
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
     }
   }
   return out;
+}
+
+std::size_t firstUnprintable(std::string_view line) {
+  for (std::size_t i = 0; i < line.size();) {
+    const std::size_t n = printableAt(line, i);
+    if (n == 0) return i;
+    i += n;
+  }
+  return std::string_view::npos;
 }
 
 namespace {

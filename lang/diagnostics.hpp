@@ -66,5 +66,7 @@ void printDiagnostics(std::ostream& out, const SourceSet& sources, const Diagnos
                       DiagnosticFormat format, bool color = false, std::size_t maxErrors = 0);
 // Bytes that are not printable UTF-8 are shown as \xNN so that any input echoes safely.
 std::string printableLine(std::string_view line);
+// Where the first byte that printableLine would escape is (npos: the line is printable UTF-8).
+std::size_t firstUnprintable(std::string_view line);
 
 }  // namespace labseq::lang

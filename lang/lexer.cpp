@@ -37,7 +37,7 @@ int Lexer::tooDeep(const Loc& loc) {
 void Lexer::reportNul(const char* at) { diags_.error(here(at), "E-char", "NUL byte in the script"); }
 
 void Lexer::checkString(const Loc& loc, std::string_view text) {
-  if (printableLine(text) != text)
+  if (firstUnprintable(text) != std::string_view::npos)
     diags_.error(loc, "E-utf8", "string is not valid UTF-8 text");
 }
 

@@ -279,10 +279,12 @@ bool Runtime::vouched(uint32_t function) const { return function < vouched_.size
 
 // ---- starting ------------------------------------------------------------------------------
 
-std::optional<Refusal> Runtime::load() {
+std::optional<Refusal> Runtime::load(bool forLines) {
   db_.refresh();
   auto program = db_.program();
-  if (!program && options_.keepLastGood) program = db_.lastGood();
+  // An operator's lines that fail the check are never run from the last good program: that one
+  // holds the lines typed before.
+  if (!program && options_.keepLastGood && !forLines) program = db_.lastGood();
   if (!program)
     return Refusal{Refused::CheckFailed, "refused: the script database does not pass the check (" + std::to_string(db_.diagnostics().errorCount()) + (db_.diagnostics().errorCount() == 1 ? " error" : " errors") + ")"};
   if (program == loaded_) return std::nullopt;
@@ -314,10 +316,10 @@ Result<> Runtime::writeLines(const RunRequest& request) {
 // An operator's lines that do not compile make the database fail the check, but the scripts are
 // fine: the refusal says it is the lines (their diagnostics follow it).
 bool Runtime::onlyLinesFail() const {
-  const auto lines = (options_.scratchDir / "repl.seq").string();
+  const auto lines = (options_.scratchDir / "repl.seq").lexically_normal();
   std::size_t inLines = 0;
   for (const auto& d : db_.diagnostics().all())
-    if (d.severity == lang::Severity::Error) inLines += db_.sources().path(d.loc.file) == lines;
+    if (d.severity == lang::Severity::Error) inLines += std::filesystem::path(db_.sources().path(d.loc.file)).lexically_normal() == lines;
   return inLines > 0 && inLines == db_.diagnostics().errorCount();
 }
 
@@ -335,7 +337,7 @@ std::optional<Refusal> Runtime::start(const RunRequest& request) {
     if (auto w = writeLines(request); !w) return Refusal{Refused::Journal, w.error().message};
     function = kLinesFunction;
   }
-  auto refused = load();
+  auto refused = load(lines);
   if (refused) {
     if (lines && refused->reason == Refused::CheckFailed && onlyLinesFail()) refused->message = "refused: these lines do not pass the check";
     if (lines) clearLines();

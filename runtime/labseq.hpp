@@ -186,7 +186,7 @@ class Runtime {
   bool vmRunning() const { return vm_.state() == vm::RunState::Suspended || vm_.state() == vm::RunState::Ready; }
   vm::RunState after(vm::RunState st);
   vm::RunState settle();
-  std::optional<Refusal> load();
+  std::optional<Refusal> load(bool forLines = false);
   Result<> writeLines(const RunRequest& request);
   void clearLines();
   bool onlyLinesFail() const;

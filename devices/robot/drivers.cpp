@@ -89,14 +89,8 @@ Result<std::unique_ptr<Drivers>> Drivers::start(const BackendChoices& choices) {
     d->gripper_ = std::move(*g);
   }
   if (const BackendChoice& c = choice(choices, Backend::Cameras); !c.simulated()) {
-    int index = -1;
-    const std::string prefix = "/dev/video";
-    if (c.address.rfind(prefix, 0) == 0) {
-      const char* first = c.address.data() + prefix.size();
-      const char* last = c.address.data() + c.address.size();
-      if (auto [end, ec] = std::from_chars(first, last, index); ec != std::errc{} || end != last) index = -1;
-    }
-    if (index < 0) return refused(Backend::Cameras, c, "write the address as /dev/videoN");
+    if (c.address.rfind("/dev/", 0) != 0 || c.address.size() <= 5)
+      return refused(Backend::Cameras, c, "write the address as /dev/videoN or /dev/v4l/by-id/NAME");
     auto cam = std::make_unique<vision::V4l2Camera>();
     if (auto st = cam->open(c.address); !st) return refused(Backend::Cameras, c, st.error().message);
     d->camera_ = std::move(cam);

@@ -77,6 +77,7 @@ Result<> V4l2Camera::fail(const std::string& what) {
 Result<> V4l2Camera::open(const std::string& device, int width, int height) {
   close();
   device_ = device;
+  identity_.clear();
   width_ = width;
   height_ = height;
   return start();
@@ -88,6 +89,14 @@ Result<> V4l2Camera::start() {
   if (fd_ < 0) return Error{ErrorCode::Io, "cannot open camera " + device_ + ": " + std::strerror(errno)};
   v4l2_capability cap{};
   if (xioctl(fd_, VIDIOC_QUERYCAP, &cap) < 0) return fail("not a V4L2 device (VIDIOC_QUERYCAP)");
+  // A camera opened again must be the one the robot started with, not another that took its node.
+  const std::string identity = std::string(reinterpret_cast<const char*>(cap.card)) + "' at '" + reinterpret_cast<const char*>(cap.bus_info);
+  if (identity_.empty()) {
+    identity_ = identity;
+  } else if (identity != identity_) {
+    close();
+    return Error{ErrorCode::Refused, "camera " + device_ + " is now '" + identity + "', not the robot's camera '" + identity_ + "': plug the tool's camera back in"};
+  }
   const uint32_t caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
   if (!(caps & V4L2_CAP_VIDEO_CAPTURE) || !(caps & V4L2_CAP_STREAMING)) {
     errno = ENOTSUP;
@@ -150,9 +159,9 @@ Result<> V4l2Camera::grab(YuvFrame& out) {
   if (fd_ < 0)
     if (auto st = start(); !st) return st;
   Result<> st = capture(out);
-  // Whatever failed (the device unplugged, a driver error), the next grab starts from a fresh open;
-  // a frame that is only late leaves the stream as it is.
-  if (!st && st.error().code == ErrorCode::Io) close();
+  // The device failed (unplugged, a driver error, a stream that stalled): the next grab starts
+  // from a fresh open. A frame the conversion refuses leaves the stream as it is.
+  if (!st && (st.error().code == ErrorCode::Io || st.error().code == ErrorCode::Fault)) close();
   return st;
 }
 

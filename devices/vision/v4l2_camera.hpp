@@ -3,8 +3,9 @@
 // engine works in YUV, so a frame is the camera's own luma and its chroma averaged over each two
 // rows into 4:2:0: no colour conversion on the way. The device streams all the time; a grab after
 // expose() skips the frames captured before it, so a look never sees the scene before the arm
-// arrived. A camera that fails (unplugged, a driver error) fails that grab with the kernel's words
-// and is closed; the next grab opens it again, so a camera plugged back in serves the next look.
+// arrived. A camera that fails (unplugged, a driver error, a stalled stream) fails that grab with
+// the kernel's words and is closed; the next grab opens it again, so the camera plugged back in
+// serves the next look. Another camera found at the device is refused.
 #pragma once
 
 #include <atomic>
@@ -28,7 +29,7 @@ class V4l2Camera : public Camera {
   V4l2Camera(const V4l2Camera&) = delete;
   V4l2Camera& operator=(const V4l2Camera&) = delete;
 
-  // Opens the device (/dev/videoN) and starts streaming progressive YUYV at exactly width x height
+  // Opens the device (/dev/videoN, or a stable name under /dev/v4l/by-id) and starts streaming progressive YUYV at exactly width x height
   // (the vision's camera model is calibrated for it); an error names the device and why when it
   // cannot. The device is kept: grab() opens it again after a failure.
   Result<> open(const std::string& device, int width = 640, int height = 480);
@@ -50,6 +51,7 @@ class V4l2Camera : public Camera {
   };
   int fd_ = -1;
   std::string device_;
+  std::string identity_;  // the card and bus of the first open: a reopen must find the same camera
   std::vector<Buffer> buffers_;
   std::atomic<int64_t> exposedAt_{0};  // ns on CLOCK_MONOTONIC, the buffers' clock; 0: any frame
   int width_ = 0, height_ = 0;

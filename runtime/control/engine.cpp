@@ -633,6 +633,8 @@ json Engine::statusJson() {
   return s;
 }
 
+namespace {
+
 // Journal records are read back as they are: another version or a hand's edit may have given a
 // field another type, which is then taken as absent rather than thrown over at startup.
 std::string textOf(const json& o, const char* key, const char* otherwise = "") {
@@ -658,6 +660,8 @@ json storedError(const json& e, const json& unknown) {
   if (e.contains("command")) data["command"] = e["command"], data["device"] = textOf(e, "device");
   return {{"code", codeOf(f)}, {"message", textOf(e, "message")}, {"data", data}};
 }
+
+}  // namespace
 
 void Engine::recover() {
   // Executions from the journal: a start without an end was running when the server stopped.

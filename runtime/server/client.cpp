@@ -168,7 +168,8 @@ bool Client::next(json& message, double timeout, std::string& why) {
 bool Client::call(const std::string& method, const json& params, json& response, std::string& why, double timeout) {
   const int64_t id = nextId_++;
   json req = {{"jsonrpc", "2.0"}, {"id", id}, {"method", method}, {"params", params.is_null() ? json::object() : params}};
-  // a typed line or a file need not be UTF-8: its bad bytes go as U+FFFD, and the check says where
+  // text from a file or a caller need not be UTF-8: its bad bytes go as U+FFFD, not an exception
+  // (the REPL refuses a typed line that is not UTF-8 before it gets here)
   if (!sendRaw(frame(req.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)), why)) return false;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
   for (;;) {

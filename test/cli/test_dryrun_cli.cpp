@@ -4,6 +4,8 @@
 // can be made).
 #include <doctest/doctest.h>
 
+#include <unistd.h>
+
 #include <string>
 
 #include "test/cli/shell.hpp"
@@ -93,8 +95,12 @@ TEST_CASE("a TMPDIR that is not a folder: the dry run keeps its journal in /tmp"
 }
 
 TEST_CASE("labseq vision --simulate to an image where no folder can be made says so and exits 1") {
-  const Ran r = cli_test::shell(std::string(LABSEQ_BIN) + " vision --simulate cedex /proc/labseq/cedex.png --out /tmp");
+  // the image's folder would be inside a plain file
+  const std::string dir = "/tmp/labseq_test_vision_folder_" + std::to_string(::getpid());
+  REQUIRE(cli_test::shell("rm -rf " + dir + " && mkdir -p " + dir + " && touch " + dir + "/file").exit == 0);
+  const Ran r = cli_test::shell(std::string(LABSEQ_BIN) + " vision --simulate cedex " + dir + "/file/sub/cedex.png --out " + dir);
   INFO(r.output);
   CHECK(r.exit == 1);
-  CHECK(has(r, "labseq vision: cannot make the folder /proc/labseq for the image: "));
+  CHECK(has(r, "labseq vision: cannot make the folder " + dir + "/file/sub for the image: Not a directory"));
+  cli_test::shell("rm -rf " + dir);
 }

@@ -99,6 +99,9 @@ TEST_CASE("UTF-8 that only looks well formed is refused in a string") {
     auto r = lintBody("  message \"a" + bad + "\"\n");
     CHECK_DIAGS(r, {"t.seq:2:11: error: string is not valid UTF-8 text [E-utf8]"});
   }
+  CHECK(labseq::lang::firstUnprintable("caf\xc3\xa9 ok\t") == std::string_view::npos);
+  CHECK(labseq::lang::firstUnprintable("caf\xc3\xa9 \xfc" "ber") == 6);
+  CHECK(labseq::lang::firstUnprintable("a\x1b[0m") == 1);
   auto ok = lintBody("  message \"\xef\xbf\xbd \xf0\x9f\x94\xac \xed\x9f\xbf\tend\"\n");  // U+FFFD, U+1F52C, U+D7FF
   CHECK(ok.errors == 0);
 }

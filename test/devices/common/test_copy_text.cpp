@@ -17,6 +17,11 @@ TEST_CASE("utf8Fit cuts before a character that does not fit whole") {
   CHECK(utf8Fit(euro, 2) == 1);
   CHECK(utf8Fit("\xe2\x82\xac" "b", 2) == 0);
   CHECK(utf8Fit("abc", 2) == 2);
+  CHECK(utf8Fit("abc", 0) == 0);
+  CHECK(utf8Fit("", 0) == 0);
+  const std::string microscope = "\xf0\x9f\x94\xac" "x";  // U+1F52C in four bytes
+  for (std::size_t max : {1, 2, 3}) CHECK(utf8Fit(microscope, max) == 0);
+  CHECK(utf8Fit(microscope, 4) == 4);
   const std::string notText(8, '\x80');  // no lead byte at all: cut at the size, as bytes
   CHECK(utf8Fit(notText, 5) == 5);
 }
@@ -27,6 +32,9 @@ TEST_CASE("utf8Complete drops a last character that was cut short") {
   CHECK(utf8Complete("a\xf0\x9f\x94") == 1);
   CHECK(utf8Complete("a\xc3") == 1);
   CHECK(utf8Complete("ab") == 2);
+  CHECK(utf8Complete("") == 0);
+  CHECK(utf8Complete("\xf0\x9f\x94\xac") == 4);
+  CHECK(utf8Complete("\xf0\x9f") == 0);
   CHECK(utf8Complete(std::string(6, '\x80')) == 6);
 }
 
@@ -36,4 +44,7 @@ TEST_CASE("copyText into a small buffer keeps whole characters and its NUL") {
   CHECK(std::string(out) == "\xc3\xa9\xc3\xa9");
   copyText("hello world", out, sizeof out);
   CHECK(std::string(out) == "hello");
+  char one[1];
+  copyText("\xc3\xa9", one, sizeof one);  // room for the NUL only
+  CHECK(one[0] == 0);
 }

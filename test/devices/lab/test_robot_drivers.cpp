@@ -55,7 +55,7 @@ TEST_CASE("a driver that cannot start stops the robot's start, naming the robot 
       {robot::Backend::Lasers, "sick-lms", "127.0.0.1:2111",
        "robot file bench.json: backend 'lasers': sick-lms at 127.0.0.1:2111: name both scanners, the front one first: FRONT-HOST[:PORT],BACK-HOST[:PORT]"},
       {robot::Backend::ForceTorque, "ati-netft", "127.0.0.1:99999", "robot file bench.json: backend 'forcetorque': ati-netft at 127.0.0.1:99999: write the address as host or host:port"},
-      {robot::Backend::Cameras, "v4l2", "/dev/video", "robot file bench.json: backend 'cameras': v4l2 at /dev/video: write the address as /dev/videoN"},
+      {robot::Backend::Cameras, "v4l2", "video0", "robot file bench.json: backend 'cameras': v4l2 at video0: write the address as /dev/videoN or /dev/v4l/by-id/NAME"},
       {robot::Backend::Lasers, "sick-lms", "10.0.0.1,10.0.0.2,10.0.0.3",
        "robot file bench.json: backend 'lasers': sick-lms at 10.0.0.1,10.0.0.2,10.0.0.3: name both scanners, the front one first"},
       {robot::Backend::Gripper, "modbus-tcp", "[fe80::1:502", "robot file bench.json: backend 'gripper': modbus-tcp at [fe80::1:502: write the address as host or host:port"},

@@ -121,7 +121,12 @@ TEST_CASE("a V4L2 camera that failed is opened again by the next grab") {
   // No capture device here: a path that appears between two grabs shows the grab opening it again
   // (it then fails one step further on, at the V4L2 query a plain file cannot answer).
   const auto dir = std::filesystem::temp_directory_path() / ("labseq_v4l2_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  struct Cleanup {
+    std::filesystem::path dir;
+    ~Cleanup() { std::filesystem::remove_all(dir); }
+  } cleanup{dir};
   const std::string device = (dir / "video0").string();
   V4l2Camera cam;
   YuvFrame f;
@@ -133,7 +138,6 @@ TEST_CASE("a V4L2 camera that failed is opened again by the next grab") {
   REQUIRE_FALSE(again);
   CHECK(again.error().message.find("camera " + device + ": not a V4L2 device") == 0);
   CHECK_FALSE(cam.isOpen());  // closed again: the next grab tries once more
-  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("a V4L2 camera's YUYV 4:2:2 lines become the engine's 4:2:0 frame: luma as is, chroma the mean of two rows") {

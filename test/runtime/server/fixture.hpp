@@ -25,9 +25,12 @@ inline std::string tmpDir(const std::string& name) {
   return d;
 }
 
-// Rig(name, ..., tune, kReopen) starts on the journal a Rig of that name left, as a restart does.
-enum class RigJournal { Fresh, Reopen };
-constexpr RigJournal kReopen = RigJournal::Reopen;
+// How a Rig's runtime starts: on the journal a Rig of that name left (as a restart does), and
+// with the operator's --keep-last-good.
+struct RigSetup {
+  bool reopen = false;
+  bool keepLastGood = false;
+};
 
 struct Rig {
   FakeRobot robot;
@@ -39,13 +42,14 @@ struct Rig {
 
   explicit Rig(const std::string& name, double tick = 0.002, std::vector<std::string> dbRoots = {"test/runtime/server/scripts"}, bool plain = true,
                std::string cert = {}, std::string key = {}, const std::function<void(server::ServerOptions&)>& tune = {},
-               RigJournal journal = RigJournal::Fresh) {
-    dir = journal == RigJournal::Fresh ? tmpDir(name) : std::string(LABSEQ_SERVER_TEST_TMP) + "/" + name + "-" + std::to_string(::getpid());
+               RigSetup setup = {}) {
+    dir = setup.reopen ? std::string(LABSEQ_SERVER_TEST_TMP) + "/" + name + "-" + std::to_string(::getpid()) : tmpDir(name);
     roots = dbRoots;
     control::EngineOptions eo;
     eo.runtime.roots = roots;
     eo.runtime.journal = dir + "/journal";
-    eo.runtime.createJournal = journal == RigJournal::Fresh;
+    eo.runtime.createJournal = !setup.reopen;
+    eo.runtime.keepLastGood = setup.keepLastGood;
     eo.tick = tick;
     eo.progressInterval = 0.02;
     eo.runtime.scratchDir = dir + "/scratch";

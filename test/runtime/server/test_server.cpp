@@ -352,6 +352,19 @@ TEST_CASE("exec: a typed line is checked like a script before it runs") {
   CHECK(!r.contains("error"));
 }
 
+TEST_CASE("with --keep-last-good, lines that fail the check are refused: the lines typed before are not run again") {
+  Rig rig("keeplines", 0.002, {"test/runtime/server/scripts"}, true, {}, {}, {}, {.keepLastGood = true});
+  auto c = rig.client(true, true);
+  json r = call(*c, "exec", {{"source", "mobile forward 0.1m"}});
+  REQUIRE_MESSAGE(!r.contains("error"), r.dump());
+  REQUIRE(waitEnd(*c, r["result"]["execution"].get<int64_t>())["status"] == "finished");
+  CHECK(rig.robot.begun == 1);
+  r = call(*c, "exec", {{"source", "mobile forwrd 0.1m"}});
+  CHECK(errorCode(r) == code::kCheckRefused);
+  CHECK(r["error"]["message"] == "refused: these lines do not pass the check");
+  CHECK(rig.robot.begun == 1);
+}
+
 TEST_CASE("TLS with the operator's certificate; a plain client cannot talk to it") {
   std::string dir = tmpDir("tls");
   std::string cmd = "openssl req -x509 -newkey rsa:2048 -nodes -keyout " + dir + "/key.pem -out " + dir +

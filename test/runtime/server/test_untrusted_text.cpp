@@ -100,7 +100,7 @@ TEST_CASE("a restart over execution records of another shape starts, and shows w
                 .ok());
     REQUIRE(sm->recordSample("host.measured", R"({"transforms": [[0, 0, 0, 1, 0, 0, 0]]})").ok());
   }
-  Rig again(name, 0.002, {"test/runtime/server/scripts"}, true, {}, {}, {}, kReopen);
+  Rig again(name, 0.002, {"test/runtime/server/scripts"}, true, {}, {}, {}, {.reopen = true});
   auto c = again.client(true, true);
   json x = call(*c, "execution.get", {{"execution", oddStart}});
   REQUIRE_MESSAGE(!x.contains("error"), x.dump());
