@@ -233,8 +233,9 @@ bool AtiNetFt::onDatagram(const uint8_t* data, size_t size) {
     setHealth(SensorHealth::Saturated, device_ + text);
     return true;
   }
-  newest_.write(Sample{wrench, ++published_});
+  // Ok before the sample: whoever reads this sample then reads a health at least as new.
   if (health_.load(std::memory_order_relaxed) != SensorHealth::Ok) setHealth(SensorHealth::Ok, "");
+  newest_.write(Sample{wrench, ++published_});
   return true;
 }
 

@@ -251,9 +251,10 @@ void SickLms::onTelegram(const std::string& body) {
   const double received = now();
   const uint32_t sinceScan = header.transmitUs - header.startupUs;  // device clock, wraps at 2^32 us
   scan.stamp = received - (sinceScan < 1000000 ? sinceScan * 1e-6 : 0.0);
+  // Ok before the scan: whoever takes this scan then reads a health at least as new.
+  if (health_.load(std::memory_order_relaxed) != ScannerHealth::Ok) setHealth(ScannerHealth::Ok, "");
   back_ = middle_.exchange(static_cast<uint8_t>(back_ | kFresh), std::memory_order_acq_rel) & kIndex;
   lastScan_ = received;
-  if (health_.load(std::memory_order_relaxed) != ScannerHealth::Ok) setHealth(ScannerHealth::Ok, "");
 }
 
 SickLms::Read SickLms::readTelegram(std::string& body, double deadline) {
