@@ -15,9 +15,10 @@ struct Ran {
   std::string output;  // stdout and stderr
 };
 
-inline Ran shell(const std::string& command) {
+// The command as it is, stdin whatever it says (a pipe into `script` gives it a terminal).
+inline Ran run(const std::string& command) {
   Ran r;
-  FILE* p = ::popen((command + " </dev/null 2>&1").c_str(), "r");
+  FILE* p = ::popen((command + " 2>&1").c_str(), "r");
   REQUIRE(p != nullptr);
   char buf[4096];
   std::size_t n;
@@ -26,6 +27,9 @@ inline Ran shell(const std::string& command) {
   r.exit = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
 }
+
+// The command with stdin not a terminal, as the CLI tests mostly want.
+inline Ran shell(const std::string& command) { return run(command + " </dev/null"); }
 
 inline bool has(const Ran& r, const std::string& text) { return r.output.find(text) != std::string::npos; }
 

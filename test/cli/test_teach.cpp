@@ -1,36 +1,21 @@
 // labseq teach as a process: it never silently replaces a model (the shipped scripts/models/*.model).
 #include <doctest/doctest.h>
 
-#include <sys/wait.h>
-
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "test/cli/shell.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Ran {
-  int exit = -1;
-  std::string output;  // stdout and stderr
-};
+using cli_test::Ran;
 
 // Runs a shell command in `dir`.
-Ran shell(const fs::path& dir, const std::string& command) {
-  const std::string cmd = "cd '" + dir.string() + "' && " + command + " 2>&1";
-  Ran r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  REQUIRE(p != nullptr);
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  const int status = ::pclose(p);
-  r.exit = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+Ran shell(const fs::path& dir, const std::string& command) { return cli_test::run("cd '" + dir.string() + "' && " + command); }
 
 // Runs `args` with the labseq program in `dir`, stdin not a terminal.
 Ran labseq(const fs::path& dir, const std::string& args) { return shell(dir, LABSEQ_BIN " " + args + " </dev/null"); }
